@@ -1,0 +1,153 @@
+//! The shared arena: rosters, rebuilds, stepping, periodic wrap, bad input.
+
+use arena::{Arena, ArenaConfig, ArenaError, N_JOINTS, Pose, Spawn};
+
+fn roster(n: u32) -> Vec<Spawn> {
+    (0..n)
+        .map(|i| Spawn {
+            id: 100 + i,
+            pose: Pose::new(0.75 + (i % 15) as f64 * 1.6, 0.75 + (i / 15) as f64 * 1.6, 0.1 * i as f64),
+        })
+        .collect()
+}
+
+#[test]
+fn holds_zero_to_150_robots() {
+    let mut a = Arena::new(ArenaConfig::default()).expect("arena");
+    assert!(a.is_empty());
+    a.step();
+    for n in [0, 1, 30, 150] {
+        a.rebuild(&roster(n)).expect("rebuild");
+        assert_eq!(a.len(), n as usize);
+        assert_eq!(a.summary().actuators.len(), n as usize * N_JOINTS);
+        for _ in 0..3 {
+            a.step();
+        }
+        if n > 0 {
+            let p = a.pose(n as usize - 1).expect("pose");
+            let want = roster(n)[n as usize - 1].pose;
+            assert!((p.x - want.x).abs() < 0.01 && (p.y - want.y).abs() < 0.01);
+        }
+    }
+}
+
+#[test]
+fn rebuild_keeps_ids_in_roster_order() {
+    let mut a = Arena::new(ArenaConfig::default()).expect("arena");
+    a.rebuild(&roster(5)).expect("rebuild");
+    let mut next = roster(5);
+    next.remove(1); // a death
+    next.push(Spawn {
+        id: 7,
+        pose: Pose::new(20.0, 20.0, 0.0),
+    }); // a birth
+    a.rebuild(&next).expect("rebuild");
+    assert_eq!(a.ids(), &[100, 102, 103, 104, 7]);
+    let p = a.pose(4).expect("pose");
+    assert!((p.x - 20.0).abs() < 1e-9 && (p.y - 20.0).abs() < 1e-9);
+    assert!(a.time() == 0.0);
+}
+
+#[test]
+fn pushed_across_x_25_reappears_near_0_moving_the_same_way() {
+    let mut a = Arena::new(ArenaConfig::default()).expect("arena");
+    a.rebuild(&[Spawn {
+        id: 1,
+        pose: Pose::new(24.9, 10.0, 0.0),
+    }])
+    .expect("rebuild");
+    // Let it settle, then throw it along +x at 2 m/s (and up, so that floor
+    // friction does not stop it before the seam).
+    for _ in 0..50 {
+        a.step();
+    }
+    let v = a.free_velocity_mut(0).expect("qvel");
+    v[0] = 2.0;
+    v[2] = 1.0;
+    let mut crossed = false;
+    let mut before = (a.pose(0).expect("pose").x, 2.0);
+    for _ in 0..150 {
+        a.step();
+        let x = a.pose(0).expect("pose").x;
+        let vx = a.free_velocity_mut(0).expect("qvel")[0];
+        assert!((0.0..25.0).contains(&x), "x = {x} left the box");
+        if x < 1.0 {
+            // One step earlier it was just short of x = 25, moving +x at
+            // about the same speed: only the position was shifted.
+            assert!(before.0 > 24.9, "jumped from {}", before.0);
+            assert!(x < 0.01, "x after wrap {x}");
+            assert!(vx > 1.5 && (vx - before.1).abs() < 0.05, "vx {} -> {vx}", before.1);
+            crossed = true;
+            break;
+        }
+        before = (x, vx);
+    }
+    assert!(crossed, "never wrapped: x = {}", a.pose(0).expect("pose").x);
+    let p = a.pose(0).expect("pose");
+    assert!((p.y - 10.0).abs() < 0.05);
+}
+
+#[test]
+fn wraps_on_every_side() {
+    let mut a = Arena::new(ArenaConfig::default()).expect("arena");
+    a.rebuild(&[
+        Spawn { id: 0, pose: Pose::new(0.02, 5.0, 0.0) },
+        Spawn { id: 1, pose: Pose::new(5.0, 0.02, 0.0) },
+        Spawn { id: 2, pose: Pose::new(5.0, 24.98, 0.0) },
+    ])
+    .expect("rebuild");
+    for (i, axis, v) in [(0, 0, -2.0), (1, 1, -2.0), (2, 1, 2.0)] {
+        let qvel = a.free_velocity_mut(i).expect("qvel");
+        qvel[axis] = v;
+        qvel[2] = 1.0;
+    }
+    for _ in 0..50 {
+        a.step();
+    }
+    assert!(a.pose(0).expect("pose").x > 24.0);
+    assert!(a.pose(1).expect("pose").y > 24.0);
+    assert!(a.pose(2).expect("pose").y < 1.0);
+}
+
+#[test]
+fn bad_input_is_an_error_not_a_crash() {
+    let mut a = Arena::new(ArenaConfig::default()).expect("arena");
+    let e = a.rebuild(&roster(151)).unwrap_err();
+    assert!(matches!(e, ArenaError::TooManyRobots { requested: 151, max: 150 }), "{e}");
+    assert!(e.to_string().contains("at most 150"));
+
+    for (pose, what) in [
+        (Pose::new(f64::NAN, 1.0, 0.0), "finite"),
+        (Pose::new(1.0, 1.0, f64::INFINITY), "finite"),
+        (Pose::new(25.0, 1.0, 0.0), "[0, 25)"),
+        (Pose::new(-0.1, 1.0, 0.0), "[0, 25)"),
+    ] {
+        let e = a.rebuild(&[Spawn { id: 3, pose }]).unwrap_err();
+        assert!(e.to_string().contains(what), "{e}");
+        assert!(e.to_string().contains("robot 3"), "{e}");
+    }
+    let dup = [Spawn { id: 4, pose: Pose::new(1.0, 1.0, 0.0) }; 2];
+    assert!(matches!(a.rebuild(&dup), Err(ArenaError::DuplicateId(4))));
+
+    a.rebuild(&roster(2)).expect("rebuild");
+    let e = a.set_targets(0, &[0.0; 7]).unwrap_err();
+    assert_eq!(e.to_string(), "joint targets: expected 8 values, got 7");
+    assert!(a.set_all_targets(&[0.0; 15]).is_err());
+    let mut nan = [0.0; 8];
+    nan[3] = f64::NAN;
+    assert!(matches!(a.set_targets(1, &nan), Err(ArenaError::NonFiniteTarget { robot: 1, joint: 3, .. })));
+    assert!(matches!(a.set_targets(2, &[0.0; 8]), Err(ArenaError::RobotIndex { index: 2, len: 2 })));
+    assert!(a.joint_angles(0, &mut [0.0; 9]).is_err());
+    // The failed calls left the world usable.
+    a.set_all_targets(&[0.1; 16]).expect("targets");
+    a.step();
+    assert_eq!(a.len(), 2);
+}
+
+#[test]
+fn zero_robots_per_arena_config_is_rejected() {
+    let e = Arena::new(ArenaConfig { max_robots: 0, ..ArenaConfig::default() }).unwrap_err();
+    assert!(e.to_string().contains("max_robots"));
+    let e = Arena::new(ArenaConfig { width: -1.0, ..ArenaConfig::default() }).unwrap_err();
+    assert!(e.to_string().contains("width"));
+}

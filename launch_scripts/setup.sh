@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Install everything this project needs on a fresh machine. Idempotent: when
+# all is in place it only checks, in well under a second.
+#   usage: bash launch_scripts/setup.sh
+# What it installs:
+#   third_party/mujoco/lib/libmujoco.so.3.17.0 (+ libmujoco.so symlink), taken
+#   from the PyPI wheel mujoco==3.17.0 (Debian's MuJoCo 2.2.2 is too old and
+#   mujoco-rs' auto-download needs GitHub).
+set -euo pipefail
+
+MUJOCO_VERSION=3.17.0
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+libdir="$root/third_party/mujoco/lib"
+lib="$libdir/libmujoco.so.$MUJOCO_VERSION"
+
+log() { echo "setup: $*" >&2; }
+
+install_mujoco() {
+  if [ -f "$lib" ] && [ -L "$libdir/libmujoco.so" ] && [ "$(readlink "$libdir/libmujoco.so")" = "libmujoco.so.$MUJOCO_VERSION" ]; then
+    return 0
+  fi
+  log "fetching MuJoCo $MUJOCO_VERSION from the PyPI wheel"
+  local tmp
+  tmp="$(mktemp -d)"
+  trap 'rm -rf "$tmp"' RETURN
+  python3 -m pip download --quiet --no-deps --only-binary=:all: \
+    --python-version 3.11 --platform manylinux_2_28_x86_64 \
+    "mujoco==$MUJOCO_VERSION" -d "$tmp"
+  local wheel
+  wheel="$(ls "$tmp"/mujoco-"$MUJOCO_VERSION"-*.whl | head -n 1)"
+  python3 - "$wheel" "$tmp/lib" "$MUJOCO_VERSION" <<'PY'
+import sys, zipfile, shutil, os
+wheel, out, version = sys.argv[1:]
+name = f"mujoco/libmujoco.so.{version}"
+os.makedirs(out, exist_ok=True)
+with zipfile.ZipFile(wheel) as z, z.open(name) as src, open(os.path.join(out, os.path.basename(name)), "wb") as dst:
+    shutil.copyfileobj(src, dst)
+PY
+  mkdir -p "$libdir"
+  mv "$tmp/lib/libmujoco.so.$MUJOCO_VERSION" "$lib.part"
+  mv "$lib.part" "$lib"
+  ln -sfn "libmujoco.so.$MUJOCO_VERSION" "$libdir/libmujoco.so"
+  log "MuJoCo installed in $libdir"
+}
+
+install_mujoco

@@ -1,0 +1,2 @@
+//! spatial-ee: the command-line entry point.
+fn main() {}
