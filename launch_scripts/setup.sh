@@ -6,6 +6,8 @@
 #   third_party/mujoco/lib/libmujoco.so.3.17.0 (+ libmujoco.so symlink), taken
 #   from the PyPI wheel mujoco==3.17.0 (Debian's MuJoCo 2.2.2 is too old and
 #   mujoco-rs' auto-download needs GitHub).
+#   .venv/: a Python virtual environment with the independent test peers of
+#   launch_scripts/requirements-test.txt (skipped with SETUP_SKIP_PYTHON=1).
 set -euo pipefail
 
 MUJOCO_VERSION=3.17.0
@@ -43,4 +45,22 @@ PY
   log "MuJoCo installed in $libdir"
 }
 
+install_python_peers() {
+  local req="$root/launch_scripts/requirements-test.txt"
+  local venv="$root/.venv"
+  local stamp="$venv/.requirements.sha256"
+  local want
+  want="$(sha256sum "$req" | cut -d' ' -f1)"
+  if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
+    return 0
+  fi
+  log "installing the Python test peers into .venv"
+  python3 -m venv "$venv"
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$req"
+  echo "$want" > "$stamp"
+}
+
 install_mujoco
+if [ "${SETUP_SKIP_PYTHON:-0}" != 1 ]; then
+  install_python_peers
+fi

@@ -1,2 +1,76 @@
-//! spatial-ee: the command-line entry point.
-fn main() {}
+//! `spatial-ee`: spatially embedded embodied evolution of ARIEL geckos in
+//! MuJoCo. This binary parses arguments, sets up logging and calls into the
+//! transport-free libraries; it holds no method logic of its own.
+
+mod bench;
+mod demo;
+mod model;
+
+/// Write `text` and a newline to stdout. A closed pipe (`| head`) ends the
+/// program quietly instead of panicking as `println!` would.
+pub(crate) fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        other => Ok(other?),
+    }
+}
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Spatially embedded embodied evolution of ARIEL geckos (MuJoCo, ROS 2).
+#[derive(Debug, Parser)]
+#[command(name = "spatial-ee", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Print a JSON summary of a compiled N-gecko world (bodies, joints,
+    /// actuators, robot_mass_kg); optionally save it as standalone MJCF.
+    Model {
+        /// Number of robots, placed on an even grid.
+        #[arg(long, default_value_t = 1)]
+        robots: usize,
+        /// Also write the world as an MJCF file MuJoCo's tools load as it is.
+        #[arg(long, value_name = "FILE")]
+        save_xml: Option<PathBuf>,
+    },
+    /// Short arena demo: N geckos with seeded open-loop gaits walk in the
+    /// shared periodic arena; prints what each did and how fast it ran.
+    Demo(demo::DemoArgs),
+    /// Benchmarks; each prints one JSON object on stdout.
+    Bench {
+        #[command(subcommand)]
+        which: bench::Bench,
+    },
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Model { robots, save_xml } => model::run(robots, save_xml.as_deref()),
+        Command::Demo(args) => demo::run(&args),
+        Command::Bench { which } => bench::run(&which),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

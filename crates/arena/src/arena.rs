@@ -42,6 +42,27 @@ pub struct Spawn {
     pub pose: Pose,
 }
 
+impl Spawn {
+    /// `n` robots on an even grid over the world, ids 0..n, all facing the
+    /// same way (yaw 0). Used by tools and benchmarks that need a roster
+    /// without an evolution behind it.
+    pub fn grid(n: usize, torus: &Torus) -> Vec<Spawn> {
+        let cols = (n as f64).sqrt().ceil().max(1.0) as usize;
+        let rows = n.div_ceil(cols).max(1);
+        let (dx, dy) = (torus.width() / cols as f64, torus.height() / rows as f64);
+        (0..n)
+            .map(|i| Spawn {
+                id: i as u32,
+                pose: Pose::new(
+                    ((i % cols) as f64 + 0.5) * dx,
+                    ((i / cols) as f64 + 0.5) * dy,
+                    0.0,
+                ),
+            })
+            .collect()
+    }
+}
+
 /// Names and mass of a compiled world, for `spatial-ee model`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ModelSummary {
@@ -75,7 +96,8 @@ impl Arena {
     /// An empty arena (no robots yet).
     pub fn new(config: ArenaConfig) -> Result<Self, ArenaError> {
         crate::check_mujoco_version()?;
-        let torus = Torus::new(config.width, config.height).map_err(|e| ArenaError::Config(e.to_string()))?;
+        let torus = Torus::new(config.width, config.height)
+            .map_err(|e| ArenaError::Config(e.to_string()))?;
         if config.max_robots == 0 {
             return Err(ArenaError::Config("max_robots must be at least 1".into()));
         }
@@ -233,7 +255,11 @@ impl Arena {
     }
 }
 
-fn validate_roster(config: &ArenaConfig, torus: &Torus, roster: &[Spawn]) -> Result<(), ArenaError> {
+fn validate_roster(
+    config: &ArenaConfig,
+    torus: &Torus,
+    roster: &[Spawn],
+) -> Result<(), ArenaError> {
     if roster.len() > config.max_robots {
         return Err(ArenaError::TooManyRobots {
             requested: roster.len(),
@@ -282,7 +308,13 @@ pub(crate) fn world_xml(template: &GeckoTemplate, torus: &Torus, roster: &[Spawn
         h / 2.0
     ));
     for s in roster {
-        template.write_body(&mut xml, &robot_prefix(s.id), s.pose.x, s.pose.y, s.pose.yaw);
+        template.write_body(
+            &mut xml,
+            &robot_prefix(s.id),
+            s.pose.x,
+            s.pose.y,
+            s.pose.yaw,
+        );
     }
     xml.push_str("  </worldbody>\n  <actuator>\n");
     for s in roster {
@@ -305,7 +337,10 @@ pub(crate) fn summarize(model: &MjModel, robots: usize) -> ModelSummary {
     };
     let ffi = model.ffi();
     let bodies = names(MjtObjBase::mjOBJ_BODY, ffi.nbody);
-    let robot_mass_kg = match bodies.iter().position(|b| b.ends_with(&format!("_{CORE_BODY}"))) {
+    let robot_mass_kg = match bodies
+        .iter()
+        .position(|b| b.ends_with(&format!("_{CORE_BODY}")))
+    {
         Some(core) => model.body_subtreemass()[core],
         None => crate::solo::SoloModel::robot_mass(),
     };

@@ -39,7 +39,11 @@ pub struct GeckoTemplate {
     header: String,
 }
 
-fn between<'a>(text: &'a str, begin: &str, end: &str) -> Result<(usize, &'a str, usize), ArenaError> {
+fn between<'a>(
+    text: &'a str,
+    begin: &str,
+    end: &str,
+) -> Result<(usize, &'a str, usize), ArenaError> {
     let start = text
         .find(begin)
         .ok_or_else(|| ArenaError::Template(format!("marker `{begin}` not found")))?;
@@ -47,7 +51,11 @@ fn between<'a>(text: &'a str, begin: &str, end: &str) -> Result<(usize, &'a str,
     let len = text[inner_start..]
         .find(end)
         .ok_or_else(|| ArenaError::Template(format!("marker `{end}` not found")))?;
-    Ok((start, &text[inner_start..inner_start + len], inner_start + len + end.len()))
+    Ok((
+        start,
+        &text[inner_start..inner_start + len],
+        inner_start + len + end.len(),
+    ))
 }
 
 impl GeckoTemplate {
@@ -55,7 +63,8 @@ impl GeckoTemplate {
     /// `actuators:begin/end` markers (see assets/gecko.xml).
     pub fn parse(mjcf: &str) -> Result<Self, ArenaError> {
         let (robot_start, body, _) = between(mjcf, "<!-- robot:begin -->", "<!-- robot:end -->")?;
-        let (_, actuators, _) = between(mjcf, "<!-- actuators:begin -->", "<!-- actuators:end -->")?;
+        let (_, actuators, _) =
+            between(mjcf, "<!-- actuators:begin -->", "<!-- actuators:end -->")?;
         let mujoco_tag = mjcf
             .find("<mujoco")
             .ok_or_else(|| ArenaError::Template("no <mujoco> element".into()))?;
@@ -65,8 +74,11 @@ impl GeckoTemplate {
         // Everything of the template's world except the robot: compiler,
         // option, visual settings. The floor and light are written by the
         // arena so that their size can follow the world.
-        let header = mjcf[mujoco_tag..header_end]
-            .replacen("model=\"ariel_gecko\"", "model=\"spatial_ee_arena\"", 1);
+        let header = mjcf[mujoco_tag..header_end].replacen(
+            "model=\"ariel_gecko\"",
+            "model=\"spatial_ee_arena\"",
+            1,
+        );
         let body_opening = format!("<body name=\"{CORE_BODY}\" pos=\"0 0 {SPAWN_HEIGHT}\">");
         if body.matches(&body_opening).count() != 1 {
             return Err(ArenaError::Template(format!(
@@ -102,7 +114,9 @@ impl GeckoTemplate {
 
     /// Append one robot body, named with `prefix`, at (x, y) with `yaw`.
     pub(crate) fn write_body(&self, out: &mut String, prefix: &str, x: f64, y: f64, yaw: f64) {
-        out.push_str(&format!("    <frame pos=\"{x:.17} {y:.17} 0\" euler=\"0 0 {yaw:.17}\">"));
+        out.push_str(&format!(
+            "    <frame pos=\"{x:.17} {y:.17} 0\" euler=\"0 0 {yaw:.17}\">"
+        ));
         out.push_str(&prefix_names(&self.body, prefix));
         out.push_str("    </frame>\n");
     }

@@ -61,7 +61,9 @@ impl RobotSlots {
     /// Look the robot's joints and actuators up by name, so that the qpos
     /// tree order and the actuator order cannot be confused.
     pub fn find(model: &MjModel, prefix: &str) -> Result<Self, ArenaError> {
-        let missing = |kind: &str, name: &str| ArenaError::Compile(format!("{kind} `{name}` not in the compiled world"));
+        let missing = |kind: &str, name: &str| {
+            ArenaError::Compile(format!("{kind} `{name}` not in the compiled world"))
+        };
         let qposadr = model.jnt_qposadr();
         let root = format!("{prefix}{ROOT_JOINT}");
         let root_id = model
@@ -83,7 +85,9 @@ impl RobotSlots {
                 .name_to_id(MjtObjBase::mjOBJ_ACTUATOR, &full)
                 .ok_or_else(|| missing("actuator", &full))?;
             if trnid[aid][0] as usize != jid {
-                return Err(ArenaError::Compile(format!("actuator `{full}` does not drive joint `{full}`")));
+                return Err(ArenaError::Compile(format!(
+                    "actuator `{full}` does not drive joint `{full}`"
+                )));
             }
             joint_qpos[k] = qposadr[jid] as usize;
             ctrl[k] = aid;
@@ -105,12 +109,16 @@ pub(crate) struct Sim {
 }
 
 impl Sim {
-    pub fn new(model: Arc<MjModel>, ids: impl IntoIterator<Item = u32>) -> Result<Self, ArenaError> {
+    pub fn new(
+        model: Arc<MjModel>,
+        ids: impl IntoIterator<Item = u32>,
+    ) -> Result<Self, ArenaError> {
         let slots = ids
             .into_iter()
             .map(|id| RobotSlots::find(&model, &robot_prefix(id)))
             .collect::<Result<Vec<_>, _>>()?;
-        let data = MjData::try_new(model.clone()).map_err(|e| ArenaError::Compile(e.to_string()))?;
+        let data =
+            MjData::try_new(model.clone()).map_err(|e| ArenaError::Compile(e.to_string()))?;
         Ok(Self { model, data, slots })
     }
 

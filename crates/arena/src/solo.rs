@@ -92,7 +92,9 @@ impl SoloWorld {
 
     /// Torso pose and joint angles.
     pub fn state(&self) -> RobotState {
-        self.sim.state(0).expect("a solo world always holds robot 0")
+        self.sim
+            .state(0)
+            .expect("a solo world always holds robot 0")
     }
 
     /// Advance physics by one timestep.

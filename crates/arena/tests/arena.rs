@@ -6,7 +6,11 @@ fn roster(n: u32) -> Vec<Spawn> {
     (0..n)
         .map(|i| Spawn {
             id: 100 + i,
-            pose: Pose::new(0.75 + (i % 15) as f64 * 1.6, 0.75 + (i / 15) as f64 * 1.6, 0.1 * i as f64),
+            pose: Pose::new(
+                0.75 + (i % 15) as f64 * 1.6,
+                0.75 + (i / 15) as f64 * 1.6,
+                0.1 * i as f64,
+            ),
         })
         .collect()
 }
@@ -76,7 +80,11 @@ fn pushed_across_x_25_reappears_near_0_moving_the_same_way() {
             // about the same speed: only the position was shifted.
             assert!(before.0 > 24.9, "jumped from {}", before.0);
             assert!(x < 0.01, "x after wrap {x}");
-            assert!(vx > 1.5 && (vx - before.1).abs() < 0.05, "vx {} -> {vx}", before.1);
+            assert!(
+                vx > 1.5 && (vx - before.1).abs() < 0.05,
+                "vx {} -> {vx}",
+                before.1
+            );
             crossed = true;
             break;
         }
@@ -91,9 +99,18 @@ fn pushed_across_x_25_reappears_near_0_moving_the_same_way() {
 fn wraps_on_every_side() {
     let mut a = Arena::new(ArenaConfig::default()).expect("arena");
     a.rebuild(&[
-        Spawn { id: 0, pose: Pose::new(0.02, 5.0, 0.0) },
-        Spawn { id: 1, pose: Pose::new(5.0, 0.02, 0.0) },
-        Spawn { id: 2, pose: Pose::new(5.0, 24.98, 0.0) },
+        Spawn {
+            id: 0,
+            pose: Pose::new(0.02, 5.0, 0.0),
+        },
+        Spawn {
+            id: 1,
+            pose: Pose::new(5.0, 0.02, 0.0),
+        },
+        Spawn {
+            id: 2,
+            pose: Pose::new(5.0, 24.98, 0.0),
+        },
     ])
     .expect("rebuild");
     for (i, axis, v) in [(0, 0, -2.0), (1, 1, -2.0), (2, 1, 2.0)] {
@@ -113,7 +130,16 @@ fn wraps_on_every_side() {
 fn bad_input_is_an_error_not_a_crash() {
     let mut a = Arena::new(ArenaConfig::default()).expect("arena");
     let e = a.rebuild(&roster(151)).unwrap_err();
-    assert!(matches!(e, ArenaError::TooManyRobots { requested: 151, max: 150 }), "{e}");
+    assert!(
+        matches!(
+            e,
+            ArenaError::TooManyRobots {
+                requested: 151,
+                max: 150
+            }
+        ),
+        "{e}"
+    );
     assert!(e.to_string().contains("at most 150"));
 
     for (pose, what) in [
@@ -126,7 +152,10 @@ fn bad_input_is_an_error_not_a_crash() {
         assert!(e.to_string().contains(what), "{e}");
         assert!(e.to_string().contains("robot 3"), "{e}");
     }
-    let dup = [Spawn { id: 4, pose: Pose::new(1.0, 1.0, 0.0) }; 2];
+    let dup = [Spawn {
+        id: 4,
+        pose: Pose::new(1.0, 1.0, 0.0),
+    }; 2];
     assert!(matches!(a.rebuild(&dup), Err(ArenaError::DuplicateId(4))));
 
     a.rebuild(&roster(2)).expect("rebuild");
@@ -135,8 +164,18 @@ fn bad_input_is_an_error_not_a_crash() {
     assert!(a.set_all_targets(&[0.0; 15]).is_err());
     let mut nan = [0.0; 8];
     nan[3] = f64::NAN;
-    assert!(matches!(a.set_targets(1, &nan), Err(ArenaError::NonFiniteTarget { robot: 1, joint: 3, .. })));
-    assert!(matches!(a.set_targets(2, &[0.0; 8]), Err(ArenaError::RobotIndex { index: 2, len: 2 })));
+    assert!(matches!(
+        a.set_targets(1, &nan),
+        Err(ArenaError::NonFiniteTarget {
+            robot: 1,
+            joint: 3,
+            ..
+        })
+    ));
+    assert!(matches!(
+        a.set_targets(2, &[0.0; 8]),
+        Err(ArenaError::RobotIndex { index: 2, len: 2 })
+    ));
     assert!(a.joint_angles(0, &mut [0.0; 9]).is_err());
     // The failed calls left the world usable.
     a.set_all_targets(&[0.1; 16]).expect("targets");
@@ -146,8 +185,16 @@ fn bad_input_is_an_error_not_a_crash() {
 
 #[test]
 fn zero_robots_per_arena_config_is_rejected() {
-    let e = Arena::new(ArenaConfig { max_robots: 0, ..ArenaConfig::default() }).unwrap_err();
+    let e = Arena::new(ArenaConfig {
+        max_robots: 0,
+        ..ArenaConfig::default()
+    })
+    .unwrap_err();
     assert!(e.to_string().contains("max_robots"));
-    let e = Arena::new(ArenaConfig { width: -1.0, ..ArenaConfig::default() }).unwrap_err();
+    let e = Arena::new(ArenaConfig {
+        width: -1.0,
+        ..ArenaConfig::default()
+    })
+    .unwrap_err();
     assert!(e.to_string().contains("width"));
 }

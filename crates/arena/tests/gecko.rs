@@ -28,9 +28,12 @@ fn has_eight_actuated_hinges_with_ariel_names() {
     // 23 box geoms of the robot plus the floor.
     assert_eq!(s.geoms, 24);
     let m = a.model();
-    for k in 0..N_JOINTS {
+    for (k, name) in expected.iter().enumerate() {
         let jid = m.actuator_trnid()[k][0] as usize;
-        assert_eq!(m.id_to_name(MjtObjBase::mjOBJ_JOINT, jid), Some(expected[k].as_str()));
+        assert_eq!(
+            m.id_to_name(MjtObjBase::mjOBJ_JOINT, jid),
+            Some(name.as_str())
+        );
         assert_eq!(m.jnt_type()[jid], MjtJoint::mjJNT_HINGE);
     }
 }
@@ -43,7 +46,11 @@ fn total_mass_is_2_29_kg() {
     // Every body of the robot has mass: nothing was lost on the way through XML.
     let m = a.model();
     for b in 1..m.ffi().nbody as usize {
-        assert!(m.body_mass()[b] > 0.0, "body {:?} is massless", m.id_to_name(MjtObjBase::mjOBJ_BODY, b));
+        assert!(
+            m.body_mass()[b] > 0.0,
+            "body {:?} is massless",
+            m.id_to_name(MjtObjBase::mjOBJ_BODY, b)
+        );
     }
 }
 
@@ -64,21 +71,34 @@ fn anchors_and_axes_match_the_compiled_ariel_gecko() {
     let m = a.model();
     let d = a.data();
     let mut data = MjData::new(m.clone());
-    data.copy_state_from_data(d, MjtState::mjSTATE_INTEGRATION as u32).expect("copy");
+    data.copy_state_from_data(d, MjtState::mjSTATE_INTEGRATION as u32)
+        .expect("copy");
     data.forward();
-    let core = m.name_to_id(MjtObjBase::mjOBJ_BODY, "r0_core").expect("core");
+    let core = m
+        .name_to_id(MjtObjBase::mjOBJ_BODY, "r0_core")
+        .expect("core");
     let origin = data.xpos()[core];
     for (k, (anchor, axis)) in table.iter().enumerate() {
         let jid = m.actuator_trnid()[k][0] as usize;
         let xa = data.xanchor()[jid];
         let xx = data.xaxis()[jid];
         for i in 0..3 {
-            assert!((xa[i] - origin[i] - anchor[i]).abs() < 1e-6, "{} anchor {xa:?}", JOINT_NAMES[k]);
-            assert!((xx[i] - axis[i]).abs() < 1e-3, "{} axis {xx:?}", JOINT_NAMES[k]);
+            assert!(
+                (xa[i] - origin[i] - anchor[i]).abs() < 1e-6,
+                "{} anchor {xa:?}",
+                JOINT_NAMES[k]
+            );
+            assert!(
+                (xx[i] - axis[i]).abs() < 1e-3,
+                "{} axis {xx:?}",
+                JOINT_NAMES[k]
+            );
         }
     }
     // The core box is centred at (0, 0.10, 0) in the core frame.
-    let core_geom = m.name_to_id(MjtObjBase::mjOBJ_GEOM, "r0_core").expect("core geom");
+    let core_geom = m
+        .name_to_id(MjtObjBase::mjOBJ_GEOM, "r0_core")
+        .expect("core geom");
     let g = data.geom_xpos()[core_geom];
     assert!((g[1] - origin[1] - 0.10).abs() < 1e-9 && (g[0] - origin[0]).abs() < 1e-9);
     // At spawn the lowest point sits 0.01 m above the floor (boxes are axis
@@ -114,7 +134,12 @@ fn joint_i_and_actuator_i_are_the_same_joint() {
         assert_eq!(moved, Some(k), "driving {} moved {q:?}", JOINT_NAMES[k]);
         // kp = 1 is a weak servo (the neck and spine drag half the body over
         // the floor), so only a clear move toward the target is asked.
-        assert!(q[k] * target.signum() > 0.03, "{} reached only {}", JOINT_NAMES[k], q[k]);
+        assert!(
+            q[k] * target.signum() > 0.03,
+            "{} reached only {}",
+            JOINT_NAMES[k],
+            q[k]
+        );
     }
 }
 
@@ -128,11 +153,16 @@ fn stands_on_the_plane_after_one_second_without_actuation() {
     // Resting on its core and bricks: core origin 0.10 m above the floor
     // (minus contact penetration), not sunk, not flying, not toppled.
     assert!(s.z > 0.08 && s.z < 0.115, "core height {}", s.z);
-    assert!((s.x - 12.0).abs() < 0.05 && (s.y - 12.0).abs() < 0.05, "{s:?}");
+    assert!(
+        (s.x - 12.0).abs() < 0.05 && (s.y - 12.0).abs() < 0.05,
+        "{s:?}"
+    );
     assert!((s.yaw - 0.7).abs() < 0.05, "yaw {}", s.yaw);
     let d = a.data();
     let m = a.model();
-    let core = m.name_to_id(MjtObjBase::mjOBJ_BODY, "r0_core").expect("core");
+    let core = m
+        .name_to_id(MjtObjBase::mjOBJ_BODY, "r0_core")
+        .expect("core");
     let zz = d.xmat()[core][8];
     assert!(zz > 0.99, "core tilted: z axis . world z = {zz}");
     for v in d.qvel() {

@@ -71,10 +71,7 @@ impl Torus {
     /// Zero when `p` is inside. Used to move a robot's free joint across the
     /// seam without touching its velocity.
     pub fn wrap_shift(&self, p: Vec2) -> Vec2 {
-        [
-            shift_into(p[0], self.width),
-            shift_into(p[1], self.height),
-        ]
+        [shift_into(p[0], self.width), shift_into(p[1], self.height)]
     }
 
     /// `p` mapped into [0, W) x [0, H).
@@ -104,7 +101,11 @@ impl Torus {
     pub fn direction(&self, from: Vec2, to: Vec2) -> Vec2 {
         let d = self.displacement(from, to);
         let n = d[0].hypot(d[1]);
-        if n > 0.0 { [d[0] / n, d[1] / n] } else { [0.0, 0.0] }
+        if n > 0.0 {
+            [d[0] / n, d[1] / n]
+        } else {
+            [0.0, 0.0]
+        }
     }
 }
 

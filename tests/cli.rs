@@ -1,0 +1,167 @@
+//! End-to-end checks of the `spatial-ee` binary: model, demo, bench arena.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_spatial-ee"))
+}
+
+fn run_ok(args: &[&str]) -> String {
+    let out = bin().args(args).output().expect("spawn spatial-ee");
+    assert!(
+        out.status.success(),
+        "spatial-ee {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("utf-8 stdout")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("spatial-ee-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp dir");
+    dir.join(name)
+}
+
+#[test]
+fn model_prints_names_and_mass() {
+    let v: serde_json::Value =
+        serde_json::from_str(&run_ok(&["model", "--robots", "3"])).expect("json");
+    let names = |k: &str| -> Vec<String> {
+        v[k].as_array()
+            .unwrap_or_else(|| panic!("{k} is not a list: {v}"))
+            .iter()
+            .map(|x| x.as_str().expect("name").to_string())
+            .collect()
+    };
+    let actuators = names("actuators");
+    assert_eq!(actuators.len(), 24);
+    assert_eq!(actuators[0], "r0_neck");
+    assert_eq!(actuators[23], "r2_br_leg");
+    assert_eq!(
+        names("joints").len(),
+        27,
+        "8 hinges + 1 free joint per robot"
+    );
+    let bodies = names("bodies");
+    assert_eq!(bodies[0], "world");
+    assert!(bodies.contains(&"r2_core".to_string()));
+    let mass = v["robot_mass_kg"].as_f64().expect("robot_mass_kg");
+    assert!((mass - 2.29).abs() <= 0.02, "{mass}");
+}
+
+#[test]
+fn model_zero_robots_still_reports_the_robot_mass() {
+    let v: serde_json::Value =
+        serde_json::from_str(&run_ok(&["model", "--robots", "0"])).expect("json");
+    assert_eq!(v["actuators"].as_array().map(Vec::len), Some(0));
+    assert!((v["robot_mass_kg"].as_f64().expect("mass") - 2.29).abs() <= 0.02);
+}
+
+#[test]
+fn saved_xml_loads_and_steps_in_mujoco_and_its_python_bindings() {
+    let path = tmp("world.xml");
+    run_ok(&[
+        "model",
+        "--robots",
+        "4",
+        "--save-xml",
+        path.to_str().expect("utf-8 path"),
+    ]);
+    // MuJoCo itself (through the Rust bindings) from the file alone.
+    let model = mujoco_rs::prelude::MjModel::from_xml(&path).expect("MuJoCo loads the saved world");
+    assert_eq!(model.ffi().nu, 32);
+    let mut data = mujoco_rs::prelude::MjData::new(&model);
+    for _ in 0..200 {
+        data.step();
+    }
+    assert!(data.qpos().iter().all(|q| q.is_finite()));
+    // MuJoCo's own Python bindings, installed by launch_scripts/setup.sh.
+    let python = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
+    assert!(
+        python.exists(),
+        "{} missing: run `bash launch_scripts/setup.sh`",
+        python.display()
+    );
+    let script = "import sys, mujoco\n\
+        m = mujoco.MjModel.from_xml_path(sys.argv[1])\n\
+        d = mujoco.MjData(m)\n\
+        [mujoco.mj_step(m, d) for _ in range(200)]\n\
+        print(mujoco.__version__, m.nu, m.nbody, round(float(d.time), 3))\n";
+    let out = Command::new(&python)
+        .args(["-c", script, path.to_str().expect("utf-8 path")])
+        .output()
+        .expect("run python");
+    assert!(
+        out.status.success(),
+        "python: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).trim(),
+        "3.17.0 32 61 0.4"
+    );
+}
+
+#[test]
+fn too_many_robots_is_a_clear_error() {
+    let out = bin()
+        .args(["model", "--robots", "151"])
+        .output()
+        .expect("spawn");
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("151 robots requested, the arena holds at most 150"),
+        "{err}"
+    );
+}
+
+#[test]
+fn demo_runs_and_reports() {
+    let out = run_ok(&["demo", "--robots", "3", "--seconds", "0.5", "--seed", "4"]);
+    assert!(out.contains("3 robots, 0.5 simulated s"), "{out}");
+    assert!(out.contains("mean net displacement"), "{out}");
+    // Same seed, same numbers (the wall-clock line aside).
+    let again = run_ok(&["demo", "--robots", "3", "--seconds", "0.5", "--seed", "4"]);
+    let table = |s: &str| {
+        s.lines()
+            .filter(|l| !l.contains("wall s"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(table(&out), table(&again));
+    let bad = bin()
+        .args(["demo", "--seconds=-1"])
+        .output()
+        .expect("spawn");
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--seconds must be a positive number"));
+}
+
+#[test]
+fn bench_arena_prints_one_json_object_with_the_ratio() {
+    let out = run_ok(&[
+        "bench",
+        "arena",
+        "--robots",
+        "2",
+        "--steps",
+        "80",
+        "--rebuilds",
+        "3",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
+    for key in [
+        "ratio",
+        "bare_mj_step_steps_per_s",
+        "arena_steps_per_s",
+        "rss_growth_mib",
+    ] {
+        assert!(
+            v[key].as_f64().is_some_and(f64::is_finite),
+            "{key} missing in {v}"
+        );
+    }
+    assert!(v["ratio"].as_f64().expect("ratio") > 0.0);
+}
