@@ -115,8 +115,10 @@ fn shift_into(x: f64, len: f64) -> f64 {
         return 0.0;
     }
     let shift = -(x / len).floor() * len;
-    // Rounding can leave x + shift == len exactly (x a tiny negative number).
-    if x + shift >= len { shift - len } else { shift }
+    // Rounding can leave x + shift == len exactly (x a tiny negative number,
+    // whose true image len - |x| is not representable): land on 0 instead,
+    // the same point of the torus.
+    if x + shift >= len { -x } else { shift }
 }
 
 /// `d` reduced to the representative of smallest magnitude modulo `len`.

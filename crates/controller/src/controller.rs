@@ -1,0 +1,196 @@
+//! The decoded two-layer controller with CPG inputs.
+
+use std::f64::consts::FRAC_PI_2;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::ControllerError;
+use crate::substrate::EXTRA_INPUTS;
+
+/// Joint target limit, rad: outputs are clipped to [-pi/2, pi/2], the
+/// gecko servos' control range.
+pub const JOINT_LIMIT: f64 = FRAC_PI_2;
+/// Output gain: outputs = `OUTPUT_GAIN` * (W_ho . hidden) before clipping.
+pub const OUTPUT_GAIN: f64 = 0.5;
+
+/// A decoded controller: hidden = tanh(W_ih . inputs), outputs = 0.5 *
+/// (W_ho . hidden) clipped to [-pi/2, pi/2]. No neuron biases beyond the
+/// bias input.
+///
+/// Holds its input, hidden and output buffers, so [`Controller::step`]
+/// allocates nothing. Stateless between steps apart from the NaN counter:
+/// the output depends only on the step's arguments.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Controller {
+    w_ih: DMatrix<f64>,
+    w_ho: DMatrix<f64>,
+    cpg_omega: f64,
+    inputs: DVector<f64>,
+    hidden: DVector<f64>,
+    outputs: DVector<f64>,
+    nan_inputs: u64,
+}
+
+impl Controller {
+    /// A controller from explicit weights: `w_ih` is h x (n + 7), `w_ho`
+    /// n x h, n >= 1, all weights finite; `cpg_omega` in rad/s.
+    pub fn from_weights(
+        w_ih: DMatrix<f64>,
+        w_ho: DMatrix<f64>,
+        cpg_omega: f64,
+    ) -> Result<Controller, ControllerError> {
+        let n = w_ho.nrows();
+        if n == 0 || w_ih.ncols() != n + EXTRA_INPUTS || w_ih.nrows() != w_ho.ncols() {
+            return Err(ControllerError::Shape {
+                ih_rows: w_ih.nrows(),
+                ih_cols: w_ih.ncols(),
+                ho_rows: w_ho.nrows(),
+                ho_cols: w_ho.ncols(),
+            });
+        }
+        for (matrix, m) in [("W_ih", &w_ih), ("W_ho", &w_ho)] {
+            for col in 0..m.ncols() {
+                for row in 0..m.nrows() {
+                    let value = m[(row, col)];
+                    if !value.is_finite() {
+                        return Err(ControllerError::NonFiniteWeight {
+                            matrix,
+                            row,
+                            col,
+                            value,
+                        });
+                    }
+                }
+            }
+        }
+        if !cpg_omega.is_finite() {
+            return Err(ControllerError::CpgOmega { value: cpg_omega });
+        }
+        Ok(Controller {
+            inputs: DVector::zeros(w_ih.ncols()),
+            hidden: DVector::zeros(w_ih.nrows()),
+            outputs: DVector::zeros(n),
+            w_ih,
+            w_ho,
+            cpg_omega,
+            nan_inputs: 0,
+        })
+    }
+
+    /// One control step: writes the n joint position targets (rad) into
+    /// `out`.
+    ///
+    /// `joint_angles` (rad, actuator order) must hold n values and `out` n
+    /// slots, else an error is returned and `out` is untouched. `t` is
+    /// simulation time in seconds, `direction` the movement-bias vector.
+    /// Inputs are [joint angles, sin wt, cos wt, sin 2wt, cos 2wt, dir x,
+    /// dir y, 1]; any non-finite input value is replaced by 0 and counted
+    /// in [`Controller::nan_inputs`]. Outputs are always finite and in
+    /// [-pi/2, pi/2].
+    pub fn step(
+        &mut self,
+        joint_angles: &[f64],
+        t: f64,
+        direction: [f64; 2],
+        out: &mut [f64],
+    ) -> Result<(), ControllerError> {
+        let n = self.outputs.len();
+        if joint_angles.len() != n {
+            return Err(ControllerError::JointAngles {
+                expected: n,
+                found: joint_angles.len(),
+            });
+        }
+        if out.len() != n {
+            return Err(ControllerError::Outputs {
+                expected: n,
+                found: out.len(),
+            });
+        }
+        let wt = self.cpg_omega * t;
+        let extra = [
+            wt.sin(),
+            wt.cos(),
+            (2.0 * wt).sin(),
+            (2.0 * wt).cos(),
+            direction[0],
+            direction[1],
+            1.0,
+        ];
+        for (slot, &value) in self
+            .inputs
+            .iter_mut()
+            .zip(joint_angles.iter().chain(extra.iter()))
+        {
+            *slot = if value.is_finite() {
+                value
+            } else {
+                self.nan_inputs += 1;
+                0.0
+            };
+        }
+        self.hidden.gemv(1.0, &self.w_ih, &self.inputs, 0.0);
+        self.hidden.apply(|h| *h = h.tanh());
+        self.outputs
+            .gemv(OUTPUT_GAIN, &self.w_ho, &self.hidden, 0.0);
+        for (o, &v) in out.iter_mut().zip(self.outputs.iter()) {
+            // NaN only if huge finite inputs overflowed into inf - inf.
+            *o = if v.is_nan() {
+                0.0
+            } else {
+                v.clamp(-JOINT_LIMIT, JOINT_LIMIT)
+            };
+        }
+        Ok(())
+    }
+
+    /// Number of joints n (outputs).
+    pub fn n_joints(&self) -> usize {
+        self.outputs.len()
+    }
+
+    /// Number of inputs, n + 7.
+    pub fn n_inputs(&self) -> usize {
+        self.inputs.len()
+    }
+
+    /// Number of hidden units.
+    pub fn n_hidden(&self) -> usize {
+        self.hidden.len()
+    }
+
+    /// Input -> hidden weights, hidden x inputs.
+    pub fn w_ih(&self) -> &DMatrix<f64> {
+        &self.w_ih
+    }
+
+    /// Hidden -> output weights, outputs x hidden.
+    pub fn w_ho(&self) -> &DMatrix<f64> {
+        &self.w_ho
+    }
+
+    /// CPG base angular frequency, rad/s.
+    pub fn cpg_omega(&self) -> f64 {
+        self.cpg_omega
+    }
+
+    /// Number of nonzero weights over both matrices.
+    pub fn nonzero_weights(&self) -> usize {
+        self.w_ih
+            .iter()
+            .chain(self.w_ho.iter())
+            .filter(|w| **w != 0.0)
+            .count()
+    }
+
+    /// Whether every weight is zero (all pruned): such a controller
+    /// always outputs 0, so the robot holds its joints at rest.
+    pub fn is_all_zero(&self) -> bool {
+        self.nonzero_weights() == 0
+    }
+
+    /// How many non-finite input values have been replaced by 0 so far.
+    pub fn nan_inputs(&self) -> u64 {
+        self.nan_inputs
+    }
+}

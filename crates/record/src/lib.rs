@@ -1,0 +1,1 @@
+//! Run records (placeholder while the crate is written).
