@@ -6,7 +6,11 @@ use std::time::Instant;
 
 use anyhow::Context;
 use arena::{Arena, ArenaConfig, N_JOINTS, Spawn};
+use controller::{Controller, SubstrateConfig};
 use mujoco_rs::prelude::*;
+use neat::{Genome, InnovationTracker, VariationConfig};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde_json::json;
 
 /// Which benchmark.
@@ -25,6 +29,22 @@ pub enum Bench {
         #[arg(long, default_value_t = 200)]
         rebuilds: usize,
     },
+    /// Controller step and genome decode cost, and the controller's cost
+    /// relative to physics per robot-step in the same world.
+    Controller {
+        /// Robots in the physics world, and controllers in the ratio arm.
+        #[arg(long, default_value_t = 30)]
+        robots: usize,
+        /// Steps per arm (split over interleaved rounds).
+        #[arg(long, default_value_t = 2000)]
+        steps: usize,
+        /// Random genomes decoded for the decode cost.
+        #[arg(long, default_value_t = 200)]
+        genomes: usize,
+        /// Seed of the random genomes.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
 }
 
 pub fn run(which: &Bench) -> anyhow::Result<()> {
@@ -34,6 +54,15 @@ pub fn run(which: &Bench) -> anyhow::Result<()> {
             steps,
             rebuilds,
         } => bench_arena(robots, steps, rebuilds),
+        Bench::Controller {
+            robots,
+            steps,
+            genomes,
+            seed,
+        } => {
+            let out = measure_controller(robots, steps, genomes, seed)?;
+            crate::emit(&serde_json::to_string_pretty(&out)?)
+        }
     }
 }
 
@@ -146,4 +175,180 @@ fn bench_arena(robots: usize, steps: usize, rebuilds: usize) -> anyhow::Result<(
     });
     crate::emit(&serde_json::to_string_pretty(&out)?)?;
     Ok(())
+}
+
+/// Controllers of the second controller arm: the "per 100 robots" figure.
+const MANY_CONTROLLERS: usize = 100;
+
+/// The `bench controller` measurements as one JSON object.
+///
+/// Four arms. decode: `Substrate::decode` over `genomes` random genomes.
+/// physics: `Arena::step` (mj_step + periodic wrap) on a `robots`-robot
+/// `Spawn::grid` world, each call timed on its own; after each step every
+/// robot's joint angles are logged (untimed). controller: `Controller::step`
+/// of `robots` decoded random genomes over the angles logged in the same
+/// round. controller_100: the same with 100 controllers (robot i % robots
+/// feeds controller i). The physics, controller and controller_100 arms run
+/// one after another in each of `rounds` rounds; between rounds the physics
+/// takes the controllers' last targets, so the robots move as they would.
+fn measure_controller(
+    robots: usize,
+    steps: usize,
+    genomes: usize,
+    seed: u64,
+) -> anyhow::Result<serde_json::Value> {
+    anyhow::ensure!(robots > 0, "--robots must be at least 1");
+    anyhow::ensure!(steps > 0, "--steps must be at least 1");
+    anyhow::ensure!(genomes > 0, "--genomes must be at least 1");
+    let substrate = SubstrateConfig::default().validate()?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut tracker = InnovationTracker::new();
+    let variation = VariationConfig::default();
+    let pool: Vec<Genome> = (0..genomes.max(robots).max(MANY_CONTROLLERS))
+        .map(|_| Genome::random(&variation, &mut tracker, &mut rng))
+        .collect();
+
+    // Decode arm: a few passes over the batch, so one pass's noise is not
+    // the answer.
+    let passes = 5;
+    let mut decoded = 0usize;
+    let mut nonzero = 0usize;
+    let t = Instant::now();
+    for _ in 0..passes {
+        for g in &pool[..genomes] {
+            let c = std::hint::black_box(substrate.decode(std::hint::black_box(g)));
+            nonzero += c.nonzero_weights();
+            decoded += 1;
+        }
+    }
+    let decode_us = t.elapsed().as_secs_f64() * 1e6 / decoded as f64;
+
+    let mut few: Vec<Controller> = pool[..robots].iter().map(|g| substrate.decode(g)).collect();
+    let mut many: Vec<Controller> = pool[..MANY_CONTROLLERS]
+        .iter()
+        .map(|g| substrate.decode(g))
+        .collect();
+
+    let mut arena = Arena::new(ArenaConfig {
+        max_robots: robots.max(150),
+        ..ArenaConfig::default()
+    })?;
+    arena.rebuild(&Spawn::grid(robots, arena.torus()))?;
+
+    let rounds = 8;
+    let per_round = steps.div_ceil(rounds).max(1);
+    let mut angle_log = vec![0.0; per_round * robots * N_JOINTS];
+    let mut time_log = vec![0.0; per_round];
+    let mut targets = vec![0.0; robots * N_JOINTS];
+    let mut out_few = vec![0.0; robots * N_JOINTS];
+    let mut out_many = vec![0.0; MANY_CONTROLLERS * N_JOINTS];
+    // Some unit vector: its value does not change the cost.
+    let direction = [0.6, 0.8];
+    let (mut physics_s, mut few_s, mut many_s) = (0.0, 0.0, 0.0);
+    let mut done = 0usize;
+    let mut sink = 0.0;
+    // Warm-up round (caches, first contacts), not counted.
+    for round in 0..=rounds {
+        arena.set_all_targets(&targets)?;
+        let mut round_physics = 0.0;
+        for s in 0..per_round {
+            let t = Instant::now();
+            arena.step();
+            round_physics += t.elapsed().as_secs_f64();
+            time_log[s] = arena.time();
+            let row = &mut angle_log[s * robots * N_JOINTS..(s + 1) * robots * N_JOINTS];
+            for (i, angles) in row.chunks_exact_mut(N_JOINTS).enumerate() {
+                arena.joint_angles(i, angles)?;
+            }
+        }
+
+        let t = Instant::now();
+        for (s, &time) in time_log.iter().enumerate() {
+            let row = &angle_log[s * robots * N_JOINTS..(s + 1) * robots * N_JOINTS];
+            for ((c, angles), out) in few
+                .iter_mut()
+                .zip(row.chunks_exact(N_JOINTS))
+                .zip(out_few.chunks_exact_mut(N_JOINTS))
+            {
+                c.step(angles, time, direction, out)?;
+            }
+            std::hint::black_box(&mut out_few);
+        }
+        let round_few = t.elapsed().as_secs_f64();
+
+        let t = Instant::now();
+        for (s, &time) in time_log.iter().enumerate() {
+            let row = &angle_log[s * robots * N_JOINTS..(s + 1) * robots * N_JOINTS];
+            for (i, (c, out)) in many
+                .iter_mut()
+                .zip(out_many.chunks_exact_mut(N_JOINTS))
+                .enumerate()
+            {
+                let r = i % robots;
+                c.step(&row[r * N_JOINTS..(r + 1) * N_JOINTS], time, direction, out)?;
+            }
+            std::hint::black_box(&mut out_many);
+        }
+        let round_many = t.elapsed().as_secs_f64();
+
+        targets.copy_from_slice(&out_few);
+        sink += out_few.iter().sum::<f64>() + out_many[0];
+        if round > 0 {
+            physics_s += round_physics;
+            few_s += round_few;
+            many_s += round_many;
+            done += per_round;
+        }
+    }
+    let robot_steps = (done * robots) as f64;
+    let physics_ns = physics_s * 1e9 / robot_steps;
+    let controller_ns = few_s * 1e9 / robot_steps;
+    let ratio = controller_ns / physics_ns;
+    let moved = (0..robots)
+        .map(|i| arena.pose(i).map(|p| p.xy()))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(json!({
+        "bench": "controller",
+        "robots": robots,
+        "rounds": rounds,
+        "steps_per_arm": done,
+        "arms": {
+            "decode": format!("Substrate::decode of {genomes} random genomes (ChaCha8 seed {seed}), {passes} passes"),
+            "physics": format!("arena::Arena::step (mj_step + periodic wrap) on a {robots}-robot Spawn::grid world, each call timed"),
+            "controller": format!("Controller::step of {robots} decoded random genomes on the joint angles the physics arm logged in the same round"),
+            "controller_100": format!("Controller::step of {MANY_CONTROLLERS} decoded random genomes on the same logged angles"),
+        },
+        "controller_ns_per_robot_step": controller_ns,
+        "controller_us_per_step_100_robots": many_s * 1e6 / done as f64,
+        "decode_us_per_genome": decode_us,
+        "decoded_nonzero_weights_mean": nonzero as f64 / decoded as f64,
+        "physics_ns_per_robot_step": physics_ns,
+        "ratio_to_physics": ratio,
+        "ratio_goal": "< 0.01",
+        "ratio_meets_goal": ratio < 0.01,
+        "checksum": sink.is_finite() && moved.iter().all(|p| p[0].is_finite() && p[1].is_finite()),
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn controller_bench_reports_every_figure() {
+        let out = measure_controller(2, 16, 3, 7).unwrap();
+        for key in [
+            "controller_ns_per_robot_step",
+            "controller_us_per_step_100_robots",
+            "decode_us_per_genome",
+            "physics_ns_per_robot_step",
+            "ratio_to_physics",
+        ] {
+            let v = out[key].as_f64().unwrap_or(f64::NAN);
+            assert!(v.is_finite() && v > 0.0, "{key} = {v}");
+        }
+        assert_eq!(out["steps_per_arm"], 16);
+        assert_eq!(out["checksum"], true);
+        assert!(measure_controller(0, 16, 3, 7).is_err());
+    }
 }

@@ -13,10 +13,12 @@
 //! caller decides how often to call [`Controller::step`]).
 
 mod controller;
+mod direction;
 mod error;
 mod substrate;
 
 pub use controller::{Controller, JOINT_LIMIT, OUTPUT_GAIN};
+pub use direction::{DirectionFrame, direction_input};
 pub use error::{ControllerError, SubstrateError};
 pub use substrate::{
     EXTRA_INPUTS, HIDDEN_Y, INPUT_Y, OUTPUT_Y, Substrate, SubstrateConfig, layer_x,

@@ -1,0 +1,592 @@
+//! The typed configuration tree. Units: metres, seconds, radians.
+
+use serde::{Deserialize, Serialize};
+
+pub use controller::{DirectionFrame, SubstrateConfig};
+pub use evaluation::{EvalConfig, FitnessKind};
+pub use neat::VariationConfig;
+
+use crate::load::ConfigError;
+
+/// One experiment: everything a run needs besides the seed override.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExperimentConfig {
+    /// Free-form name, copied into the records.
+    pub name: String,
+    /// Seed of every random choice of the run (ChaCha8 streams).
+    pub seed: u64,
+    /// Generations G of the spatial loop.
+    pub generations: u32,
+    /// Threads for the isolated evaluations; 0 = every core.
+    pub threads: usize,
+    /// The periodic world.
+    pub world: WorldConfig,
+    /// Population sizes and the termination bounds.
+    pub population: PopulationConfig,
+    /// Isolated fitness evaluation at birth (SPEC section 6).
+    pub evaluation: EvalConfig,
+    /// The HyperNEAT substrate of every controller (SPEC section 4).
+    pub substrate: SubstrateConfig,
+    /// NEAT variation of offspring (SPEC section 3).
+    pub variation: VariationConfig,
+    /// The shared mating window (SPEC section 7.2 and 5).
+    pub window: WindowConfig,
+    /// Parent selection (SPEC section 7.3).
+    pub pairing: PairingConfig,
+    /// Mating zones (SPEC section 7.3).
+    pub zones: ZonesConfig,
+    /// Reproduction (SPEC section 7.4).
+    pub reproduction: ReproductionConfig,
+    /// Energy bookkeeping (SPEC section 7.5).
+    pub energy: EnergyConfig,
+    /// Death selection (SPEC section 7.6).
+    pub death: DeathConfig,
+    /// Optional panmictic incubation before the spatial loop.
+    pub incubation: IncubationConfig,
+    /// What the run writes besides the mandatory records.
+    pub records: RecordsConfig,
+}
+
+impl Default for ExperimentConfig {
+    fn default() -> Self {
+        Self {
+            name: "spatial".into(),
+            seed: 1,
+            generations: 100,
+            threads: 0,
+            world: WorldConfig::default(),
+            population: PopulationConfig::default(),
+            evaluation: EvalConfig::default(),
+            substrate: SubstrateConfig::default(),
+            variation: VariationConfig::default(),
+            window: WindowConfig::default(),
+            pairing: PairingConfig::default(),
+            zones: ZonesConfig::default(),
+            reproduction: ReproductionConfig::default(),
+            energy: EnergyConfig::default(),
+            death: DeathConfig::default(),
+            incubation: IncubationConfig::default(),
+            records: RecordsConfig::default(),
+        }
+    }
+}
+
+/// The periodic plane.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WorldConfig {
+    /// Width W along x, m.
+    pub width: f64,
+    /// Height H along y, m.
+    pub height: f64,
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        Self {
+            width: 25.0,
+            height: 25.0,
+        }
+    }
+}
+
+/// Population sizes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PopulationConfig {
+    /// Robots at generation 0; also the N that fitness and age death keep.
+    pub initial: usize,
+    /// Extinction: the run stops when fewer than this many robots live.
+    pub min: usize,
+    /// Explosion: the run stops when more than this many robots live.
+    pub max: usize,
+}
+
+impl Default for PopulationConfig {
+    fn default() -> Self {
+        Self {
+            initial: 30,
+            min: 2,
+            max: 100,
+        }
+    }
+}
+
+/// The direction inputs during the mating window (SPEC section 5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Bias {
+    /// Toward the nearest other robot.
+    NearestNeighbor,
+    /// Toward the nearest mating-zone centre.
+    NearestZone,
+    /// Toward the zone assigned to the individual.
+    AssignedZone,
+    /// (0, 0).
+    None,
+}
+
+/// The shared mating window.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WindowConfig {
+    /// Length of the window, s.
+    pub duration_s: f64,
+    /// Movement bias given on the 2 direction inputs.
+    pub bias: Bias,
+    /// Frame of the direction vector: `heading` (the robot's own frame,
+    /// default) or `world`.
+    pub frame: DirectionFrame,
+    /// Controllers step every `decimation` physics steps (targets held).
+    pub decimation: u32,
+    /// Trajectory samples recorded every this many seconds.
+    pub trajectory_interval_s: f64,
+}
+
+impl Default for WindowConfig {
+    fn default() -> Self {
+        Self {
+            duration_s: 60.0,
+            bias: Bias::None,
+            frame: DirectionFrame::Heading,
+            decimation: 1,
+            trajectory_interval_s: 1.0,
+        }
+    }
+}
+
+/// Parent selection method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PairingMethod {
+    /// Nearest unpaired neighbour within the pairing radius.
+    Proximity,
+    /// Shuffle and pair sequentially (spatially neutral control).
+    Random,
+    /// Only robots inside a zone may mate; proximity pairing per zone.
+    Zones,
+}
+
+/// Parent selection.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PairingConfig {
+    /// How pairs form.
+    pub method: PairingMethod,
+    /// Pairing radius r_pair, m (proximity and zones).
+    pub radius: f64,
+}
+
+impl Default for PairingConfig {
+    fn default() -> Self {
+        Self {
+            method: PairingMethod::Proximity,
+            radius: 10.0,
+        }
+    }
+}
+
+/// When zones move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Relocation {
+    /// Never.
+    Static,
+    /// Every zone moves to a uniform random position every `interval`
+    /// generations.
+    Interval,
+    /// A zone moves right after a mating happened inside it.
+    Event,
+}
+
+/// Mating zones.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ZonesConfig {
+    /// Number of zones (0: no zones).
+    pub count: usize,
+    /// Zone radius r_zone, m.
+    pub radius: f64,
+    /// Least periodic distance between two zone centres, m.
+    pub min_distance: f64,
+    /// Relocation rule.
+    pub relocation: Relocation,
+    /// Generations between relocations (`interval` only).
+    pub interval: u32,
+}
+
+impl Default for ZonesConfig {
+    fn default() -> Self {
+        Self {
+            count: 0,
+            radius: 2.0,
+            min_distance: 4.0,
+            relocation: Relocation::Static,
+            interval: 10,
+        }
+    }
+}
+
+/// Reproduction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReproductionConfig {
+    /// Offspring of each pair.
+    pub offspring_per_pair: usize,
+    /// Offspring spawn uniformly within this distance of a parent, m.
+    pub spawn_radius: f64,
+}
+
+impl Default for ReproductionConfig {
+    fn default() -> Self {
+        Self {
+            offspring_per_pair: 2,
+            spawn_radius: 3.0,
+        }
+    }
+}
+
+/// Energy: E(t+1) = E(t) - depletion - mating_cost * matings(t).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnergyConfig {
+    /// Whether energy is tracked (required by `death.method: energy`).
+    pub enabled: bool,
+    /// Energy E0 of a newborn.
+    pub initial: f64,
+    /// Paid by every robot each generation.
+    pub depletion: f64,
+    /// Paid by each parent per mating; a negative value restores energy.
+    pub mating_cost: f64,
+}
+
+impl Default for EnergyConfig {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            initial: 100.0,
+            depletion: 5.0,
+            mating_cost: 25.0,
+        }
+    }
+}
+
+/// Death selection method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DeathMethod {
+    /// Keep the best `population.initial` by fitness.
+    Fitness,
+    /// Keep the youngest `population.initial`.
+    Age,
+    /// P(death) = min(age / age_max, 1).
+    ProbabilisticAge,
+    /// Die when E <= 0.
+    Energy,
+    /// P(death) = p_base + p_max (1 - exp(-rho / rho_c)).
+    Density,
+    /// Parents that reproduced are removed.
+    ParentsDie,
+}
+
+/// Density-dependent death parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DensityConfig {
+    /// Kernel width sigma of rho_i = sum_j exp(-d_ij^2 / (2 sigma^2)), m.
+    pub sigma: f64,
+    /// Baseline death probability.
+    pub p_base: f64,
+    /// Extra death probability at high density.
+    pub p_max: f64,
+    /// Critical density rho_c.
+    pub rho_c: f64,
+}
+
+impl Default for DensityConfig {
+    fn default() -> Self {
+        Self {
+            sigma: 3.0,
+            p_base: 0.01,
+            p_max: 0.1,
+            rho_c: 5.0,
+        }
+    }
+}
+
+/// Death selection.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DeathConfig {
+    /// The rule.
+    pub method: DeathMethod,
+    /// age_max of probabilistic age death, generations.
+    pub age_max: f64,
+    /// Density death parameters.
+    pub density: DensityConfig,
+}
+
+impl Default for DeathConfig {
+    fn default() -> Self {
+        Self {
+            method: DeathMethod::Fitness,
+            age_max: 10.0,
+            density: DensityConfig::default(),
+        }
+    }
+}
+
+/// Panmictic incubation on directional fitness.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IncubationConfig {
+    /// Whether to incubate.
+    pub enabled: bool,
+    /// Generations g_incubation.
+    pub generations: u32,
+    /// Tournament size k.
+    pub tournament: usize,
+    /// Best individuals copied unchanged each generation.
+    pub elitism: usize,
+}
+
+impl Default for IncubationConfig {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            generations: 20,
+            tournament: 3,
+            elitism: 2,
+        }
+    }
+}
+
+/// Optional records.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RecordsConfig {
+    /// Write downsampled mating-window trajectories.
+    pub trajectories: bool,
+    /// Write a top-down SVG of the arena every generation.
+    pub pictures: bool,
+}
+
+impl Default for RecordsConfig {
+    fn default() -> Self {
+        Self {
+            trajectories: true,
+            pictures: false,
+        }
+    }
+}
+
+/// Most robots one arena holds.
+pub const MAX_ROBOTS: usize = 150;
+
+fn check(
+    ok: bool,
+    key: &str,
+    allowed: &str,
+    value: impl std::fmt::Display,
+) -> Result<(), ConfigError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError::Invalid {
+            key: key.to_string(),
+            value: value.to_string(),
+            allowed: allowed.to_string(),
+        })
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<(), ConfigError> {
+    check(v.is_finite() && v > 0.0, key, "a finite number > 0", v)
+}
+
+fn non_negative(key: &str, v: f64) -> Result<(), ConfigError> {
+    check(v.is_finite() && v >= 0.0, key, "a finite number >= 0", v)
+}
+
+fn probability(key: &str, v: f64) -> Result<(), ConfigError> {
+    check((0.0..=1.0).contains(&v), key, "a probability in [0, 1]", v)
+}
+
+impl ExperimentConfig {
+    /// Check every value and the settings that depend on each other. The
+    /// error names the key, the value and what is allowed.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check(
+            self.generations >= 1,
+            "generations",
+            "an integer >= 1",
+            self.generations,
+        )?;
+        positive("world.width", self.world.width)?;
+        positive("world.height", self.world.height)?;
+        let p = &self.population;
+        check(
+            (1..=MAX_ROBOTS).contains(&p.initial),
+            "population.initial",
+            &format!("an integer in [1, {MAX_ROBOTS}]"),
+            p.initial,
+        )?;
+        check(
+            p.max <= MAX_ROBOTS && p.max >= p.initial,
+            "population.max",
+            &format!(
+                "an integer in [population.initial = {}, {MAX_ROBOTS}]",
+                p.initial
+            ),
+            p.max,
+        )?;
+        check(
+            p.min <= p.initial,
+            "population.min",
+            &format!("an integer in [0, population.initial = {}]", p.initial),
+            p.min,
+        )?;
+        self.evaluation
+            .validate()
+            .map_err(|e| ConfigError::Section("evaluation".into(), e.to_string()))?;
+        self.substrate
+            .validate()
+            .map_err(|e| ConfigError::Section("substrate".into(), e.to_string()))?;
+        check(
+            self.substrate.n_joints == arena_joints(),
+            "substrate.n_joints",
+            "8 (the gecko has 8 actuated hinges)",
+            self.substrate.n_joints,
+        )?;
+        self.variation
+            .validate()
+            .map_err(|e| ConfigError::Section("variation".into(), e.to_string()))?;
+
+        let w = &self.window;
+        positive("window.duration_s", w.duration_s)?;
+        check(
+            w.decimation >= 1,
+            "window.decimation",
+            "an integer >= 1",
+            w.decimation,
+        )?;
+        positive("window.trajectory_interval_s", w.trajectory_interval_s)?;
+
+        positive("pairing.radius", self.pairing.radius)?;
+        let z = &self.zones;
+        positive("zones.radius", z.radius)?;
+        non_negative("zones.min_distance", z.min_distance)?;
+        check(
+            z.count <= 1000,
+            "zones.count",
+            "an integer in [0, 1000]",
+            z.count,
+        )?;
+        let half_diag = 0.5 * self.world.width.hypot(self.world.height);
+        check(
+            z.min_distance <= half_diag,
+            "zones.min_distance",
+            &format!("at most half the world diagonal, {half_diag:.2} m"),
+            z.min_distance,
+        )?;
+        // Each zone excludes a disc of radius min_distance / 2 from the
+        // others: they must fit in the world with room to spare.
+        let area = self.world.width * self.world.height;
+        let needed = z.count as f64 * std::f64::consts::PI * (z.min_distance / 2.0).powi(2);
+        check(
+            needed <= 0.5 * area,
+            "zones.min_distance",
+            &format!(
+                "small enough for {} zones to fit (their exclusion discs cover at most half the world)",
+                z.count
+            ),
+            z.min_distance,
+        )?;
+        if z.relocation == Relocation::Interval {
+            check(
+                z.interval >= 1,
+                "zones.interval",
+                "an integer >= 1",
+                z.interval,
+            )?;
+        }
+        let needs_zones = self.pairing.method == PairingMethod::Zones
+            || matches!(w.bias, Bias::NearestZone | Bias::AssignedZone);
+        check(
+            !needs_zones || z.count >= 1,
+            "zones.count",
+            "an integer >= 1 when pairing.method is zones or window.bias is nearest_zone/assigned_zone",
+            z.count,
+        )?;
+
+        let r = &self.reproduction;
+        check(
+            r.offspring_per_pair >= 1 && r.offspring_per_pair <= 16,
+            "reproduction.offspring_per_pair",
+            "an integer in [1, 16]",
+            r.offspring_per_pair,
+        )?;
+        non_negative("reproduction.spawn_radius", r.spawn_radius)?;
+
+        let e = &self.energy;
+        positive("energy.initial", e.initial)?;
+        non_negative("energy.depletion", e.depletion)?;
+        check(
+            e.mating_cost.is_finite(),
+            "energy.mating_cost",
+            "a finite number",
+            e.mating_cost,
+        )?;
+
+        let d = &self.death;
+        match d.method {
+            DeathMethod::ProbabilisticAge => positive("death.age_max", d.age_max)?,
+            DeathMethod::Energy => check(
+                e.enabled,
+                "energy.enabled",
+                "true when death.method is energy",
+                e.enabled,
+            )?,
+            DeathMethod::Density => {
+                positive("death.density.sigma", d.density.sigma)?;
+                probability("death.density.p_base", d.density.p_base)?;
+                probability("death.density.p_max", d.density.p_max)?;
+                positive("death.density.rho_c", d.density.rho_c)?;
+            }
+            _ => {}
+        }
+        let i = &self.incubation;
+        if i.enabled {
+            check(
+                i.generations >= 1,
+                "incubation.generations",
+                "an integer >= 1",
+                i.generations,
+            )?;
+            check(
+                (1..=p.initial).contains(&i.tournament),
+                "incubation.tournament",
+                &format!("an integer in [1, population.initial = {}]", p.initial),
+                i.tournament,
+            )?;
+            check(
+                i.elitism < p.initial,
+                "incubation.elitism",
+                &format!("an integer in [0, population.initial = {})", p.initial),
+                i.elitism,
+            )?;
+        }
+        check(
+            self.threads <= 256,
+            "threads",
+            "an integer in [0, 256] (0 = every core)",
+            self.threads,
+        )?;
+        Ok(())
+    }
+}
+
+fn arena_joints() -> usize {
+    8
+}

@@ -1,0 +1,239 @@
+//! Reading, checking and overriding configs.
+
+use std::path::Path;
+
+use serde_yaml::{Mapping, Value};
+
+use crate::experiment::ExperimentConfig;
+
+/// What is wrong with a config.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("reading config {path}: {source}")]
+    Read {
+        /// File path.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// Not YAML at all.
+    #[error("{origin}: not valid YAML: {message}")]
+    Syntax {
+        /// File name or `--set`.
+        origin: String,
+        /// The parser's message (with line and column).
+        message: String,
+    },
+    /// A key that no setting has.
+    #[error("{origin}: unknown key `{path}`{suggestion}; valid keys{under}: {valid}")]
+    UnknownKey {
+        /// File name or `--set`.
+        origin: String,
+        /// Full dotted path of the unknown key.
+        path: String,
+        /// ", did you mean `...`?" or empty.
+        suggestion: String,
+        /// " under `section`" or empty at the top level.
+        under: String,
+        /// The keys allowed at that place.
+        valid: String,
+    },
+    /// A value of the wrong type or an unknown choice.
+    #[error("{origin}: `{path}`: {message}")]
+    Value {
+        /// File name or `--set`.
+        origin: String,
+        /// Full dotted path of the key.
+        path: String,
+        /// What serde expected.
+        message: String,
+    },
+    /// A value outside its allowed range.
+    #[error("`{key}` = {value} is not allowed: must be {allowed}")]
+    Invalid {
+        /// Full dotted path of the key.
+        key: String,
+        /// The rejected value.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// A section's own validation failed.
+    #[error("`{0}`: {1}")]
+    Section(String, String),
+    /// A malformed `--set` argument.
+    #[error("--set {arg}: {message}")]
+    Override {
+        /// The argument as given.
+        arg: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// The key tree of the defaults: every valid key at every place.
+fn defaults_tree() -> Value {
+    serde_yaml::to_value(ExperimentConfig::default())
+        .expect("the default config serializes to YAML")
+}
+
+fn key_name(k: &Value) -> String {
+    match k {
+        Value::String(s) => s.clone(),
+        other => serde_yaml::to_string(other)
+            .unwrap_or_default()
+            .trim()
+            .to_string(),
+    }
+}
+
+/// Reject keys the schema does not have, naming the nearest valid one.
+fn check_keys(
+    origin: &str,
+    user: &Mapping,
+    schema: &Mapping,
+    prefix: &str,
+) -> Result<(), ConfigError> {
+    for (k, v) in user {
+        let name = key_name(k);
+        let path = if prefix.is_empty() {
+            name.clone()
+        } else {
+            format!("{prefix}.{name}")
+        };
+        match schema.get(k) {
+            Some(Value::Mapping(sub_schema)) => {
+                if let Value::Mapping(sub_user) = v {
+                    check_keys(origin, sub_user, sub_schema, &path)?;
+                }
+            }
+            Some(_) => {}
+            None => {
+                let valid: Vec<String> = schema.keys().map(key_name).collect();
+                let nearest = valid
+                    .iter()
+                    .map(|c| (strsim::damerau_levenshtein(&name, c), c))
+                    .min()
+                    .filter(|(d, c)| *d <= 3.max(c.len() / 3))
+                    .map(|(_, c)| c.clone());
+                let suggestion = match nearest {
+                    Some(c) if prefix.is_empty() => format!(", did you mean `{c}`?"),
+                    Some(c) => format!(", did you mean `{prefix}.{c}`?"),
+                    None => String::new(),
+                };
+                return Err(ConfigError::UnknownKey {
+                    origin: origin.to_string(),
+                    path,
+                    suggestion,
+                    under: if prefix.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" under `{prefix}`")
+                    },
+                    valid: valid.join(", "),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn parse_yaml(origin: &str, text: &str) -> Result<Value, ConfigError> {
+    let v: Value = serde_yaml::from_str(text).map_err(|e| ConfigError::Syntax {
+        origin: origin.to_string(),
+        message: e.to_string(),
+    })?;
+    Ok(match v {
+        Value::Null => Value::Mapping(Mapping::new()),
+        v => v,
+    })
+}
+
+/// Type the tree, then validate it.
+fn typed(origin: &str, tree: Value) -> Result<ExperimentConfig, ConfigError> {
+    let Value::Mapping(user) = &tree else {
+        return Err(ConfigError::Value {
+            origin: origin.to_string(),
+            path: ".".into(),
+            message: "the config must be a mapping of keys to values".into(),
+        });
+    };
+    let Value::Mapping(schema) = defaults_tree() else {
+        unreachable!("ExperimentConfig serializes to a mapping")
+    };
+    check_keys(origin, user, &schema, "")?;
+    let config: ExperimentConfig =
+        serde_path_to_error::deserialize(tree).map_err(|e| ConfigError::Value {
+            origin: origin.to_string(),
+            path: e.path().to_string(),
+            message: e.inner().to_string(),
+        })?;
+    config.validate()?;
+    Ok(config)
+}
+
+/// Parse and validate a config from YAML text, after applying `overrides`
+/// (`key.path=value`, the value in YAML syntax). `origin` names the source
+/// in messages.
+pub fn from_yaml(
+    origin: &str,
+    text: &str,
+    overrides: &[String],
+) -> Result<ExperimentConfig, ConfigError> {
+    let mut tree = parse_yaml(origin, text)?;
+    for o in overrides {
+        apply_override(&mut tree, o)?;
+    }
+    typed(origin, tree)
+}
+
+/// Read, parse and validate a config file, with overrides.
+pub fn load_file(path: &Path, overrides: &[String]) -> Result<ExperimentConfig, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        path: path.display().to_string(),
+        source,
+    })?;
+    from_yaml(&path.display().to_string(), &text, overrides)
+}
+
+/// Apply one `key.path=value` override to a YAML tree. Missing sections are
+/// created; whether the key exists is checked with the rest of the config.
+pub fn apply_override(tree: &mut Value, arg: &str) -> Result<(), ConfigError> {
+    let bad = |message: &str| ConfigError::Override {
+        arg: arg.to_string(),
+        message: message.to_string(),
+    };
+    let (path, raw) = arg
+        .split_once('=')
+        .ok_or_else(|| bad("expected key.path=value"))?;
+    let keys: Vec<&str> = path.trim().split('.').collect();
+    if keys.iter().any(|k| k.is_empty()) {
+        return Err(bad("empty key in the path"));
+    }
+    let value: Value = if raw.trim().is_empty() {
+        return Err(bad("empty value"));
+    } else {
+        serde_yaml::from_str(raw).map_err(|e| bad(&format!("value is not YAML: {e}")))?
+    };
+    let mut node = tree;
+    for (i, key) in keys.iter().enumerate() {
+        let Value::Mapping(map) = node else {
+            return Err(bad(&format!("`{}` is not a section", keys[..i].join("."))));
+        };
+        let k = Value::String((*key).to_string());
+        if i + 1 == keys.len() {
+            map.insert(k, value);
+            return Ok(());
+        }
+        node = map
+            .entry(k)
+            .or_insert_with(|| Value::Mapping(Mapping::new()));
+    }
+    unreachable!("the loop returns at the last key")
+}
+
+/// The fully resolved config as YAML (every key, defaults filled in).
+pub fn to_yaml(config: &ExperimentConfig) -> String {
+    serde_yaml::to_string(config).expect("the config serializes to YAML")
+}

@@ -1,0 +1,687 @@
+//! The engine: state, ports and the generation loop of SPEC section 7.
+
+use config::{ExperimentConfig, PairingMethod, Relocation};
+use neat::{Genome, InnovationTracker};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use world::{Torus, Vec2};
+
+use crate::death::{Mortal, select_deaths};
+use crate::pairing::{Pair, pair_proximity, pair_random, pair_zones};
+use crate::stats::{GenerationStats, dispersion, summary, zone_occupancy};
+use crate::zones::{place_zones, relocate_zone};
+
+/// One individual of the population.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Individual {
+    /// Unique id within the run.
+    pub id: u64,
+    /// Its CPPN.
+    pub genome: Genome,
+    /// Isolated fitness, computed once at birth.
+    pub fitness: f64,
+    /// Generation of birth (0: the initial population).
+    pub birth_generation: u32,
+    /// Ids of the parents (none for the initial population).
+    pub parents: Option<[u64; 2]>,
+    /// Generations lived.
+    pub age: u32,
+    /// Energy (E0 at birth; only changes when energy is enabled).
+    pub energy: f64,
+    /// Position on the plane, m: the spawn point of a newborn, else where
+    /// the last mating window left it.
+    pub position: Vec2,
+    /// Yaw, rad.
+    pub yaw: f64,
+    /// Assigned mating zone (assigned-zone bias), if any.
+    pub zone: Option<usize>,
+}
+
+/// Why a genome is evaluated: the spatial fitness at birth, or the
+/// directional fitness of the incubation EA.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EvalPurpose {
+    /// Fitness at birth, with the configured fitness kind.
+    Birth,
+    /// Incubation: directional fitness.
+    Incubation,
+}
+
+/// Port: isolated fitness of a batch of genomes, in order.
+pub trait Evaluate {
+    /// Fitness of each genome, in the order given.
+    fn evaluate(
+        &mut self,
+        genomes: &[&Genome],
+        purpose: EvalPurpose,
+    ) -> Result<Vec<f64>, EngineError>;
+}
+
+/// One robot of a mating window.
+#[derive(Debug, Clone, Copy)]
+pub struct WindowRobot<'a> {
+    /// Individual id.
+    pub id: u64,
+    /// Its genome.
+    pub genome: &'a Genome,
+    /// Where it starts, m.
+    pub position: Vec2,
+    /// Start yaw, rad.
+    pub yaw: f64,
+    /// Its assigned zone index, if any.
+    pub zone: Option<usize>,
+}
+
+/// A mating window to run.
+#[derive(Debug, Clone)]
+pub struct WindowSpec<'a> {
+    /// Generation number.
+    pub generation: u32,
+    /// Every live robot.
+    pub robots: Vec<WindowRobot<'a>>,
+    /// Zone centres during the window.
+    pub zones: &'a [Vec2],
+}
+
+/// Where the robots of a window ended, in the order of the spec.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct WindowOutcome {
+    /// Final (x, y) of each robot, inside the world box.
+    pub positions: Vec<Vec2>,
+    /// Final yaw of each robot.
+    pub yaws: Vec<f64>,
+    /// Downsampled trajectory of each robot (may be empty).
+    pub trajectories: Vec<Vec<Vec2>>,
+}
+
+/// Port: run a mating window.
+pub trait MatingWindow {
+    /// Let the robots walk together and report where they ended.
+    fn run(&mut self, spec: &WindowSpec<'_>) -> Result<WindowOutcome, EngineError>;
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// All generations ran.
+    Completed,
+    /// Population fell below the minimum.
+    Extinct,
+    /// Population rose above the maximum.
+    Exploded,
+}
+
+/// Errors of the engine and its ports.
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    /// A port returned the wrong number of results.
+    #[error("{port} returned {got} results for {expected} robots")]
+    PortLength {
+        /// Which port.
+        port: &'static str,
+        /// Robots asked about.
+        expected: usize,
+        /// Results given.
+        got: usize,
+    },
+    /// A port failed.
+    #[error("{0}")]
+    Port(String),
+    /// The run already ended.
+    #[error("the run already ended ({0:?})")]
+    Finished(Outcome),
+    /// A checkpoint that does not fit the config.
+    #[error("checkpoint does not match the config: {0}")]
+    Checkpoint(String),
+}
+
+/// Everything the engine carries from one generation to the next; serde
+/// round-trips it exactly, so a run resumed from it continues identically.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EngineState {
+    /// Last finished generation (0: initial population ready).
+    pub generation: u32,
+    /// Live individuals.
+    pub population: Vec<Individual>,
+    /// Zone centres.
+    pub zones: Vec<Vec2>,
+    /// Innovation numbers of this run.
+    pub tracker: InnovationTracker,
+    /// The run's random stream.
+    pub rng: ChaCha8Rng,
+    /// Next individual id.
+    pub next_id: u64,
+    /// Set once the run ended.
+    pub outcome: Option<Outcome>,
+}
+
+/// One generation's result, for the records.
+#[derive(Debug, Clone)]
+pub struct GenerationReport {
+    /// The statistics row.
+    pub stats: GenerationStats,
+    /// Newborns (with genomes and fitness).
+    pub births: Vec<Individual>,
+    /// Ids of the individuals that died.
+    pub deaths: Vec<u64>,
+    /// Matings: (id a, id b, distance m, zone).
+    pub matings: Vec<(u64, u64, f64, Option<usize>)>,
+    /// Trajectories of the window: (id, points).
+    pub trajectories: Vec<(u64, Vec<Vec2>)>,
+    /// Zones after relocation, and which moved.
+    pub zones: Vec<Vec2>,
+    /// Indices of the zones that moved this generation.
+    pub moved_zones: Vec<usize>,
+    /// Set when the run ended with this generation.
+    pub outcome: Option<Outcome>,
+}
+
+/// One incubation generation's numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct IncubationReport {
+    /// Incubation generation (1-based).
+    pub generation: u32,
+    /// Best directional fitness.
+    pub best: f64,
+    /// Mean directional fitness.
+    pub mean: f64,
+}
+
+/// The spatial evolution engine.
+#[derive(Debug)]
+pub struct Engine {
+    config: ExperimentConfig,
+    torus: Torus,
+    state: EngineState,
+}
+
+impl Engine {
+    /// A new run: the initial population (after incubation when enabled)
+    /// with its fitness. Returns the incubation reports too (empty without).
+    pub fn new(
+        config: ExperimentConfig,
+        eval: &mut impl Evaluate,
+    ) -> Result<(Self, Vec<IncubationReport>), EngineError> {
+        let torus = Torus::new(config.world.width, config.world.height)
+            .map_err(|e| EngineError::Checkpoint(e.to_string()))?;
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+        let mut tracker = InnovationTracker::new();
+        let n = config.population.initial;
+        let zones = place_zones(
+            &torus,
+            config.zones.count,
+            config.zones.min_distance,
+            &mut rng,
+        );
+        let mut genomes: Vec<Genome> = (0..n)
+            .map(|_| Genome::random(&config.variation, &mut tracker, &mut rng))
+            .collect();
+        let mut reports = Vec::new();
+        if config.incubation.enabled {
+            genomes = incubate(&config, genomes, &mut tracker, &mut rng, eval, &mut reports)?;
+        }
+        let refs: Vec<&Genome> = genomes.iter().collect();
+        let fitness = checked(eval.evaluate(&refs, EvalPurpose::Birth)?, n, "evaluate")?;
+        let mut population = Vec::with_capacity(n);
+        for (i, (genome, fitness)) in genomes.into_iter().zip(fitness).enumerate() {
+            let position = [
+                rng.random_range(0.0..torus.width()),
+                rng.random_range(0.0..torus.height()),
+            ];
+            let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+            let zone = (!zones.is_empty()).then(|| rng.random_range(0..zones.len()));
+            population.push(Individual {
+                id: i as u64,
+                genome,
+                fitness,
+                birth_generation: 0,
+                parents: None,
+                age: 0,
+                energy: config.energy.initial,
+                position,
+                yaw,
+                zone,
+            });
+        }
+        let state = EngineState {
+            generation: 0,
+            population,
+            zones,
+            tracker,
+            rng,
+            next_id: n as u64,
+            outcome: None,
+        };
+        Ok((
+            Self {
+                config,
+                torus,
+                state,
+            },
+            reports,
+        ))
+    }
+
+    /// Continue a run from its checkpointed state.
+    pub fn from_state(config: ExperimentConfig, state: EngineState) -> Result<Self, EngineError> {
+        let torus = Torus::new(config.world.width, config.world.height)
+            .map_err(|e| EngineError::Checkpoint(e.to_string()))?;
+        if state.zones.len() != config.zones.count {
+            return Err(EngineError::Checkpoint(format!(
+                "{} zones in the checkpoint, zones.count = {}",
+                state.zones.len(),
+                config.zones.count
+            )));
+        }
+        Ok(Self {
+            config,
+            torus,
+            state,
+        })
+    }
+
+    /// The state to checkpoint.
+    pub fn state(&self) -> &EngineState {
+        &self.state
+    }
+
+    /// The config of the run.
+    pub fn config(&self) -> &ExperimentConfig {
+        &self.config
+    }
+
+    /// Statistics of the current population, as a generation-0 row.
+    pub fn initial_stats(&self) -> GenerationStats {
+        let positions: Vec<Vec2> = self.state.population.iter().map(|i| i.position).collect();
+        self.stats(0, 0, 0, &[], &positions)
+    }
+
+    /// Set once the run ended.
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.state.outcome
+    }
+
+    /// Run one generation: mating window, parent selection, zone
+    /// relocation, reproduction (with fitness at birth), energy, death
+    /// selection, termination.
+    pub fn step(
+        &mut self,
+        eval: &mut impl Evaluate,
+        window: &mut impl MatingWindow,
+    ) -> Result<GenerationReport, EngineError> {
+        if let Some(o) = self.state.outcome {
+            return Err(EngineError::Finished(o));
+        }
+        let cfg = self.config.clone();
+        let torus = self.torus;
+        let generation = self.state.generation + 1;
+
+        // 2. Mating window.
+        let outcome = {
+            let spec = WindowSpec {
+                generation,
+                robots: self
+                    .state
+                    .population
+                    .iter()
+                    .map(|i| WindowRobot {
+                        id: i.id,
+                        genome: &i.genome,
+                        position: i.position,
+                        yaw: i.yaw,
+                        zone: i.zone,
+                    })
+                    .collect(),
+                zones: &self.state.zones,
+            };
+            window.run(&spec)?
+        };
+        let n = self.state.population.len();
+        if outcome.positions.len() != n || outcome.yaws.len() != n {
+            return Err(EngineError::PortLength {
+                port: "mating window",
+                expected: n,
+                got: outcome.positions.len().min(outcome.yaws.len()),
+            });
+        }
+        for (ind, (&p, &yaw)) in self
+            .state
+            .population
+            .iter_mut()
+            .zip(outcome.positions.iter().zip(&outcome.yaws))
+        {
+            ind.position = torus.wrap(p);
+            ind.yaw = yaw;
+        }
+        let positions: Vec<Vec2> = self.state.population.iter().map(|i| i.position).collect();
+        let occupancy = zone_occupancy(&torus, &positions, &self.state.zones, cfg.zones.radius);
+        let trajectories: Vec<(u64, Vec<Vec2>)> = self
+            .state
+            .population
+            .iter()
+            .zip(outcome.trajectories)
+            .map(|(i, t)| (i.id, t))
+            .collect();
+
+        // 3. Parent selection on the end positions.
+        let rng = &mut self.state.rng;
+        let pairs: Vec<Pair> = match cfg.pairing.method {
+            PairingMethod::Proximity => {
+                let all: Vec<usize> = (0..n).collect();
+                pair_proximity(
+                    &torus,
+                    &positions,
+                    &all,
+                    cfg.pairing.radius,
+                    &mut vec![false; n],
+                    rng,
+                )
+            }
+            PairingMethod::Random => pair_random(&torus, &positions, rng),
+            PairingMethod::Zones => pair_zones(
+                &torus,
+                &positions,
+                &self.state.zones,
+                cfg.zones.radius,
+                cfg.pairing.radius,
+                rng,
+            ),
+        };
+
+        // Zone relocation: event-driven zones move right after a mating in
+        // them; interval zones all move every `interval` generations.
+        let mut moved_zones: Vec<usize> = match cfg.zones.relocation {
+            Relocation::Static => Vec::new(),
+            Relocation::Event => pairs.iter().filter_map(|p| p.zone).collect(),
+            Relocation::Interval => {
+                if generation.is_multiple_of(cfg.zones.interval.max(1)) {
+                    (0..self.state.zones.len()).collect()
+                } else {
+                    Vec::new()
+                }
+            }
+        };
+        moved_zones.sort_unstable();
+        moved_zones.dedup();
+        for &k in &moved_zones {
+            relocate_zone(
+                &torus,
+                &mut self.state.zones,
+                k,
+                cfg.zones.min_distance,
+                rng,
+            );
+        }
+
+        // 4. Reproduction.
+        let mut births = Vec::new();
+        let mut is_parent = vec![false; n];
+        let mut matings_of = vec![0usize; n];
+        for p in &pairs {
+            is_parent[p.a] = true;
+            is_parent[p.b] = true;
+            matings_of[p.a] += 1;
+            matings_of[p.b] += 1;
+            let (a, b) = (&self.state.population[p.a], &self.state.population[p.b]);
+            for k in 0..cfg.reproduction.offspring_per_pair {
+                let genome = neat::vary(
+                    &a.genome,
+                    a.fitness,
+                    &b.genome,
+                    b.fitness,
+                    &cfg.variation,
+                    &mut self.state.tracker,
+                    rng,
+                );
+                let near = if k % 2 == 0 { a.position } else { b.position };
+                let r = cfg.reproduction.spawn_radius * rng.random::<f64>().sqrt();
+                let theta = rng.random_range(0.0..std::f64::consts::TAU);
+                let position = torus.wrap([near[0] + r * theta.cos(), near[1] + r * theta.sin()]);
+                let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+                let zone = (!self.state.zones.is_empty())
+                    .then(|| rng.random_range(0..self.state.zones.len()));
+                births.push(Individual {
+                    id: self.state.next_id,
+                    genome,
+                    fitness: f64::NAN,
+                    birth_generation: generation,
+                    parents: Some([a.id, b.id]),
+                    age: 0,
+                    energy: cfg.energy.initial,
+                    position,
+                    yaw,
+                    zone,
+                });
+                self.state.next_id += 1;
+            }
+        }
+        // Fitness at birth, once.
+        if !births.is_empty() {
+            let refs: Vec<&Genome> = births.iter().map(|b| &b.genome).collect();
+            let fitness = checked(
+                eval.evaluate(&refs, EvalPurpose::Birth)?,
+                births.len(),
+                "evaluate",
+            )?;
+            for (b, f) in births.iter_mut().zip(fitness) {
+                b.fitness = f;
+            }
+        }
+
+        // 5. Energy and ageing of those who lived through the window.
+        for (i, ind) in self.state.population.iter_mut().enumerate() {
+            ind.age += 1;
+            if cfg.energy.enabled {
+                ind.energy -= cfg.energy.depletion + cfg.energy.mating_cost * matings_of[i] as f64;
+            }
+        }
+
+        // 6. Death selection over the old population and the newborns.
+        let rng = &mut self.state.rng;
+        let mut everyone = std::mem::take(&mut self.state.population);
+        everyone.extend(births.iter().cloned());
+        let mortals: Vec<Mortal> = everyone
+            .iter()
+            .enumerate()
+            .map(|(i, ind)| Mortal {
+                id: ind.id,
+                fitness: ind.fitness,
+                age: ind.age,
+                energy: ind.energy,
+                position: ind.position,
+                parent: i < n && is_parent[i],
+            })
+            .collect();
+        let dead = select_deaths(&cfg.death, &torus, &mortals, cfg.population.initial, rng);
+        let mut dead_mask = vec![false; everyone.len()];
+        for &d in &dead {
+            dead_mask[d] = true;
+        }
+        let deaths: Vec<u64> = dead.iter().map(|&d| everyone[d].id).collect();
+        self.state.population = everyone
+            .into_iter()
+            .zip(dead_mask)
+            .filter(|(_, d)| !d)
+            .map(|(i, _)| i)
+            .collect();
+        self.state.generation = generation;
+
+        // 7. Termination.
+        let size = self.state.population.len();
+        let outcome = if size < cfg.population.min {
+            Some(Outcome::Extinct)
+        } else if size > cfg.population.max {
+            Some(Outcome::Exploded)
+        } else if generation >= cfg.generations {
+            Some(Outcome::Completed)
+        } else {
+            None
+        };
+        self.state.outcome = outcome;
+
+        let mut stats = self.stats(generation, births.len(), deaths.len(), &pairs, &positions);
+        stats.zone_occupancy = occupancy;
+        let ids: Vec<u64> = mortals.iter().map(|m| m.id).collect();
+        Ok(GenerationReport {
+            stats,
+            matings: pairs
+                .iter()
+                .map(|p| (ids[p.a], ids[p.b], p.distance, p.zone))
+                .collect(),
+            births,
+            deaths,
+            trajectories,
+            zones: self.state.zones.clone(),
+            moved_zones,
+            outcome,
+        })
+    }
+
+    fn stats(
+        &self,
+        generation: u32,
+        births: usize,
+        deaths: usize,
+        pairs: &[Pair],
+        window_end: &[Vec2],
+    ) -> GenerationStats {
+        let pop = &self.state.population;
+        let fitness: Vec<f64> = pop
+            .iter()
+            .map(|i| i.fitness)
+            .filter(|f| f.is_finite())
+            .collect();
+        let (fitness_min, fitness_mean, fitness_max, fitness_std) = summary(&fitness);
+        let (energy_min, energy_mean, energy_max) = if self.config.energy.enabled {
+            let e: Vec<f64> = pop.iter().map(|i| i.energy).collect();
+            let (min, mean, max, _) = summary(&e);
+            (min, mean, max)
+        } else {
+            (f64::NAN, f64::NAN, f64::NAN)
+        };
+        let positions: Vec<Vec2> = pop.iter().map(|i| i.position).collect();
+        GenerationStats {
+            generation,
+            population: pop.len(),
+            births,
+            deaths,
+            matings: pairs.len(),
+            mean_pair_distance: if pairs.is_empty() {
+                f64::NAN
+            } else {
+                pairs.iter().map(|p| p.distance).sum::<f64>() / pairs.len() as f64
+            },
+            fitness_min,
+            fitness_mean,
+            fitness_max,
+            fitness_std,
+            energy_mean,
+            energy_min,
+            energy_max,
+            dispersion: dispersion(&self.torus, &positions),
+            zone_occupancy: zone_occupancy(
+                &self.torus,
+                window_end,
+                &self.state.zones,
+                self.config.zones.radius,
+            ),
+        }
+    }
+}
+
+fn checked(v: Vec<f64>, expected: usize, port: &'static str) -> Result<Vec<f64>, EngineError> {
+    if v.len() == expected {
+        Ok(v)
+    } else {
+        Err(EngineError::PortLength {
+            port,
+            expected,
+            got: v.len(),
+        })
+    }
+}
+
+/// The panmictic incubation EA: tournament selection (k), elitism, variation,
+/// on directional fitness. Returns the final population, best first.
+fn incubate(
+    config: &ExperimentConfig,
+    mut genomes: Vec<Genome>,
+    tracker: &mut InnovationTracker,
+    rng: &mut ChaCha8Rng,
+    eval: &mut impl Evaluate,
+    reports: &mut Vec<IncubationReport>,
+) -> Result<Vec<Genome>, EngineError> {
+    let inc = &config.incubation;
+    let n = genomes.len();
+    let refs: Vec<&Genome> = genomes.iter().collect();
+    let mut fitness = checked(
+        eval.evaluate(&refs, EvalPurpose::Incubation)?,
+        n,
+        "evaluate",
+    )?;
+    for g in 1..=inc.generations {
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| rank(fitness[b], fitness[a]).then(a.cmp(&b)));
+        let elites: Vec<usize> = order.iter().copied().take(inc.elitism.min(n)).collect();
+        let mut next: Vec<Genome> = elites.iter().map(|&i| genomes[i].clone()).collect();
+        let mut next_fitness: Vec<f64> = elites.iter().map(|&i| fitness[i]).collect();
+        let mut children = Vec::new();
+        while next.len() + children.len() < n {
+            let a = tournament(&fitness, inc.tournament, rng);
+            let b = tournament(&fitness, inc.tournament, rng);
+            children.push(neat::vary(
+                &genomes[a],
+                fitness[a],
+                &genomes[b],
+                fitness[b],
+                &config.variation,
+                tracker,
+                rng,
+            ));
+        }
+        let refs: Vec<&Genome> = children.iter().collect();
+        let child_fitness = checked(
+            eval.evaluate(&refs, EvalPurpose::Incubation)?,
+            children.len(),
+            "evaluate",
+        )?;
+        next.extend(children);
+        next_fitness.extend(child_fitness);
+        genomes = next;
+        fitness = next_fitness;
+        let finite: Vec<f64> = fitness.iter().copied().filter(|f| f.is_finite()).collect();
+        let (_, mean, best, _) = summary(&finite);
+        reports.push(IncubationReport {
+            generation: g,
+            best,
+            mean,
+        });
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| rank(fitness[b], fitness[a]).then(a.cmp(&b)));
+    Ok(order.into_iter().map(|i| genomes[i].clone()).collect())
+}
+
+/// Ordering of fitness values with NaN lowest.
+fn rank(a: f64, b: f64) -> std::cmp::Ordering {
+    match (a.is_nan(), b.is_nan()) {
+        (true, true) => std::cmp::Ordering::Equal,
+        (true, false) => std::cmp::Ordering::Less,
+        (false, true) => std::cmp::Ordering::Greater,
+        _ => a.total_cmp(&b),
+    }
+}
+
+/// Index of the fittest of `k` uniform draws (with replacement).
+fn tournament(fitness: &[f64], k: usize, rng: &mut impl Rng) -> usize {
+    let mut best = rng.random_range(0..fitness.len());
+    for _ in 1..k.max(1) {
+        let c = rng.random_range(0..fitness.len());
+        if rank(fitness[c], fitness[best]) == std::cmp::Ordering::Greater {
+            best = c;
+        }
+    }
+    best
+}

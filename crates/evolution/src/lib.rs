@@ -1,0 +1,30 @@
+//! The method of SPEC section 7 as a transport-free library: the spatial
+//! generation loop and every operator in it (parent selection, mating zones
+//! and their relocation, reproduction, energy, the six death selections,
+//! termination) plus the optional panmictic incubation.
+//!
+//! The engine never touches physics or DDS. It drives two ports: an
+//! [`Evaluate`] that returns the isolated fitness of genomes, and a
+//! [`MatingWindow`] that lets a roster of robots walk together and reports
+//! where each ended. The in-process runner implements them with MuJoCo
+//! directly; the ROS 2 evolution manager implements them over DDS; unit
+//! tests implement them with fakes. Every random choice comes from one
+//! ChaCha8 stream seeded by the config and kept in the checkpointable
+//! [`EngineState`].
+
+mod bias;
+mod death;
+mod engine;
+mod pairing;
+mod stats;
+mod zones;
+
+pub use bias::bias_vector;
+pub use death::{density, density_death_probability, select_deaths};
+pub use engine::{
+    Engine, EngineError, EngineState, EvalPurpose, Evaluate, GenerationReport, IncubationReport,
+    Individual, MatingWindow, Outcome, WindowOutcome, WindowRobot, WindowSpec,
+};
+pub use pairing::{Pair, pair_proximity, pair_random, pair_zones};
+pub use stats::GenerationStats;
+pub use zones::{place_zones, relocate_zone};

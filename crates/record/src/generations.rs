@@ -1,0 +1,268 @@
+//! `generations.csv`: one row of statistics per finished generation.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::RecordError;
+use crate::jsonl::complete_lines;
+use crate::recorder::GENERATIONS_FILE;
+
+/// The header line of `generations.csv` (without its newline). The column
+/// order is fixed; `wall_s` is the only non-deterministic column and is
+/// last, so `cut -d, -f1-15` of two runs with the same seed compares equal.
+pub const GENERATIONS_HEADER: &str = "generation,population,births,deaths,matings,mean_pair_distance,fitness_min,fitness_mean,fitness_max,fitness_std,energy_mean,energy_min,energy_max,dispersion,zone_occupancy,wall_s";
+
+/// The number of columns of `generations.csv`.
+const COLUMNS: usize = 16;
+
+/// The statistics of one finished generation, one row of
+/// `generations.csv`. The evolution engine computes them; this crate only
+/// writes and reads them.
+///
+/// In the CSV, floats are written with Rust's shortest round-trip
+/// formatting (`{}`: `0.1`, `3`, `-0.25`), so equal rows give equal bytes
+/// and reading a row back gives the same bits. NaN is written as an empty
+/// field (what pandas, R and spreadsheets read as missing) and read back as
+/// NaN; infinities are written `inf` and `-inf`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GenerationRow {
+    /// The generation index, from 0.
+    pub generation: u64,
+    /// Robots alive at the end of the generation.
+    pub population: usize,
+    /// Robots born during the generation.
+    pub births: u64,
+    /// Robots that died during the generation.
+    pub deaths: u64,
+    /// Matings during the generation.
+    pub matings: u64,
+    /// Mean periodic distance between mating partners, metres; NaN when
+    /// there was no mating.
+    pub mean_pair_distance: f64,
+    /// Lowest fitness in the population.
+    pub fitness_min: f64,
+    /// Mean fitness of the population.
+    pub fitness_mean: f64,
+    /// Highest fitness in the population.
+    pub fitness_max: f64,
+    /// Standard deviation of fitness in the population.
+    pub fitness_std: f64,
+    /// Mean energy of the population.
+    pub energy_mean: f64,
+    /// Lowest energy in the population.
+    pub energy_min: f64,
+    /// Highest energy in the population.
+    pub energy_max: f64,
+    /// Spatial dispersion of the population, metres (as the engine
+    /// defines it).
+    pub dispersion: f64,
+    /// Zone occupancy of the population (as the engine defines it, e.g. the
+    /// fraction of robots inside a zone).
+    pub zone_occupancy: f64,
+    /// Wall-clock seconds since the start of the run; the only
+    /// non-deterministic column.
+    pub wall_s: f64,
+}
+
+/// Appends `x` in the CSV float convention (see [`GenerationRow`]).
+fn push_float(out: &mut String, x: f64) {
+    if !x.is_nan() {
+        // Writing to a String cannot fail.
+        let _ = write!(out, "{x}");
+    }
+}
+
+fn parse_float(field: &str) -> Result<f64, String> {
+    if field.is_empty() {
+        return Ok(f64::NAN);
+    }
+    field
+        .parse::<f64>()
+        .map_err(|e| format!("not a number {field:?}: {e}"))
+}
+
+fn parse_int<T: std::str::FromStr>(field: &str, name: &str) -> Result<T, String>
+where
+    T::Err: std::fmt::Display,
+{
+    field
+        .parse::<T>()
+        .map_err(|e| format!("{name}: not an integer {field:?}: {e}"))
+}
+
+impl GenerationRow {
+    /// The row as one CSV line, with its trailing newline.
+    pub fn to_csv_line(&self) -> String {
+        let mut out = String::with_capacity(160);
+        let _ = write!(
+            out,
+            "{},{},{},{},{}",
+            self.generation, self.population, self.births, self.deaths, self.matings
+        );
+        for x in [
+            self.mean_pair_distance,
+            self.fitness_min,
+            self.fitness_mean,
+            self.fitness_max,
+            self.fitness_std,
+            self.energy_mean,
+            self.energy_min,
+            self.energy_max,
+            self.dispersion,
+            self.zone_occupancy,
+            self.wall_s,
+        ] {
+            out.push(',');
+            push_float(&mut out, x);
+        }
+        out.push('\n');
+        out
+    }
+
+    /// Parses one CSV line (without its newline) written by
+    /// [`GenerationRow::to_csv_line`].
+    pub fn from_csv_line(line: &str) -> Result<Self, String> {
+        let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != COLUMNS {
+            return Err(format!("expected {COLUMNS} fields, found {}", fields.len()));
+        }
+        let float = |i: usize| {
+            let name = GENERATIONS_HEADER.split(',').nth(i).unwrap_or("?");
+            parse_float(fields[i]).map_err(|e| format!("{name}: {e}"))
+        };
+        Ok(Self {
+            generation: parse_int(fields[0], "generation")?,
+            population: parse_int(fields[1], "population")?,
+            births: parse_int(fields[2], "births")?,
+            deaths: parse_int(fields[3], "deaths")?,
+            matings: parse_int(fields[4], "matings")?,
+            mean_pair_distance: float(5)?,
+            fitness_min: float(6)?,
+            fitness_mean: float(7)?,
+            fitness_max: float(8)?,
+            fitness_std: float(9)?,
+            energy_mean: float(10)?,
+            energy_min: float(11)?,
+            energy_max: float(12)?,
+            dispersion: float(13)?,
+            zone_occupancy: float(14)?,
+            wall_s: float(15)?,
+        })
+    }
+}
+
+/// Reads `generations.csv` of the run in `dir`.
+///
+/// The header must be [`GENERATIONS_HEADER`]. An unterminated final line
+/// (a row torn by a kill) is ignored; any other line that does not parse is
+/// an error naming the file and line.
+pub fn read_generations(dir: impl AsRef<Path>) -> Result<Vec<GenerationRow>, RecordError> {
+    let path = dir.as_ref().join(GENERATIONS_FILE);
+    let text = std::fs::read_to_string(&path).map_err(RecordError::io(&path))?;
+    let mut lines = complete_lines(&text);
+    match lines.next() {
+        Some((_, header)) if header == GENERATIONS_HEADER => {}
+        Some((_, header)) => {
+            return Err(RecordError::Csv {
+                path,
+                line: 1,
+                message: format!("header is {header:?}, expected {GENERATIONS_HEADER:?}"),
+            });
+        }
+        None => {
+            return Err(RecordError::Csv {
+                path,
+                line: 1,
+                message: "no header line".to_owned(),
+            });
+        }
+    }
+    lines
+        .map(|(line, text)| {
+            GenerationRow::from_csv_line(text).map_err(|message| RecordError::Csv {
+                path: path.clone(),
+                line,
+                message,
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    pub(crate) fn row(g: u64) -> GenerationRow {
+        GenerationRow {
+            generation: g,
+            population: 30,
+            births: 4,
+            deaths: 3,
+            matings: 2,
+            mean_pair_distance: 0.1 + g as f64,
+            fitness_min: -0.25,
+            fitness_mean: 1.0 / 3.0,
+            fitness_max: 3.0,
+            fitness_std: 1e-12,
+            energy_mean: 50.5,
+            energy_min: 0.0,
+            energy_max: 100.0,
+            dispersion: 7.125,
+            zone_occupancy: 0.4,
+            wall_s: 12.5,
+        }
+    }
+
+    #[test]
+    fn header_has_the_columns_in_order() {
+        assert_eq!(GENERATIONS_HEADER.split(',').count(), COLUMNS);
+        assert!(GENERATIONS_HEADER.ends_with(",wall_s"));
+    }
+
+    #[test]
+    fn line_formatting_is_exact() {
+        assert_eq!(
+            row(2).to_csv_line(),
+            "2,30,4,3,2,2.1,-0.25,0.3333333333333333,3,0.000000000001,50.5,0,100,7.125,0.4,12.5\n"
+        );
+    }
+
+    #[test]
+    fn nan_is_an_empty_field_and_reads_back_as_nan() {
+        let mut r = row(0);
+        r.mean_pair_distance = f64::NAN;
+        r.fitness_max = f64::INFINITY;
+        r.fitness_min = f64::NEG_INFINITY;
+        let line = r.to_csv_line();
+        assert!(line.starts_with("0,30,4,3,2,,-inf,"), "{line}");
+        let back = GenerationRow::from_csv_line(line.trim_end()).unwrap();
+        assert!(back.mean_pair_distance.is_nan());
+        assert_eq!(back.fitness_max, f64::INFINITY);
+        assert_eq!(back.fitness_min, f64::NEG_INFINITY);
+    }
+
+    #[test]
+    fn lines_round_trip_bit_exactly() {
+        for g in 0..20 {
+            let mut r = row(g);
+            r.fitness_mean = (g as f64).sqrt() * std::f64::consts::PI;
+            let back = GenerationRow::from_csv_line(r.to_csv_line().trim_end()).unwrap();
+            assert_eq!(back, r);
+            assert_eq!(back.fitness_mean.to_bits(), r.fitness_mean.to_bits());
+        }
+    }
+
+    #[test]
+    fn bad_lines_are_errors_not_panics() {
+        assert!(GenerationRow::from_csv_line("").is_err());
+        assert!(GenerationRow::from_csv_line("1,2,3").is_err());
+        let line = row(1).to_csv_line().replace("30", "-1");
+        let err = GenerationRow::from_csv_line(line.trim_end()).unwrap_err();
+        assert!(err.contains("population"), "{err}");
+        let line = row(1).to_csv_line().replace("7.125", "x");
+        let err = GenerationRow::from_csv_line(line.trim_end()).unwrap_err();
+        assert!(err.contains("dispersion"), "{err}");
+    }
+}
