@@ -5,6 +5,7 @@
 mod bench;
 mod demo;
 mod model;
+mod run;
 
 /// Write `text` and a newline to stdout. A closed pipe (`| head`) ends the
 /// program quietly instead of panicking as `println!` would.
@@ -45,6 +46,9 @@ enum Command {
     /// Short arena demo: N geckos with seeded open-loop gaits walk in the
     /// shared periodic arena; prints what each did and how fast it ran.
     Demo(demo::DemoArgs),
+    /// Run an experiment in one process (MuJoCo, no DDS) and write its
+    /// records; `--resume DIR` continues a killed run.
+    Run(run::RunArgs),
     /// Benchmarks; each prints one JSON object on stdout.
     Bench {
         #[command(subcommand)]
@@ -64,6 +68,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Model { robots, save_xml } => model::run(robots, save_xml.as_deref()),
         Command::Demo(args) => demo::run(&args),
+        Command::Run(args) => run::run(&args),
         Command::Bench { which } => bench::run(&which),
     };
     match result {

@@ -1,0 +1,26 @@
+# Quickstart: a small spatial run that finishes in about two minutes on a
+# 2-core machine and shows evolution happening (best and mean fitness rise).
+# 16 geckos, proximity pairing within 10 m, fitness-based death, distance
+# fitness from 10 s isolated evaluations, 20 s mating windows.
+# Every key not given here takes its default (see configs/README.md).
+name: quickstart
+seed: 1
+generations: 30
+population:
+  initial: 16
+  min: 2
+  max: 100
+evaluation:
+  duration_s: 10
+  fitness: distance
+window:
+  duration_s: 20
+  bias: nearest_neighbor
+pairing:
+  method: proximity
+  radius: 10
+reproduction:
+  offspring_per_pair: 2
+  spawn_radius: 3
+death:
+  method: fitness

@@ -1,0 +1,14 @@
+//! One experiment in one process: the MuJoCo implementations of the
+//! evolution engine's ports ([`LocalEvaluator`] for isolated fitness,
+//! [`LocalWindow`] for the shared mating window) and the [`Run`] that drives
+//! the engine generation by generation and writes the run records
+//! (including checkpoints, so a killed run resumes exactly).
+//!
+//! No DDS here: the ROS 2 nodes implement the same ports over topics and
+//! reuse [`Run`]'s record keeping.
+
+mod ports;
+mod run;
+
+pub use ports::{LocalEvaluator, LocalWindow};
+pub use run::{Progress, Run, RunCheckpoint, RunError, RunOptions, genome_record};

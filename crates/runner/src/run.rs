@@ -1,0 +1,318 @@
+//! A run: the engine driven generation by generation, with its records.
+
+use std::path::Path;
+use std::time::Instant;
+
+use config::ExperimentConfig;
+use evolution::{
+    Engine, EngineError, EngineState, Evaluate, GenerationReport, GenerationStats, Individual,
+    MatingWindow, Outcome,
+};
+use record::{
+    ArenaScene, GenerationRow, RecordError, RobotTrace, RunRecorder, Stream, Summary, ZoneMark,
+};
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+/// Errors of a run.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The engine or one of its ports failed.
+    #[error(transparent)]
+    Engine(#[from] EngineError),
+    /// Writing or reading the records failed.
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    /// The config stored with a run to resume is not valid.
+    #[error(transparent)]
+    Config(#[from] config::ConfigError),
+}
+
+/// Options of a run beyond its config.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Write a top-down SVG every generation (besides `records.pictures`).
+    pub pictures: bool,
+}
+
+/// What `checkpoint.json` holds: the engine state and the run's running
+/// totals.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunCheckpoint {
+    /// The engine after the last finished generation.
+    pub engine: EngineState,
+    /// Best fitness of any individual born so far.
+    pub best_fitness: f64,
+    /// Its id.
+    pub best_id: u64,
+    /// Wall time spent up to the checkpoint, s.
+    pub wall_s: f64,
+}
+
+/// Per-generation progress callback: the row just written, the planned
+/// generation count, wall seconds so far.
+pub trait Progress {
+    /// Called after every finished generation (and once for generation 0).
+    fn generation(&mut self, stats: &GenerationStats, planned: u32, wall_s: f64);
+}
+
+impl<F: FnMut(&GenerationStats, u32, f64)> Progress for F {
+    fn generation(&mut self, stats: &GenerationStats, planned: u32, wall_s: f64) {
+        self(stats, planned, wall_s)
+    }
+}
+
+/// The record of one genotype in `genomes.jsonl`.
+pub fn genome_record(ind: &Individual) -> serde_json::Value {
+    json!({
+        "id": ind.id,
+        "parents": ind.parents,
+        "birth_generation": ind.birth_generation,
+        "fitness": ind.fitness,
+        "genome": ind.genome,
+    })
+}
+
+/// A run of the engine with records.
+pub struct Run<E: Evaluate, W: MatingWindow> {
+    engine: Engine,
+    recorder: RunRecorder,
+    eval: E,
+    window: W,
+    best: (f64, u64),
+    wall_before: f64,
+    start: Instant,
+    pictures: bool,
+}
+
+fn row(stats: &GenerationStats, wall_s: f64) -> GenerationRow {
+    GenerationRow {
+        generation: stats.generation as u64,
+        population: stats.population,
+        births: stats.births as u64,
+        deaths: stats.deaths as u64,
+        matings: stats.matings as u64,
+        mean_pair_distance: stats.mean_pair_distance,
+        fitness_min: stats.fitness_min,
+        fitness_mean: stats.fitness_mean,
+        fitness_max: stats.fitness_max,
+        fitness_std: stats.fitness_std,
+        energy_mean: stats.energy_mean,
+        energy_min: stats.energy_min,
+        energy_max: stats.energy_max,
+        dispersion: stats.dispersion,
+        zone_occupancy: stats.zone_occupancy,
+        wall_s,
+    }
+}
+
+fn better(best: &mut (f64, u64), ind: &Individual) {
+    if ind.fitness.is_finite() && (best.0.is_nan() || ind.fitness > best.0) {
+        *best = (ind.fitness, ind.id);
+    }
+}
+
+impl<E: Evaluate, W: MatingWindow> Run<E, W> {
+    /// Start a new run in `out` (which must not hold a run): the initial
+    /// population is made and evaluated, and generation 0 is recorded.
+    pub fn create(
+        config: ExperimentConfig,
+        out: &Path,
+        options: &RunOptions,
+        mut eval: E,
+        window: W,
+    ) -> Result<Self, RunError> {
+        let start = Instant::now();
+        let mut recorder = RunRecorder::create(out, &config::to_yaml(&config))?;
+        let pictures = options.pictures || config.records.pictures;
+        let (engine, incubation) = Engine::new(config, &mut eval)?;
+        for r in &incubation {
+            recorder.append(Stream::Events, &json!({"generation": 0, "kind": "incubation", "incubation_generation": r.generation, "best": r.best, "mean": r.mean}))?;
+        }
+        let mut best = (f64::NAN, 0);
+        for ind in &engine.state().population {
+            recorder.append(Stream::Genomes, &genome_record(ind))?;
+            better(&mut best, ind);
+        }
+        if !engine.state().zones.is_empty() {
+            recorder.append(Stream::Events, &json!({"generation": 0, "kind": "zones", "moved": [], "zones": engine.state().zones}))?;
+        }
+        let mut stats = engine.initial_stats();
+        stats.births = stats.population;
+        let wall = start.elapsed().as_secs_f64();
+        recorder.write_generation(&row(&stats, wall))?;
+        let mut run = Self {
+            engine,
+            recorder,
+            eval,
+            window,
+            best,
+            wall_before: 0.0,
+            start,
+            pictures,
+        };
+        run.checkpoint()?;
+        Ok(run)
+    }
+
+    /// Continue the run recorded in `dir` from its last checkpoint: records
+    /// written after it (by a run killed mid-generation) are dropped, and
+    /// the run goes on exactly as it would have. `ports` builds the
+    /// evaluator and window for the stored config.
+    pub fn resume(
+        dir: &Path,
+        options: &RunOptions,
+        ports: impl FnOnce(&ExperimentConfig) -> Result<(E, W), RunError>,
+    ) -> Result<Self, RunError> {
+        let config = config::load_file(&dir.join(record::CONFIG_FILE), &[])?;
+        let (recorder, ckpt): (RunRecorder, RunCheckpoint) = RunRecorder::resume(dir)?;
+        let (eval, window) = ports(&config)?;
+        let pictures = options.pictures || config.records.pictures;
+        let engine = Engine::from_state(config, ckpt.engine)?;
+        tracing::info!(dir = %dir.display(), generation = engine.state().generation, "resuming");
+        Ok(Self {
+            engine,
+            recorder,
+            eval,
+            window,
+            best: (ckpt.best_fitness, ckpt.best_id),
+            wall_before: ckpt.wall_s,
+            start: Instant::now(),
+            pictures,
+        })
+    }
+
+    fn wall(&self) -> f64 {
+        self.wall_before + self.start.elapsed().as_secs_f64()
+    }
+
+    fn checkpoint(&mut self) -> Result<(), RunError> {
+        let ckpt = RunCheckpoint {
+            engine: self.engine.state().clone(),
+            best_fitness: self.best.0,
+            best_id: self.best.1,
+            wall_s: self.wall(),
+        };
+        self.recorder.checkpoint(&ckpt)?;
+        Ok(())
+    }
+
+    /// The engine (state, config).
+    pub fn engine(&self) -> &Engine {
+        &self.engine
+    }
+
+    /// The mating-window port.
+    pub fn window(&self) -> &W {
+        &self.window
+    }
+
+    /// Run one generation and record it. Returns its report.
+    pub fn step(&mut self) -> Result<GenerationReport, RunError> {
+        let t0 = Instant::now();
+        let zones_in_window = self.engine.state().zones.clone();
+        let fitness_of: std::collections::BTreeMap<u64, f64> = self
+            .engine
+            .state()
+            .population
+            .iter()
+            .map(|i| (i.id, i.fitness))
+            .collect();
+        let report = self.engine.step(&mut self.eval, &mut self.window)?;
+        let g = report.stats.generation;
+        for ind in &report.births {
+            self.recorder.append(Stream::Genomes, &genome_record(ind))?;
+            better(&mut self.best, ind);
+        }
+        for &(a, b, distance, zone) in &report.matings {
+            self.recorder.append(
+                Stream::Matings,
+                &json!({"generation": g, "a": a, "b": b, "distance": distance, "zone": zone}),
+            )?;
+        }
+        if self.engine.config().records.trajectories {
+            for (id, points) in &report.trajectories {
+                self.recorder.append(
+                    Stream::Trajectories,
+                    &json!({"generation": g, "id": id, "points": points}),
+                )?;
+            }
+        }
+        self.recorder.append(
+            Stream::Events,
+            &json!({"generation": g, "kind": "deaths", "ids": report.deaths}),
+        )?;
+        if !report.moved_zones.is_empty() {
+            self.recorder.append(Stream::Events, &json!({"generation": g, "kind": "zones", "moved": report.moved_zones, "zones": report.zones}))?;
+        }
+        if self.pictures {
+            let scene = ArenaScene {
+                generation: g as u64,
+                width: self.engine.config().world.width,
+                height: self.engine.config().world.height,
+                robots: report
+                    .trajectories
+                    .iter()
+                    .map(|(id, points)| RobotTrace {
+                        id: *id,
+                        fitness: fitness_of.get(id).copied().unwrap_or(f64::NAN),
+                        points: points.clone(),
+                    })
+                    .collect(),
+                zones: zones_in_window
+                    .iter()
+                    .map(|&centre| ZoneMark {
+                        centre,
+                        radius: self.engine.config().zones.radius,
+                    })
+                    .collect(),
+            };
+            self.recorder
+                .write_picture(g as u64, &record::render_arena_svg(&scene))?;
+        }
+        self.recorder
+            .write_generation(&row(&report.stats, t0.elapsed().as_secs_f64()))?;
+        self.checkpoint()?;
+        if report.outcome.is_some() {
+            self.write_summary()?;
+        }
+        Ok(report)
+    }
+
+    fn write_summary(&mut self) -> Result<Summary, RunError> {
+        let state = self.engine.state();
+        let outcome = match state.outcome.unwrap_or(Outcome::Completed) {
+            Outcome::Completed => record::Outcome::Completed,
+            Outcome::Extinct => record::Outcome::Extinct,
+            Outcome::Exploded => record::Outcome::Exploded,
+        };
+        let summary = Summary {
+            outcome,
+            last_generation: state.generation as u64,
+            seed: self.engine.config().seed,
+            best_fitness: self.best.0,
+            best_genome_id: self.best.1,
+            wall_s: self.wall(),
+            generations_planned: self.engine.config().generations as u64,
+            final_population: state.population.len(),
+        };
+        self.recorder.write_summary(&summary)?;
+        Ok(summary)
+    }
+
+    /// Run every remaining generation, calling `progress` after each, and
+    /// return the summary (also in `summary.json`).
+    pub fn run_to_end(&mut self, progress: &mut impl Progress) -> Result<Summary, RunError> {
+        let planned = self.engine.config().generations;
+        if self.engine.state().generation == 0 {
+            let mut s = self.engine.initial_stats();
+            s.births = s.population;
+            progress.generation(&s, planned, self.wall());
+        }
+        while self.engine.outcome().is_none() {
+            let report = self.step()?;
+            progress.generation(&report.stats, planned, self.wall());
+        }
+        self.write_summary()
+    }
+}

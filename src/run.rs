@@ -1,0 +1,147 @@
+//! `spatial-ee run`: an experiment in one process, with records.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use config::ExperimentConfig;
+use evolution::GenerationStats;
+use runner::{LocalEvaluator, LocalWindow, Run, RunOptions};
+
+/// Options of `spatial-ee run`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The experiment config (YAML); not needed with --resume.
+    #[arg(required_unless_present = "resume")]
+    config: Option<PathBuf>,
+    /// Override the config's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output folder (default runs/<config name>-seed<seed>); must not hold
+    /// a run already.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Override a config key, e.g. --set window.bias=nearest_zone (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
+    /// Validate the config, print it fully resolved, and exit.
+    #[arg(long)]
+    check: bool,
+    /// Continue the run recorded in DIR from its last checkpoint.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "seed", "out", "overrides", "check"])]
+    resume: Option<PathBuf>,
+    /// Write a top-down SVG of the arena every generation (pictures/).
+    #[arg(long)]
+    pictures: bool,
+    /// Evaluation threads (overrides the config's `threads`; 0 = every core).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+fn load(args: &RunArgs, path: &Path) -> anyhow::Result<ExperimentConfig> {
+    let mut overrides = args.overrides.clone();
+    if let Some(seed) = args.seed {
+        overrides.push(format!("seed={seed}"));
+    }
+    if let Some(t) = args.threads {
+        overrides.push(format!("threads={t}"));
+    }
+    Ok(config::load_file(path, &overrides)?)
+}
+
+/// Progress on a terminal: a bar; elsewhere: one log line per generation.
+struct Reporter {
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl Reporter {
+    fn new(planned: u32, done: u32) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let bar = indicatif::ProgressBar::new(planned as u64);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "gen {pos}/{len} [{bar:30}] {msg} (eta {eta})",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
+            );
+            bar.set_position(done as u64);
+            bar
+        });
+        Self { bar }
+    }
+}
+
+impl runner::Progress for Reporter {
+    fn generation(&mut self, s: &GenerationStats, _planned: u32, wall_s: f64) {
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(s.generation as u64);
+                bar.set_message(format!(
+                    "pop {} best {:.4} matings {}",
+                    s.population, s.fitness_max, s.matings
+                ));
+            }
+            None => tracing::info!(
+                generation = s.generation,
+                population = s.population,
+                births = s.births,
+                deaths = s.deaths,
+                matings = s.matings,
+                fitness_best = s.fitness_max,
+                fitness_mean = s.fitness_mean,
+                wall_s = format!("{wall_s:.1}"),
+                "generation done"
+            ),
+        }
+    }
+}
+
+fn ports(config: &ExperimentConfig) -> Result<(LocalEvaluator, LocalWindow), runner::RunError> {
+    Ok((
+        LocalEvaluator::new(config, config.threads)?,
+        LocalWindow::new(config)?,
+    ))
+}
+
+pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    let options = RunOptions {
+        pictures: args.pictures,
+    };
+    let mut run = if let Some(dir) = &args.resume {
+        Run::resume(dir, &options, ports)
+            .with_context(|| format!("resuming the run in {}", dir.display()))?
+    } else {
+        let path = args
+            .config
+            .as_deref()
+            .context("a config file is required")?;
+        let config = load(args, path)?;
+        if args.check {
+            crate::emit(&format!(
+                "# {} is valid; fully resolved:\n{}",
+                path.display(),
+                config::to_yaml(&config)
+            ))?;
+            return Ok(());
+        }
+        let out = args.out.clone().unwrap_or_else(|| {
+            let stem = path
+                .file_stem()
+                .map_or("run".into(), |s| s.to_string_lossy().into_owned());
+            PathBuf::from("runs").join(format!("{stem}-seed{}", config.seed))
+        });
+        tracing::info!(out = %out.display(), seed = config.seed, generations = config.generations, population = config.population.initial, "starting run");
+        let (eval, window) = ports(&config)?;
+        Run::create(config, &out, &options, eval, window)
+            .with_context(|| format!("starting the run in {}", out.display()))?
+    };
+    let planned = run.engine().config().generations;
+    let mut reporter = Reporter::new(planned, run.engine().state().generation);
+    let summary = run.run_to_end(&mut reporter)?;
+    if let Some(bar) = &reporter.bar {
+        bar.finish();
+    }
+    crate::emit(&serde_json::to_string_pretty(&summary)?)?;
+    Ok(())
+}
