@@ -1,0 +1,14 @@
+# Density-dependent death (SPEC section 9): P(death) = p_base + p_max (1 -
+# exp(-rho / rho_c)), rho_i = sum_j exp(-d_ij^2 / (2 sigma^2)). Zone pairing
+# with a nearest-zone bias. Grid: zones.count in {13, 15} x
+# death.density.rho_c in {3, 5, 7}, 45 seeds each.
+name: density_death
+generations: 100
+population: {initial: 30, min: 2, max: 100}
+window: {duration_s: 60, bias: nearest_zone}
+pairing: {method: zones, radius: 10}
+zones: {count: 13, radius: 2.0, min_distance: 4.0, relocation: static}
+reproduction: {offspring_per_pair: 2, spawn_radius: 3.0}
+death:
+  method: density
+  density: {sigma: 3.0, p_base: 0.01, p_max: 0.1, rho_c: 5.0}

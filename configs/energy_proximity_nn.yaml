@@ -1,0 +1,15 @@
+# Energy death + proximity pairing + nearest-neighbour bias (SPEC section 9).
+# Robots walk toward their nearest neighbour and pair with the nearest
+# unpaired neighbour within r_pair inside the mating zones (proximity pairing
+# restricted to zones: pairing.method zones). E0 = 100, depletion 5 per
+# generation, each parent pays 25 per mating; a robot dies at E <= 0.
+# Grid: pairing.radius in {1.5, 2.0} m x zones.count.
+name: energy_proximity_nn
+generations: 100
+population: {initial: 30, min: 2, max: 100}
+window: {duration_s: 60, bias: nearest_neighbor}
+pairing: {method: zones, radius: 1.5}
+zones: {count: 10, radius: 2.0, min_distance: 4.0, relocation: static}
+reproduction: {offspring_per_pair: 2, spawn_radius: 3.0}
+energy: {enabled: true, initial: 100, depletion: 5, mating_cost: 25}
+death: {method: energy}

@@ -1,0 +1,13 @@
+# Event-driven zones + assigned-zone bias + energy death (SPEC section 9).
+# Each robot is assigned a random zone at birth and is steered toward it; a
+# zone moves to a new random place right after a mating happened in it.
+# Grid: zones.count x energy.mating_cost in {10, 25, 50}, 48 seeds each.
+name: event_zones_assigned_energy
+generations: 100
+population: {initial: 30, min: 2, max: 100}
+window: {duration_s: 60, bias: assigned_zone}
+pairing: {method: zones, radius: 10}
+zones: {count: 13, radius: 2.0, min_distance: 4.0, relocation: event}
+reproduction: {offspring_per_pair: 2, spawn_radius: 3.0}
+energy: {enabled: true, initial: 100, depletion: 5, mating_cost: 25}
+death: {method: energy}

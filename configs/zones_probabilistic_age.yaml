@@ -1,0 +1,13 @@
+# Mating zones + probabilistic age death (SPEC section 9). Only robots
+# within 2 m of a zone centre may mate (proximity pairing inside each zone);
+# P(death) = min(age / age_max, 1). Robots are biased toward the nearest
+# zone. Grid of the study: zones.count in {5, 10, 15, 20} x death.age_max,
+# 48 seeds each, e.g. --set zones.count=15 --set death.age_max=6 --seed 3.
+name: zones_probabilistic_age
+generations: 100
+population: {initial: 30, min: 2, max: 100}
+window: {duration_s: 60, bias: nearest_zone}
+pairing: {method: zones, radius: 10}
+zones: {count: 10, radius: 2.0, min_distance: 4.0, relocation: static}
+reproduction: {offspring_per_pair: 2, spawn_radius: 3.0}
+death: {method: probabilistic_age, age_max: 5}

@@ -1,0 +1,266 @@
+//! End-to-end runs of `spatial-ee run`: shipped configs validate, records
+//! are deterministic whatever the thread count, a killed run resumes to
+//! exactly the records of an uninterrupted one, bad input is refused.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_spatial-ee"))
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("spatial-ee-run-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("tmp dir");
+    dir
+}
+
+/// A small, fast experiment exercising zones, energy and a bias.
+const TINY: &str = "name: tiny\nseed: 7\ngenerations: GENS\npopulation: {initial: 8, min: 2, max: 60}\n\
+    evaluation: {duration_s: 1.0}\nwindow: {duration_s: WINDOW, bias: nearest_zone, trajectory_interval_s: 0.5}\n\
+    pairing: {method: zones, radius: 10}\nzones: {count: 2, radius: 8, relocation: event}\n\
+    energy: {enabled: true, mating_cost: 10}\ndeath: {method: probabilistic_age, age_max: 4}\n";
+
+fn tiny_config(dir: &Path, generations: u32, window_s: f64) -> PathBuf {
+    let path = dir.join("tiny.yaml");
+    let text = TINY
+        .replace("GENS", &generations.to_string())
+        .replace("WINDOW", &format!("{window_s:?}"));
+    std::fs::write(&path, text).expect("write config");
+    path
+}
+
+fn run_ok(args: &[&str]) -> String {
+    let out = bin().args(args).output().expect("spawn");
+    assert!(
+        out.status.success(),
+        "spatial-ee {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("utf-8")
+}
+
+/// generations.csv without its last column (wall_s, the one
+/// non-deterministic number).
+fn rows_without_wall(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("generations.csv"))
+        .expect("generations.csv")
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn assert_same_records(a: &Path, b: &Path) {
+    assert_eq!(
+        rows_without_wall(a),
+        rows_without_wall(b),
+        "generations.csv differs"
+    );
+    for f in [
+        "genomes.jsonl",
+        "matings.jsonl",
+        "trajectories.jsonl",
+        "events.jsonl",
+    ] {
+        let x = std::fs::read(a.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let y = std::fs::read(b.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert!(
+            x == y,
+            "{f} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+    let summary = |d: &Path| -> serde_json::Value {
+        let mut v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(d.join("summary.json")).expect("summary"),
+        )
+        .expect("json");
+        v.as_object_mut().expect("object").remove("wall_s");
+        v
+    };
+    assert_eq!(summary(a), summary(b));
+}
+
+#[test]
+fn every_shipped_config_validates() {
+    let mut seen = 0;
+    for entry in std::fs::read_dir(root().join("configs")).expect("configs/") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_some_and(|e| e == "yaml") {
+            let out = run_ok(&["run", path.to_str().expect("utf-8"), "--check"]);
+            assert!(out.contains("is valid; fully resolved"), "{out}");
+            seen += 1;
+        }
+    }
+    assert!(
+        seen >= 7,
+        "expected the quickstart and every experiment family, found {seen}"
+    );
+}
+
+#[test]
+fn records_do_not_depend_on_the_thread_count() {
+    let dir = tmp("threads");
+    let cfg = tiny_config(&dir, 3, 2.0);
+    let (one, two) = (dir.join("one"), dir.join("two"));
+    for (out, t) in [(&one, "1"), (&two, "2")] {
+        run_ok(&[
+            "run",
+            cfg.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+            "--threads",
+            t,
+        ]);
+    }
+    assert_same_records(&one, &two);
+    let matings = std::fs::read_to_string(one.join("matings.jsonl")).expect("matings");
+    assert!(
+        !matings.is_empty(),
+        "no mating happened: the test would prove little"
+    );
+    // The run really did something: matings happened, genomes were born.
+    let genomes = std::fs::read_to_string(one.join("genomes.jsonl")).expect("genomes");
+    assert!(genomes.lines().count() > 6, "{genomes}");
+    let header = std::fs::read_to_string(one.join("generations.csv")).expect("csv");
+    assert!(header.starts_with(
+        "generation,population,births,deaths,matings,mean_pair_distance,fitness_min,fitness_mean,fitness_max,fitness_std,energy_mean"
+    ));
+    assert_eq!(
+        header.lines().count(),
+        1 + 4,
+        "header + generations 0..=3 (or fewer on extinction)"
+    );
+}
+
+#[test]
+fn a_killed_run_resumes_to_the_records_of_an_uninterrupted_one() {
+    let dir = tmp("resume");
+    let cfg = tiny_config(&dir, 12, 4.0);
+    let (full, killed) = (dir.join("full"), dir.join("killed"));
+    // Fitness death keeps 8 robots for all 12 generations: the run is long
+    // enough to be killed in the middle.
+    let c = cfg.to_str().expect("utf-8");
+    run_ok(&[
+        "run",
+        c,
+        "--set",
+        "death.method=fitness",
+        "--out",
+        full.to_str().expect("utf-8"),
+    ]);
+
+    let mut child = bin()
+        .args([
+            "run",
+            c,
+            "--set",
+            "death.method=fitness",
+            "--out",
+            killed.to_str().expect("utf-8"),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("spawn");
+    // Kill it once at least two generations are on disk (bounded wait).
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        let rows = std::fs::read_to_string(killed.join("generations.csv"))
+            .map_or(0, |s| s.lines().count());
+        if rows >= 3 {
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the run never reached generation 2"
+        );
+        assert!(
+            child.try_wait().expect("wait").is_none(),
+            "the run ended before it could be killed"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().expect("kill");
+    child.wait().expect("reap");
+    assert!(
+        !killed.join("summary.json").exists(),
+        "killed before the end"
+    );
+    // Every finished generation is readable as it stands.
+    let rows = std::fs::read_to_string(killed.join("generations.csv")).expect("csv");
+    assert!(rows.lines().count() >= 3);
+
+    let out = run_ok(&["run", "--resume", killed.to_str().expect("utf-8")]);
+    assert!(out.contains("\"outcome\""), "{out}");
+    assert_same_records(&full, &killed);
+    let rows = std::fs::read_to_string(killed.join("generations.csv")).expect("csv");
+    assert_eq!(rows.lines().count(), 1 + 13, "generations 0..=12");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn pictures_are_written_on_request() {
+    let dir = tmp("pictures");
+    let cfg = tiny_config(&dir, 1, 2.0);
+    let out = dir.join("out");
+    run_ok(&[
+        "run",
+        cfg.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--pictures",
+    ]);
+    let svg = std::fs::read_to_string(out.join("pictures/gen_00001.svg")).expect("picture");
+    assert!(svg.starts_with("<svg") || svg.contains("<svg"), "{svg}");
+    assert!(svg.contains("stroke-dasharray"), "zones as dashed circles");
+    assert!(svg.trim_end().ends_with("</svg>"));
+}
+
+#[test]
+fn bad_input_is_refused_with_a_clear_message() {
+    let dir = tmp("bad");
+    let cfg = tiny_config(&dir, 1, 2.0);
+    let err = |args: &[&str]| {
+        let out = bin().args(args).output().expect("spawn");
+        assert!(!out.status.success(), "{args:?} succeeded");
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let c = cfg.to_str().expect("utf-8");
+    let e = err(&["run", c, "--set", "window.bais=none", "--check"]);
+    assert!(
+        e.contains("unknown key `window.bais`, did you mean `window.bias`?"),
+        "{e}"
+    );
+    let e = err(&["run", c, "--set", "death.method=sudden", "--check"]);
+    assert!(e.contains("expected one of `fitness`, `age`, `probabilistic_age`, `energy`, `density`, `parents_die`"), "{e}");
+    let e = err(&["run", dir.join("missing.yaml").to_str().expect("utf-8")]);
+    assert!(
+        e.contains("reading config") && e.contains("missing.yaml"),
+        "{e}"
+    );
+    // An output folder that already holds a run is not overwritten.
+    let out = dir.join("out");
+    run_ok(&["run", c, "--out", out.to_str().expect("utf-8")]);
+    let before = std::fs::read(out.join("generations.csv")).expect("csv");
+    let e = err(&["run", c, "--out", out.to_str().expect("utf-8")]);
+    assert!(e.contains("--resume"), "{e}");
+    assert_eq!(
+        std::fs::read(out.join("generations.csv")).expect("csv"),
+        before
+    );
+    let e = err(&[
+        "run",
+        "--resume",
+        dir.join("nothing").to_str().expect("utf-8"),
+    ]);
+    assert!(e.contains("resuming the run in"), "{e}");
+}
