@@ -45,10 +45,15 @@ pub enum Bench {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// One 30-robot generation split into evaluation, mating window,
+    /// selection and records; the window against bare mj_step on the same
+    /// world; evaluation on 2 threads against 1.
+    Generation(crate::bench_generation::GenerationArgs),
 }
 
 pub fn run(which: &Bench) -> anyhow::Result<()> {
     match *which {
+        Bench::Generation(ref args) => crate::bench_generation::run(args),
         Bench::Arena {
             robots,
             steps,
@@ -80,7 +85,7 @@ fn rss_mib() -> anyhow::Result<f64> {
 
 /// A fixed gait pattern that changes every 0.5 s, identical for both arms,
 /// so both simulate the same motion and the ratio measures overhead only.
-fn pattern(step: usize, robot: usize, joint: usize) -> f64 {
+pub(crate) fn pattern(step: usize, robot: usize, joint: usize) -> f64 {
     let phase = (step / 250) as f64;
     0.9 * (phase * 1.3 + robot as f64 * 0.7 + joint as f64 * 1.1).sin()
 }

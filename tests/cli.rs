@@ -165,3 +165,61 @@ fn bench_arena_prints_one_json_object_with_the_ratio() {
     }
     assert!(v["ratio"].as_f64().expect("ratio") > 0.0);
 }
+
+#[test]
+fn bench_controller_prints_the_ratio_to_physics() {
+    let out = run_ok(&[
+        "bench",
+        "controller",
+        "--robots",
+        "3",
+        "--steps",
+        "40",
+        "--genomes",
+        "5",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
+    for key in [
+        "ratio_to_physics",
+        "controller_ns_per_robot_step",
+        "decode_us_per_genome",
+        "controller_us_per_step_100_robots",
+    ] {
+        assert!(
+            v[key].as_f64().is_some_and(|x| x.is_finite() && x > 0.0),
+            "{key} missing in {v}"
+        );
+    }
+}
+
+#[test]
+fn bench_generation_splits_the_time_and_prints_the_ratios() {
+    let out = run_ok(&[
+        "bench",
+        "generation",
+        "--robots",
+        "4",
+        "--window-s",
+        "0.5",
+        "--eval-s",
+        "0.2",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
+    for key in [
+        "mating_ratio",
+        "eval_speedup_2_threads",
+        "window_steps_per_s",
+        "bare_mj_step_steps_per_s",
+    ] {
+        assert!(
+            v[key].as_f64().is_some_and(|x| x.is_finite() && x > 0.0),
+            "{key} missing in {v}"
+        );
+    }
+    for phase in ["evaluation", "mating_window", "selection", "records"] {
+        assert!(
+            v["wall_s"][phase].as_f64().is_some_and(f64::is_finite),
+            "{phase} missing in {v}"
+        );
+    }
+}

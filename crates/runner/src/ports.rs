@@ -74,6 +74,9 @@ pub struct LocalWindow {
     torus: Torus,
     /// Physics steps of the last window (for benchmarks).
     pub last_steps: usize,
+    /// When set, the ctrl vector of every physics step of the next window
+    /// is appended here (benchmarks replay it on bare mj_step).
+    pub ctrl_log: Option<Vec<f64>>,
 }
 
 impl LocalWindow {
@@ -92,6 +95,7 @@ impl LocalWindow {
             config: config.clone(),
             torus,
             last_steps: 0,
+            ctrl_log: None,
         })
     }
 
@@ -176,6 +180,9 @@ impl MatingWindow for LocalWindow {
                     c.step(&joints, t, dir, &mut targets).map_err(port)?;
                     self.arena.set_targets(i, &targets).map_err(port)?;
                 }
+            }
+            if let Some(log) = &mut self.ctrl_log {
+                log.extend_from_slice(self.arena.data().ctrl());
             }
             self.arena.step();
         }

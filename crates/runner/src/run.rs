@@ -83,6 +83,7 @@ pub struct Run<E: Evaluate, W: MatingWindow> {
     wall_before: f64,
     start: Instant,
     pictures: bool,
+    last_engine_s: f64,
 }
 
 fn row(stats: &GenerationStats, wall_s: f64) -> GenerationRow {
@@ -150,6 +151,7 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
             wall_before: 0.0,
             start,
             pictures,
+            last_engine_s: 0.0,
         };
         run.checkpoint()?;
         Ok(run)
@@ -179,6 +181,7 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
             wall_before: ckpt.wall_s,
             start: Instant::now(),
             pictures,
+            last_engine_s: 0.0,
         })
     }
 
@@ -207,6 +210,17 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
         &self.window
     }
 
+    /// The evaluation port.
+    pub fn evaluator(&self) -> &E {
+        &self.eval
+    }
+
+    /// Wall seconds the engine took in the last [`Run::step`] (the rest of
+    /// the step was record keeping).
+    pub fn last_engine_s(&self) -> f64 {
+        self.last_engine_s
+    }
+
     /// Run one generation and record it. Returns its report.
     pub fn step(&mut self) -> Result<GenerationReport, RunError> {
         let t0 = Instant::now();
@@ -218,7 +232,9 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
             .iter()
             .map(|i| (i.id, i.fitness))
             .collect();
+        let t_engine = Instant::now();
         let report = self.engine.step(&mut self.eval, &mut self.window)?;
+        self.last_engine_s = t_engine.elapsed().as_secs_f64();
         let g = report.stats.generation;
         for ind in &report.births {
             self.recorder.append(Stream::Genomes, &genome_record(ind))?;
