@@ -252,24 +252,22 @@ fn measure_controller(
     let (mut physics_s, mut few_s, mut many_s) = (0.0, 0.0, 0.0);
     let mut done = 0usize;
     let mut sink = 0.0;
-    // Warm-up round (caches, first contacts), not counted.
+    // Warm-up round (caches, first contacts), not counted. Within a round
+    // the loop is the mating window's: every step the 30 controllers read
+    // the real joint angles and set the targets the next physics step uses
+    // (the controller arm is timed around their steps, the physics arm
+    // around `Arena::step`); the 100-controller arm then replays the
+    // round's logged angles.
     for round in 0..=rounds {
-        arena.set_all_targets(&targets)?;
-        let mut round_physics = 0.0;
+        let (mut round_physics, mut round_few) = (0.0, 0.0);
         for s in 0..per_round {
-            let t = Instant::now();
-            arena.step();
-            round_physics += t.elapsed().as_secs_f64();
-            time_log[s] = arena.time();
+            let time = arena.time();
+            time_log[s] = time;
             let row = &mut angle_log[s * robots * N_JOINTS..(s + 1) * robots * N_JOINTS];
             for (i, angles) in row.chunks_exact_mut(N_JOINTS).enumerate() {
                 arena.joint_angles(i, angles)?;
             }
-        }
-
-        let t = Instant::now();
-        for (s, &time) in time_log.iter().enumerate() {
-            let row = &angle_log[s * robots * N_JOINTS..(s + 1) * robots * N_JOINTS];
+            let t = Instant::now();
             for ((c, angles), out) in few
                 .iter_mut()
                 .zip(row.chunks_exact(N_JOINTS))
@@ -277,9 +275,14 @@ fn measure_controller(
             {
                 c.step(angles, time, direction, out)?;
             }
+            round_few += t.elapsed().as_secs_f64();
             std::hint::black_box(&mut out_few);
+            targets.copy_from_slice(&out_few);
+            arena.set_all_targets(&targets)?;
+            let t = Instant::now();
+            arena.step();
+            round_physics += t.elapsed().as_secs_f64();
         }
-        let round_few = t.elapsed().as_secs_f64();
 
         let t = Instant::now();
         for (s, &time) in time_log.iter().enumerate() {
@@ -296,7 +299,6 @@ fn measure_controller(
         }
         let round_many = t.elapsed().as_secs_f64();
 
-        targets.copy_from_slice(&out_few);
         sink += out_few.iter().sum::<f64>() + out_many[0];
         if round > 0 {
             physics_s += round_physics;
@@ -319,8 +321,8 @@ fn measure_controller(
         "steps_per_arm": done,
         "arms": {
             "decode": format!("Substrate::decode of {genomes} random genomes (ChaCha8 seed {seed}), {passes} passes"),
-            "physics": format!("arena::Arena::step (mj_step + periodic wrap) on a {robots}-robot Spawn::grid world, each call timed"),
-            "controller": format!("Controller::step of {robots} decoded random genomes on the joint angles the physics arm logged in the same round"),
+            "physics": format!("arena::Arena::step (mj_step + periodic wrap) on a {robots}-robot Spawn::grid world driven in closed loop by the controllers, each call timed"),
+            "controller": format!("Controller::step of {robots} decoded random genomes on the real joint angles of each step, timed around the {robots} calls, interleaved with the physics arm"),
             "controller_100": format!("Controller::step of {MANY_CONTROLLERS} decoded random genomes on the same logged angles"),
         },
         "controller_ns_per_robot_step": controller_ns,
