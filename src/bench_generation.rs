@@ -116,7 +116,7 @@ pub fn run(args: &GenerationArgs) -> anyhow::Result<()> {
         seconds: 0.0,
     };
     let mut inner = LocalWindow::new(&config)?;
-    inner.ctrl_log = Some(Vec::new());
+    inner.runner.ctrl_log = Some(Vec::new());
     let window = Timed {
         inner,
         seconds: 0.0,
@@ -134,12 +134,12 @@ pub fn run(args: &GenerationArgs) -> anyhow::Result<()> {
     let engine_s = run.last_engine_s();
     let records_s = (create_s - init_eval_s) + (step_s - engine_s);
     let selection_s = engine_s - window_s - (eval_s - init_eval_s);
-    let window_steps = run.window().inner.last_steps;
+    let window_steps = run.window().inner.runner.last_steps;
 
     // Bare mj_step on the world of that window, replaying its controls,
     // right after it in the same process.
-    let model = run.window().inner.arena().model().clone();
-    let log = run.window().inner.ctrl_log.as_deref().unwrap_or(&[]);
+    let model = run.window().inner.runner.arena().model().clone();
+    let log = run.window().inner.runner.ctrl_log.as_deref().unwrap_or(&[]);
     let bare_rate = window_steps as f64 / bare_replay(&model, log);
     let window_rate = window_steps as f64 / window_s;
     let _ = std::fs::remove_dir_all(&dir);

@@ -38,6 +38,9 @@ pub const MUJOCO_VERSION: &str = "3.17.0";
 /// Physics timestep of every world, seconds (SPEC section 1).
 pub const TIMESTEP: f64 = 0.002;
 
+/// The same timestep in integer nanoseconds (simulation time stamps).
+pub const TIMESTEP_NS: u64 = 2_000_000;
+
 /// Check that the MuJoCo library loaded at run time is the expected one.
 pub fn check_mujoco_version() -> Result<(), ArenaError> {
     let found = mujoco_rs::mujoco_version();

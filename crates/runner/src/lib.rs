@@ -10,5 +10,5 @@
 mod ports;
 mod run;
 
-pub use ports::{LocalEvaluator, LocalWindow};
+pub use ports::{ControlPort, LocalControl, LocalEvaluator, LocalWindow, WindowRunner, step_time};
 pub use run::{Progress, Run, RunCheckpoint, RunError, RunOptions, genome_record};

@@ -64,12 +64,82 @@ impl Evaluate for LocalEvaluator {
     }
 }
 
-/// The shared arena: every live robot, its decoded controller, the
-/// movement bias, for the window's duration.
+/// What drives the robots of a window: at every control step it gets each
+/// slot's joint angles (actuator order), the CPG time and the direction
+/// inputs (already in the configured frame) and fills each slot's joint
+/// targets. In-process the slots' decoded controllers answer directly
+/// ([`LocalControl`]); the physics node answers over DDS.
+pub trait ControlPort {
+    /// A new window with these robots is about to start.
+    fn begin(&mut self, spec: &WindowSpec<'_>) -> Result<(), EngineError>;
+    /// One control step of every slot. `step` counts physics steps from 0,
+    /// `t` is [`step_time`] of it.
+    fn control(
+        &mut self,
+        step: u64,
+        t: f64,
+        joints: &[[f64; N_JOINTS]],
+        directions: &[[f64; 2]],
+        targets: &mut [[f64; N_JOINTS]],
+    ) -> Result<(), EngineError>;
+}
+
+/// Simulation time of physics step `step`, s: integer nanoseconds / 1e9.
+/// Both the in-process runner and the DDS nodes (from the JointState
+/// stamp) use this one formula, so their controllers see identical times.
+pub fn step_time(step: u64) -> f64 {
+    (step * arena::TIMESTEP_NS) as f64 / 1e9
+}
+
+/// The in-process control: each slot's decoded controller.
 #[derive(Debug)]
-pub struct LocalWindow {
-    arena: Arena,
+pub struct LocalControl {
     substrate: Substrate,
+    controllers: Vec<Controller>,
+}
+
+impl LocalControl {
+    /// Controllers decoded with `substrate`.
+    pub fn new(substrate: Substrate) -> Self {
+        Self {
+            substrate,
+            controllers: Vec::new(),
+        }
+    }
+}
+
+impl ControlPort for LocalControl {
+    fn begin(&mut self, spec: &WindowSpec<'_>) -> Result<(), EngineError> {
+        self.controllers = spec
+            .robots
+            .iter()
+            .map(|r| self.substrate.decode(r.genome))
+            .collect();
+        Ok(())
+    }
+
+    fn control(
+        &mut self,
+        _step: u64,
+        t: f64,
+        joints: &[[f64; N_JOINTS]],
+        directions: &[[f64; 2]],
+        targets: &mut [[f64; N_JOINTS]],
+    ) -> Result<(), EngineError> {
+        for (i, c) in self.controllers.iter_mut().enumerate() {
+            c.step(&joints[i], t, directions[i], &mut targets[i])
+                .map_err(port)?;
+        }
+        Ok(())
+    }
+}
+
+/// The shared arena for mating windows: every live robot, the movement
+/// bias, stepped for the window's duration, driven through a
+/// [`ControlPort`].
+#[derive(Debug)]
+pub struct WindowRunner {
+    arena: Arena,
     config: ExperimentConfig,
     torus: Torus,
     /// Physics steps of the last window (for benchmarks).
@@ -79,19 +149,18 @@ pub struct LocalWindow {
     pub ctrl_log: Option<Vec<f64>>,
 }
 
-impl LocalWindow {
+impl WindowRunner {
     /// A window runner for `config`.
     pub fn new(config: &ExperimentConfig) -> Result<Self, EngineError> {
         let arena = Arena::new(ArenaConfig {
             width: config.world.width,
             height: config.world.height,
-            max_robots: config::MAX_ROBOTS.max(config.population.max + 1),
+            max_robots: config::MAX_ROBOTS,
         })
         .map_err(port)?;
         let torus = *arena.torus();
         Ok(Self {
             arena,
-            substrate: config.substrate.validate().map_err(port)?,
             config: config.clone(),
             torus,
             last_steps: 0,
@@ -103,10 +172,15 @@ impl LocalWindow {
     pub fn arena(&self) -> &Arena {
         &self.arena
     }
-}
 
-impl MatingWindow for LocalWindow {
-    fn run(&mut self, spec: &WindowSpec<'_>) -> Result<WindowOutcome, EngineError> {
+    /// Run the window of `spec`, the robots driven by `control`; `observe`
+    /// sees the arena after every physics step (for /clock, poses).
+    pub fn run(
+        &mut self,
+        spec: &WindowSpec<'_>,
+        control: &mut impl ControlPort,
+        observe: &mut dyn FnMut(u64, &Arena),
+    ) -> Result<WindowOutcome, EngineError> {
         let n = spec.robots.len();
         let roster = spec
             .robots
@@ -130,11 +204,7 @@ impl MatingWindow for LocalWindow {
             });
         }
         self.arena.rebuild(&roster).map_err(port)?;
-        let mut controllers: Vec<Controller> = spec
-            .robots
-            .iter()
-            .map(|r| self.substrate.decode(r.genome))
-            .collect();
+        control.begin(spec)?;
 
         let w = &self.config.window;
         let steps = (w.duration_s / arena::TIMESTEP).round() as usize;
@@ -146,16 +216,18 @@ impl MatingWindow for LocalWindow {
             .collect();
         let mut positions: Vec<Vec2> = spec.robots.iter().map(|r| r.position).collect();
         let mut yaws: Vec<f64> = spec.robots.iter().map(|r| r.yaw).collect();
-        let mut joints = [0.0; N_JOINTS];
-        let mut targets = [0.0; N_JOINTS];
+        let mut joints = vec![[0.0; N_JOINTS]; n];
+        let mut directions = vec![[0.0; 2]; n];
+        let mut targets = vec![[0.0; N_JOINTS]; n];
         for step in 0..=steps {
             let sample = record && step % sample_every == 0;
-            let control = step < steps && step % decimation == 0;
-            if sample || control || step == steps {
+            let control_now = step < steps && step % decimation == 0;
+            if sample || control_now || step == steps {
                 for i in 0..n {
                     let s = self.arena.state(i).map_err(port)?;
                     positions[i] = [s.x, s.y];
                     yaws[i] = s.yaw;
+                    joints[i] = s.joints;
                     if sample {
                         trajectories[i].push(positions[i]);
                     }
@@ -164,9 +236,8 @@ impl MatingWindow for LocalWindow {
             if step == steps {
                 break;
             }
-            if control {
-                let t = self.arena.time();
-                for (i, c) in controllers.iter_mut().enumerate() {
+            if control_now {
+                for (i, d) in directions.iter_mut().enumerate() {
                     let world_dir = bias_vector(
                         w.bias,
                         &self.torus,
@@ -175,16 +246,24 @@ impl MatingWindow for LocalWindow {
                         spec.zones,
                         spec.robots[i].zone,
                     );
-                    let dir = direction_input(world_dir, yaws[i], w.frame);
-                    self.arena.joint_angles(i, &mut joints).map_err(port)?;
-                    c.step(&joints, t, dir, &mut targets).map_err(port)?;
-                    self.arena.set_targets(i, &targets).map_err(port)?;
+                    *d = direction_input(world_dir, yaws[i], w.frame);
+                }
+                control.control(
+                    step as u64,
+                    step_time(step as u64),
+                    &joints,
+                    &directions,
+                    &mut targets,
+                )?;
+                for (i, t) in targets.iter().enumerate() {
+                    self.arena.set_targets(i, t).map_err(port)?;
                 }
             }
             if let Some(log) = &mut self.ctrl_log {
                 log.extend_from_slice(self.arena.data().ctrl());
             }
             self.arena.step();
+            observe(step as u64 + 1, &self.arena);
         }
         self.last_steps = steps;
         Ok(WindowOutcome {
@@ -192,5 +271,30 @@ impl MatingWindow for LocalWindow {
             yaws,
             trajectories,
         })
+    }
+}
+
+/// The in-process mating window: a [`WindowRunner`] driven by the slots'
+/// decoded controllers.
+#[derive(Debug)]
+pub struct LocalWindow {
+    /// The arena loop.
+    pub runner: WindowRunner,
+    control: LocalControl,
+}
+
+impl LocalWindow {
+    /// A window for `config`.
+    pub fn new(config: &ExperimentConfig) -> Result<Self, EngineError> {
+        Ok(Self {
+            runner: WindowRunner::new(config)?,
+            control: LocalControl::new(config.substrate.validate().map_err(port)?),
+        })
+    }
+}
+
+impl MatingWindow for LocalWindow {
+    fn run(&mut self, spec: &WindowSpec<'_>) -> Result<WindowOutcome, EngineError> {
+        self.runner.run(spec, &mut self.control, &mut |_, _| {})
     }
 }

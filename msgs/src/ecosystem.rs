@@ -1,0 +1,196 @@
+//! The `spatial_ee_msgs` types (msgs/msg/*.msg), field for field.
+
+use serde::{Deserialize, Serialize};
+
+/// spatial_ee_msgs/Roster.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Roster {
+    /// Generation of the window.
+    pub generation: u32,
+    /// Window sequence number within the run.
+    pub window_seq: u64,
+    /// Window length, s.
+    pub duration_s: f64,
+    /// Individual id per slot.
+    pub ids: Vec<u64>,
+    /// Genome JSON per slot.
+    pub genomes: Vec<String>,
+    /// Start x per slot, m.
+    pub x: Vec<f64>,
+    /// Start y per slot, m.
+    pub y: Vec<f64>,
+    /// Start yaw per slot, rad.
+    pub yaw: Vec<f64>,
+    /// Assigned zone per slot (-1: none).
+    pub zone: Vec<i32>,
+    /// Zone centres x, m.
+    pub zones_x: Vec<f64>,
+    /// Zone centres y, m.
+    pub zones_y: Vec<f64>,
+}
+
+impl Roster {
+    /// Whether every per-slot array has one entry per id and the zone
+    /// arrays agree: a malformed roster is dropped, not half used.
+    pub fn check(&self) -> Result<(), String> {
+        let n = self.ids.len();
+        for (name, len) in [
+            ("genomes", self.genomes.len()),
+            ("x", self.x.len()),
+            ("y", self.y.len()),
+            ("yaw", self.yaw.len()),
+            ("zone", self.zone.len()),
+        ] {
+            if len != n {
+                return Err(format!(
+                    "roster {}: {name} has {len} entries for {n} slots",
+                    self.window_seq
+                ));
+            }
+        }
+        if self.zones_x.len() != self.zones_y.len() {
+            return Err(format!(
+                "roster {}: zones_x and zones_y differ in length",
+                self.window_seq
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// spatial_ee_msgs/ControllersReady.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ControllersReady {
+    /// Window sequence number.
+    pub window_seq: u64,
+    /// Controller process index.
+    pub process: u32,
+    /// Slots it answers for.
+    pub slots: Vec<u32>,
+}
+
+/// spatial_ee_msgs/WindowStart.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct WindowStart {
+    /// Window sequence number.
+    pub window_seq: u64,
+}
+
+/// spatial_ee_msgs/WindowEnd.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct WindowEnd {
+    /// Window sequence number.
+    pub window_seq: u64,
+    /// Generation.
+    pub generation: u32,
+    /// End x per slot.
+    pub x: Vec<f64>,
+    /// End y per slot.
+    pub y: Vec<f64>,
+    /// End yaw per slot.
+    pub yaw: Vec<f64>,
+    /// Trajectory points per slot.
+    pub trajectory_lengths: Vec<u32>,
+    /// Trajectory x, slot after slot.
+    pub trajectory_x: Vec<f64>,
+    /// Trajectory y, slot after slot.
+    pub trajectory_y: Vec<f64>,
+    /// Control steps whose command came too late.
+    pub timeouts: u64,
+    /// Malformed or unknown commands dropped.
+    pub dropped: u64,
+    /// Empty when the window ran.
+    pub error: String,
+}
+
+/// spatial_ee_msgs/EvalRequest.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct EvalRequest {
+    /// Request id.
+    pub request_id: u64,
+    /// [`EvalRequest::PURPOSE_BIRTH`] or [`EvalRequest::PURPOSE_INCUBATION`].
+    pub purpose: u8,
+    /// Genome JSON each.
+    pub genomes: Vec<String>,
+}
+
+impl EvalRequest {
+    /// Fitness at birth (the configured kind).
+    pub const PURPOSE_BIRTH: u8 = 0;
+    /// Incubation (directional fitness).
+    pub const PURPOSE_INCUBATION: u8 = 1;
+}
+
+/// spatial_ee_msgs/EvalResult.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct EvalResult {
+    /// Request id.
+    pub request_id: u64,
+    /// Fitness per genome.
+    pub fitness: Vec<f64>,
+    /// Empty on success.
+    pub error: String,
+}
+
+/// spatial_ee_msgs/Genome.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct GenomeMsg {
+    /// Individual id.
+    pub id: u64,
+    /// Parent ids.
+    pub parents: Vec<u64>,
+    /// Birth generation.
+    pub birth_generation: u32,
+    /// Fitness at birth.
+    pub fitness: f64,
+    /// Genome JSON.
+    pub genome: String,
+}
+
+/// spatial_ee_msgs/MatingEvent.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct MatingEvent {
+    /// Generation.
+    pub generation: u32,
+    /// First mate.
+    pub a: u64,
+    /// Second mate.
+    pub b: u64,
+    /// Periodic distance, m.
+    pub distance: f64,
+    /// Zone index (-1: none).
+    pub zone: i32,
+}
+
+/// spatial_ee_msgs/GenerationStats.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct GenerationStatsMsg {
+    /// Generation.
+    pub generation: u32,
+    /// Live robots.
+    pub population: u64,
+    /// Births.
+    pub births: u64,
+    /// Deaths.
+    pub deaths: u64,
+    /// Matings.
+    pub matings: u64,
+    /// Mean mate distance, m.
+    pub mean_pair_distance: f64,
+    /// Least fitness.
+    pub fitness_min: f64,
+    /// Mean fitness.
+    pub fitness_mean: f64,
+    /// Best fitness.
+    pub fitness_max: f64,
+    /// Fitness sd.
+    pub fitness_std: f64,
+    /// Mean energy.
+    pub energy_mean: f64,
+    /// Mean pairwise distance, m.
+    pub dispersion: f64,
+    /// Share of robots in a zone.
+    pub zone_occupancy: f64,
+    /// "", "completed", "extinct" or "exploded".
+    pub outcome: String,
+}

@@ -1,0 +1,18 @@
+//! The ROS 2 side of the data model: the `spatial_ee_msgs` interfaces of
+//! `msgs/msg/*.msg` as serde types (field order = wire order, CDR), the
+//! standard ROS types the ecosystem uses (so stock tools decode them
+//! without our package), every topic name and QoS in one place, and the
+//! DDS context setup (`ROS_DOMAIN_ID`, localhost-only discovery).
+//!
+//! Conventions: robot topics are keyed by *arena slot* k (the robot's index
+//! in the window's roster): `/robot_<k>/...`, node `controller_<k>`; the
+//! individual in a slot changes between generations, the endpoints stay.
+
+mod context;
+mod ecosystem;
+mod standard;
+pub mod topics;
+
+pub use context::{ContextError, DdsSettings, make_context};
+pub use ecosystem::*;
+pub use standard::*;
