@@ -10,6 +10,7 @@
 
 mod context;
 mod ecosystem;
+pub mod node;
 mod standard;
 pub mod topics;
 

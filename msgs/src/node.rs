@@ -1,0 +1,72 @@
+//! Small helpers every node uses: endpoints from a [`TopicSpec`], and a
+//! spinner thread per node (parameter services, ROS graph updates).
+
+use ros2_client::QosProfile;
+use ros2_client::dds::{Node, Publisher, Subscription};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use crate::topics::TopicSpec;
+
+/// An endpoint could not be created.
+#[derive(Debug, thiserror::Error)]
+#[error("creating {what} on {topic}: {message}")]
+pub struct EndpointError {
+    /// "publisher", "subscription", "spinner".
+    pub what: &'static str,
+    /// The ROS topic name.
+    pub topic: String,
+    /// What ros2-client said.
+    pub message: String,
+}
+
+fn err(what: &'static str, spec: &TopicSpec, e: impl std::fmt::Debug) -> EndpointError {
+    EndpointError {
+        what,
+        topic: spec.ros_name(),
+        message: format!("{e:?}"),
+    }
+}
+
+/// A publisher of `M` on `spec` with `qos`.
+pub fn publisher<M: Serialize>(
+    node: &mut Node,
+    spec: &TopicSpec,
+    qos: &QosProfile,
+) -> Result<Publisher<M>, EndpointError> {
+    let name = spec.name().map_err(|e| err("publisher", spec, e))?;
+    let topic = node
+        .create_topic(&name, spec.message_type(), qos)
+        .map_err(|e| err("publisher", spec, e))?;
+    node.create_publisher::<M>(&topic, Some(qos.clone()))
+        .map_err(|e| err("publisher", spec, e))
+}
+
+/// A subscription to `M` on `spec` with `qos`.
+pub fn subscription<M: 'static + DeserializeOwned>(
+    node: &mut Node,
+    spec: &TopicSpec,
+    qos: &QosProfile,
+) -> Result<Subscription<M>, EndpointError> {
+    let name = spec.name().map_err(|e| err("subscription", spec, e))?;
+    let topic = node
+        .create_topic(&name, spec.message_type(), qos)
+        .map_err(|e| err("subscription", spec, e))?;
+    node.create_subscription::<M>(&topic, Some(qos.clone()))
+        .map_err(|e| err("subscription", spec, e))
+}
+
+/// Run `node`'s spinner (parameter services, graph events) on a thread of
+/// its own for the rest of the process.
+pub fn spin(node: &mut Node) -> Result<std::thread::JoinHandle<()>, EndpointError> {
+    let spinner = node.spinner().map_err(|e| EndpointError {
+        what: "spinner",
+        topic: node.fully_qualified_name(),
+        message: format!("{e:?}"),
+    })?;
+    Ok(std::thread::spawn(move || {
+        if let Err(e) = futures::executor::block_on(spinner.spin()) {
+            tracing::warn!(error = ?e, "node spinner stopped");
+        }
+    }))
+}
