@@ -6,6 +6,9 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash launch_scripts/setup.sh
-# Fetch and build with the network (crates.io); then run with none.
+# Fetch and build with the network (crates.io); then run with none. The
+# ecosystem tests start the release binaries of the nodes.
+cargo build --release --workspace --bins --quiet
 cargo test --workspace --no-run --quiet
+export SPATIAL_EE_BIN_DIR="$root/target/release"
 bash launch_scripts/loopback.sh cargo test --workspace --offline "$@"

@@ -295,6 +295,12 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
         Ok(report)
     }
 
+    /// Write (again) and return the summary; for drivers that call
+    /// [`Run::step`] themselves.
+    pub fn finish(&mut self) -> Result<Summary, RunError> {
+        self.write_summary()
+    }
+
     fn write_summary(&mut self) -> Result<Summary, RunError> {
         let state = self.engine.state();
         let outcome = match state.outcome.unwrap_or(Outcome::Completed) {

@@ -1,0 +1,101 @@
+//! `evolution_manager`: the ROS 2 node that runs the generation loop of
+//! the engine, driving the physics node and the controller processes only
+//! through DDS (rosters, genomes, window start and end, evaluations), and
+//! writes the same run records as `spatial-ee run`.
+
+mod ros;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::Parser;
+
+/// Run an experiment as the evolution manager of the ROS 2 ecosystem.
+#[derive(Debug, Parser)]
+#[command(name = "evolution_manager", version, about)]
+struct Args {
+    /// The experiment config (YAML); not needed with --resume.
+    #[arg(required_unless_present = "resume")]
+    config: Option<PathBuf>,
+    /// Override the config's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output folder (default runs/<config name>-seed<seed>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Override a config key (repeatable), e.g. --set window.bias=nearest_zone.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
+    /// Continue the run recorded in DIR.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "seed", "out", "overrides"])]
+    resume: Option<PathBuf>,
+    /// Controller processes (slot k belongs to process k mod M).
+    #[arg(long, default_value_t = 1)]
+    processes: u32,
+    /// How long to wait for every slot's controller to be ready, s; then
+    /// the window starts anyway (missing slots time out in the physics node).
+    #[arg(long, default_value_t = 30.0)]
+    ready_timeout_s: f64,
+    /// How long to wait for the physics node to appear, s.
+    #[arg(long, default_value_t = 60.0)]
+    physics_timeout_s: f64,
+    /// Write a top-down SVG of the arena every generation.
+    #[arg(long)]
+    pictures: bool,
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .init();
+    match run(&Args::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: &Args) -> anyhow::Result<()> {
+    anyhow::ensure!(args.processes >= 1, "--processes must be at least 1");
+    anyhow::ensure!(
+        args.ready_timeout_s.is_finite() && args.ready_timeout_s > 0.0,
+        "--ready-timeout-s must be a positive number"
+    );
+    let settings = ros::Settings {
+        processes: args.processes,
+        ready_timeout: std::time::Duration::from_secs_f64(args.ready_timeout_s),
+        physics_timeout: std::time::Duration::from_secs_f64(args.physics_timeout_s.max(0.1)),
+        pictures: args.pictures,
+    };
+    let summary = if let Some(dir) = &args.resume {
+        ros::resume(dir, &settings)
+            .with_context(|| format!("resuming the run in {}", dir.display()))?
+    } else {
+        let path = args
+            .config
+            .as_deref()
+            .context("a config file is required")?;
+        let mut overrides = args.overrides.clone();
+        if let Some(seed) = args.seed {
+            overrides.push(format!("seed={seed}"));
+        }
+        let config = config::load_file(path, &overrides)?;
+        let out = args.out.clone().unwrap_or_else(|| {
+            let stem = path
+                .file_stem()
+                .map_or("run".into(), |s| s.to_string_lossy().into_owned());
+            PathBuf::from("runs").join(format!("{stem}-seed{}", config.seed))
+        });
+        ros::start(config, &out, &settings)
+            .with_context(|| format!("running into {}", out.display()))?
+    };
+    println!("{}", serde_json::to_string_pretty(&summary)?);
+    Ok(())
+}

@@ -1,0 +1,453 @@
+//! The DDS side of the manager: the engine's ports over topics, and the
+//! publication of generation statistics, matings and genomes.
+
+use std::cell::RefCell;
+use std::collections::BTreeSet;
+use std::path::Path;
+use std::rc::Rc;
+use std::time::{Duration, Instant};
+
+use anyhow::Context as _;
+use config::ExperimentConfig;
+use evolution::{
+    EngineError, EvalPurpose, Evaluate, GenerationReport, Individual, MatingWindow, WindowOutcome,
+    WindowSpec,
+};
+use msgs::node::{publisher, spin, subscription};
+use msgs::{
+    ControllersReady, EvalRequest, EvalResult, GenerationStatsMsg, GenomeMsg, MatingEvent, Roster,
+    WindowEnd, WindowStart, topics,
+};
+use neat::Genome;
+use record::Summary;
+use ros2_client::dds::{Context, Node, Publisher, Subscription};
+use ros2_client::{NodeName, NodeOptions, ParameterValue};
+use runner::{Run, RunError, RunOptions};
+
+/// Manager settings beyond the experiment config.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Controller processes.
+    pub processes: u32,
+    /// Wait for ready controllers at most this long per window.
+    pub ready_timeout: Duration,
+    /// Wait for the physics node at most this long at start.
+    pub physics_timeout: Duration,
+    /// Pictures per generation.
+    pub pictures: bool,
+}
+
+/// How long an evaluation batch or a window may take before the manager
+/// gives up on the physics node.
+const REPLY_TIMEOUT: Duration = Duration::from_secs(3600);
+/// Poll interval of the reply loops.
+const POLL: Duration = Duration::from_micros(200);
+
+/// Every endpoint of the manager.
+struct Bus {
+    _context: Context,
+    node: Node,
+    roster: Publisher<Roster>,
+    window_start: Publisher<WindowStart>,
+    eval_request: Publisher<EvalRequest>,
+    genomes: Publisher<GenomeMsg>,
+    matings: Publisher<MatingEvent>,
+    generation: Publisher<GenerationStatsMsg>,
+    ready: Subscription<ControllersReady>,
+    window_end: Subscription<WindowEnd>,
+    eval_result: Subscription<EvalResult>,
+    settings: Settings,
+    /// Unique per manager process, so window sequence numbers of a resumed
+    /// run never repeat ones a long-lived physics node already ran.
+    nonce: u64,
+    next_request: u64,
+    next_window: u64,
+}
+
+fn port(e: impl std::fmt::Display) -> EngineError {
+    EngineError::Port(e.to_string())
+}
+
+impl Bus {
+    fn new(config: &ExperimentConfig, settings: &Settings) -> anyhow::Result<Self> {
+        let context = msgs::make_context(msgs::DdsSettings::from_env()?)?;
+        let options = NodeOptions::new()
+            .enable_rosout(true)
+            .declare_parameter("seed", ParameterValue::Integer(config.seed as i64))
+            .declare_parameter(
+                "generations",
+                ParameterValue::Integer(config.generations as i64),
+            )
+            .declare_parameter(
+                "population",
+                ParameterValue::Integer(config.population.initial as i64),
+            )
+            .declare_parameter(
+                "processes",
+                ParameterValue::Integer(settings.processes as i64),
+            )
+            .declare_parameter("experiment", ParameterValue::String(config.name.clone()));
+        let mut node = context
+            .new_node(
+                NodeName::new("/", "evolution_manager").context("node name")?,
+                options,
+            )
+            .map_err(|e| anyhow::anyhow!("creating the evolution_manager node: {e:?}"))?;
+        let q = topics::evolution_qos();
+        let bus = Self {
+            roster: publisher(&mut node, &topics::roster(), &q)?,
+            window_start: publisher(&mut node, &topics::window_start(), &q)?,
+            eval_request: publisher(&mut node, &topics::eval_request(), &q)?,
+            genomes: publisher(&mut node, &topics::genomes(), &q)?,
+            matings: publisher(&mut node, &topics::matings(), &q)?,
+            generation: publisher(&mut node, &topics::generation(), &q)?,
+            ready: subscription(&mut node, &topics::controllers_ready(), &q)?,
+            window_end: subscription(&mut node, &topics::window_end(), &q)?,
+            eval_result: subscription(&mut node, &topics::eval_result(), &q)?,
+            settings: settings.clone(),
+            nonce: (std::process::id() as u64) << 32
+                ^ std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map_or(0, |d| d.as_secs() & 0xffff_ffff),
+            next_request: 0,
+            next_window: 0,
+            _context: context,
+            node,
+        };
+        Ok(bus)
+    }
+
+    /// Wait until the physics node's endpoints matched ours.
+    fn wait_for_physics(&self) -> anyhow::Result<()> {
+        let deadline = Instant::now() + self.settings.physics_timeout;
+        loop {
+            let matched = self.eval_request.get_subscription_count(&self.node) > 0
+                && self.eval_result.get_publisher_count(&self.node) > 0
+                && self.window_end.get_publisher_count(&self.node) > 0;
+            if matched {
+                return Ok(());
+            }
+            anyhow::ensure!(
+                Instant::now() < deadline,
+                "no physics_node answered within {:?} (is it running, on the same ROS_DOMAIN_ID?)",
+                self.settings.physics_timeout
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    fn evaluate(
+        &mut self,
+        genomes: &[&Genome],
+        purpose: EvalPurpose,
+    ) -> Result<Vec<f64>, EngineError> {
+        self.next_request += 1;
+        let request_id = self.nonce.wrapping_add(self.next_request);
+        let request = EvalRequest {
+            request_id,
+            purpose: match purpose {
+                EvalPurpose::Birth => EvalRequest::PURPOSE_BIRTH,
+                EvalPurpose::Incubation => EvalRequest::PURPOSE_INCUBATION,
+            },
+            genomes: genomes.iter().map(|g| g.to_json()).collect(),
+        };
+        self.eval_request
+            .publish(request)
+            .map_err(|e| port(format!("publishing an EvalRequest: {e:?}")))?;
+        let deadline = Instant::now() + REPLY_TIMEOUT;
+        loop {
+            match self.eval_result.take() {
+                Ok(Some((r, _))) if r.request_id == request_id => {
+                    if !r.error.is_empty() {
+                        return Err(port(format!(
+                            "physics_node could not evaluate: {}",
+                            r.error
+                        )));
+                    }
+                    return Ok(r.fitness);
+                }
+                Ok(Some(_)) => {}
+                Ok(None) => std::thread::sleep(POLL),
+                Err(e) => tracing::warn!(error = ?e, "dropped a malformed EvalResult"),
+            }
+            if Instant::now() > deadline {
+                return Err(port("no EvalResult from physics_node within an hour"));
+            }
+        }
+    }
+
+    fn window(&mut self, spec: &WindowSpec<'_>) -> Result<WindowOutcome, EngineError> {
+        self.next_window += 1;
+        let window_seq = self.nonce.wrapping_add(self.next_window);
+        let n = spec.robots.len();
+        let roster = Roster {
+            generation: spec.generation,
+            window_seq,
+            duration_s: 0.0,
+            ids: spec.robots.iter().map(|r| r.id).collect(),
+            genomes: spec.robots.iter().map(|r| r.genome.to_json()).collect(),
+            x: spec.robots.iter().map(|r| r.position[0]).collect(),
+            y: spec.robots.iter().map(|r| r.position[1]).collect(),
+            yaw: spec.robots.iter().map(|r| r.yaw).collect(),
+            zone: spec
+                .robots
+                .iter()
+                .map(|r| r.zone.map_or(-1, |z| z as i32))
+                .collect(),
+            zones_x: spec.zones.iter().map(|z| z[0]).collect(),
+            zones_y: spec.zones.iter().map(|z| z[1]).collect(),
+        };
+        self.roster
+            .publish(roster)
+            .map_err(|e| port(format!("publishing the Roster: {e:?}")))?;
+
+        // Every slot needs a ready controller (or the timeout passes).
+        let mut ready: BTreeSet<u32> = BTreeSet::new();
+        let deadline = Instant::now() + self.settings.ready_timeout;
+        while ready.len() < n {
+            match self.ready.take() {
+                Ok(Some((r, _))) if r.window_seq == window_seq => {
+                    ready.extend(r.slots.iter().filter(|&&k| (k as usize) < n))
+                }
+                Ok(Some(_)) => {}
+                Ok(None) => std::thread::sleep(POLL),
+                Err(e) => tracing::warn!(error = ?e, "dropped a malformed ControllersReady"),
+            }
+            if Instant::now() > deadline {
+                let missing: Vec<usize> =
+                    (0..n).filter(|k| !ready.contains(&(*k as u32))).collect();
+                tracing::warn!(
+                    generation = spec.generation,
+                    ?missing,
+                    "starting the window without these slots' controllers"
+                );
+                break;
+            }
+        }
+        self.window_start
+            .publish(WindowStart { window_seq })
+            .map_err(|e| port(format!("publishing WindowStart: {e:?}")))?;
+        let deadline = Instant::now() + REPLY_TIMEOUT;
+        let end = loop {
+            match self.window_end.take() {
+                Ok(Some((e, _))) if e.window_seq == window_seq => break e,
+                Ok(Some(_)) => {}
+                Ok(None) => std::thread::sleep(POLL),
+                Err(e) => tracing::warn!(error = ?e, "dropped a malformed WindowEnd"),
+            }
+            if Instant::now() > deadline {
+                return Err(port("no WindowEnd from physics_node within an hour"));
+            }
+        };
+        if !end.error.is_empty() {
+            return Err(port(format!("physics_node: window failed: {}", end.error)));
+        }
+        if end.timeouts > 0 || end.dropped > 0 {
+            tracing::warn!(
+                generation = spec.generation,
+                timeouts = end.timeouts,
+                dropped = end.dropped,
+                "window had late or malformed commands"
+            );
+        }
+        outcome(&end, n)
+    }
+
+    fn publish_individual(&self, ind: &Individual) {
+        let msg = GenomeMsg {
+            id: ind.id,
+            parents: ind.parents.map_or_else(Vec::new, |p| p.to_vec()),
+            birth_generation: ind.birth_generation,
+            fitness: ind.fitness,
+            genome: ind.genome.to_json(),
+        };
+        if let Err(e) = self.genomes.publish(msg) {
+            tracing::warn!(error = ?e, "publishing a Genome");
+        }
+    }
+
+    fn publish_report(&self, report: &GenerationReport) {
+        for ind in &report.births {
+            self.publish_individual(ind);
+        }
+        for &(a, b, distance, zone) in &report.matings {
+            let m = MatingEvent {
+                generation: report.stats.generation,
+                a,
+                b,
+                distance,
+                zone: zone.map_or(-1, |z| z as i32),
+            };
+            if let Err(e) = self.matings.publish(m) {
+                tracing::warn!(error = ?e, "publishing a MatingEvent");
+            }
+        }
+        let s = &report.stats;
+        let msg = GenerationStatsMsg {
+            generation: s.generation,
+            population: s.population as u64,
+            births: s.births as u64,
+            deaths: s.deaths as u64,
+            matings: s.matings as u64,
+            mean_pair_distance: s.mean_pair_distance,
+            fitness_min: s.fitness_min,
+            fitness_mean: s.fitness_mean,
+            fitness_max: s.fitness_max,
+            fitness_std: s.fitness_std,
+            energy_mean: s.energy_mean,
+            dispersion: s.dispersion,
+            zone_occupancy: s.zone_occupancy,
+            outcome: report
+                .outcome
+                .map_or(String::new(), |o| format!("{o:?}").to_lowercase()),
+        };
+        if let Err(e) = self.generation.publish(msg) {
+            tracing::warn!(error = ?e, "publishing GenerationStats");
+        }
+    }
+}
+
+/// A WindowEnd back into the engine's outcome (checking its shape).
+fn outcome(end: &WindowEnd, n: usize) -> Result<WindowOutcome, EngineError> {
+    let total: usize = end.trajectory_lengths.iter().map(|&l| l as usize).sum();
+    if end.x.len() != n
+        || end.y.len() != n
+        || end.yaw.len() != n
+        || (end.trajectory_lengths.len() != n && !end.trajectory_lengths.is_empty())
+        || end.trajectory_x.len() != total
+        || end.trajectory_y.len() != total
+    {
+        return Err(port(format!("malformed WindowEnd for {n} slots")));
+    }
+    let mut trajectories = Vec::with_capacity(n);
+    let mut at = 0;
+    for k in 0..n {
+        let len = end.trajectory_lengths.get(k).copied().unwrap_or(0) as usize;
+        trajectories.push(
+            (at..at + len)
+                .map(|i| [end.trajectory_x[i], end.trajectory_y[i]])
+                .collect(),
+        );
+        at += len;
+    }
+    Ok(WindowOutcome {
+        positions: end.x.iter().zip(&end.y).map(|(&x, &y)| [x, y]).collect(),
+        yaws: end.yaw.clone(),
+        trajectories,
+    })
+}
+
+/// The evaluation port over DDS.
+struct DdsEval(Rc<RefCell<Bus>>);
+
+impl Evaluate for DdsEval {
+    fn evaluate(
+        &mut self,
+        genomes: &[&Genome],
+        purpose: EvalPurpose,
+    ) -> Result<Vec<f64>, EngineError> {
+        self.0.borrow_mut().evaluate(genomes, purpose)
+    }
+}
+
+/// The mating-window port over DDS.
+struct DdsWindow(Rc<RefCell<Bus>>);
+
+impl MatingWindow for DdsWindow {
+    fn run(&mut self, spec: &WindowSpec<'_>) -> Result<WindowOutcome, EngineError> {
+        self.0.borrow_mut().window(spec)
+    }
+}
+
+fn drive(mut run: Run<DdsEval, DdsWindow>, bus: &Rc<RefCell<Bus>>) -> anyhow::Result<Summary> {
+    let planned = run.engine().config().generations;
+    while run.engine().outcome().is_none() {
+        let report = run.step()?;
+        bus.borrow().publish_report(&report);
+        let s = &report.stats;
+        tracing::info!(
+            generation = s.generation,
+            planned,
+            population = s.population,
+            births = s.births,
+            deaths = s.deaths,
+            matings = s.matings,
+            fitness_best = s.fitness_max,
+            "generation done"
+        );
+    }
+    Ok(run.finish()?)
+}
+
+fn spin_node(bus: &Rc<RefCell<Bus>>) -> anyhow::Result<()> {
+    spin(&mut bus.borrow_mut().node)?;
+    Ok(())
+}
+
+/// A new run into `out`.
+pub fn start(config: ExperimentConfig, out: &Path, settings: &Settings) -> anyhow::Result<Summary> {
+    let bus = Rc::new(RefCell::new(Bus::new(&config, settings)?));
+    spin_node(&bus)?;
+    bus.borrow().wait_for_physics()?;
+    tracing::info!(out = %out.display(), seed = config.seed, "physics_node found; starting the run");
+    let options = RunOptions {
+        pictures: settings.pictures,
+    };
+    let run = Run::create(
+        config,
+        out,
+        &options,
+        DdsEval(bus.clone()),
+        DdsWindow(bus.clone()),
+    )?;
+    for ind in &run.engine().state().population {
+        bus.borrow().publish_individual(ind);
+    }
+    drive(run, &bus)
+}
+
+/// Continue the run recorded in `dir`.
+pub fn resume(dir: &Path, settings: &Settings) -> anyhow::Result<Summary> {
+    let config = config::load_file(&dir.join(record::CONFIG_FILE), &[])?;
+    let bus = Rc::new(RefCell::new(Bus::new(&config, settings)?));
+    spin_node(&bus)?;
+    bus.borrow().wait_for_physics()?;
+    let options = RunOptions {
+        pictures: settings.pictures,
+    };
+    let (e, w) = (bus.clone(), bus.clone());
+    let run = Run::resume(dir, &options, move |_| {
+        Ok::<_, RunError>((DdsEval(e), DdsWindow(w)))
+    })?;
+    drive(run, &bus)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn window_end_unflattens_trajectories() {
+        let end = WindowEnd {
+            x: vec![1.0, 2.0],
+            y: vec![3.0, 4.0],
+            yaw: vec![0.1, 0.2],
+            trajectory_lengths: vec![2, 1],
+            trajectory_x: vec![1.0, 1.5, 2.0],
+            trajectory_y: vec![3.0, 3.5, 4.0],
+            ..WindowEnd::default()
+        };
+        let o = outcome(&end, 2).expect("valid");
+        assert_eq!(o.positions, vec![[1.0, 3.0], [2.0, 4.0]]);
+        assert_eq!(
+            o.trajectories,
+            vec![vec![[1.0, 3.0], [1.5, 3.5]], vec![[2.0, 4.0]]]
+        );
+        assert!(outcome(&end, 3).is_err());
+        let bad = WindowEnd {
+            trajectory_x: vec![1.0],
+            ..end
+        };
+        assert!(outcome(&bad, 2).is_err());
+    }
+}

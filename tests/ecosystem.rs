@@ -1,0 +1,123 @@
+//! The ROS 2 ecosystem end to end: physics_node, controller_node processes
+//! and evolution_manager as separate processes over real DDS give the same
+//! records as `spatial-ee run` for one seed and config. Needs the release
+//! binaries (launch_scripts/test.sh builds them) and runs inside the
+//! loopback-only namespace that test.sh sets up.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn bin_dir() -> PathBuf {
+    let dir = std::env::var_os("SPATIAL_EE_BIN_DIR")
+        .map_or_else(|| root().join("target/release"), PathBuf::from);
+    for b in [
+        "spatial-ee",
+        "physics_node",
+        "controller_node",
+        "evolution_manager",
+    ] {
+        assert!(
+            dir.join(b).exists(),
+            "{} missing: build with `cargo build --release --bins` (launch_scripts/test.sh does)",
+            dir.join(b).display()
+        );
+    }
+    dir
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("spatial-ee-eco-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("tmp dir");
+    dir
+}
+
+/// A short experiment with zones, a bias and energy, so that every part of
+/// the window (bias vectors, heading frame, zone pairing) is exercised.
+const SHORT: &str = "name: eco\nseed: 11\ngenerations: 2\npopulation: {initial: 6, min: 2, max: 60}\n\
+    evaluation: {duration_s: 0.5}\nwindow: {duration_s: 0.6, bias: nearest_neighbor, decimation: 2}\n\
+    pairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
+    energy: {enabled: true}\ndeath: {method: fitness}\n";
+
+fn rows_without_wall(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("generations.csv"))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn dds_run_equals_the_in_process_run() {
+    let bins = bin_dir();
+    let dir = tmp("equal");
+    let cfg = dir.join("short.yaml");
+    std::fs::write(&cfg, SHORT).expect("config");
+    let local = dir.join("local");
+    let out = Command::new(bins.join("spatial-ee"))
+        .args([
+            "run",
+            cfg.to_str().expect("utf-8"),
+            "--out",
+            local.to_str().expect("utf-8"),
+        ])
+        .output()
+        .expect("spatial-ee run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let dds = dir.join("dds");
+    let domain = 10 + std::process::id() % 100;
+    let out = Command::new("bash")
+        .arg(root().join("launch_scripts/ecosystem.sh"))
+        .args([
+            cfg.to_str().expect("utf-8"),
+            "--out",
+            dds.to_str().expect("utf-8"),
+            "--controllers",
+            "2",
+        ])
+        .env("SPATIAL_EE_BIN_DIR", &bins)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .output()
+        .expect("ecosystem.sh");
+    let logs = ["physics.log", "controller_0.log", "controller_1.log"]
+        .iter()
+        .map(|f| {
+            format!(
+                "--- {f}\n{}",
+                std::fs::read_to_string(dds.join("logs").join(f)).unwrap_or_default()
+            )
+        })
+        .collect::<String>();
+    assert!(
+        out.status.success(),
+        "ecosystem failed: {}\n{logs}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    assert_eq!(
+        rows_without_wall(&local),
+        rows_without_wall(&dds),
+        "generations.csv differs\n{logs}"
+    );
+    for f in [
+        "genomes.jsonl",
+        "matings.jsonl",
+        "trajectories.jsonl",
+        "events.jsonl",
+    ] {
+        let a = std::fs::read(local.join(f)).expect("local record");
+        let b = std::fs::read(dds.join(f)).expect("dds record");
+        assert!(a == b, "{f} differs between the in-process and the DDS run");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
