@@ -49,11 +49,16 @@ pub enum Bench {
     /// selection and records; the window against bare mj_step on the same
     /// world; evaluation on 2 threads against 1.
     Generation(crate::bench_generation::GenerationArgs),
+    /// Lockstep over DDS (physics_node + controller_node processes) against
+    /// the in-process window at control decimation 1 and 10. Starts DDS
+    /// processes: run it inside launch_scripts/loopback.sh.
+    Dds(crate::bench_dds::DdsArgs),
 }
 
 pub fn run(which: &Bench) -> anyhow::Result<()> {
     match *which {
         Bench::Generation(ref args) => crate::bench_generation::run(args),
+        Bench::Dds(ref args) => crate::bench_dds::run(args),
         Bench::Arena {
             robots,
             steps,

@@ -3,6 +3,7 @@
 //! transport-free libraries; it holds no method logic of its own.
 
 mod bench;
+mod bench_dds;
 mod bench_generation;
 mod demo;
 mod model;

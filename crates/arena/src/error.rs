@@ -72,7 +72,7 @@ pub enum ArenaError {
     #[error("MuJoCo could not compile the world: {0}")]
     Compile(String),
     /// Writing a file failed.
-    #[error("writing {path}: {source}")]
+    #[error("writing {path}")]
     Io {
         /// File path.
         path: String,

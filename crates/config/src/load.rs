@@ -10,7 +10,7 @@ use crate::experiment::ExperimentConfig;
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
     /// The file could not be read.
-    #[error("reading config {path}: {source}")]
+    #[error("reading config {path}")]
     Read {
         /// File path.
         path: String,

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
     /// A filesystem operation failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Io {
         /// The file or directory.
         path: PathBuf,
@@ -16,7 +16,7 @@ pub enum RecordError {
         source: std::io::Error,
     },
     /// A value could not be serialized to, or parsed from, JSON.
-    #[error("{}{}: {source}", path.display(), line.map(|l| format!(" line {l}")).unwrap_or_default())]
+    #[error("{}{}", path.display(), line.map(|l| format!(" line {l}")).unwrap_or_default())]
     Json {
         /// The file.
         path: PathBuf,
