@@ -25,6 +25,7 @@ import cyclonedds.idl.types as t
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
+from cyclonedds.util import duration
 
 
 @final
@@ -102,12 +103,12 @@ class ParticipantEntitiesInfo(IdlStruct, typename="rmw_dds_common::msg::dds_::Pa
 
 
 CONTROL_QOS = Qos(
-    Policy.Reliability.Reliable(max_blocking_time=0.1),
+    Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
     Policy.Durability.Volatile,
     Policy.History.KeepLast(1),
 )
 GRAPH_QOS = Qos(
-    Policy.Reliability.Reliable(max_blocking_time=0.1),
+    Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
     Policy.Durability.TransientLocal,
     Policy.History.KeepLast(1),
 )

@@ -1,0 +1,443 @@
+//! The transport-free side of the protocol (msgs/README.md): a `Roster`
+//! checked and parsed into what a `WindowSpec` borrows, which window a
+//! `WindowStart` may run (transient local redelivers old ones), an
+//! `EvalRequest` parsed into genomes and a purpose, and a `WindowOutcome`
+//! flattened into a `WindowEnd`.
+
+use std::collections::BTreeSet;
+
+use evolution::{EvalPurpose, WindowOutcome, WindowRobot, WindowSpec};
+use msgs::{EvalRequest, Roster, WindowEnd};
+use neat::Genome;
+use world::Vec2;
+
+use crate::lockstep::Counters;
+
+/// A checked roster: the genomes parsed and the zones as points, ready
+/// to lend to a [`WindowSpec`].
+#[derive(Debug, Clone)]
+pub struct ParsedRoster {
+    /// The message as received.
+    pub roster: Roster,
+    /// Genome per slot.
+    pub genomes: Vec<Genome>,
+    /// Zone centres, m.
+    pub zones: Vec<Vec2>,
+    /// Assigned zone per slot.
+    pub zone: Vec<Option<usize>>,
+}
+
+impl ParsedRoster {
+    /// Check `roster` (array lengths, finite poses, zone indices, genome
+    /// JSON); the message is dropped whole on any error.
+    pub fn parse(roster: Roster) -> Result<Self, String> {
+        roster.check()?;
+        let seq = roster.window_seq;
+        let zones: Vec<Vec2> = roster
+            .zones_x
+            .iter()
+            .zip(&roster.zones_y)
+            .map(|(&x, &y)| [x, y])
+            .collect();
+        if zones.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(format!("roster {seq}: a zone centre is not finite"));
+        }
+        let mut zone = Vec::with_capacity(roster.ids.len());
+        for (k, &z) in roster.zone.iter().enumerate() {
+            zone.push(match z {
+                -1 => None,
+                z if z >= 0 && (z as usize) < zones.len() => Some(z as usize),
+                z => {
+                    return Err(format!(
+                        "roster {seq}: slot {k} has zone {z}, expected -1 or 0..{}",
+                        zones.len()
+                    ));
+                }
+            });
+        }
+        for k in 0..roster.ids.len() {
+            let (x, y, yaw) = (roster.x[k], roster.y[k], roster.yaw[k]);
+            if !(x.is_finite() && y.is_finite() && yaw.is_finite()) {
+                return Err(format!(
+                    "roster {seq}: slot {k} has a pose that is not finite ({x}, {y}, {yaw})"
+                ));
+            }
+        }
+        let mut ids = BTreeSet::new();
+        if let Some(id) = roster.ids.iter().find(|id| !ids.insert(**id)) {
+            return Err(format!("roster {seq}: id {id} is in two slots"));
+        }
+        let genomes = roster
+            .genomes
+            .iter()
+            .enumerate()
+            .map(|(k, g)| {
+                Genome::from_json(g).map_err(|e| format!("roster {seq}: genome of slot {k}: {e}"))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self {
+            roster,
+            genomes,
+            zones,
+            zone,
+        })
+    }
+
+    /// Number of slots.
+    pub fn len(&self) -> usize {
+        self.genomes.len()
+    }
+
+    /// The window to run.
+    pub fn spec(&self) -> WindowSpec<'_> {
+        let r = &self.roster;
+        WindowSpec {
+            generation: r.generation,
+            robots: (0..self.len())
+                .map(|k| WindowRobot {
+                    id: r.ids[k],
+                    genome: &self.genomes[k],
+                    position: [r.x[k], r.y[k]],
+                    yaw: r.yaw[k],
+                    zone: self.zone[k],
+                })
+                .collect(),
+            zones: &self.zones,
+        }
+    }
+}
+
+/// Which window may run: the newest roster, once its `WindowStart` has
+/// come, once. Starts for older windows (redelivered by transient local)
+/// are ignored; a start that overtakes its roster waits for it.
+#[derive(Debug, Default)]
+pub struct WindowGate {
+    roster: Option<ParsedRoster>,
+    /// Highest window_seq started (by a WindowStart) so far.
+    started: Option<u64>,
+    /// Highest window_seq run so far.
+    ran: Option<u64>,
+}
+
+/// What the gate made of a message.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Gate {
+    /// Stored (roster) or noted (start).
+    Accepted,
+    /// Older than what is known or already run.
+    Stale,
+}
+
+impl WindowGate {
+    /// Store `roster` unless a newer one (or a run of a newer window) is
+    /// known.
+    pub fn roster(&mut self, roster: ParsedRoster) -> Gate {
+        let seq = roster.roster.window_seq;
+        let newest = self.roster.as_ref().map(|r| r.roster.window_seq);
+        if newest.is_some_and(|n| seq < n) || self.ran.is_some_and(|r| seq <= r) {
+            return Gate::Stale;
+        }
+        self.roster = Some(roster);
+        Gate::Accepted
+    }
+
+    /// Note `WindowStart{window_seq: seq}`.
+    pub fn start(&mut self, seq: u64) -> Gate {
+        if self.ran.is_some_and(|r| seq <= r) || self.started.is_some_and(|s| seq < s) {
+            return Gate::Stale;
+        }
+        if let Some(r) = &self.roster
+            && seq < r.roster.window_seq
+        {
+            return Gate::Stale;
+        }
+        self.started = Some(seq);
+        Gate::Accepted
+    }
+
+    /// The roster whose window should run now, if any; marks it run.
+    pub fn take_ready(&mut self) -> Option<&ParsedRoster> {
+        let roster = self.roster.as_ref()?;
+        let seq = roster.roster.window_seq;
+        if self.started == Some(seq) && self.ran.is_none_or(|r| r < seq) {
+            self.ran = Some(seq);
+            return self.roster.as_ref();
+        }
+        None
+    }
+
+    /// The stored roster.
+    #[cfg(test)]
+    pub fn current(&self) -> Option<&ParsedRoster> {
+        self.roster.as_ref()
+    }
+}
+
+/// The genomes and purpose of an evaluation request.
+pub fn parse_eval_request(req: &EvalRequest) -> Result<(Vec<Genome>, EvalPurpose), String> {
+    let purpose = match req.purpose {
+        EvalRequest::PURPOSE_BIRTH => EvalPurpose::Birth,
+        EvalRequest::PURPOSE_INCUBATION => EvalPurpose::Incubation,
+        p => {
+            return Err(format!(
+                "request {}: purpose {p} is not 0 (birth) or 1 (incubation)",
+                req.request_id
+            ));
+        }
+    };
+    let genomes = req
+        .genomes
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            Genome::from_json(g).map_err(|e| format!("request {}: genome {i}: {e}", req.request_id))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((genomes, purpose))
+}
+
+/// The `WindowEnd` of a window that ran: end poses and trajectories
+/// (flattened slot after slot) and the counters.
+pub fn window_end(
+    roster: &Roster,
+    outcome: &WindowOutcome,
+    counters: &Counters,
+) -> Result<WindowEnd, String> {
+    let n = roster.ids.len();
+    if outcome.positions.len() != n || outcome.yaws.len() != n || outcome.trajectories.len() != n {
+        return Err(format!(
+            "window {}: outcome has {} positions, {} yaws, {} trajectories for {n} slots",
+            roster.window_seq,
+            outcome.positions.len(),
+            outcome.yaws.len(),
+            outcome.trajectories.len()
+        ));
+    }
+    let lengths = outcome
+        .trajectories
+        .iter()
+        .map(|t| u32::try_from(t.len()).map_err(|_| format!("trajectory of {} points", t.len())))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(WindowEnd {
+        window_seq: roster.window_seq,
+        generation: roster.generation,
+        x: outcome.positions.iter().map(|p| p[0]).collect(),
+        y: outcome.positions.iter().map(|p| p[1]).collect(),
+        yaw: outcome.yaws.clone(),
+        trajectory_lengths: lengths,
+        trajectory_x: outcome
+            .trajectories
+            .iter()
+            .flatten()
+            .map(|p| p[0])
+            .collect(),
+        trajectory_y: outcome
+            .trajectories
+            .iter()
+            .flatten()
+            .map(|p| p[1])
+            .collect(),
+        timeouts: counters.timeouts,
+        dropped: counters.dropped,
+        error: String::new(),
+    })
+}
+
+/// The `WindowEnd` of a window that failed.
+pub fn window_failed(roster: &Roster, counters: &Counters, error: String) -> WindowEnd {
+    WindowEnd {
+        window_seq: roster.window_seq,
+        generation: roster.generation,
+        timeouts: counters.timeouts,
+        dropped: counters.dropped,
+        error,
+        ..WindowEnd::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn genome_json() -> String {
+        Genome::new(Genome::io_nodes(), Vec::new())
+            .expect("the bare I/O genome is valid")
+            .to_json()
+    }
+
+    fn roster(seq: u64) -> Roster {
+        Roster {
+            generation: 4,
+            window_seq: seq,
+            duration_s: 60.0,
+            ids: vec![10, 11, 12],
+            genomes: vec![genome_json(); 3],
+            x: vec![1.0, 2.0, 3.0],
+            y: vec![4.0, 5.0, 6.0],
+            yaw: vec![0.1, 0.2, 0.3],
+            zone: vec![-1, 1, 0],
+            zones_x: vec![7.0, 8.0],
+            zones_y: vec![9.0, 10.0],
+        }
+    }
+
+    #[test]
+    fn roster_becomes_a_window_spec_with_no_zone_for_minus_one() {
+        let parsed = ParsedRoster::parse(roster(3)).expect("valid roster");
+        let spec = parsed.spec();
+        assert_eq!(spec.generation, 4);
+        assert_eq!(spec.zones, &[[7.0, 9.0], [8.0, 10.0]]);
+        assert_eq!(spec.robots.len(), 3);
+        let r = &spec.robots;
+        assert_eq!(
+            (r[0].id, r[0].position, r[0].yaw, r[0].zone),
+            (10, [1.0, 4.0], 0.1, None)
+        );
+        assert_eq!(
+            (r[1].id, r[1].position, r[1].yaw, r[1].zone),
+            (11, [2.0, 5.0], 0.2, Some(1))
+        );
+        assert_eq!(r[2].zone, Some(0));
+        assert_eq!(r[2].genome, &parsed.genomes[2]);
+    }
+
+    #[test]
+    fn malformed_rosters_are_refused() {
+        let mut short = roster(1);
+        short.x.pop();
+        assert!(ParsedRoster::parse(short).is_err());
+        let mut zone = roster(1);
+        zone.zone[0] = 2;
+        assert!(
+            ParsedRoster::parse(zone)
+                .unwrap_err()
+                .contains("slot 0 has zone 2")
+        );
+        let mut zone = roster(1);
+        zone.zone[0] = -2;
+        assert!(ParsedRoster::parse(zone).is_err());
+        let mut genome = roster(1);
+        genome.genomes[1] = "{not json".into();
+        assert!(
+            ParsedRoster::parse(genome)
+                .unwrap_err()
+                .contains("genome of slot 1")
+        );
+        let mut nan = roster(1);
+        nan.yaw[2] = f64::NAN;
+        assert!(ParsedRoster::parse(nan).is_err());
+        let mut twice = roster(1);
+        twice.ids[2] = 10;
+        assert!(ParsedRoster::parse(twice).unwrap_err().contains("id 10"));
+        let mut zones = roster(1);
+        zones.zones_y.pop();
+        assert!(ParsedRoster::parse(zones).is_err());
+    }
+
+    fn parsed(seq: u64) -> ParsedRoster {
+        ParsedRoster::parse(roster(seq)).expect("valid roster")
+    }
+
+    #[test]
+    fn gate_runs_each_window_once() {
+        let mut g = WindowGate::default();
+        assert!(g.take_ready().is_none());
+        assert_eq!(g.roster(parsed(1)), Gate::Accepted);
+        assert!(g.take_ready().is_none(), "no start yet");
+        assert_eq!(g.start(1), Gate::Accepted);
+        assert_eq!(
+            g.take_ready().map(|r| r.roster.window_seq),
+            Some(1),
+            "roster 1 started"
+        );
+        assert!(g.take_ready().is_none(), "once");
+        // Redelivered start and roster of window 1.
+        assert_eq!(g.start(1), Gate::Stale);
+        assert_eq!(g.roster(parsed(1)), Gate::Stale);
+        assert!(g.take_ready().is_none());
+        // Window 2: the start overtakes the roster.
+        assert_eq!(g.start(2), Gate::Accepted);
+        assert!(g.take_ready().is_none());
+        assert_eq!(g.roster(parsed(2)), Gate::Accepted);
+        assert_eq!(g.take_ready().map(|r| r.roster.window_seq), Some(2));
+    }
+
+    #[test]
+    fn late_joiner_runs_only_the_newest_window() {
+        // Transient local hands a restarted node rosters 1..=5 and starts
+        // 1..=4: nothing runs until window 5 starts.
+        let mut g = WindowGate::default();
+        for s in 1..=5 {
+            g.roster(parsed(s));
+        }
+        for s in 1..=4 {
+            assert_eq!(g.start(s), Gate::Stale);
+        }
+        assert!(g.take_ready().is_none());
+        assert_eq!(g.current().map(|r| r.roster.window_seq), Some(5));
+        g.start(5);
+        assert_eq!(g.take_ready().map(|r| r.roster.window_seq), Some(5));
+        // An older roster arriving late does not replace the newer one.
+        let mut g = WindowGate::default();
+        g.roster(parsed(7));
+        assert_eq!(g.roster(parsed(6)), Gate::Stale);
+        assert_eq!(g.current().map(|r| r.roster.window_seq), Some(7));
+    }
+
+    #[test]
+    fn eval_requests_parse_or_say_why_not() {
+        let mut req = EvalRequest {
+            request_id: 9,
+            purpose: 1,
+            genomes: vec![genome_json(), genome_json()],
+        };
+        let (g, p) = parse_eval_request(&req).expect("valid");
+        assert_eq!((g.len(), p), (2, EvalPurpose::Incubation));
+        req.purpose = 0;
+        assert_eq!(
+            parse_eval_request(&req).expect("valid").1,
+            EvalPurpose::Birth
+        );
+        req.purpose = 2;
+        assert!(parse_eval_request(&req).unwrap_err().contains("purpose 2"));
+        req.purpose = 0;
+        req.genomes[1] = "[]".into();
+        assert!(parse_eval_request(&req).unwrap_err().contains("genome 1"));
+    }
+
+    #[test]
+    fn outcome_flattens_into_window_end() {
+        let r = roster(5);
+        let outcome = WindowOutcome {
+            positions: vec![[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]],
+            yaws: vec![0.5, 0.6, 0.7],
+            trajectories: vec![vec![[0.0, 0.1], [0.2, 0.3]], vec![], vec![[0.4, 0.5]]],
+        };
+        let counters = Counters {
+            timeouts: 3,
+            holds: 1,
+            dropped: 2,
+            stale: 0,
+        };
+        let end = window_end(&r, &outcome, &counters).expect("lengths agree");
+        assert_eq!(end.window_seq, 5);
+        assert_eq!(end.generation, 4);
+        assert_eq!(end.x, vec![1.0, 3.0, 5.0]);
+        assert_eq!(end.y, vec![2.0, 4.0, 6.0]);
+        assert_eq!(end.yaw, vec![0.5, 0.6, 0.7]);
+        assert_eq!(end.trajectory_lengths, vec![2, 0, 1]);
+        assert_eq!(end.trajectory_x, vec![0.0, 0.2, 0.4]);
+        assert_eq!(end.trajectory_y, vec![0.1, 0.3, 0.5]);
+        assert_eq!((end.timeouts, end.dropped), (3, 2));
+        assert!(end.error.is_empty());
+
+        let mut short = outcome.clone();
+        short.yaws.pop();
+        assert!(window_end(&r, &short, &counters).is_err());
+
+        let failed = window_failed(&r, &counters, "boom".into());
+        assert_eq!((failed.window_seq, failed.generation), (5, 4));
+        assert_eq!(failed.error, "boom");
+        assert!(failed.x.is_empty());
+    }
+}

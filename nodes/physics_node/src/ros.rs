@@ -1,0 +1,851 @@
+//! Everything of the physics node that touches DDS (ros2-client): the
+//! node `/physics` and its parameters, its endpoints (evolution topics,
+//! `/clock`, `/arena/poses`, and per arena slot the `joint_states` and
+//! `direction` publishers and the `joint_commands` subscription, created
+//! when a roster first needs the slot and kept for the process), the
+//! serving loop, and [`DdsControl`], the lockstep `ControlPort` of the
+//! window runner.
+
+use std::cell::Cell;
+use std::collections::HashSet;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::Context as _;
+use arena::{Arena, JOINT_NAMES, N_JOINTS, Spawn, TIMESTEP, TIMESTEP_NS};
+use evolution::{EngineError, Evaluate, WindowOutcome, WindowRobot, WindowSpec};
+use futures::FutureExt as _;
+use msgs::topics::{self, control_qos, evolution_qos, stream_qos};
+use msgs::{
+    Clock, EvalRequest, EvalResult, Float64MultiArray, Header, JointState, Pose, PoseArray, Roster,
+    Time, Vector3, Vector3Stamped, WindowEnd, WindowStart,
+};
+use neat::Genome;
+use ros2_client::{Node, NodeName, NodeOptions, ParameterValue, Publisher, Subscription};
+use runner::{ControlPort, LocalEvaluator, WindowRunner};
+use tracing::{debug, error, info, warn};
+
+use crate::lockstep::{Counters, RateLimit, StepWait, WaitRules, check_command};
+use crate::protocol::{Gate, ParsedRoster, WindowGate, parse_eval_request, window_end};
+use crate::{Demo, Settings};
+
+/// `/arena/poses` goes out every this many physics steps.
+const POSES_EVERY: u64 = 50;
+/// How long the idle serving loop sleeps between looks at its topics.
+const IDLE: Duration = Duration::from_millis(2);
+
+/// The endpoints of one arena slot.
+struct Slot {
+    states: Publisher<JointState>,
+    direction: Publisher<Vector3Stamped>,
+    commands: Subscription<Float64MultiArray>,
+    /// Each endpoint (states, direction, commands) has matched once, so
+    /// ros2-client knows it and its match count can be read (before the
+    /// first match that lookup logs an error).
+    known: [Cell<bool>; 3],
+}
+
+impl Slot {
+    /// Whether each of the slot's endpoints has a matched peer now.
+    fn matched(&self, node: &Node) -> [bool; 3] {
+        let check = |i: usize, count: &dyn Fn() -> usize, probe: &dyn Fn() -> bool| {
+            if self.known[i].get() {
+                count() > 0
+            } else if probe() {
+                self.known[i].set(true);
+                true
+            } else {
+                false
+            }
+        };
+        [
+            check(0, &|| self.states.get_subscription_count(node), &|| {
+                self.states
+                    .wait_for_subscription(node)
+                    .now_or_never()
+                    .is_some()
+            }),
+            check(1, &|| self.direction.get_subscription_count(node), &|| {
+                self.direction
+                    .wait_for_subscription(node)
+                    .now_or_never()
+                    .is_some()
+            }),
+            check(2, &|| self.commands.get_publisher_count(node), &|| {
+                self.commands
+                    .wait_for_publisher(node)
+                    .now_or_never()
+                    .is_some()
+            }),
+        ]
+    }
+}
+
+/// The node and its endpoints.
+struct Physics {
+    node: Node,
+    clock: Publisher<Clock>,
+    poses: Publisher<PoseArray>,
+    slots: Vec<Slot>,
+}
+
+impl Physics {
+    fn new(mut node: Node) -> anyhow::Result<Self> {
+        Ok(Self {
+            clock: msgs::node::publisher(&mut node, &topics::clock(), &stream_qos())?,
+            poses: msgs::node::publisher(&mut node, &topics::arena_poses(), &stream_qos())?,
+            node,
+            slots: Vec::new(),
+        })
+    }
+
+    /// Create the endpoints of slots up to `n` (kept for the process, so
+    /// the controllers' endpoints stay matched across generations).
+    fn ensure_slots(&mut self, n: usize) -> anyhow::Result<()> {
+        let qos = control_qos();
+        while self.slots.len() < n {
+            let k = self.slots.len();
+            let slot = Slot {
+                states: msgs::node::publisher(&mut self.node, &topics::joint_states(k), &qos)?,
+                direction: msgs::node::publisher(&mut self.node, &topics::direction(k), &qos)?,
+                commands: msgs::node::subscription(
+                    &mut self.node,
+                    &topics::joint_commands(k),
+                    &qos,
+                )?,
+                known: Default::default(),
+            };
+            self.slots.push(slot);
+            debug!(slot = k, "slot endpoints created");
+        }
+        Ok(())
+    }
+
+    /// Run one window: endpoints for its slots, the lockstep control, and
+    /// `/clock` and `/arena/poses` after the physics steps.
+    fn run_window(
+        &mut self,
+        runner: &mut WindowRunner,
+        spec: &WindowSpec<'_>,
+        lockstep: Lockstep,
+        realtime: bool,
+        decimation: u64,
+        stop: &AtomicBool,
+    ) -> (Result<WindowOutcome, EngineError>, Counters) {
+        if let Err(e) = self.ensure_slots(spec.robots.len()) {
+            return (
+                Err(EngineError::Port(format!("{e:#}"))),
+                Counters::default(),
+            );
+        }
+        let Physics {
+            node,
+            clock,
+            poses,
+            slots,
+        } = self;
+        let mut control = DdsControl::new(node, slots, lockstep, stop);
+        let mut pub_errors = RateLimit::new(Duration::from_secs(1));
+        let started = Instant::now();
+        let mut observe = |step: u64, arena: &Arena| {
+            let stamp = Time::from_nanos(step * TIMESTEP_NS);
+            if step.is_multiple_of(decimation)
+                && let Err(e) = clock.publish(Clock { clock: stamp })
+                && pub_errors.allow(Instant::now()).is_some()
+            {
+                warn!(error = %e, "publishing /clock");
+            }
+            if step.is_multiple_of(POSES_EVERY) {
+                let poses_now = (0..arena.len())
+                    .filter_map(|i| arena.pose(i).ok())
+                    .map(|p| Pose::planar(p.x, p.y, p.yaw))
+                    .collect();
+                let msg = PoseArray {
+                    header: Header {
+                        stamp,
+                        frame_id: "arena".into(),
+                    },
+                    poses: poses_now,
+                };
+                if let Err(e) = poses.publish(msg)
+                    && pub_errors.allow(Instant::now()).is_some()
+                {
+                    warn!(error = %e, "publishing /arena/poses");
+                }
+            }
+            if realtime {
+                let due = started + Duration::from_secs_f64(step as f64 * TIMESTEP);
+                let now = Instant::now();
+                if due > now {
+                    std::thread::sleep(due - now);
+                }
+            }
+        };
+        let result = runner.run(spec, &mut control, &mut observe);
+        let t = control.timing;
+        let per_step = |d: Duration| d.as_secs_f64() * 1e6 / t.steps.max(1) as f64;
+        debug!(
+            control_steps = t.steps,
+            publish_us = per_step(t.publish),
+            wait_us = per_step(t.wait),
+            total_s = started.elapsed().as_secs_f64(),
+            "lockstep timing per control step"
+        );
+        (result, control.counters)
+    }
+}
+
+/// How the lockstep treats the slots.
+#[derive(Debug, Clone, Copy)]
+struct Lockstep {
+    rules: WaitRules,
+    match_timeout: Duration,
+    /// Wait only for slots that have sent a command before (demo: an
+    /// unattended slot costs nothing, and the first command of a slot is
+    /// taken whenever it comes). Also skips the endpoint-matching wait.
+    only_attended: bool,
+    /// Throw away commands queued before a step's states go out: they
+    /// answer an earlier step that timed out (never in demo, whose peers
+    /// publish at their own pace).
+    drop_stale: bool,
+}
+
+/// Where the lockstep time of a window went.
+#[derive(Debug, Clone, Copy, Default)]
+struct Timing {
+    /// Control steps.
+    steps: u64,
+    /// Publishing directions and joint states.
+    publish: Duration,
+    /// Waiting for (and taking) the commands.
+    wait: Duration,
+}
+
+/// The lockstep [`ControlPort`] over DDS: per control step it publishes
+/// every slot's direction and joint state, then collects one command per
+/// slot.
+struct DdsControl<'a> {
+    node: &'a Node,
+    slots: &'a [Slot],
+    lockstep: Lockstep,
+    stop: &'a AtomicBool,
+    /// Slots of the current window.
+    n: usize,
+    /// Per slot: a well-formed command came in this window.
+    commanded: Vec<bool>,
+    timing: Timing,
+    counters: Counters,
+    names: Vec<String>,
+    malformed_log: RateLimit,
+    timeout_log: RateLimit,
+}
+
+impl<'a> DdsControl<'a> {
+    fn new(node: &'a Node, slots: &'a [Slot], lockstep: Lockstep, stop: &'a AtomicBool) -> Self {
+        Self {
+            node,
+            slots,
+            lockstep,
+            stop,
+            n: 0,
+            commanded: Vec::new(),
+            timing: Timing::default(),
+            counters: Counters::default(),
+            names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            malformed_log: RateLimit::new(Duration::from_secs(1)),
+            timeout_log: RateLimit::new(Duration::from_secs(1)),
+        }
+    }
+
+    fn stopped(&self) -> Result<(), EngineError> {
+        if self.stop.load(Ordering::Relaxed) {
+            Err(EngineError::Port("interrupted by a signal".into()))
+        } else {
+            Ok(())
+        }
+    }
+
+    fn matched(&self, k: usize) -> [bool; 3] {
+        self.slots[k].matched(self.node)
+    }
+
+    /// Empty slot `k`'s command queue; returns how many commands it held.
+    fn drain(&mut self, k: usize) -> u64 {
+        let mut n = 0;
+        while let Ok(Some(_)) = self.slots[k].commands.take() {
+            n += 1;
+        }
+        n
+    }
+
+    fn malformed(&mut self, k: usize, why: &dyn std::fmt::Display) {
+        self.counters.dropped += 1;
+        if let Some(held_back) = self.malformed_log.allow(Instant::now()) {
+            warn!(
+                slot = k,
+                held_back,
+                dropped = self.counters.dropped,
+                "command dropped: {why}"
+            );
+        }
+    }
+}
+
+impl ControlPort for DdsControl<'_> {
+    fn begin(&mut self, spec: &WindowSpec<'_>) -> Result<(), EngineError> {
+        self.n = spec.robots.len();
+        if self.n > self.slots.len() {
+            return Err(EngineError::Port(format!(
+                "{} robots but endpoints for {} slots",
+                self.n,
+                self.slots.len()
+            )));
+        }
+        // Commands left from an earlier window belong to no step of this one.
+        let leftovers: u64 = (0..self.slots.len()).map(|k| self.drain(k)).sum();
+        if leftovers > 0 {
+            debug!(leftovers, "commands from before the window thrown away");
+        }
+        self.commanded = vec![false; self.n];
+        if self.lockstep.only_attended {
+            return Ok(());
+        }
+        let t0 = Instant::now();
+        loop {
+            self.stopped()?;
+            let unmatched: Vec<usize> = (0..self.n)
+                .filter(|&k| self.matched(k) != [true; 3])
+                .collect();
+            if unmatched.is_empty() {
+                debug!(
+                    slots = self.n,
+                    ms = t0.elapsed().as_millis() as u64,
+                    "every slot matched"
+                );
+                return Ok(());
+            }
+            if t0.elapsed() >= self.lockstep.match_timeout {
+                for &k in &unmatched {
+                    let [state, direction, command] = self.matched(k);
+                    warn!(
+                        slot = k,
+                        state_subscriber = state,
+                        direction_subscriber = direction,
+                        command_publisher = command,
+                        "slot endpoints did not match; its commands will time out"
+                    );
+                }
+                return Ok(());
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    fn control(
+        &mut self,
+        step: u64,
+        _t: f64,
+        joints: &[[f64; N_JOINTS]],
+        directions: &[[f64; 2]],
+        targets: &mut [[f64; N_JOINTS]],
+    ) -> Result<(), EngineError> {
+        self.stopped()?;
+        let n = self.n;
+        // Commands for slots outside the roster are dropped and counted.
+        for k in n..self.slots.len() {
+            let extra = self.drain(k);
+            if extra > 0 {
+                self.counters.dropped += extra;
+                if let Some(held_back) = self.malformed_log.allow(Instant::now()) {
+                    warn!(
+                        slot = k,
+                        held_back, "command for a slot outside the roster dropped"
+                    );
+                }
+            }
+        }
+        if self.lockstep.drop_stale {
+            for k in 0..n {
+                self.counters.stale += self.drain(k);
+            }
+        }
+        let publish_start = Instant::now();
+        let stamp = Time::from_nanos(step * TIMESTEP_NS);
+        for k in 0..n {
+            let header = Header {
+                stamp,
+                frame_id: String::new(),
+            };
+            let dir = Vector3Stamped {
+                header: header.clone(),
+                vector: Vector3 {
+                    x: directions[k][0],
+                    y: directions[k][1],
+                    z: 0.0,
+                },
+            };
+            let state = JointState {
+                header,
+                name: self.names.clone(),
+                position: joints[k].to_vec(),
+                velocity: Vec::new(),
+                effort: Vec::new(),
+            };
+            let slot = &self.slots[k];
+            slot.direction
+                .publish(dir)
+                .map_err(|e| EngineError::Port(format!("publishing /robot_{k}/direction: {e}")))?;
+            slot.states.publish(state).map_err(|e| {
+                EngineError::Port(format!("publishing /robot_{k}/joint_states: {e}"))
+            })?;
+        }
+        let wait_start = Instant::now();
+        self.timing.publish += wait_start - publish_start;
+        let attended = self.lockstep.only_attended;
+        let expect: Vec<bool> = (0..n).map(|k| !attended || self.commanded[k]).collect();
+        // Slots not waited for still take a command that is already there.
+        for (k, target) in targets.iter_mut().enumerate().take(n) {
+            if expect[k] {
+                continue;
+            }
+            while let Ok(Some((cmd, _))) = self.slots[k].commands.take() {
+                match check_command(&cmd.data) {
+                    Ok(t) => {
+                        *target = t;
+                        self.commanded[k] = true;
+                    }
+                    Err(e) => self.malformed(k, &e),
+                }
+            }
+        }
+        let mut wait = StepWait::new(expect, Instant::now());
+        let mut idle_rounds = 0u32;
+        while !wait.done() {
+            let mut got = false;
+            for (k, target) in targets.iter_mut().enumerate().take(n) {
+                while wait.is_pending(k) {
+                    match self.slots[k].commands.take() {
+                        Ok(Some((cmd, _))) => {
+                            got = true;
+                            match check_command(&cmd.data) {
+                                Ok(t) => {
+                                    *target = t;
+                                    wait.answer(k);
+                                    self.commanded[k] = true;
+                                }
+                                Err(e) => self.malformed(k, &e),
+                            }
+                        }
+                        Ok(None) => break,
+                        Err(e) => {
+                            self.malformed(k, &e);
+                            break;
+                        }
+                    }
+                }
+            }
+            if wait.done() {
+                break;
+            }
+            let held = wait.tick(Instant::now(), &self.lockstep.rules, &mut self.counters);
+            if !held.is_empty()
+                && let Some(held_back) = self.timeout_log.allow(Instant::now())
+            {
+                warn!(
+                    step,
+                    slots = ?held,
+                    held_back,
+                    timeouts = self.counters.timeouts,
+                    "no command in time: holding the last targets"
+                );
+            }
+            self.stopped()?;
+            // Spin briefly (answers usually take tens of microseconds),
+            // then sleep so controller processes on the same cores run.
+            if got {
+                idle_rounds = 0;
+            } else {
+                idle_rounds += 1;
+            }
+            if idle_rounds < 50 {
+                std::thread::yield_now();
+            } else {
+                std::thread::sleep(Duration::from_micros(20));
+            }
+        }
+        self.timing.wait += wait_start.elapsed();
+        self.timing.steps += 1;
+        Ok(())
+    }
+}
+
+fn node_options(settings: &Settings) -> NodeOptions {
+    let c = &settings.config;
+    let demo = settings.demo.unwrap_or(Demo {
+        robots: 0,
+        seconds: 0.0,
+        realtime: false,
+    });
+    let int = |v: u64| ParameterValue::Integer(i64::try_from(v).unwrap_or(i64::MAX));
+    NodeOptions::new()
+        .enable_rosout(true)
+        .declare_parameter(
+            "config",
+            ParameterValue::String(settings.config_path.clone()),
+        )
+        .declare_parameter("seed", int(c.seed))
+        .declare_parameter(
+            "command_timeout_ms",
+            int(settings.rules.timeout.as_millis() as u64),
+        )
+        .declare_parameter(
+            "timeout_policy",
+            ParameterValue::String(settings.rules.policy.name().into()),
+        )
+        .declare_parameter(
+            "wait_limit_s",
+            ParameterValue::Double(settings.rules.wait_limit.as_secs_f64()),
+        )
+        .declare_parameter(
+            "match_timeout_s",
+            ParameterValue::Double(settings.match_timeout.as_secs_f64()),
+        )
+        .declare_parameter("decimation", int(u64::from(c.window.decimation)))
+        .declare_parameter(
+            "window_duration_s",
+            ParameterValue::Double(c.window.duration_s),
+        )
+        .declare_parameter("demo_robots", int(demo.robots as u64))
+        .declare_parameter("demo_seconds", ParameterValue::Double(demo.seconds))
+        .declare_parameter("realtime", ParameterValue::Boolean(demo.realtime))
+}
+
+/// Start DDS and the node, then serve the manager (or run the demo) until
+/// `stop` is set.
+pub fn run(settings: &Settings, stop: &AtomicBool) -> anyhow::Result<()> {
+    let dds = msgs::DdsSettings::from_env()?;
+    let context = msgs::make_context(dds)?;
+    let mut node = context
+        .new_node(
+            NodeName::new("/", "physics").context("node name")?,
+            node_options(settings),
+        )
+        .map_err(|e| anyhow::anyhow!("creating node /physics: {e:?}"))?;
+    let _spinner = msgs::node::spin(&mut node)?;
+    info!(
+        domain = dds.domain_id,
+        localhost_only = dds.localhost_only,
+        "node /physics up"
+    );
+    let mut physics = Physics::new(node)?;
+    let mut runner = WindowRunner::new(&settings.config).context("building the arena")?;
+    match settings.demo {
+        Some(demo) => run_demo(&mut physics, &mut runner, settings, demo, stop),
+        None => serve(&mut physics, &mut runner, settings, stop),
+    }
+}
+
+fn decimation(settings: &Settings) -> u64 {
+    u64::from(settings.config.window.decimation.max(1))
+}
+
+/// The demo: one window of `demo.robots` bare-genome robots on a grid,
+/// each slot holding its last command.
+fn run_demo(
+    physics: &mut Physics,
+    runner: &mut WindowRunner,
+    settings: &Settings,
+    demo: Demo,
+    stop: &AtomicBool,
+) -> anyhow::Result<()> {
+    let torus = world::Torus::new(settings.config.world.width, settings.config.world.height)
+        .context("world size")?;
+    // The genome only matters to in-process controllers; DDS peers bring
+    // their own.
+    let genome = Genome::new(Genome::io_nodes(), Vec::new()).context("bare genome")?;
+    let spawns = Spawn::grid(demo.robots, &torus);
+    let spec = WindowSpec {
+        generation: 0,
+        robots: spawns
+            .iter()
+            .map(|s| WindowRobot {
+                id: u64::from(s.id),
+                genome: &genome,
+                position: [s.pose.x, s.pose.y],
+                yaw: s.pose.yaw,
+                zone: None,
+            })
+            .collect(),
+        zones: &[],
+    };
+    physics.ensure_slots(demo.robots)?;
+    // Give late peers the discovery time before the robots move.
+    let t0 = Instant::now();
+    while t0.elapsed() < Duration::from_millis(500) && !stop.load(Ordering::Relaxed) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let lockstep = Lockstep {
+        rules: settings.rules,
+        match_timeout: settings.match_timeout,
+        only_attended: true,
+        drop_stale: false,
+    };
+    info!(
+        robots = demo.robots,
+        seconds = demo.seconds,
+        realtime = demo.realtime,
+        "demo window start"
+    );
+    let wall = Instant::now();
+    let (result, counters) = physics.run_window(
+        runner,
+        &spec,
+        lockstep,
+        demo.realtime,
+        decimation(settings),
+        stop,
+    );
+    match result {
+        Ok(_) => {
+            info!(
+                steps = runner.last_steps,
+                wall_s = wall.elapsed().as_secs_f64(),
+                timeouts = counters.timeouts,
+                dropped = counters.dropped,
+                "demo window end"
+            );
+            Ok(())
+        }
+        Err(_) if stop.load(Ordering::Relaxed) => {
+            info!("demo stopped by a signal");
+            Ok(())
+        }
+        Err(e) => Err(anyhow::anyhow!("demo window: {e}")),
+    }
+}
+
+/// The evolution topics of the serving loop.
+struct EvolutionTopics {
+    roster: Subscription<Roster>,
+    window_start: Subscription<WindowStart>,
+    eval_request: Subscription<EvalRequest>,
+    /// Read to learn which requests are answered already (transient local
+    /// hands a restarted node old requests).
+    eval_seen: Subscription<EvalResult>,
+    window_end: Publisher<WindowEnd>,
+    eval_result: Publisher<EvalResult>,
+}
+
+impl EvolutionTopics {
+    fn new(node: &mut Node) -> anyhow::Result<Self> {
+        let q = evolution_qos();
+        Ok(Self {
+            roster: msgs::node::subscription(node, &topics::roster(), &q)?,
+            window_start: msgs::node::subscription(node, &topics::window_start(), &q)?,
+            eval_request: msgs::node::subscription(node, &topics::eval_request(), &q)?,
+            eval_seen: msgs::node::subscription(node, &topics::eval_result(), &q)?,
+            window_end: msgs::node::publisher(node, &topics::window_end(), &q)?,
+            eval_result: msgs::node::publisher(node, &topics::eval_result(), &q)?,
+        })
+    }
+}
+
+/// Every message waiting on `sub` (read errors are logged and end the
+/// batch).
+fn take_all<M: 'static + serde::de::DeserializeOwned>(
+    sub: &Subscription<M>,
+    topic: &str,
+) -> Vec<M> {
+    let mut out = Vec::new();
+    loop {
+        match sub.take() {
+            Ok(Some((m, _))) => out.push(m),
+            Ok(None) => break,
+            Err(e) => {
+                warn!(topic, error = %e, "unreadable message dropped");
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// Serve the manager: evaluations and windows, until `stop`.
+fn serve(
+    physics: &mut Physics,
+    runner: &mut WindowRunner,
+    settings: &Settings,
+    stop: &AtomicBool,
+) -> anyhow::Result<()> {
+    let config = &settings.config;
+    let mut evaluator =
+        LocalEvaluator::new(config, config.threads).context("building the evaluator")?;
+    let evo = EvolutionTopics::new(&mut physics.node)?;
+    let mut answered: HashSet<u64> = HashSet::new();
+    let mut gate = WindowGate::default();
+    let mut rosters_dropped = 0u64;
+    let lockstep = Lockstep {
+        rules: settings.rules,
+        match_timeout: settings.match_timeout,
+        only_attended: false,
+        drop_stale: true,
+    };
+    info!(
+        config = %settings.config_path,
+        timeout_ms = settings.rules.timeout.as_millis() as u64,
+        policy = settings.rules.policy.name(),
+        "serving evaluations and windows"
+    );
+    while !stop.load(Ordering::Relaxed) {
+        let mut busy = false;
+        for r in take_all(&evo.eval_seen, "/evolution/eval_result") {
+            answered.insert(r.request_id);
+        }
+        for req in take_all(&evo.eval_request, "/evolution/eval_request") {
+            busy = true;
+            if !answered.insert(req.request_id) {
+                debug!(request = req.request_id, "request answered already");
+                continue;
+            }
+            let result = evaluate(&mut evaluator, &req);
+            if let Err(e) = evo.eval_result.publish(result) {
+                error!(request = req.request_id, error = %e, "publishing the eval result");
+            }
+        }
+        for roster in take_all(&evo.roster, "/evolution/roster") {
+            busy = true;
+            let seq = roster.window_seq;
+            if (roster.duration_s - config.window.duration_s).abs() > 1e-9 {
+                warn!(
+                    window = seq,
+                    roster_s = roster.duration_s,
+                    config_s = config.window.duration_s,
+                    "roster window length differs from the config's: running the config's"
+                );
+            }
+            match ParsedRoster::parse(roster) {
+                Ok(parsed) => {
+                    let n = parsed.len();
+                    // Endpoints now, so they match while controllers get
+                    // ready (a failure here fails the window, reported in
+                    // its WindowEnd).
+                    if let Err(e) = physics.ensure_slots(n) {
+                        error!(window = seq, "creating slot endpoints: {e:#}");
+                    }
+                    if gate.roster(parsed) == Gate::Stale {
+                        debug!(window = seq, "stale roster ignored");
+                    } else {
+                        info!(window = seq, robots = n, "roster stored");
+                    }
+                }
+                Err(e) => {
+                    rosters_dropped += 1;
+                    warn!(
+                        window = seq,
+                        rosters_dropped, "malformed roster dropped: {e}"
+                    );
+                }
+            }
+        }
+        for start in take_all(&evo.window_start, "/evolution/window_start") {
+            busy = true;
+            if gate.start(start.window_seq) == Gate::Stale {
+                debug!(window = start.window_seq, "stale window start ignored");
+            }
+        }
+        if let Some(parsed) = gate.take_ready() {
+            busy = true;
+            let end = run_window(physics, runner, settings, lockstep, parsed, stop);
+            if let Err(e) = evo.window_end.publish(end) {
+                error!(error = %e, "publishing the window end");
+            }
+        }
+        if !busy {
+            std::thread::sleep(IDLE);
+        }
+    }
+    info!("stopped");
+    Ok(())
+}
+
+fn evaluate(evaluator: &mut LocalEvaluator, req: &EvalRequest) -> EvalResult {
+    let t0 = Instant::now();
+    let outcome = parse_eval_request(req).and_then(|(genomes, purpose)| {
+        let refs: Vec<&Genome> = genomes.iter().collect();
+        evaluator
+            .evaluate(&refs, purpose)
+            .map_err(|e| format!("request {}: {e}", req.request_id))
+    });
+    match outcome {
+        Ok(fitness) => {
+            info!(
+                request = req.request_id,
+                purpose = req.purpose,
+                genomes = fitness.len(),
+                s = t0.elapsed().as_secs_f64(),
+                "evaluated"
+            );
+            EvalResult {
+                request_id: req.request_id,
+                fitness,
+                error: String::new(),
+            }
+        }
+        Err(e) => {
+            warn!(request = req.request_id, "evaluation refused: {e}");
+            EvalResult {
+                request_id: req.request_id,
+                fitness: Vec::new(),
+                error: e,
+            }
+        }
+    }
+}
+
+fn run_window(
+    physics: &mut Physics,
+    runner: &mut WindowRunner,
+    settings: &Settings,
+    lockstep: Lockstep,
+    parsed: &ParsedRoster,
+    stop: &AtomicBool,
+) -> WindowEnd {
+    let r = &parsed.roster;
+    info!(
+        window = r.window_seq,
+        generation = r.generation,
+        robots = parsed.len(),
+        "window start"
+    );
+    let wall = Instant::now();
+    let spec = parsed.spec();
+    let (result, counters) =
+        physics.run_window(runner, &spec, lockstep, false, decimation(settings), stop);
+    let end = result
+        .map_err(|e| e.to_string())
+        .and_then(|outcome| window_end(r, &outcome, &counters));
+    let wall_s = wall.elapsed().as_secs_f64();
+    let steps = runner.last_steps;
+    match end {
+        Ok(end) => {
+            info!(
+                window = r.window_seq,
+                generation = r.generation,
+                robots = parsed.len(),
+                steps,
+                wall_s,
+                steps_per_s = steps as f64 / wall_s.max(1e-9),
+                timeouts = counters.timeouts,
+                holds = counters.holds,
+                dropped = counters.dropped,
+                stale = counters.stale,
+                "window end"
+            );
+            end
+        }
+        Err(e) => {
+            error!(window = r.window_seq, "window failed: {e}");
+            crate::protocol::window_failed(r, &counters, e)
+        }
+    }
+}
