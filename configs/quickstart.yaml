@@ -1,7 +1,8 @@
 # Quickstart: a small spatial run that finishes in about two minutes on a
 # 2-core machine and shows evolution happening (best and mean fitness rise).
 # 16 geckos, proximity pairing within 10 m, fitness-based death, distance
-# fitness from 10 s isolated evaluations, 20 s mating windows.
+# fitness from 10 s isolated evaluations, 20 s mating windows (controllers
+# stepped every 10 physics steps in the window, 50 Hz).
 # Every key not given here takes its default (see configs/README.md).
 name: quickstart
 seed: 1
@@ -16,6 +17,7 @@ evaluation:
 window:
   duration_s: 20
   bias: nearest_neighbor
+  decimation: 10          # controllers at 50 Hz: the lockstep over DDS stays quick
 pairing:
   method: proximity
   radius: 10

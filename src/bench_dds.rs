@@ -45,7 +45,12 @@ impl Drop for Children {
     }
 }
 
-fn spawn_nodes(bins: &Path, config: &Path, domain: u32, controllers: u32) -> anyhow::Result<Children> {
+fn spawn_nodes(
+    bins: &Path,
+    config: &Path,
+    domain: u32,
+    controllers: u32,
+) -> anyhow::Result<Children> {
     let mut children = Children(Vec::new());
     let node = |name: &str| {
         let mut c = Command::new(bins.join(name));
@@ -66,7 +71,12 @@ fn spawn_nodes(bins: &Path, config: &Path, domain: u32, controllers: u32) -> any
         children.0.push(
             node("controller_node")
                 .args(["--config", &config.display().to_string()])
-                .args(["--process", &p.to_string(), "--processes", &controllers.to_string()])
+                .args([
+                    "--process",
+                    &p.to_string(),
+                    "--processes",
+                    &controllers.to_string(),
+                ])
                 .spawn()
                 .context("starting controller_node")?,
         );
@@ -79,11 +89,17 @@ fn robot_steps_per_s(config: &ExperimentConfig, robots: usize, wall: f64) -> f64
 }
 
 pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
-    anyhow::ensure!(args.robots >= 1 && args.robots <= config::MAX_ROBOTS, "--robots must be in [1, 150]");
+    anyhow::ensure!(
+        args.robots >= 1 && args.robots <= config::MAX_ROBOTS,
+        "--robots must be in [1, 150]"
+    );
     anyhow::ensure!(args.window_s > 0.0, "--window-s must be positive");
     let bins = match &args.bin_dir {
         Some(d) => d.clone(),
-        None => std::env::current_exe()?.parent().context("binary folder")?.to_path_buf(),
+        None => std::env::current_exe()?
+            .parent()
+            .context("binary folder")?
+            .to_path_buf(),
     };
     for b in ["physics_node", "controller_node"] {
         anyhow::ensure!(
@@ -95,7 +111,9 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut tracker = InnovationTracker::new();
     let variation = neat::VariationConfig::default();
-    let genomes: Vec<Genome> = (0..args.robots).map(|_| Genome::random(&variation, &mut tracker, &mut rng)).collect();
+    let genomes: Vec<Genome> = (0..args.robots)
+        .map(|_| Genome::random(&variation, &mut tracker, &mut rng))
+        .collect();
     let torus = world::Torus::default();
     let roster = Spawn::grid(args.robots, &torus);
     let spec = WindowSpec {
@@ -160,7 +178,10 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
                 "identical_end_poses": dds_out.positions == local_out.positions,
             }),
         );
-        results.insert(format!("ratio_decimation_{decimation}"), json!(dds_rate / local_rate));
+        results.insert(
+            format!("ratio_decimation_{decimation}"),
+            json!(dds_rate / local_rate),
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
     results.insert("bench".into(), json!("dds"));
@@ -174,6 +195,8 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
             "inprocess": "the same window (same genomes, poses and settings) run by LocalWindow in this process",
         }),
     );
-    crate::emit(&serde_json::to_string_pretty(&serde_json::Value::Object(results))?)?;
+    crate::emit(&serde_json::to_string_pretty(&serde_json::Value::Object(
+        results,
+    ))?)?;
     Ok(())
 }

@@ -16,15 +16,30 @@ fn root() -> PathBuf {
 
 #[test]
 fn cyclonedds_peer_talks_to_the_physics_node() {
-    let bins = std::env::var_os("SPATIAL_EE_BIN_DIR").map_or_else(|| root().join("target/release"), PathBuf::from);
+    let bins = std::env::var_os("SPATIAL_EE_BIN_DIR")
+        .map_or_else(|| root().join("target/release"), PathBuf::from);
     let physics = bins.join("physics_node");
-    assert!(physics.exists(), "{} missing: run launch_scripts/test.sh", physics.display());
+    assert!(
+        physics.exists(),
+        "{} missing: run launch_scripts/test.sh",
+        physics.display()
+    );
     let python = root().join(".venv/bin/python");
-    assert!(python.exists(), "{} missing: run launch_scripts/setup.sh", python.display());
+    assert!(
+        python.exists(),
+        "{} missing: run launch_scripts/setup.sh",
+        python.display()
+    );
     let domain = (120 + std::process::id() % 100).to_string();
 
     let mut node = Command::new(&physics)
-        .args(["--config", root().join("configs/quickstart.yaml").to_str().expect("utf-8")])
+        .args([
+            "--config",
+            root()
+                .join("configs/quickstart.yaml")
+                .to_str()
+                .expect("utf-8"),
+        ])
         .args(["--demo-robots", "2", "--demo-seconds", "60", "--realtime"])
         .env("ROS_DOMAIN_ID", &domain)
         .env("ROS_LOCALHOST_ONLY", "1")
@@ -49,8 +64,17 @@ fn cyclonedds_peer_talks_to_the_physics_node() {
         String::from_utf8_lossy(&peer.stderr),
         String::from_utf8_lossy(&node_out.stderr)
     );
-    assert!(still_running, "physics_node died during the test (a malformed command must not crash it)");
-    for line in ["joint_states:", "clock:", "command applied:", "nodes:", "ok"] {
+    assert!(
+        still_running,
+        "physics_node died during the test (a malformed command must not crash it)"
+    );
+    for line in [
+        "joint_states:",
+        "clock:",
+        "command applied:",
+        "nodes:",
+        "ok",
+    ] {
         assert!(stdout.contains(line), "missing `{line}` in:\n{stdout}");
     }
     assert!(started.elapsed() < Duration::from_secs(90));

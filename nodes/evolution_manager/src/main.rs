@@ -3,13 +3,12 @@
 //! through DDS (rosters, genomes, window start and end, evaluations), and
 //! writes the same run records as `spatial-ee run`.
 
-mod ros;
-
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::Parser;
+use evolution_manager::ros;
 
 /// Run an experiment as the evolution manager of the ROS 2 ecosystem.
 #[derive(Debug, Parser)]
@@ -48,9 +47,11 @@ struct Args {
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
+                tracing_subscriber::EnvFilter::new("info,rustdds=warn,ros2_client=warn")
+            }),
         )
         .init();
     match run(&Args::parse()) {

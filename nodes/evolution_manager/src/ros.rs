@@ -24,6 +24,8 @@ use ros2_client::dds::{Context, Node, Publisher, Subscription};
 use ros2_client::{NodeName, NodeOptions, ParameterValue};
 use runner::{Run, RunError, RunOptions};
 
+pub use msgs::DdsSettings;
+
 /// Manager settings beyond the experiment config.
 #[derive(Debug, Clone)]
 pub struct Settings {
@@ -43,9 +45,8 @@ const REPLY_TIMEOUT: Duration = Duration::from_secs(3600);
 /// Poll interval of the reply loops.
 const POLL: Duration = Duration::from_micros(200);
 
-/// Every endpoint of the manager.
-struct Bus {
-    _context: Context,
+/// Every endpoint of the manager: the engine's two ports over DDS.
+pub struct Bus {
     node: Node,
     roster: Publisher<Roster>,
     window_start: Publisher<WindowStart>,
@@ -57,11 +58,15 @@ struct Bus {
     window_end: Subscription<WindowEnd>,
     eval_result: Subscription<EvalResult>,
     settings: Settings,
+    window_s: f64,
     /// Unique per manager process, so window sequence numbers of a resumed
     /// run never repeat ones a long-lived physics node already ran.
     nonce: u64,
     next_request: u64,
     next_window: u64,
+    /// Last: fields drop in order, and the endpoints must go before the
+    /// DDS participant they live in.
+    _context: Context,
 }
 
 fn port(e: impl std::fmt::Display) -> EngineError {
@@ -69,8 +74,14 @@ fn port(e: impl std::fmt::Display) -> EngineError {
 }
 
 impl Bus {
-    fn new(config: &ExperimentConfig, settings: &Settings) -> anyhow::Result<Self> {
-        let context = msgs::make_context(msgs::DdsSettings::from_env()?)?;
+    /// Join DDS (`dds`: domain, localhost-only) with the manager node and
+    /// its endpoints.
+    pub fn new(
+        config: &ExperimentConfig,
+        settings: &Settings,
+        dds: DdsSettings,
+    ) -> anyhow::Result<Self> {
+        let context = msgs::make_context(dds)?;
         let options = NodeOptions::new()
             .enable_rosout(true)
             .declare_parameter("seed", ParameterValue::Integer(config.seed as i64))
@@ -105,6 +116,7 @@ impl Bus {
             window_end: subscription(&mut node, &topics::window_end(), &q)?,
             eval_result: subscription(&mut node, &topics::eval_result(), &q)?,
             settings: settings.clone(),
+            window_s: config.window.duration_s,
             nonce: (std::process::id() as u64) << 32
                 ^ std::time::SystemTime::now()
                     .duration_since(std::time::UNIX_EPOCH)
@@ -118,7 +130,7 @@ impl Bus {
     }
 
     /// Wait until the physics node's endpoints matched ours.
-    fn wait_for_physics(&self) -> anyhow::Result<()> {
+    pub fn wait_for_physics(&self) -> anyhow::Result<()> {
         let deadline = Instant::now() + self.settings.physics_timeout;
         loop {
             let matched = self.eval_request.get_subscription_count(&self.node) > 0
@@ -176,14 +188,15 @@ impl Bus {
         }
     }
 
-    fn window(&mut self, spec: &WindowSpec<'_>) -> Result<WindowOutcome, EngineError> {
+    /// A mating window run by the physics node with the controller nodes.
+    pub fn window(&mut self, spec: &WindowSpec<'_>) -> Result<WindowOutcome, EngineError> {
         self.next_window += 1;
         let window_seq = self.nonce.wrapping_add(self.next_window);
         let n = spec.robots.len();
         let roster = Roster {
             generation: spec.generation,
             window_seq,
-            duration_s: 0.0,
+            duration_s: self.window_s,
             ids: spec.robots.iter().map(|r| r.id).collect(),
             genomes: spec.robots.iter().map(|r| r.genome.to_json()).collect(),
             x: spec.robots.iter().map(|r| r.position[0]).collect(),
@@ -379,14 +392,25 @@ fn drive(mut run: Run<DdsEval, DdsWindow>, bus: &Rc<RefCell<Bus>>) -> anyhow::Re
     Ok(run.finish()?)
 }
 
+impl Bus {
+    /// Run the node's spinner (parameter services, graph) on a thread.
+    pub fn spin(&mut self) -> anyhow::Result<()> {
+        spin(&mut self.node)?;
+        Ok(())
+    }
+}
+
 fn spin_node(bus: &Rc<RefCell<Bus>>) -> anyhow::Result<()> {
-    spin(&mut bus.borrow_mut().node)?;
-    Ok(())
+    bus.borrow_mut().spin()
 }
 
 /// A new run into `out`.
 pub fn start(config: ExperimentConfig, out: &Path, settings: &Settings) -> anyhow::Result<Summary> {
-    let bus = Rc::new(RefCell::new(Bus::new(&config, settings)?));
+    let bus = Rc::new(RefCell::new(Bus::new(
+        &config,
+        settings,
+        DdsSettings::from_env()?,
+    )?));
     spin_node(&bus)?;
     bus.borrow().wait_for_physics()?;
     tracing::info!(out = %out.display(), seed = config.seed, "physics_node found; starting the run");
@@ -409,7 +433,11 @@ pub fn start(config: ExperimentConfig, out: &Path, settings: &Settings) -> anyho
 /// Continue the run recorded in `dir`.
 pub fn resume(dir: &Path, settings: &Settings) -> anyhow::Result<Summary> {
     let config = config::load_file(&dir.join(record::CONFIG_FILE), &[])?;
-    let bus = Rc::new(RefCell::new(Bus::new(&config, settings)?));
+    let bus = Rc::new(RefCell::new(Bus::new(
+        &config,
+        settings,
+        DdsSettings::from_env()?,
+    )?));
     spin_node(&bus)?;
     bus.borrow().wait_for_physics()?;
     let options = RunOptions {

@@ -231,7 +231,11 @@ struct DdsControl<'a> {
     stop: &'a AtomicBool,
     /// Slots of the current window.
     n: usize,
-    /// Per slot: a well-formed command came in this window.
+    /// Per slot: the step waits for its command. In a window every slot
+    /// starts attended (demo: none); a slot that was held after a timeout
+    /// is no longer waited for — its last targets stay — until a command of
+    /// its comes again (a restarted controller rejoins), so a dead
+    /// controller costs one timeout, not one per step.
     commanded: Vec<bool>,
     timing: Timing,
     counters: Counters,
@@ -306,7 +310,7 @@ impl ControlPort for DdsControl<'_> {
         if leftovers > 0 {
             debug!(leftovers, "commands from before the window thrown away");
         }
-        self.commanded = vec![false; self.n];
+        self.commanded = vec![!self.lockstep.only_attended; self.n];
         if self.lockstep.only_attended {
             return Ok(());
         }
@@ -365,8 +369,12 @@ impl ControlPort for DdsControl<'_> {
             }
         }
         if self.lockstep.drop_stale {
+            // Only attended slots: a command queued for a held slot is its
+            // controller coming back, taken below as the slot's rejoin.
             for k in 0..n {
-                self.counters.stale += self.drain(k);
+                if self.commanded[k] {
+                    self.counters.stale += self.drain(k);
+                }
             }
         }
         let publish_start = Instant::now();
@@ -401,8 +409,7 @@ impl ControlPort for DdsControl<'_> {
         }
         let wait_start = Instant::now();
         self.timing.publish += wait_start - publish_start;
-        let attended = self.lockstep.only_attended;
-        let expect: Vec<bool> = (0..n).map(|k| !attended || self.commanded[k]).collect();
+        let expect: Vec<bool> = self.commanded[..n].to_vec();
         // Slots not waited for still take a command that is already there.
         for (k, target) in targets.iter_mut().enumerate().take(n) {
             if expect[k] {
@@ -448,6 +455,9 @@ impl ControlPort for DdsControl<'_> {
                 break;
             }
             let held = wait.tick(Instant::now(), &self.lockstep.rules, &mut self.counters);
+            for &k in &held {
+                self.commanded[k] = false;
+            }
             if !held.is_empty()
                 && let Some(held_back) = self.timeout_log.allow(Instant::now())
             {
