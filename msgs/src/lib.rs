@@ -11,9 +11,11 @@
 mod context;
 mod ecosystem;
 pub mod node;
+mod rate_limit;
 mod standard;
 pub mod topics;
 
 pub use context::{ContextError, DdsSettings, make_context};
 pub use ecosystem::*;
+pub use rate_limit::RateLimit;
 pub use standard::*;

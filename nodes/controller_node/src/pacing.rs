@@ -156,39 +156,7 @@ impl Backoff {
     }
 }
 
-/// At most one log line per `period` for a repeated problem, saying how
-/// many were not logged.
-#[derive(Debug, Clone, Copy)]
-pub struct RateLimit {
-    period: Duration,
-    last: Option<Instant>,
-    suppressed: u64,
-}
-
-impl RateLimit {
-    /// One line per `period`.
-    pub fn new(period: Duration) -> Self {
-        Self {
-            period,
-            last: None,
-            suppressed: 0,
-        }
-    }
-
-    /// `Some(suppressed since the last line)` if a line may be logged now.
-    pub fn allow(&mut self, now: Instant) -> Option<u64> {
-        match self.last {
-            Some(last) if now.saturating_duration_since(last) < self.period => {
-                self.suppressed += 1;
-                None
-            }
-            _ => {
-                self.last = Some(now);
-                Some(std::mem::take(&mut self.suppressed))
-            }
-        }
-    }
-}
+pub use msgs::RateLimit;
 
 #[cfg(test)]
 mod tests {
