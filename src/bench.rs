@@ -273,12 +273,14 @@ fn measure_controller(
                 arena.joint_angles(i, angles)?;
             }
             let t = Instant::now();
+            // As the mating window does: the CPG inputs once per step.
+            let cpg = controller::cpg_signals(substrate.cpg_omega(), time);
             for ((c, angles), out) in few
                 .iter_mut()
                 .zip(row.chunks_exact(N_JOINTS))
                 .zip(out_few.chunks_exact_mut(N_JOINTS))
             {
-                c.step(angles, time, direction, out)?;
+                c.step_with_cpg(angles, cpg, direction, out)?;
             }
             round_few += t.elapsed().as_secs_f64();
             std::hint::black_box(&mut out_few);
@@ -327,7 +329,7 @@ fn measure_controller(
         "arms": {
             "decode": format!("Substrate::decode of {genomes} random genomes (ChaCha8 seed {seed}), {passes} passes"),
             "physics": format!("arena::Arena::step (mj_step + periodic wrap) on a {robots}-robot Spawn::grid world driven in closed loop by the controllers, each call timed"),
-            "controller": format!("Controller::step of {robots} decoded random genomes on the real joint angles of each step, timed around the {robots} calls, interleaved with the physics arm"),
+            "controller": format!("Controller::step_with_cpg of {robots} decoded random genomes on the real joint angles of each step (the CPG inputs computed once per step, as the mating window does), timed around the {robots} calls, interleaved with the physics arm"),
             "controller_100": format!("Controller::step of {MANY_CONTROLLERS} decoded random genomes on the same logged angles"),
         },
         "controller_ns_per_robot_step": controller_ns,

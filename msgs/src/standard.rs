@@ -189,3 +189,145 @@ impl Pose {
         }
     }
 }
+
+/// builtin_interfaces/Duration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Duration {
+    /// Seconds.
+    pub sec: i32,
+    /// Nanoseconds within the second.
+    pub nanosec: u32,
+}
+
+/// std_msgs/ColorRGBA, components in [0, 1].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ColorRGBA {
+    /// Red.
+    pub r: f32,
+    /// Green.
+    pub g: f32,
+    /// Blue.
+    pub b: f32,
+    /// Alpha (0: invisible, 1: opaque).
+    pub a: f32,
+}
+
+/// sensor_msgs/CompressedImage (a Marker's texture; empty here).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct CompressedImage {
+    /// Stamp and frame.
+    pub header: Header,
+    /// "jpeg", "png", ...
+    pub format: String,
+    /// The compressed image.
+    pub data: Vec<u8>,
+}
+
+/// visualization_msgs/UVCoordinate.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct UVCoordinate {
+    /// u.
+    pub u: f32,
+    /// v.
+    pub v: f32,
+}
+
+/// visualization_msgs/MeshFile (a Marker's embedded mesh; empty here).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct MeshFile {
+    /// File name, for its extension.
+    pub filename: String,
+    /// The file's bytes.
+    pub data: Vec<u8>,
+}
+
+/// visualization_msgs/Marker, the Jazzy layout (texture, UV coordinates
+/// and the embedded mesh file included; verified against the rosbags
+/// Jazzy typestore by `nodes/physics_node/tests/rosbags_interop.rs`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Marker {
+    /// Stamp and frame.
+    pub header: Header,
+    /// Namespace; (ns, id) names the marker.
+    pub ns: String,
+    /// Id within the namespace.
+    pub id: i32,
+    /// Shape: [`Marker::CUBE`], ...
+    #[serde(rename = "type")]
+    pub kind: i32,
+    /// [`Marker::ADD`], [`Marker::DELETE`] or [`Marker::DELETEALL`].
+    pub action: i32,
+    /// Pose in the header's frame.
+    pub pose: Pose,
+    /// Size, m (x, y, z); text: z is the letter height.
+    pub scale: Vector3,
+    /// Colour.
+    pub color: ColorRGBA,
+    /// How long the marker lives (0: until replaced or deleted).
+    pub lifetime: Duration,
+    /// Re-transform into the frame every update.
+    pub frame_locked: bool,
+    /// Points (line strips, lists, points).
+    pub points: Vec<Point>,
+    /// Per-point colours (empty: `color` for all).
+    pub colors: Vec<ColorRGBA>,
+    /// Texture resource URI.
+    pub texture_resource: String,
+    /// Texture image.
+    pub texture: CompressedImage,
+    /// Texture coordinates per point.
+    pub uv_coordinates: Vec<UVCoordinate>,
+    /// Text of TEXT_VIEW_FACING.
+    pub text: String,
+    /// Mesh resource URI of MESH_RESOURCE.
+    pub mesh_resource: String,
+    /// Embedded mesh of MESH_RESOURCE.
+    pub mesh_file: MeshFile,
+    /// Use the mesh's own materials.
+    pub mesh_use_embedded_materials: bool,
+}
+
+impl Marker {
+    /// Type ARROW.
+    pub const ARROW: i32 = 0;
+    /// Type CUBE.
+    pub const CUBE: i32 = 1;
+    /// Type SPHERE.
+    pub const SPHERE: i32 = 2;
+    /// Type CYLINDER.
+    pub const CYLINDER: i32 = 3;
+    /// Type LINE_STRIP.
+    pub const LINE_STRIP: i32 = 4;
+    /// Type LINE_LIST.
+    pub const LINE_LIST: i32 = 5;
+    /// Type CUBE_LIST.
+    pub const CUBE_LIST: i32 = 6;
+    /// Type SPHERE_LIST.
+    pub const SPHERE_LIST: i32 = 7;
+    /// Type POINTS.
+    pub const POINTS: i32 = 8;
+    /// Type TEXT_VIEW_FACING.
+    pub const TEXT_VIEW_FACING: i32 = 9;
+    /// Type MESH_RESOURCE.
+    pub const MESH_RESOURCE: i32 = 10;
+    /// Type TRIANGLE_LIST.
+    pub const TRIANGLE_LIST: i32 = 11;
+    /// Type ARROW_STRIP.
+    pub const ARROW_STRIP: i32 = 12;
+    /// Action ADD (also MODIFY).
+    pub const ADD: i32 = 0;
+    /// Action MODIFY (= ADD).
+    pub const MODIFY: i32 = 0;
+    /// Action DELETE.
+    pub const DELETE: i32 = 2;
+    /// Action DELETEALL: removes every marker of the namespace (all
+    /// namespaces when `ns` is empty).
+    pub const DELETEALL: i32 = 3;
+}
+
+/// visualization_msgs/MarkerArray.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct MarkerArray {
+    /// The markers, applied in order.
+    pub markers: Vec<Marker>,
+}

@@ -7,6 +7,7 @@
 //! | `/robot_<k>/direction` | geometry_msgs/Vector3Stamped | physics -> controller | [`control_qos`] |
 //! | `/robot_<k>/joint_commands` | std_msgs/Float64MultiArray | controller -> physics | [`control_qos`] |
 //! | `/arena/poses` | geometry_msgs/PoseArray | physics -> viewers | reliable, keep last 1 |
+//! | `/arena/markers` | visualization_msgs/MarkerArray | physics -> RViz, Foxglove | [`stream_qos`] |
 //! | `/evolution/roster` | spatial_ee_msgs/Roster | manager -> physics, controllers | [`evolution_qos`] |
 //! | `/evolution/controllers_ready` | spatial_ee_msgs/ControllersReady | controllers -> manager | [`evolution_qos`] |
 //! | `/evolution/window_start` | spatial_ee_msgs/WindowStart | manager -> physics | [`evolution_qos`] |
@@ -86,6 +87,14 @@ pub fn arena_poses() -> TopicSpec {
         type_name: ("geometry_msgs", "PoseArray"),
     }
 }
+/// `/arena/markers`: the arena view for RViz / Foxglove (frame `arena`).
+pub fn arena_markers() -> TopicSpec {
+    TopicSpec {
+        namespace: "/arena".into(),
+        name: "markers",
+        type_name: ("visualization_msgs", "MarkerArray"),
+    }
+}
 /// `/robot_<k>/joint_states`.
 pub fn joint_states(k: usize) -> TopicSpec {
     slot(k, "joint_states", ("sensor_msgs", "JointState"))
@@ -162,7 +171,7 @@ pub fn evolution_qos() -> QosProfile {
         .history(History::KeepLast { depth: 64 })
 }
 
-/// `/clock` and `/arena/poses`: reliable keep last 1, which best-effort
+/// `/clock`, `/arena/poses` and `/arena/markers`: reliable keep last 1, which best-effort
 /// subscribers (rclcpp's clock QoS) also match.
 pub fn stream_qos() -> QosProfile {
     QosProfile::publisher_default()
@@ -181,6 +190,8 @@ mod tests {
         assert_eq!(joint_commands(12).ros_name(), "/robot_12/joint_commands");
         assert_eq!(clock().ros_name(), "/clock");
         assert_eq!(arena_poses().ros_name(), "/arena/poses");
+        assert_eq!(arena_markers().ros_name(), "/arena/markers");
+        assert!(arena_markers().name().is_ok());
         assert_eq!(roster().ros_name(), "/evolution/roster");
         assert!(joint_states(3).name().is_ok());
         assert!(clock().name().is_ok());

@@ -94,6 +94,20 @@ impl Controller {
         direction: [f64; 2],
         out: &mut [f64],
     ) -> Result<(), ControllerError> {
+        self.step_with_cpg(joint_angles, cpg_signals(self.cpg_omega, t), direction, out)
+    }
+
+    /// [`Controller::step`] with the four CPG signals given, e.g. computed
+    /// once per control step with [`cpg_signals`] for every controller of a
+    /// window that shares the substrate's `cpg_omega` (they depend on time
+    /// alone). Same result as `step` for the same time.
+    pub fn step_with_cpg(
+        &mut self,
+        joint_angles: &[f64],
+        cpg: [f64; 4],
+        direction: [f64; 2],
+        out: &mut [f64],
+    ) -> Result<(), ControllerError> {
         let n = self.outputs.len();
         if joint_angles.len() != n {
             return Err(ControllerError::JointAngles {
@@ -107,14 +121,11 @@ impl Controller {
                 found: out.len(),
             });
         }
-        // One sin_cos and the double-angle identities give all four CPG
-        // signals: the step's cost is dominated by transcendental calls.
-        let (s1, c1) = (self.cpg_omega * t).sin_cos();
         let extra = [
-            s1,
-            c1,
-            2.0 * s1 * c1,
-            c1 * c1 - s1 * s1,
+            cpg[0],
+            cpg[1],
+            cpg[2],
+            cpg[3],
             direction[0],
             direction[1],
             1.0,
@@ -195,6 +206,14 @@ impl Controller {
     pub fn nan_inputs(&self) -> u64 {
         self.nan_inputs
     }
+}
+
+/// The four CPG inputs at time `t` (s) for base angular frequency `omega`
+/// (rad/s): sin(wt), cos(wt), sin(2wt), cos(2wt). One sin_cos and the
+/// double-angle identities: the step's cost is its transcendental calls.
+pub fn cpg_signals(omega: f64, t: f64) -> [f64; 4] {
+    let (s1, c1) = (omega * t).sin_cos();
+    [s1, c1, 2.0 * s1 * c1, c1 * c1 - s1 * s1]
 }
 
 /// tanh(x) from one exp: (e - 1) / (e + 1) with e = exp(2x), x clamped to

@@ -17,7 +17,7 @@ mod direction;
 mod error;
 mod substrate;
 
-pub use controller::{Controller, JOINT_LIMIT, OUTPUT_GAIN};
+pub use controller::{Controller, JOINT_LIMIT, OUTPUT_GAIN, cpg_signals};
 pub use direction::{DirectionFrame, direction_input};
 pub use error::{ControllerError, SubstrateError};
 pub use substrate::{

@@ -126,8 +126,10 @@ impl ControlPort for LocalControl {
         directions: &[[f64; 2]],
         targets: &mut [[f64; N_JOINTS]],
     ) -> Result<(), EngineError> {
+        // The CPG inputs depend on time alone: once per step for everyone.
+        let cpg = controller::cpg_signals(self.substrate.cpg_omega(), t);
         for (i, c) in self.controllers.iter_mut().enumerate() {
-            c.step(&joints[i], t, directions[i], &mut targets[i])
+            c.step_with_cpg(&joints[i], cpg, directions[i], &mut targets[i])
                 .map_err(port)?;
         }
         Ok(())

@@ -11,10 +11,12 @@
 //!
 //! This file parses and validates the command line, installs logging
 //! (stderr), traps SIGINT/SIGTERM and hands over to `ros::run`, the one
-//! module that touches DDS. The lockstep bookkeeping (`lockstep`) and the
-//! message conversions (`protocol`) are plain, unit-tested code.
+//! module that touches DDS. The lockstep bookkeeping (`lockstep`), the
+//! message conversions (`protocol`) and the arena view of `/arena/markers`
+//! (`markers`) are plain, unit-tested code.
 
 mod lockstep;
+mod markers;
 mod protocol;
 mod ros;
 

@@ -1,10 +1,10 @@
 //! Everything of the physics node that touches DDS (ros2-client): the
 //! node `/physics` and its parameters, its endpoints (evolution topics,
-//! `/clock`, `/arena/poses`, and per arena slot the `joint_states` and
-//! `direction` publishers and the `joint_commands` subscription, created
-//! when a roster first needs the slot and kept for the process), the
-//! serving loop, and [`DdsControl`], the lockstep `ControlPort` of the
-//! window runner.
+//! `/clock`, `/arena/poses`, `/arena/markers`, and per arena slot the
+//! `joint_states` and `direction` publishers and the `joint_commands`
+//! subscription, created when a roster first needs the slot and kept for
+//! the process), the serving loop, and [`DdsControl`], the lockstep
+//! `ControlPort` of the window runner.
 
 use std::cell::Cell;
 use std::collections::HashSet;
@@ -17,8 +17,8 @@ use evolution::{EngineError, Evaluate, WindowOutcome, WindowRobot, WindowSpec};
 use futures::FutureExt as _;
 use msgs::topics::{self, control_qos, evolution_qos, stream_qos};
 use msgs::{
-    Clock, EvalRequest, EvalResult, Float64MultiArray, Header, JointState, Pose, PoseArray, Roster,
-    Time, Vector3, Vector3Stamped, WindowEnd, WindowStart,
+    Clock, EvalRequest, EvalResult, Float64MultiArray, Header, JointState, MarkerArray, Pose,
+    PoseArray, Roster, Time, Vector3, Vector3Stamped, WindowEnd, WindowStart,
 };
 use neat::Genome;
 use ros2_client::{Node, NodeName, NodeOptions, ParameterValue, Publisher, Subscription};
@@ -26,6 +26,7 @@ use runner::{ControlPort, LocalEvaluator, WindowRunner};
 use tracing::{debug, error, info, warn};
 
 use crate::lockstep::{Counters, RateLimit, StepWait, WaitRules, check_command};
+use crate::markers::{self, RobotMark};
 use crate::protocol::{Gate, ParsedRoster, WindowGate, parse_eval_request, window_end};
 use crate::{Demo, Settings};
 
@@ -86,6 +87,7 @@ struct Physics {
     node: Node,
     clock: Publisher<Clock>,
     poses: Publisher<PoseArray>,
+    markers: Publisher<MarkerArray>,
     slots: Vec<Slot>,
 }
 
@@ -94,6 +96,7 @@ impl Physics {
         Ok(Self {
             clock: msgs::node::publisher(&mut node, &topics::clock(), &stream_qos())?,
             poses: msgs::node::publisher(&mut node, &topics::arena_poses(), &stream_qos())?,
+            markers: msgs::node::publisher(&mut node, &topics::arena_markers(), &stream_qos())?,
             node,
             slots: Vec::new(),
         })
@@ -122,16 +125,18 @@ impl Physics {
     }
 
     /// Run one window: endpoints for its slots, the lockstep control, and
-    /// `/clock` and `/arena/poses` after the physics steps.
+    /// `/clock`, `/arena/poses` and `/arena/markers` after the physics
+    /// steps.
     fn run_window(
         &mut self,
         runner: &mut WindowRunner,
         spec: &WindowSpec<'_>,
+        config: &config::ExperimentConfig,
         lockstep: Lockstep,
         realtime: bool,
-        decimation: u64,
         stop: &AtomicBool,
     ) -> (Result<WindowOutcome, EngineError>, Counters) {
+        let decimation = u64::from(config.window.decimation.max(1));
         if let Err(e) = self.ensure_slots(spec.robots.len()) {
             return (
                 Err(EngineError::Port(format!("{e:#}"))),
@@ -142,8 +147,14 @@ impl Physics {
             node,
             clock,
             poses,
+            markers: marker_pub,
             slots,
         } = self;
+        let view = markers::View {
+            world: [config.world.width, config.world.height],
+            zone_radius: config.zones.radius,
+            zones: spec.zones,
+        };
         let mut control = DdsControl::new(node, slots, lockstep, stop);
         let mut pub_errors = RateLimit::new(Duration::from_secs(1));
         let started = Instant::now();
@@ -171,6 +182,22 @@ impl Physics {
                     && pub_errors.allow(Instant::now()).is_some()
                 {
                     warn!(error = %e, "publishing /arena/poses");
+                }
+            }
+            if markers::due(step) {
+                let robots = spec.robots.iter().enumerate().map(|(i, r)| {
+                    let s = arena.state(i).unwrap_or_default();
+                    RobotMark {
+                        id: r.id,
+                        position: [s.x, s.y, s.z],
+                        yaw: s.yaw,
+                    }
+                });
+                let msg = markers::arena_markers(stamp, &view, robots);
+                if let Err(e) = marker_pub.publish(msg)
+                    && pub_errors.allow(Instant::now()).is_some()
+                {
+                    warn!(error = %e, "publishing /arena/markers");
                 }
             }
             if realtime {
@@ -555,10 +582,6 @@ pub fn run(settings: &Settings, stop: &AtomicBool) -> anyhow::Result<()> {
     }
 }
 
-fn decimation(settings: &Settings) -> u64 {
-    u64::from(settings.config.window.decimation.max(1))
-}
-
 /// The demo: one window of `demo.robots` bare-genome robots on a grid,
 /// each slot holding its last command.
 fn run_demo(
@@ -610,9 +633,9 @@ fn run_demo(
     let (result, counters) = physics.run_window(
         runner,
         &spec,
+        &settings.config,
         lockstep,
         demo.realtime,
-        decimation(settings),
         stop,
     );
     match result {
@@ -830,7 +853,7 @@ fn run_window(
     let wall = Instant::now();
     let spec = parsed.spec();
     let (result, counters) =
-        physics.run_window(runner, &spec, lockstep, false, decimation(settings), stop);
+        physics.run_window(runner, &spec, &settings.config, lockstep, false, stop);
     let end = result
         .map_err(|e| e.to_string())
         .and_then(|outcome| window_end(r, &outcome, &counters));
