@@ -142,10 +142,23 @@ impl Controller {
                 0.0
             };
         }
-        self.hidden.gemv(1.0, &self.w_ih, &self.inputs, 0.0);
+        // The gecko's shape (8 joints: 15 inputs, 8 hidden) takes a path
+        // with sizes known at compile time, which the compiler unrolls and
+        // vectorizes; the general gemv's per-column overhead is most of a
+        // step otherwise. Both sum each row over the columns in order.
+        if !gecko_matvec(&self.w_ih, &self.inputs, self.hidden.as_mut_slice(), 1.0) {
+            self.hidden.gemv(1.0, &self.w_ih, &self.inputs, 0.0);
+        }
         self.hidden.apply(|h| *h = fast_tanh(*h));
-        self.outputs
-            .gemv(OUTPUT_GAIN, &self.w_ho, &self.hidden, 0.0);
+        if !gecko_matvec(
+            &self.w_ho,
+            &self.hidden,
+            self.outputs.as_mut_slice(),
+            OUTPUT_GAIN,
+        ) {
+            self.outputs
+                .gemv(OUTPUT_GAIN, &self.w_ho, &self.hidden, 0.0);
+        }
         for (o, &v) in out.iter_mut().zip(self.outputs.iter()) {
             // NaN only if huge finite inputs overflowed into inf - inf.
             *o = if v.is_nan() {
@@ -208,6 +221,39 @@ impl Controller {
     }
 }
 
+/// y = gain * (W . x) for the gecko's matrix shapes (8 x 15 and 8 x 8),
+/// with W column-major as nalgebra stores it; false (nothing written) for
+/// any other shape.
+#[inline]
+fn gecko_matvec(w: &DMatrix<f64>, x: &DVector<f64>, y: &mut [f64], gain: f64) -> bool {
+    const ROWS: usize = 8;
+    fn fixed<const COLS: usize>(w: &[f64], x: &[f64], y: &mut [f64], gain: f64) {
+        let Ok(x) = <&[f64; COLS]>::try_from(x) else {
+            return;
+        };
+        let mut acc = [0.0; ROWS];
+        for (col, &xc) in w.chunks_exact(ROWS).zip(x) {
+            let Ok(col) = <&[f64; ROWS]>::try_from(col) else {
+                return;
+            };
+            let xc = gain * xc;
+            for r in 0..ROWS {
+                acc[r] += col[r] * xc;
+            }
+        }
+        y.copy_from_slice(&acc);
+    }
+    if w.nrows() != ROWS || y.len() != ROWS || x.len() != w.ncols() {
+        return false;
+    }
+    match w.ncols() {
+        15 => fixed::<15>(w.as_slice(), x.as_slice(), y, gain),
+        8 => fixed::<8>(w.as_slice(), x.as_slice(), y, gain),
+        _ => return false,
+    }
+    true
+}
+
 /// The four CPG inputs at time `t` (s) for base angular frequency `omega`
 /// (rad/s): sin(wt), cos(wt), sin(2wt), cos(2wt). One sin_cos and the
 /// double-angle identities: the step's cost is its transcendental calls.
@@ -231,6 +277,27 @@ fn fast_tanh(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::fast_tanh;
+    use nalgebra::{DMatrix, DVector};
+
+    #[test]
+    fn gecko_matvec_equals_the_general_gemv() {
+        for (rows, cols) in [(8, 15), (8, 8)] {
+            let w = DMatrix::from_fn(rows, cols, |r, c| ((r * 31 + c * 17) % 13) as f64 * 0.37 - 2.1);
+            let x = DVector::from_fn(cols, |i, _| (i as f64 * 0.9).sin());
+            for gain in [1.0, 0.5] {
+                let mut fast = vec![0.0; rows];
+                assert!(super::gecko_matvec(&w, &x, &mut fast, gain));
+                let mut general = DVector::zeros(rows);
+                general.gemv(gain, &w, &x, 0.0);
+                for (a, b) in fast.iter().zip(general.iter()) {
+                    assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+                }
+            }
+        }
+        // Other shapes take the general path.
+        let w = DMatrix::zeros(6, 13);
+        assert!(!super::gecko_matvec(&w, &DVector::zeros(13), &mut [0.0; 6], 1.0));
+    }
 
     #[test]
     fn fast_tanh_matches_libm() {
