@@ -282,7 +282,9 @@ mod tests {
     #[test]
     fn gecko_matvec_equals_the_general_gemv() {
         for (rows, cols) in [(8, 15), (8, 8)] {
-            let w = DMatrix::from_fn(rows, cols, |r, c| ((r * 31 + c * 17) % 13) as f64 * 0.37 - 2.1);
+            let w = DMatrix::from_fn(rows, cols, |r, c| {
+                ((r * 31 + c * 17) % 13) as f64 * 0.37 - 2.1
+            });
             let x = DVector::from_fn(cols, |i, _| (i as f64 * 0.9).sin());
             for gain in [1.0, 0.5] {
                 let mut fast = vec![0.0; rows];
@@ -296,7 +298,12 @@ mod tests {
         }
         // Other shapes take the general path.
         let w = DMatrix::zeros(6, 13);
-        assert!(!super::gecko_matvec(&w, &DVector::zeros(13), &mut [0.0; 6], 1.0));
+        assert!(!super::gecko_matvec(
+            &w,
+            &DVector::zeros(13),
+            &mut [0.0; 6],
+            1.0
+        ));
     }
 
     #[test]
