@@ -130,17 +130,15 @@ impl Controller {
             direction[1],
             1.0,
         ];
-        for (slot, &value) in self
-            .inputs
-            .iter_mut()
-            .zip(joint_angles.iter().chain(extra.iter()))
-        {
-            *slot = if value.is_finite() {
-                value
-            } else {
+        let inputs = self.inputs.as_mut_slice();
+        inputs[..n].copy_from_slice(joint_angles);
+        inputs[n..].copy_from_slice(&extra);
+        // The common case, every input finite, costs one branch-free scan.
+        if !inputs.iter().all(|v| v.is_finite()) {
+            for v in inputs.iter_mut().filter(|v| !v.is_finite()) {
+                *v = 0.0;
                 self.nan_inputs += 1;
-                0.0
-            };
+            }
         }
         // The gecko's shape (8 joints: 15 inputs, 8 hidden) takes a path
         // with sizes known at compile time, which the compiler unrolls and
@@ -267,9 +265,7 @@ pub fn cpg_signals(omega: f64, t: f64) -> [f64; 4] {
 /// and about twice as fast, which matters at 8 calls per robot-step.
 #[inline]
 fn fast_tanh(x: f64) -> f64 {
-    if x.is_nan() {
-        return x;
-    }
+    // NaN passes through (clamp and exp keep it).
     let e = (2.0 * x.clamp(-20.0, 20.0)).exp();
     (e - 1.0) / (e + 1.0)
 }
