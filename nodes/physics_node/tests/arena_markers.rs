@@ -9,23 +9,14 @@
 
 mod support;
 
-use std::process::{Child, Command, Stdio};
+mod node;
+
 use std::time::{Duration, Instant};
 
 use msgs::topics::{self, stream_qos};
-use msgs::{DdsSettings, Marker, MarkerArray};
-use ros2_client::{NodeName, NodeOptions};
+use msgs::{Marker, MarkerArray};
+use ros2_client::NodeOptions;
 use support::{case, rosbags};
-
-/// Kills the node when the test ends, however it ends.
-struct Killed(Child);
-
-impl Drop for Killed {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
 
 const ROBOTS: usize = 3;
 
@@ -86,32 +77,22 @@ fn check_layout(a: &MarkerArray) {
 #[test]
 fn arena_markers_show_every_robot_and_the_world() {
     let domain = 80 + (std::process::id() % 40) as u16;
-    let child = Command::new(env!("CARGO_BIN_EXE_physics_node"))
-        .args(["--demo-robots", &ROBOTS.to_string()])
-        .args(["--demo-seconds", "30", "--realtime"])
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("ROS_LOCALHOST_ONLY", "1")
-        .env("RUST_LOG", "info,rustdds=error,ros2_client=error")
-        .stdout(Stdio::null())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .expect("start physics_node");
-    let mut child = Killed(child);
+    let mut child = node::start(
+        domain,
+        &[
+            "--demo-robots",
+            &ROBOTS.to_string(),
+            "--demo-seconds",
+            "30",
+            "--realtime",
+        ],
+    );
 
-    let context = msgs::make_context(DdsSettings {
-        domain_id: domain,
-        localhost_only: true,
-    })
-    .expect("DDS context");
-    let mut node = context
-        .new_node(
-            NodeName::new("/", "markers_test").expect("name"),
-            NodeOptions::new()
-                .enable_rosout(false)
-                .start_parameter_services(false),
-        )
-        .expect("node");
-    let _spin = msgs::node::spin(&mut node).expect("spinner");
+    let (_context, mut node) = node::client(
+        domain,
+        "markers_test",
+        NodeOptions::new().start_parameter_services(false),
+    );
     let sub =
         msgs::node::subscription::<MarkerArray>(&mut node, &topics::arena_markers(), &stream_qos())
             .expect("markers subscription");

@@ -7,22 +7,13 @@
 //! killed at the end, also when an assertion fails. Run inside
 //! `launch_scripts/loopback.sh`.
 
-use std::process::{Child, Command, Stdio};
+mod node;
+
 use std::time::{Duration, Instant};
 
 use msgs::topics::{self, control_qos, stream_qos};
-use msgs::{Clock, DdsSettings, Float64MultiArray, JointState};
-use ros2_client::{NodeName, NodeOptions};
-
-/// Kills the node when the test ends, however it ends.
-struct Killed(Child);
-
-impl Drop for Killed {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
+use msgs::{Clock, Float64MultiArray, JointState};
+use ros2_client::NodeOptions;
 
 const TARGET: f64 = 0.6;
 
@@ -34,29 +25,12 @@ fn off_target(q: &[f64]) -> f64 {
 #[test]
 fn demo_applies_commands_and_survives_malformed_ones() {
     let domain = 100 + (std::process::id() % 100) as u16;
-    let child = Command::new(env!("CARGO_BIN_EXE_physics_node"))
-        .args(["--demo-robots", "2", "--demo-seconds", "30", "--realtime"])
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("ROS_LOCALHOST_ONLY", "1")
-        .env("RUST_LOG", "info,rustdds=warn,ros2_client=warn")
-        .stdout(Stdio::null())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .expect("start physics_node");
-    let mut child = Killed(child);
+    let mut child = node::start(
+        domain,
+        &["--demo-robots", "2", "--demo-seconds", "30", "--realtime"],
+    );
 
-    let context = msgs::make_context(DdsSettings {
-        domain_id: domain,
-        localhost_only: true,
-    })
-    .expect("DDS context");
-    let mut node = context
-        .new_node(
-            NodeName::new("/", "demo_test").expect("name"),
-            NodeOptions::new().enable_rosout(false),
-        )
-        .expect("node");
-    let _spin = msgs::node::spin(&mut node).expect("spinner");
+    let (_context, mut node) = node::client(domain, "demo_test", NodeOptions::new());
     let states0 =
         msgs::node::subscription::<JointState>(&mut node, &topics::joint_states(0), &control_qos())
             .expect("sub 0");

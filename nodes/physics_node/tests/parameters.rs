@@ -6,7 +6,8 @@
 //! the end, also when an assertion fails. Run inside
 //! `launch_scripts/loopback.sh`.
 
-use std::process::{Child, Command, Stdio};
+mod node;
+
 use std::time::{Duration, Instant};
 
 use futures::FutureExt as _;
@@ -18,16 +19,6 @@ use ros2_client::{
     Message, Name, Node, NodeName, NodeOptions, QosProfile, ServiceMapping, ServiceTypeName,
     qos::History, service::Client,
 };
-
-/// Kills the node when the test ends, however it ends.
-struct Killed(Child);
-
-impl Drop for Killed {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
 
 /// The QoS of ros2-client's parameter servers (and rclcpp's services):
 /// reliable, volatile, keep last 1.
@@ -87,17 +78,18 @@ fn call<Req: Message + Clone + 'static, Resp: Message + 'static>(
 #[test]
 fn parameter_services_list_the_node_settings() {
     let domain = 30 + (std::process::id() % 50) as u16;
-    let child = Command::new(env!("CARGO_BIN_EXE_physics_node"))
-        .args(["--demo-robots", "1", "--demo-seconds", "60", "--realtime"])
-        .args(["--seed", "1234"])
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("ROS_LOCALHOST_ONLY", "1")
-        .env("RUST_LOG", "info,rustdds=warn,ros2_client=warn")
-        .stdout(Stdio::null())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .expect("start physics_node");
-    let mut child = Killed(child);
+    let mut child = node::start(
+        domain,
+        &[
+            "--demo-robots",
+            "1",
+            "--demo-seconds",
+            "60",
+            "--realtime",
+            "--seed",
+            "1234",
+        ],
+    );
     let deadline = Instant::now() + Duration::from_secs(20);
 
     let context = msgs::make_context(DdsSettings {

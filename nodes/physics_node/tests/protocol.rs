@@ -17,30 +17,22 @@
 //! time; the child is killed at the end. Run inside
 //! `launch_scripts/loopback.sh`.
 
+mod node;
+
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use evolution::{EvalPurpose, Evaluate, MatingWindow, WindowRobot, WindowSpec};
 use msgs::topics::{self, control_qos, evolution_qos};
 use msgs::{
-    DdsSettings, EvalRequest, EvalResult, Float64MultiArray, JointState, Roster, Vector3Stamped,
-    WindowEnd, WindowStart,
+    EvalRequest, EvalResult, Float64MultiArray, JointState, Roster, Vector3Stamped, WindowEnd,
+    WindowStart,
 };
 use neat::{Genome, InnovationTracker, VariationConfig};
 use rand::SeedableRng;
-use ros2_client::{Node, NodeName, NodeOptions, Publisher, Subscription};
-
-/// Kills the node when the test ends, however it ends.
-struct Killed(Child);
-
-impl Drop for Killed {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
+use ros2_client::{Node, NodeOptions, Publisher, Subscription};
 
 fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
     std::env::var(name)
@@ -189,7 +181,7 @@ fn serves_evaluations_and_windows_like_the_in_process_run() {
         .stderr(Stdio::inherit())
         .spawn()
         .expect("start physics_node");
-    let _child = Killed(child);
+    let _child = node::Killed(child);
 
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let mut tracker = InnovationTracker::new();
@@ -198,18 +190,7 @@ fn serves_evaluations_and_windows_like_the_in_process_run() {
         .map(|_| Genome::random(&vcfg, &mut tracker, &mut rng))
         .collect();
 
-    let context = msgs::make_context(DdsSettings {
-        domain_id: domain,
-        localhost_only: true,
-    })
-    .expect("DDS context");
-    let mut node = context
-        .new_node(
-            NodeName::new("/", "fake_manager").expect("name"),
-            NodeOptions::new().enable_rosout(false),
-        )
-        .expect("node");
-    let _spin = msgs::node::spin(&mut node).expect("spinner");
+    let (_context, mut node) = node::client(domain, "fake_manager", NodeOptions::new());
     let q = evolution_qos();
     let rosters: Publisher<Roster> =
         msgs::node::publisher(&mut node, &topics::roster(), &q).expect("roster pub");
