@@ -125,12 +125,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             ))?;
             return Ok(());
         }
-        let out = args.out.clone().unwrap_or_else(|| {
-            let stem = path
-                .file_stem()
-                .map_or("run".into(), |s| s.to_string_lossy().into_owned());
-            PathBuf::from("runs").join(format!("{stem}-seed{}", config.seed))
-        });
+        let out = args
+            .out
+            .clone()
+            .unwrap_or_else(|| runner::default_out_dir(path, config.seed));
         tracing::info!(out = %out.display(), seed = config.seed, generations = config.generations, population = config.population.initial, "starting run");
         let (eval, window) = ports(&config)?;
         Run::create(config, &out, &options, eval, window)

@@ -11,4 +11,4 @@ mod ports;
 mod run;
 
 pub use ports::{ControlPort, LocalControl, LocalEvaluator, LocalWindow, WindowRunner, step_time};
-pub use run::{Progress, Run, RunCheckpoint, RunError, RunOptions, genome_record};
+pub use run::{Progress, Run, RunCheckpoint, RunError, RunOptions, default_out_dir, genome_record};

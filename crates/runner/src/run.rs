@@ -62,6 +62,16 @@ impl<F: FnMut(&GenerationStats, u32, f64)> Progress for F {
     }
 }
 
+/// Where a run of `config_path` with `seed` writes when no `--out` is
+/// given: `runs/<config file stem>-seed<seed>` (the same rule for
+/// `spatial-ee run` and the evolution manager).
+pub fn default_out_dir(config_path: &Path, seed: u64) -> std::path::PathBuf {
+    let stem = config_path
+        .file_stem()
+        .map_or("run".into(), |s| s.to_string_lossy().into_owned());
+    std::path::PathBuf::from("runs").join(format!("{stem}-seed{seed}"))
+}
+
 /// The record of one genotype in `genomes.jsonl`.
 pub fn genome_record(ind: &Individual) -> serde_json::Value {
     json!({

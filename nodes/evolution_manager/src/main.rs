@@ -88,12 +88,10 @@ fn run(args: &Args) -> anyhow::Result<()> {
             overrides.push(format!("seed={seed}"));
         }
         let config = config::load_file(path, &overrides)?;
-        let out = args.out.clone().unwrap_or_else(|| {
-            let stem = path
-                .file_stem()
-                .map_or("run".into(), |s| s.to_string_lossy().into_owned());
-            PathBuf::from("runs").join(format!("{stem}-seed{}", config.seed))
-        });
+        let out = args
+            .out
+            .clone()
+            .unwrap_or_else(|| runner::default_out_dir(path, config.seed));
         ros::start(config, &out, &settings)
             .with_context(|| format!("running into {}", out.display()))?
     };
