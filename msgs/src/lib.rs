@@ -8,7 +8,9 @@
 //! in the window's roster): `/robot_<k>/...`, node `controller_<k>`; the
 //! individual in a slot changes between generations, the endpoints stay.
 
+pub mod catalog;
 mod context;
+pub mod definitions;
 mod ecosystem;
 pub mod node;
 mod rate_limit;

@@ -53,6 +53,12 @@ impl TopicSpec {
         Name::new(&self.namespace, self.name)
     }
 
+    /// The ROS type as rosbag2 and `ros2 topic` name it, e.g.
+    /// `sensor_msgs/msg/JointState`.
+    pub fn ros_type(&self) -> String {
+        format!("{}/msg/{}", self.type_name.0, self.type_name.1)
+    }
+
     /// The ros2-client message type name.
     pub fn message_type(&self) -> MessageTypeName {
         MessageTypeName::new(self.type_name.0, self.type_name.1)

@@ -1,0 +1,138 @@
+//! `bag_recorder`: the ROS 2 node that records the ecosystem's topics into
+//! a rosbag2 bag (MCAP storage, Jazzy layout) until SIGINT/SIGTERM or
+//! `--duration-s`, then finishes the bag.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use anyhow::Context;
+use bag_recorder::record::{RecordOptions, Robots, record};
+use clap::Parser;
+
+/// Chunk compression choices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum CompressionArg {
+    /// Plain chunks.
+    None,
+    /// zstd chunks.
+    Zstd,
+}
+
+/// Record the ecosystem's topics into a rosbag2 bag (MCAP).
+#[derive(Debug, Parser)]
+#[command(name = "bag_recorder", version, about)]
+struct Args {
+    /// The bag folder to create (must not exist, or be empty).
+    #[arg(long, short)]
+    out: PathBuf,
+    /// Global or per-robot topics to record, by name (repeat or comma
+    /// separate); default: /clock, /arena/poses, /arena/markers and every
+    /// /evolution/ topic.
+    #[arg(long, value_delimiter = ',')]
+    topics: Vec<String>,
+    /// Whose per-robot topics: all (every slot of every roster), none, or
+    /// slots like 0,3,7.
+    #[arg(long, default_value = "all")]
+    robots: Robots,
+    /// Which per-robot topics.
+    #[arg(long, value_delimiter = ',', default_value = "joint_states,joint_commands")]
+    robot_topics: Vec<String>,
+    /// Chunk compression.
+    #[arg(long, value_enum, default_value_t = CompressionArg::None)]
+    compression: CompressionArg,
+    /// MCAP chunk size, bytes (uncompressed).
+    #[arg(long, default_value_t = bag::DEFAULT_CHUNK_SIZE)]
+    chunk_size: u64,
+    /// Close the open chunk this often, s: a kill loses at most this much.
+    #[arg(long, default_value_t = 1.0)]
+    flush_every_s: f64,
+    /// Stop after this many seconds (default: at SIGINT/SIGTERM).
+    #[arg(long)]
+    duration_s: Option<f64>,
+}
+
+fn positive(name: &str, v: f64) -> anyhow::Result<Duration> {
+    anyhow::ensure!(v.is_finite() && v > 0.0, "{name} must be a positive number of seconds, not {v}");
+    Ok(Duration::from_secs_f64(v))
+}
+
+fn run(args: Args) -> anyhow::Result<()> {
+    let options = RecordOptions {
+        out: args.out,
+        topics: args.topics,
+        robots: args.robots,
+        robot_topics: args.robot_topics,
+        bag: bag::WriterOptions {
+            compression: match args.compression {
+                CompressionArg::None => bag::Compression::None,
+                CompressionArg::Zstd => bag::Compression::Zstd,
+            },
+            chunk_size: args.chunk_size,
+        },
+        flush_every: positive("--flush-every-s", args.flush_every_s)?,
+        duration: args.duration_s.map(|d| positive("--duration-s", d)).transpose()?,
+    };
+    options.check()?;
+    let stop = Arc::new(AtomicBool::new(false));
+    trap_signals(Arc::clone(&stop))?;
+    let dds = msgs::DdsSettings::from_env()?;
+    let context = msgs::make_context(dds)?;
+    let report = record(&options, &context, &stop)?;
+    eprintln!(
+        "bag_recorder: {} messages on {} topics, {} bytes in {}",
+        report.metadata.message_count,
+        report.metadata.topics_with_message_count.len(),
+        report.bytes,
+        options.out.display()
+    );
+    Ok(())
+}
+
+/// SIGINT/SIGTERM set `stop`; the recorder then finishes the bag.
+fn trap_signals(stop: Arc<AtomicBool>) -> anyhow::Result<()> {
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .context("starting the signal runtime")?;
+    std::thread::spawn(move || {
+        runtime.block_on(async move {
+            let mut term =
+                match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+                    Ok(t) => t,
+                    Err(e) => {
+                        tracing::warn!(error = %e, "cannot watch SIGTERM");
+                        return;
+                    }
+                };
+            tokio::select! {
+                _ = tokio::signal::ctrl_c() => {}
+                _ = term.recv() => {}
+            }
+            tracing::info!("signal: finishing the bag");
+            stop.store(true, Ordering::SeqCst);
+        });
+    });
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
+                tracing_subscriber::EnvFilter::new("info,rustdds=warn,ros2_client=warn")
+            }),
+        )
+        .init();
+    match run(Args::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("bag_recorder: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

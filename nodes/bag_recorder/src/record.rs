@@ -1,0 +1,412 @@
+//! The recorder: subscribes to the chosen topics and writes every message
+//! it receives, in arrival order, into a rosbag2 bag ([`bag::BagWriter`]).
+//!
+//! One DDS subscription per topic, each drained by a task of a
+//! single-threaded runtime into one channel; the writer takes from that
+//! channel. The open chunk is closed (and `metadata.yaml` rewritten) every
+//! `flush_every`, so a kill loses at most that much. With robots `all`,
+//! each roster that names more slots than are recorded adds their topics.
+
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use anyhow::Context;
+use bag::{BagWriter, TopicHandle, TopicSpec};
+use futures::StreamExt;
+use msgs::catalog::{self, Entry};
+use msgs::{RateLimit, Roster};
+use ros2_client::{Node, NodeName, NodeOptions, ParameterValue};
+use tokio::sync::mpsc;
+use tracing::{info, warn};
+
+use crate::types::{self, Message, Visit};
+
+/// Which robots' topics to record.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Robots {
+    /// Every slot of every roster.
+    All,
+    /// These slots.
+    Slots(BTreeSet<usize>),
+}
+
+impl std::str::FromStr for Robots {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim() {
+            "all" => Ok(Self::All),
+            "none" | "" => Ok(Self::Slots(BTreeSet::new())),
+            list => list
+                .split(',')
+                .map(|p| {
+                    p.trim().parse::<usize>().map_err(|_| {
+                        format!("robots: {p:?} is not a slot number; allowed: all, none, or slots like 0,3,7")
+                    })
+                })
+                .collect::<Result<BTreeSet<_>, _>>()
+                .map(Self::Slots),
+        }
+    }
+}
+
+impl std::fmt::Display for Robots {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::All => write!(f, "all"),
+            Self::Slots(s) if s.is_empty() => write!(f, "none"),
+            Self::Slots(s) => {
+                let list: Vec<String> = s.iter().map(usize::to_string).collect();
+                write!(f, "{}", list.join(","))
+            }
+        }
+    }
+}
+
+/// What to record and how.
+#[derive(Debug, Clone)]
+pub struct RecordOptions {
+    /// The bag folder (must not exist or be empty).
+    pub out: PathBuf,
+    /// Global and explicit per-robot topics, by ROS name; empty: every
+    /// global topic of [`catalog::global_topics`].
+    pub topics: Vec<String>,
+    /// Whose per-robot topics.
+    pub robots: Robots,
+    /// Which per-robot topics (of [`catalog::ROBOT_TOPICS`]).
+    pub robot_topics: Vec<String>,
+    /// Bag options (compression, chunk size).
+    pub bag: bag::WriterOptions,
+    /// How often the open chunk is closed.
+    pub flush_every: Duration,
+    /// Stop after this long (None: until `stop`).
+    pub duration: Option<Duration>,
+}
+
+impl RecordOptions {
+    /// Checks names against the catalog: every error names the bad value
+    /// and what is allowed.
+    pub fn check(&self) -> anyhow::Result<()> {
+        for t in &self.topics {
+            anyhow::ensure!(
+                catalog::lookup(t).is_some(),
+                "topic {t:?} is not a topic of the ecosystem; allowed: {}",
+                catalog::known_names()
+            );
+        }
+        for k in &self.robot_topics {
+            anyhow::ensure!(
+                catalog::ROBOT_TOPICS.contains(&k.as_str()),
+                "robot topic {k:?} is not known; allowed: {}",
+                catalog::ROBOT_TOPICS.join(", ")
+            );
+        }
+        anyhow::ensure!(
+            !self.flush_every.is_zero(),
+            "flush interval must be positive"
+        );
+        Ok(())
+    }
+}
+
+/// What a recording stored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordReport {
+    /// The bag's metadata at the end.
+    pub metadata: bag::Metadata,
+    /// Messages that arrived but could not be decoded (dropped, logged).
+    pub malformed: u64,
+    /// Size of the storage file, bytes.
+    pub bytes: u64,
+}
+
+/// A received message on its way to the writer.
+struct Sample {
+    topic: TopicHandle,
+    publish_ns: u64,
+    data: Vec<u8>,
+}
+
+enum Event {
+    Sample(Sample),
+    /// A roster (for robots `all`), already decoded.
+    Roster(usize),
+    Malformed(String, String),
+}
+
+fn now_ns() -> u64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64)
+}
+
+/// The QoS the recorder subscribes with: reliable, the publisher's
+/// durability (transient local brings a late recorder the history), and a
+/// deep reader history so a burst is not overwritten before it is taken.
+fn reader_qos(offered: &ros2_client::QosProfile) -> ros2_client::QosProfile {
+    let mut q = offered.clone();
+    q.history = ros2_client::qos::History::KeepLast { depth: 4096 };
+    q
+}
+
+/// Creates the subscription of one topic and a task draining it.
+struct Tap<'a> {
+    node: &'a mut Node,
+    entry: &'a Entry,
+    topic: Option<TopicHandle>,
+    watch_roster: bool,
+    tx: mpsc::UnboundedSender<Event>,
+}
+
+impl Visit for Tap<'_> {
+    type Out = anyhow::Result<()>;
+    fn visit<M: Message>(self) -> Self::Out {
+        let name = self.entry.spec.ros_name();
+        let sub = msgs::node::subscription::<M>(self.node, &self.entry.spec, &reader_qos(&self.entry.qos))?;
+        let (topic, watch, tx) = (self.topic, self.watch_roster, self.tx);
+        tokio::task::spawn_local(async move {
+            let stream = sub.async_stream();
+            futures::pin_mut!(stream);
+            while let Some(r) = stream.next().await {
+                let event = match r.map(|(msg, info)| (types::encode(&msg), info)) {
+                    Ok((Ok(data), info)) => {
+                        if watch
+                            && let Ok(roster) = types::decode::<Roster>(&data)
+                            && tx.send(Event::Roster(roster.ids.len())).is_err()
+                        {
+                            return;
+                        }
+                        let Some(topic) = topic else { continue };
+                        Event::Sample(Sample {
+                            topic,
+                            publish_ns: info
+                                .source_timestamp()
+                                .map_or(0, |t| t.to_nanos().max(0) as u64),
+                            data,
+                        })
+                    }
+                    Ok((Err(e), _)) => Event::Malformed(name.clone(), e),
+                    Err(e) => Event::Malformed(name.clone(), format!("{e:?}")),
+                };
+                if tx.send(event).is_err() {
+                    return;
+                }
+            }
+        });
+        Ok(())
+    }
+}
+
+fn node_options(o: &RecordOptions) -> NodeOptions {
+    NodeOptions::new()
+        .enable_rosout(true)
+        .declare_parameter("out", ParameterValue::String(o.out.display().to_string()))
+        .declare_parameter("robots", ParameterValue::String(o.robots.to_string()))
+        .declare_parameter(
+            "robot_topics",
+            ParameterValue::StringArray(o.robot_topics.clone()),
+        )
+        .declare_parameter("topics", ParameterValue::StringArray(o.topics.clone()))
+        .declare_parameter(
+            "compression",
+            ParameterValue::String(
+                match o.bag.compression {
+                    bag::Compression::None => "none",
+                    bag::Compression::Zstd => "zstd",
+                }
+                .into(),
+            ),
+        )
+        .declare_parameter(
+            "flush_every_s",
+            ParameterValue::Double(o.flush_every.as_secs_f64()),
+        )
+}
+
+struct Recorder<'a> {
+    node: &'a mut Node,
+    writer: BagWriter,
+    tx: mpsc::UnboundedSender<Event>,
+    recorded: BTreeSet<String>,
+    robot_slots: usize,
+    options: &'a RecordOptions,
+}
+
+impl Recorder<'_> {
+    fn add(&mut self, entry: &Entry, watch_roster: bool) -> anyhow::Result<()> {
+        let name = entry.spec.ros_name();
+        if !self.recorded.insert(name.clone()) {
+            return Ok(());
+        }
+        let ros_type = entry.spec.ros_type();
+        let definition = msgs::definitions::schema(&ros_type)
+            .with_context(|| format!("no message definition for {ros_type}"))?;
+        let topic = self.writer.add_topic(&TopicSpec {
+            name: name.clone(),
+            type_name: ros_type.clone(),
+            definition,
+            offered_qos: vec![types::bag_qos(&entry.qos)],
+        })?;
+        let tap = Tap {
+            node: self.node,
+            entry,
+            topic: Some(topic),
+            watch_roster,
+            tx: self.tx.clone(),
+        };
+        types::dispatch(&ros_type, tap).with_context(|| format!("{ros_type} is not handled"))??;
+        Ok(())
+    }
+
+    fn add_robots(&mut self, slots: impl IntoIterator<Item = usize>) -> anyhow::Result<()> {
+        for k in slots {
+            for kind in &self.options.robot_topics {
+                if let Some(e) = catalog::robot_topic(k, kind) {
+                    self.add(&e, false)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Records until `stop` is set (or the duration passes); returns what was
+/// stored. Every DDS endpoint is created in `context`.
+pub fn record(
+    options: &RecordOptions,
+    context: &ros2_client::Context,
+    stop: &AtomicBool,
+) -> anyhow::Result<RecordReport> {
+    options.check()?;
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .context("starting the recorder runtime")?;
+    let local = tokio::task::LocalSet::new();
+    local.block_on(&runtime, record_async(options, context, stop))
+}
+
+async fn record_async(
+    options: &RecordOptions,
+    context: &ros2_client::Context,
+    stop: &AtomicBool,
+) -> anyhow::Result<RecordReport> {
+    let mut node = context
+        .new_node(
+            NodeName::new("/", "bag_recorder").context("node name")?,
+            node_options(options),
+        )
+        .map_err(|e| anyhow::anyhow!("creating node /bag_recorder: {e:?}"))?;
+    let _spinner = msgs::node::spin(&mut node)?;
+    let writer = BagWriter::create(&options.out, options.bag)
+        .with_context(|| format!("creating the bag {}", options.out.display()))?;
+    let (tx, mut rx) = mpsc::unbounded_channel::<Event>();
+    let globals: Vec<Entry> = if options.topics.is_empty() {
+        catalog::global_topics()
+    } else {
+        options.topics.iter().filter_map(|t| catalog::lookup(t)).collect()
+    };
+    let mut rec = Recorder {
+        node: &mut node,
+        writer,
+        tx: tx.clone(),
+        recorded: BTreeSet::new(),
+        robot_slots: 0,
+        options,
+    };
+    let roster_name = msgs::topics::roster().ros_name();
+    let watch = options.robots == Robots::All;
+    for e in &globals {
+        rec.add(e, watch && e.spec.ros_name() == roster_name)?;
+    }
+    if watch && !rec.recorded.contains(&roster_name) {
+        // Rosters only tell which slots exist; they are not recorded.
+        let entry = catalog::lookup(&roster_name).context("roster topic")?;
+        types::dispatch(
+            &entry.spec.ros_type(),
+            Tap {
+                node: rec.node,
+                entry: &entry,
+                topic: None,
+                watch_roster: true,
+                tx: tx.clone(),
+            },
+        )
+        .context("roster type")??;
+    }
+    if let Robots::Slots(slots) = &options.robots {
+        rec.add_robots(slots.iter().copied())?;
+    }
+    drop(tx);
+    info!(
+        bag = %options.out.display(),
+        topics = rec.recorded.len(),
+        robots = %options.robots,
+        "recording"
+    );
+    let started = Instant::now();
+    let mut malformed = 0u64;
+    let mut malformed_log = RateLimit::new(Duration::from_secs(1));
+    let mut last_log_time = 0u64;
+    let mut flush = tokio::time::interval(options.flush_every);
+    flush.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    let mut poll_stop = tokio::time::interval(Duration::from_millis(50));
+    let mut handle = |rec: &mut Recorder<'_>, event: Event, malformed: &mut u64| -> anyhow::Result<()> {
+        match event {
+            Event::Sample(s) => {
+                // Log times never go back, so storage order is time order.
+                last_log_time = last_log_time.max(now_ns());
+                rec.writer.write(s.topic, last_log_time, s.publish_ns, &s.data)?;
+            }
+            Event::Roster(n) => {
+                if n > rec.robot_slots {
+                    let from = rec.robot_slots;
+                    rec.robot_slots = n;
+                    rec.add_robots(from..n)?;
+                    info!(slots = n, "recording the topics of new robot slots");
+                }
+            }
+            Event::Malformed(topic, error) => {
+                *malformed += 1;
+                if let Some(held) = malformed_log.allow(Instant::now()) {
+                    warn!(%topic, %error, held_back = held, "dropped a message that does not decode");
+                }
+            }
+        }
+        Ok(())
+    };
+    loop {
+        tokio::select! {
+            event = rx.recv() => match event {
+                Some(event) => handle(&mut rec, event, &mut malformed)?,
+                None => break,
+            },
+            _ = flush.tick() => rec.writer.flush()?,
+            _ = poll_stop.tick() => {
+                let over = options.duration.is_some_and(|d| started.elapsed() >= d);
+                if stop.load(Ordering::SeqCst) || over {
+                    break;
+                }
+            }
+        }
+    }
+    // What has arrived already is stored too.
+    while let Ok(event) = rx.try_recv() {
+        handle(&mut rec, event, &mut malformed)?;
+    }
+    let path = rec.writer.storage_path().to_path_buf();
+    let metadata = rec.writer.finish()?;
+    let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+    info!(
+        messages = metadata.message_count,
+        bytes,
+        malformed,
+        "bag finished"
+    );
+    Ok(RecordReport {
+        metadata,
+        malformed,
+        bytes,
+    })
+}
