@@ -2,6 +2,7 @@
 //! MuJoCo. This binary parses arguments, sets up logging and calls into the
 //! transport-free libraries; it holds no method logic of its own.
 
+mod bag_cmd;
 mod bench;
 mod bench_dds;
 mod bench_generation;
@@ -51,6 +52,14 @@ enum Command {
     /// Run an experiment in one process (MuJoCo, no DDS) and write its
     /// records; `--resume DIR` continues a killed run.
     Run(run::RunArgs),
+    /// Bag tools: `reindex` a bag whose recorder was killed, `info`.
+    Bag {
+        #[command(subcommand)]
+        cmd: bag_cmd::BagCommand,
+    },
+    /// Republish a recorded bag on its original topics (with /clock) over
+    /// DDS, or draw the run's arena pictures from it (`--render DIR`).
+    Replay(bag_cmd::ReplayArgs),
     /// Benchmarks; each prints one JSON object on stdout.
     Bench {
         #[command(subcommand)]
@@ -64,7 +73,7 @@ fn main() -> ExitCode {
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(bag_recorder::LOG_FILTER)),
         )
         .init();
     let cli = Cli::parse();
@@ -72,6 +81,8 @@ fn main() -> ExitCode {
         Command::Model { robots, save_xml } => model::run(robots, save_xml.as_deref()),
         Command::Demo(args) => demo::run(&args),
         Command::Run(args) => run::run(&args),
+        Command::Bag { cmd } => bag_cmd::run(&cmd),
+        Command::Replay(args) => bag_cmd::replay_cmd(&args),
         Command::Bench { which } => bench::run(&which),
     };
     match result {

@@ -72,7 +72,10 @@ pub fn robot_topic(k: usize, kind: &str) -> Option<Entry> {
 
 /// The topic called `name` (e.g. `/robot_3/joint_states`, `/clock`).
 pub fn lookup(name: &str) -> Option<Entry> {
-    if let Some(e) = global_topics().into_iter().find(|e| e.spec.ros_name() == name) {
+    if let Some(e) = global_topics()
+        .into_iter()
+        .find(|e| e.spec.ros_name() == name)
+    {
         return Some(e);
     }
     let rest = name.strip_prefix("/robot_")?;
@@ -101,16 +104,29 @@ mod tests {
         let e = lookup("/robot_12/joint_commands").expect("commands");
         assert_eq!(e.spec.ros_type(), "std_msgs/msg/Float64MultiArray");
         assert_eq!(e.qos, topics::control_qos());
-        assert_eq!(lookup("/clock").expect("clock").spec.ros_type(), "rosgraph_msgs/msg/Clock");
+        assert_eq!(
+            lookup("/clock").expect("clock").spec.ros_type(),
+            "rosgraph_msgs/msg/Clock"
+        );
         assert_eq!(
             lookup("/evolution/roster").expect("roster").qos,
             topics::evolution_qos()
         );
-        for bad in ["/robot_/joint_states", "/robot_01/joint_states", "/robot_1/legs", "/nope", "/robot_-1/direction"] {
+        for bad in [
+            "/robot_/joint_states",
+            "/robot_01/joint_states",
+            "/robot_1/legs",
+            "/nope",
+            "/robot_-1/direction",
+        ] {
             assert!(lookup(bad).is_none(), "{bad}");
         }
         for e in global_topics() {
-            assert!(crate::definitions::schema(&e.spec.ros_type()).is_some(), "{}", e.spec.ros_name());
+            assert!(
+                crate::definitions::schema(&e.spec.ros_type()).is_some(),
+                "{}",
+                e.spec.ros_name()
+            );
         }
         assert!(known_names().contains("/robot_<k>/joint_states"));
     }

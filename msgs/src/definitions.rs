@@ -50,7 +50,10 @@ const DEFINITIONS: &[(&str, &str)] = &[
         "geometry_msgs/msg/Vector3Stamped",
         "std_msgs/Header header\ngeometry_msgs/Vector3 vector\n",
     ),
-    ("geometry_msgs/msg/Point", "float64 x\nfloat64 y\nfloat64 z\n"),
+    (
+        "geometry_msgs/msg/Point",
+        "float64 x\nfloat64 y\nfloat64 z\n",
+    ),
     (
         "geometry_msgs/msg/Quaternion",
         "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n",
@@ -63,10 +66,7 @@ const DEFINITIONS: &[(&str, &str)] = &[
         "geometry_msgs/msg/PoseArray",
         "std_msgs/Header header\ngeometry_msgs/Pose[] poses\n",
     ),
-    (
-        "rosgraph_msgs/msg/Clock",
-        "builtin_interfaces/Time clock\n",
-    ),
+    ("rosgraph_msgs/msg/Clock", "builtin_interfaces/Time clock\n"),
     (
         "visualization_msgs/msg/UVCoordinate",
         "float32 u\nfloat32 v\n",
@@ -229,7 +229,10 @@ mod tests {
         let h = s.find("MSG: std_msgs/Header").expect("header");
         let t = s.find("MSG: builtin_interfaces/Time").expect("time");
         assert!(t > h);
-        assert_eq!(schema("spatial_ee_msgs/msg/Roster").expect("roster"), definition("spatial_ee_msgs/msg/Roster").expect("t"));
+        assert_eq!(
+            schema("spatial_ee_msgs/msg/Roster").expect("roster"),
+            definition("spatial_ee_msgs/msg/Roster").expect("t")
+        );
         assert!(schema("std_msgs/msg/String").is_none());
     }
 
@@ -237,10 +240,19 @@ mod tests {
     fn every_msg_file_of_the_package_is_listed() {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("msg");
         for entry in std::fs::read_dir(&dir).expect("msg dir") {
-            let name = entry.expect("entry").file_name().to_string_lossy().into_owned();
-            let Some(stem) = name.strip_suffix(".msg") else { continue };
+            let name = entry
+                .expect("entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned();
+            let Some(stem) = name.strip_suffix(".msg") else {
+                continue;
+            };
             let t = format!("spatial_ee_msgs/msg/{stem}");
-            assert!(definition(&t).is_some(), "{t} is missing from definitions.rs");
+            assert!(
+                definition(&t).is_some(),
+                "{t} is missing from definitions.rs"
+            );
         }
     }
 }

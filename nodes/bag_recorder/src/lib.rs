@@ -8,3 +8,36 @@ pub mod record;
 pub mod render;
 pub mod replay;
 pub mod types;
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The default log filter of the binaries that record or replay: RustDDS's
+/// per-datagram size warnings (large ACKNACKs of a many-topic reader) are
+/// noise here.
+pub const LOG_FILTER: &str =
+    "info,rustdds=warn,rustdds::network::udp_sender=error,ros2_client=warn";
+
+/// A flag that SIGINT or SIGTERM sets (watched by a thread of its own), so
+/// the recorder finishes its bag and replay stops between messages.
+pub fn stop_on_signal() -> anyhow::Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()?;
+    let mut term = runtime.block_on(async {
+        tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
+    })?;
+    std::thread::spawn(move || {
+        runtime.block_on(async move {
+            tokio::select! {
+                _ = tokio::signal::ctrl_c() => {}
+                _ = term.recv() => {}
+            }
+            tracing::info!("signal: stopping");
+            flag.store(true, Ordering::SeqCst);
+        });
+    });
+    Ok(stop)
+}

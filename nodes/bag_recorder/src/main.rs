@@ -4,11 +4,8 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use anyhow::Context;
 use bag_recorder::record::{RecordOptions, Robots, record};
 use clap::Parser;
 
@@ -38,7 +35,11 @@ struct Args {
     #[arg(long, default_value = "all")]
     robots: Robots,
     /// Which per-robot topics.
-    #[arg(long, value_delimiter = ',', default_value = "joint_states,joint_commands")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "joint_states,joint_commands"
+    )]
     robot_topics: Vec<String>,
     /// Chunk compression.
     #[arg(long, value_enum, default_value_t = CompressionArg::None)]
@@ -52,10 +53,16 @@ struct Args {
     /// Stop after this many seconds (default: at SIGINT/SIGTERM).
     #[arg(long)]
     duration_s: Option<f64>,
+    /// Only check the arguments, then exit.
+    #[arg(long)]
+    check: bool,
 }
 
 fn positive(name: &str, v: f64) -> anyhow::Result<Duration> {
-    anyhow::ensure!(v.is_finite() && v > 0.0, "{name} must be a positive number of seconds, not {v}");
+    anyhow::ensure!(
+        v.is_finite() && v > 0.0,
+        "{name} must be a positive number of seconds, not {v}"
+    );
     Ok(Duration::from_secs_f64(v))
 }
 
@@ -73,11 +80,23 @@ fn run(args: Args) -> anyhow::Result<()> {
             chunk_size: args.chunk_size,
         },
         flush_every: positive("--flush-every-s", args.flush_every_s)?,
-        duration: args.duration_s.map(|d| positive("--duration-s", d)).transpose()?,
+        duration: args
+            .duration_s
+            .map(|d| positive("--duration-s", d))
+            .transpose()?,
     };
     options.check()?;
-    let stop = Arc::new(AtomicBool::new(false));
-    trap_signals(Arc::clone(&stop))?;
+    if options.out.exists() && std::fs::read_dir(&options.out).is_ok_and(|mut d| d.next().is_some())
+    {
+        anyhow::bail!(
+            "{} exists and is not empty; choose a new folder for the bag",
+            options.out.display()
+        );
+    }
+    if args.check {
+        return Ok(());
+    }
+    let stop = bag_recorder::stop_on_signal()?;
     let dds = msgs::DdsSettings::from_env()?;
     let context = msgs::make_context(dds)?;
     let report = record(&options, &context, &stop)?;
@@ -91,41 +110,13 @@ fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// SIGINT/SIGTERM set `stop`; the recorder then finishes the bag.
-fn trap_signals(stop: Arc<AtomicBool>) -> anyhow::Result<()> {
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .context("starting the signal runtime")?;
-    std::thread::spawn(move || {
-        runtime.block_on(async move {
-            let mut term =
-                match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-                    Ok(t) => t,
-                    Err(e) => {
-                        tracing::warn!(error = %e, "cannot watch SIGTERM");
-                        return;
-                    }
-                };
-            tokio::select! {
-                _ = tokio::signal::ctrl_c() => {}
-                _ = term.recv() => {}
-            }
-            tracing::info!("signal: finishing the bag");
-            stop.store(true, Ordering::SeqCst);
-        });
-    });
-    Ok(())
-}
-
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
-                tracing_subscriber::EnvFilter::new("info,rustdds=warn,ros2_client=warn")
-            }),
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(bag_recorder::LOG_FILTER)),
         )
         .init();
     match run(Args::parse()) {

@@ -163,7 +163,11 @@ impl Visit for Tap<'_> {
     type Out = anyhow::Result<()>;
     fn visit<M: Message>(self) -> Self::Out {
         let name = self.entry.spec.ros_name();
-        let sub = msgs::node::subscription::<M>(self.node, &self.entry.spec, &reader_qos(&self.entry.qos))?;
+        let sub = msgs::node::subscription::<M>(
+            self.node,
+            &self.entry.spec,
+            &reader_qos(&self.entry.qos),
+        )?;
         let (topic, watch, tx) = (self.topic, self.watch_roster, self.tx);
         tokio::task::spawn_local(async move {
             let stream = sub.async_stream();
@@ -305,7 +309,11 @@ async fn record_async(
     let globals: Vec<Entry> = if options.topics.is_empty() {
         catalog::global_topics()
     } else {
-        options.topics.iter().filter_map(|t| catalog::lookup(t)).collect()
+        options
+            .topics
+            .iter()
+            .filter_map(|t| catalog::lookup(t))
+            .collect()
     };
     let mut rec = Recorder {
         node: &mut node,
@@ -352,12 +360,16 @@ async fn record_async(
     let mut flush = tokio::time::interval(options.flush_every);
     flush.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let mut poll_stop = tokio::time::interval(Duration::from_millis(50));
-    let mut handle = |rec: &mut Recorder<'_>, event: Event, malformed: &mut u64| -> anyhow::Result<()> {
+    let mut handle = |rec: &mut Recorder<'_>,
+                      event: Event,
+                      malformed: &mut u64|
+     -> anyhow::Result<()> {
         match event {
             Event::Sample(s) => {
                 // Log times never go back, so storage order is time order.
                 last_log_time = last_log_time.max(now_ns());
-                rec.writer.write(s.topic, last_log_time, s.publish_ns, &s.data)?;
+                rec.writer
+                    .write(s.topic, last_log_time, s.publish_ns, &s.data)?;
             }
             Event::Roster(n) => {
                 if n > rec.robot_slots {
@@ -400,9 +412,7 @@ async fn record_async(
     let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
     info!(
         messages = metadata.message_count,
-        bytes,
-        malformed,
-        "bag finished"
+        bytes, malformed, "bag finished"
     );
     Ok(RecordReport {
         metadata,

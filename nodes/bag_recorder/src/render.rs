@@ -50,11 +50,7 @@ pub fn render(bag_dir: &Path, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
         );
     }
     let topic_of = |name: &str| bag.topic(name);
-    let (roster_t, end_t, genome_t) = (
-        topic_of(&need[0]),
-        topic_of(&need[1]),
-        topic_of(&need[2]),
-    );
+    let (roster_t, end_t, genome_t) = (topic_of(&need[0]), topic_of(&need[1]), topic_of(&need[2]));
     let markers_t = topic_of(&msgs::topics::arena_markers().ros_name());
     let mut view = ArenaView::default();
     let mut rosters: HashMap<u64, Roster> = HashMap::new();
@@ -87,15 +83,15 @@ pub fn render(bag_dir: &Path, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
                 end.window_seq
             )
         })?;
-        let [width, height] = view
-            .world
-            .context("the bag has no /arena/markers world box: record /arena/markers to draw the arena")?;
+        let [width, height] = view.world.context(
+            "the bag has no /arena/markers world box: record /arena/markers to draw the arena",
+        )?;
         let zones: Vec<ZoneMark> = if roster.zones_x.is_empty() {
             Vec::new()
         } else {
-            let radius = view
-                .zone_radius
-                .context("the bag has no zone markers on /arena/markers: the zone radius is unknown")?;
+            let radius = view.zone_radius.context(
+                "the bag has no zone markers on /arena/markers: the zone radius is unknown",
+            )?;
             roster
                 .zones_x
                 .iter()

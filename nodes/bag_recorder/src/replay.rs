@@ -191,6 +191,10 @@ pub fn replay(
             }
         }
     }
-    info!(published = report.published, failed = report.failed, "replay done");
+    info!(
+        published = report.published,
+        failed = report.failed,
+        "replay done"
+    );
     Ok(report)
 }

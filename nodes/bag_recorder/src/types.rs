@@ -37,7 +37,12 @@ pub fn decode<M: DeserializeOwned>(bytes: &[u8]) -> Result<M, String> {
                 h[0], h[1]
             ));
         }
-        None => return Err(format!("{} bytes: shorter than the CDR header", bytes.len())),
+        None => {
+            return Err(format!(
+                "{} bytes: shorter than the CDR header",
+                bytes.len()
+            ));
+        }
     }
     cdr_encoding::from_bytes::<M, LittleEndian>(&bytes[4..])
         .map(|(m, _)| m)
@@ -144,22 +149,41 @@ mod tests {
 
     #[test]
     fn every_catalog_type_dispatches_and_round_trips() {
-        for e in msgs::catalog::global_topics()
-            .into_iter()
-            .chain(msgs::catalog::ROBOT_TOPICS.iter().filter_map(|k| msgs::catalog::robot_topic(0, k)))
-        {
+        for e in msgs::catalog::global_topics().into_iter().chain(
+            msgs::catalog::ROBOT_TOPICS
+                .iter()
+                .filter_map(|k| msgs::catalog::robot_topic(0, k)),
+        ) {
             let t = e.spec.ros_type();
-            assert!(dispatch(&t, RoundTrip(Vec::new())).is_some(), "{t} not handled");
+            assert!(
+                dispatch(&t, RoundTrip(Vec::new())).is_some(),
+                "{t} not handled"
+            );
         }
-        let bytes = encode(&Clock { clock: msgs::Time { sec: 3, nanosec: 4 } }).expect("encode");
+        let bytes = encode(&Clock {
+            clock: msgs::Time { sec: 3, nanosec: 4 },
+        })
+        .expect("encode");
         assert_eq!(bytes, [0, 1, 0, 0, 3, 0, 0, 0, 4, 0, 0, 0]);
         let again = dispatch("rosgraph_msgs/msg/Clock", RoundTrip(bytes.clone())).expect("known");
         assert_eq!(again.expect("round trip"), bytes);
-        assert!(decode::<Clock>(&[0, 0, 0, 0, 1]).is_err(), "big-endian refused");
+        assert!(
+            decode::<Clock>(&[0, 0, 0, 0, 1]).is_err(),
+            "big-endian refused"
+        );
         assert!(decode::<Clock>(&[0, 1]).is_err());
-        assert!(decode::<JointState>(&[0, 1, 0, 0, 9, 9]).is_err(), "truncated refused");
+        assert!(
+            decode::<JointState>(&[0, 1, 0, 0, 9, 9]).is_err(),
+            "truncated refused"
+        );
         let q = bag_qos(&msgs::topics::evolution_qos());
-        assert_eq!((q.depth, q.durability), (64, bag::qos::Durability::TransientLocal));
-        assert_eq!(ros_qos(Some(&q)).durability, ros2_client::qos::Durability::TransientLocal);
+        assert_eq!(
+            (q.depth, q.durability),
+            (64, bag::qos::Durability::TransientLocal)
+        );
+        assert_eq!(
+            ros_qos(Some(&q)).durability,
+            ros2_client::qos::Durability::TransientLocal
+        );
     }
 }
