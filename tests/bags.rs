@@ -1,0 +1,480 @@
+//! Bags of a running ecosystem, end to end: `ecosystem.sh --record` writes
+//! a rosbag2 (MCAP) bag that two independent readers (PyPI `rosbags` and
+//! Foxglove's `mcap` with its ROS 2 decoder, `tests/interop/bag_check.py`)
+//! open and decode; the run's pictures drawn from the bag alone equal the
+//! run's own; replay republishes the bag so a second recorder stores the
+//! same messages; a recorder killed mid-run leaves a bag that `spatial-ee
+//! bag reindex` recovers. Real processes over DDS, inside the loopback-only
+//! namespace of launch_scripts/test.sh, bounded in time.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn bins() -> PathBuf {
+    let dir = std::env::var_os("SPATIAL_EE_BIN_DIR")
+        .map_or_else(|| root().join("target/release"), PathBuf::from);
+    for b in [
+        "spatial-ee",
+        "physics_node",
+        "controller_node",
+        "evolution_manager",
+        "bag_recorder",
+    ] {
+        assert!(
+            dir.join(b).exists(),
+            "{} missing: build with `cargo build --release --bins` (launch_scripts/test.sh does)",
+            dir.join(b).display()
+        );
+    }
+    dir
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("spatial-ee-bags-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("tmp dir");
+    dir
+}
+
+/// A DDS domain of its own per test (tests of one binary run in parallel).
+fn domain(test: u32) -> String {
+    (120 + (std::process::id() % 20) * 5 + test).to_string()
+}
+
+/// Zones (so the pictures have them), a bias, energy: every evolution topic
+/// carries something.
+const SHORT: &str = "name: bags\nseed: 21\ngenerations: 3\npopulation: {initial: 6, min: 2, max: 60}\n\
+    evaluation: {duration_s: 0.4}\nwindow: {duration_s: 1.0, bias: nearest_zone, decimation: 2}\n\
+    zones: {count: 2}\npairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
+    energy: {enabled: true}\ndeath: {method: fitness}\n";
+
+struct Kill(Vec<Child>);
+
+impl Drop for Kill {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+fn ok(out: &Output, what: &str) {
+    assert!(
+        out.status.success(),
+        "{what} failed ({}):\n{}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn ecosystem(cfg: &Path, out: &Path, domain: &str, extra: &[&str]) -> Output {
+    Command::new("bash")
+        .arg(root().join("launch_scripts/ecosystem.sh"))
+        .arg(cfg)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .env("SPATIAL_EE_BIN_DIR", bins())
+        .env("ROS_DOMAIN_ID", domain)
+        .output()
+        .expect("ecosystem.sh")
+}
+
+/// bag_check.py's JSON (it fails the test if either reader objects).
+fn check(bag: &Path) -> Value {
+    let python = root().join(".venv/bin/python");
+    assert!(
+        python.exists(),
+        "{} missing: run launch_scripts/setup.sh",
+        python.display()
+    );
+    let out = Command::new(python)
+        .arg(root().join("tests/interop/bag_check.py"))
+        .arg(bag)
+        .output()
+        .expect("bag_check.py");
+    ok(&out, "bag_check.py");
+    serde_json::from_slice(&out.stdout).expect("bag_check.py JSON")
+}
+
+fn count(report: &Value, topic: &str) -> u64 {
+    report["topics"][topic]["count"].as_u64().unwrap_or(0)
+}
+
+fn spatial_ee(args: &[&str], domain: &str) -> Output {
+    Command::new(bins().join("spatial-ee"))
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain)
+        .env("ROS_LOCALHOST_ONLY", "1")
+        .output()
+        .expect("spatial-ee")
+}
+
+fn recorder(args: &[&str], domain: &str, log: &Path) -> Child {
+    Command::new(bins().join("bag_recorder"))
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain)
+        .env("ROS_LOCALHOST_ONLY", "1")
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(log).expect("log"))
+        .spawn()
+        .expect("bag_recorder")
+}
+
+/// Waits (bounded) for `path` to exist.
+fn wait_for(path: &Path, limit: Duration) {
+    let t0 = Instant::now();
+    while !path.exists() {
+        assert!(t0.elapsed() < limit, "{} did not appear", path.display());
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+fn terminate(child: &mut Child) {
+    let pid = child.id().to_string();
+    let _ = Command::new("kill").args(["-TERM", &pid]).status();
+    let t0 = Instant::now();
+    loop {
+        if let Ok(Some(status)) = child.try_wait() {
+            assert!(status.success(), "bag_recorder exited with {status}");
+            return;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "bag_recorder did not stop"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn a_recorded_run_reads_back_draws_its_pictures_and_replays() {
+    let dir = tmp("record");
+    let cfg = dir.join("short.yaml");
+    std::fs::write(&cfg, SHORT).expect("config");
+    let run = dir.join("run");
+    let bag = dir.join("bag");
+    let d = domain(0);
+    let out = ecosystem(
+        &cfg,
+        &run,
+        &d,
+        &["--pictures", "--record", bag.to_str().expect("utf-8")],
+    );
+    ok(&out, "ecosystem.sh --record");
+
+    // Both independent readers open and decode everything.
+    let report = check(&bag);
+    let clock = count(&report, "/clock");
+    // 3 windows of 1 s at a control step of 2 x 2 ms.
+    assert_eq!(clock, 750, "{report}");
+    for k in 0..6 {
+        for kind in ["joint_states", "joint_commands"] {
+            assert_eq!(
+                count(&report, &format!("/robot_{k}/{kind}")),
+                clock,
+                "/robot_{k}/{kind}"
+            );
+        }
+    }
+    for t in ["roster", "window_start", "window_end", "generation"] {
+        assert_eq!(
+            count(&report, &format!("/evolution/{t}")),
+            3,
+            "/evolution/{t}"
+        );
+    }
+    assert!(count(&report, "/arena/poses") > 0 && count(&report, "/arena/markers") > 0);
+    assert_eq!(
+        report["topics"]["/evolution/roster"]["qos"][0], "reliable/transient_local/64",
+        "offered QoS stored"
+    );
+    assert_eq!(
+        report["topics"]["/robot_0/joint_states"]["type"],
+        "sensor_msgs/msg/JointState"
+    );
+    let last = &report["last"]["/evolution/generation"];
+    let csv = std::fs::read_to_string(run.join("generations.csv")).expect("csv");
+    let last_row = csv.lines().last().expect("a row");
+    assert_eq!(
+        last_row.split(',').next(),
+        Some(last["generation"].to_string().as_str()),
+        "the bag's last generation is the run's"
+    );
+    assert_eq!(last["generation"], 3);
+    assert_eq!(last["outcome"], "completed");
+    assert_eq!(report["first"]["/robot_0/joint_states"]["name"][0], "neck");
+
+    // The pictures from the bag alone are the run's pictures.
+    let drawn = dir.join("drawn");
+    let out = spatial_ee(
+        &[
+            "replay",
+            bag.to_str().expect("utf-8"),
+            "--render",
+            drawn.to_str().expect("utf-8"),
+        ],
+        &d,
+    );
+    ok(&out, "spatial-ee replay --render");
+    for g in 1..=3 {
+        let name = format!("pictures/gen_{g:05}.svg");
+        let a = std::fs::read(run.join(&name)).expect("run picture");
+        let b = std::fs::read(drawn.join(&name)).expect("drawn picture");
+        assert!(a == b, "{name} drawn from the bag differs from the run's");
+    }
+
+    // Replay: a second recorder sees the run again, message for message.
+    let again = dir.join("again");
+    let log = dir.join("again.log");
+    let slots: Vec<String> = (0..6).map(|k| k.to_string()).collect();
+    let mut rec = Kill(vec![recorder(
+        &[
+            "--out",
+            again.to_str().expect("utf-8"),
+            "--robots",
+            &slots.join(","),
+        ],
+        &d,
+        &log,
+    )]);
+    wait_for(&again.join("metadata.yaml"), Duration::from_secs(10));
+    let out = spatial_ee(
+        &["replay", bag.to_str().expect("utf-8"), "--delay-s", "1.5"],
+        &d,
+    );
+    ok(&out, "spatial-ee replay");
+    let replayed: Value = serde_json::from_slice(&out.stdout).expect("replay JSON");
+    assert_eq!(replayed["published"], report["messages"], "{replayed}");
+    assert_eq!(replayed["own_clock"], false);
+    std::thread::sleep(Duration::from_millis(500));
+    terminate(&mut rec.0[0]);
+    let second = check(&again);
+    let log = std::fs::read_to_string(&log).unwrap_or_default();
+    for (topic, v) in report["topics"].as_object().expect("topics") {
+        assert_eq!(
+            second["topics"][topic]["count"], v["count"],
+            "{topic}: replayed and re-recorded count differs\n{log}"
+        );
+        assert_eq!(
+            second["first"][topic], report["first"][topic],
+            "{topic} first message"
+        );
+        assert_eq!(
+            second["last"][topic], report["last"][topic],
+            "{topic} last message"
+        );
+    }
+}
+
+#[test]
+fn zstd_chunks_and_chosen_robots() {
+    let dir = tmp("zstd");
+    let cfg = dir.join("short.yaml");
+    std::fs::write(&cfg, SHORT).expect("config");
+    let bag = dir.join("bag");
+    let out = ecosystem(
+        &cfg,
+        &dir.join("run"),
+        &domain(1),
+        &[
+            "--record",
+            bag.to_str().expect("utf-8"),
+            "--record-robots",
+            "0,4",
+            "--record-compression",
+            "zstd",
+        ],
+    );
+    ok(&out, "ecosystem.sh --record (zstd)");
+    let report = check(&bag);
+    assert_eq!(report["chunk_compression"], serde_json::json!(["zstd"]));
+    let robots: Vec<&String> = report["topics"]
+        .as_object()
+        .expect("topics")
+        .keys()
+        .filter(|t| t.starts_with("/robot_"))
+        .collect();
+    assert_eq!(
+        robots,
+        [
+            "/robot_0/joint_commands",
+            "/robot_0/joint_states",
+            "/robot_4/joint_commands",
+            "/robot_4/joint_states"
+        ]
+    );
+    assert_eq!(
+        count(&report, "/robot_4/joint_states"),
+        count(&report, "/clock")
+    );
+}
+
+#[test]
+fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
+    let dir = tmp("kill");
+    let cfg = dir.join("long.yaml");
+    std::fs::write(
+        &cfg,
+        SHORT
+            .replace("generations: 3", "generations: 6")
+            .replace("duration_s: 1.0", "duration_s: 2.0"),
+    )
+    .expect("config");
+    let bag = dir.join("bag");
+    let d = domain(2);
+    let mut rec = Kill(vec![recorder(
+        &[
+            "--out",
+            bag.to_str().expect("utf-8"),
+            "--flush-every-s",
+            "0.25",
+        ],
+        &d,
+        &dir.join("recorder.log"),
+    )]);
+    wait_for(&bag.join("metadata.yaml"), Duration::from_secs(10));
+    let run = dir.join("run");
+    let mut eco = Kill(vec![
+        Command::new("bash")
+            .arg(root().join("launch_scripts/ecosystem.sh"))
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&run)
+            .env("SPATIAL_EE_BIN_DIR", bins())
+            .env("ROS_DOMAIN_ID", &d)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("ecosystem.sh"),
+    ]);
+    // Kill the recorder (no chance to finish) once its bag holds two
+    // generations' ends (its metadata.yaml is rewritten at every chunk
+    // boundary).
+    let t0 = Instant::now();
+    let generations_in_bag = || {
+        let text = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap_or_default();
+        let mut lines = text
+            .lines()
+            .skip_while(|l| !l.contains("name: /evolution/generation"));
+        lines
+            .find_map(|l| l.trim().strip_prefix("message_count: "))
+            .and_then(|n| n.parse::<u64>().ok())
+            .unwrap_or(0)
+    };
+    while generations_in_bag() < 2 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "the run did not get going"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(100));
+    rec.0[0].kill().expect("SIGKILL the recorder");
+    let _ = rec.0[0].wait();
+    // What metadata.yaml said at the last chunk boundary before the kill.
+    let stale = std::fs::read_to_string(bag.join("metadata.yaml")).expect("metadata");
+    let stale_count: u64 = stale
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("message_count: "))
+        .and_then(|n| n.parse().ok())
+        .expect("message_count in metadata.yaml");
+    assert!(stale_count > 0, "chunks were closed before the kill");
+    let status = eco.0[0].wait().expect("ecosystem");
+    assert!(
+        status.success(),
+        "the run itself is not affected by the recorder's death"
+    );
+
+    let info = spatial_ee(&["bag", "info", bag.to_str().expect("utf-8")], &d);
+    assert!(
+        !info.status.success(),
+        "a cut bag does not open before reindex"
+    );
+    assert!(
+        String::from_utf8_lossy(&info.stderr).contains("bag reindex"),
+        "the error says what to do"
+    );
+    let out = spatial_ee(&["bag", "reindex", bag.to_str().expect("utf-8")], &d);
+    ok(&out, "spatial-ee bag reindex");
+    let reindexed: Value = serde_json::from_slice(&out.stdout).expect("reindex JSON");
+    assert_eq!(reindexed["files"][0]["rewritten"], true, "{reindexed}");
+    let report = check(&bag);
+    let recovered = report["messages"].as_u64().expect("count");
+    assert!(
+        recovered >= stale_count,
+        "recovered {recovered} messages, but {stale_count} were in closed chunks"
+    );
+    // Two generations were complete before the kill; their ends are in.
+    assert!(
+        count(&report, "/evolution/generation") >= 2,
+        "{}",
+        report["topics"]
+    );
+    assert!(
+        count(&report, "/evolution/generation") < 6,
+        "the recorder died mid-run"
+    );
+}
+
+#[test]
+fn bad_input_is_named_and_refused() {
+    let dir = tmp("bad");
+    let d = domain(3);
+    let run = |args: &[&str]| {
+        Command::new(bins().join("bag_recorder"))
+            .args(args)
+            .env("ROS_DOMAIN_ID", &d)
+            .output()
+            .expect("bag_recorder")
+    };
+    let bag = dir.join("b");
+    let b = bag.to_str().expect("utf-8");
+    let out = run(&["--out", b, "--topics", "/clock,/nope", "--check"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("/nope") && err.contains("/robot_<k>/joint_states"),
+        "{err}"
+    );
+    let out = run(&["--out", b, "--robots", "1,x", "--check"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("all, none"), "{err}");
+    let out = run(&["--out", b, "--robot-topics", "legs", "--check"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("joint_states, direction, joint_commands"),
+        "{err}"
+    );
+    std::fs::create_dir_all(&bag).expect("dir");
+    std::fs::write(bag.join("precious.txt"), "x").expect("file");
+    let out = run(&["--out", b, "--check"]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("not empty"));
+    assert!(bag.join("precious.txt").exists(), "nothing is written over");
+    let out = spatial_ee(&["replay", b], &d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("metadata.yaml"),
+        "{err}"
+    );
+    let out = spatial_ee(&["bag", "reindex", b], &d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("no .mcap"), "{err}");
+    let cfg = dir.join("c.yaml");
+    std::fs::write(&cfg, SHORT).expect("config");
+    let out = ecosystem(&cfg, &dir.join("run"), &d, &["--record", b]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
