@@ -53,12 +53,18 @@ pub enum Bench {
     /// the in-process window at control decimation 1 and 10. Starts DDS
     /// processes: run it inside launch_scripts/loopback.sh.
     Dds(crate::bench_dds::DdsArgs),
+    /// The bag recorder (a real bag_recorder process) under 30 robots'
+    /// joint topics at full rate: messages per second stored, bytes per
+    /// robot-second with and without zstd, and messages lost. Starts DDS:
+    /// run it inside launch_scripts/loopback.sh.
+    Record(crate::bench_record::RecordArgs),
 }
 
 pub fn run(which: &Bench) -> anyhow::Result<()> {
     match *which {
         Bench::Generation(ref args) => crate::bench_generation::run(args),
         Bench::Dds(ref args) => crate::bench_dds::run(args),
+        Bench::Record(ref args) => crate::bench_record::run(args),
         Bench::Arena {
             robots,
             steps,

@@ -6,6 +6,7 @@ mod bag_cmd;
 mod bench;
 mod bench_dds;
 mod bench_generation;
+mod bench_record;
 mod demo;
 mod model;
 mod run;

@@ -43,9 +43,10 @@ fn tmp(name: &str) -> PathBuf {
     dir
 }
 
-/// A DDS domain of its own per test (tests of one binary run in parallel).
+/// A DDS domain of its own per test (tests of one binary run in parallel):
+/// `test` in 0..10.
 fn domain(test: u32) -> String {
-    (120 + (std::process::id() % 20) * 5 + test).to_string()
+    (120 + (std::process::id() % 10) * 10 + test).to_string()
 }
 
 /// Zones (so the pictures have them), a bias, energy: every evolution topic
@@ -476,5 +477,59 @@ fn bad_input_is_named_and_refused() {
         Some(2),
         "{}",
         String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn bench_record_prints_rates_sizes_and_losses() {
+    // Domains 4..=9 of this test binary's block are the bench's.
+    let out = Command::new(bins().join("spatial-ee"))
+        .args([
+            "bench",
+            "record",
+            "--robots",
+            "3",
+            "--seconds",
+            "0.5",
+            "--domain-base",
+            &domain(4),
+        ])
+        .arg("--bin-dir")
+        .arg(bins())
+        .output()
+        .expect("spatial-ee bench record");
+    ok(&out, "spatial-ee bench record");
+    let v: Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    for key in [
+        "messages_per_s",
+        "bytes_per_robot_second",
+        "bytes_per_robot_second_zstd",
+        "max_messages_per_s",
+    ] {
+        assert!(
+            v[key].as_f64().is_some_and(|x| x.is_finite() && x > 0.0),
+            "{key} in {v}"
+        );
+    }
+    for phase in ["full", "quickstart", "max"] {
+        for c in ["plain", "zstd"] {
+            let p = &v[phase][c];
+            assert_eq!(
+                p["lost"].as_u64(),
+                Some(
+                    p["published"]
+                        .as_u64()
+                        .unwrap_or(0)
+                        .saturating_sub(p["stored"].as_u64().unwrap_or(0))
+                ),
+                "{phase}/{c}: {p}"
+            );
+        }
+    }
+    // 300 messages a second are far below what the recorder keeps up with.
+    assert_eq!(v["lost_quickstart"], 0, "{v}");
+    assert!(
+        v["bytes_per_robot_second_zstd"].as_f64() < v["bytes_per_robot_second"].as_f64(),
+        "zstd makes the bag smaller: {v}"
     );
 }
