@@ -16,8 +16,10 @@ pub mod node;
 mod rate_limit;
 mod standard;
 pub mod topics;
+mod type_hash;
 
 pub use context::{ContextError, DdsSettings, make_context};
 pub use ecosystem::*;
 pub use rate_limit::RateLimit;
 pub use standard::*;
+pub use type_hash::type_hash;

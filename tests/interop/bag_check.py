@@ -6,7 +6,8 @@
    message must deserialize with the message definitions stored in the bag
    (a typestore built from the bag's ros2msg schemas alone). The stored
    definitions of standard types must have the same fields as rosbags' own
-   ROS 2 Jazzy definitions.
+   ROS 2 Jazzy definitions, and every topic's type_description_hash must be
+   the RIHS01 hash rosbags computes (and Jazzy's, for standard types).
 2. Foxglove's `mcap` reader reads the MCAP summary (profile ros2, ros2msg
    schemas, cdr channels, statistics) and its ROS 2 decoder decodes every
    message from the schema text.
@@ -70,6 +71,11 @@ def check_rosbags(bag, meta):
                 fail(f"{c.topic}: no message definition stored")
             types = get_types_from_msg(c.msgdef.data, c.msgtype)
             from_bag.register(types)
+            stored_hash = want["topic_metadata"].get("type_description_hash", "")
+            if stored_hash != from_bag.hash_rihs01(c.msgtype):
+                fail(f"{c.topic}: type_description_hash {stored_hash!r} is not the RIHS01 hash of the stored definition")
+            if c.msgtype in jazzy.fielddefs and stored_hash != jazzy.hash_rihs01(c.msgtype):
+                fail(f"{c.topic}: type_description_hash differs from ROS 2 Jazzy's")
             for name in types:
                 if name in jazzy.fielddefs and not name.startswith("spatial_ee_msgs/"):
                     if from_bag.fielddefs[name] != jazzy.fielddefs[name]:

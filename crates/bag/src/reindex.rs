@@ -16,7 +16,9 @@ use crate::metadata::{
     TopicWithCount, VERSION,
 };
 use crate::qos;
-use crate::writer::{DEFAULT_CHUNK_SIZE, MESSAGE_ENCODING, PROFILE, write_rosbag2_record};
+use crate::writer::{
+    DEFAULT_CHUNK_SIZE, MESSAGE_ENCODING, PROFILE, TYPE_HASH_KEY, write_rosbag2_record,
+};
 
 /// What [`reindex`] found and did, per storage file.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -151,6 +153,7 @@ fn rewrite(path: &Path, recovered: &Recovered, file_meta: &Metadata) -> Result<(
 struct TopicTally {
     type_name: String,
     qos_text: String,
+    type_hash: String,
     count: u64,
 }
 
@@ -201,6 +204,12 @@ pub fn reindex(dir: &Path) -> Result<ReindexReport, BagError> {
                         .channel
                         .metadata
                         .get("offered_qos_profiles")
+                        .cloned()
+                        .unwrap_or_default(),
+                    type_hash: m
+                        .channel
+                        .metadata
+                        .get(TYPE_HASH_KEY)
                         .cloned()
                         .unwrap_or_default(),
                     count: 0,
@@ -288,7 +297,7 @@ fn metadata_from(
                     offered_qos_profiles: QosProfiles::List(
                         qos::profiles_from_yaml(&t.qos_text).unwrap_or_default(),
                     ),
-                    type_description_hash: String::new(),
+                    type_description_hash: t.type_hash.clone(),
                 },
                 message_count: t.count,
             })

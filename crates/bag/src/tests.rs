@@ -24,6 +24,7 @@ fn clock_topic() -> TopicSpec {
         type_name: "rosgraph_msgs/msg/Clock".into(),
         definition: "builtin_interfaces/Time clock\n================================================================================\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n".into(),
         offered_qos: vec![Qos::new(History::KeepLast, 1, Reliability::Reliable, Durability::Volatile)],
+        type_hash: "RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564".into(),
     }
 }
 
@@ -38,6 +39,7 @@ fn other_topic() -> TopicSpec {
             Reliability::Reliable,
             Durability::TransientLocal,
         )],
+        type_hash: String::new(),
     }
 }
 
@@ -138,6 +140,13 @@ fn a_killed_writer_loses_only_its_open_chunk() {
     let report = reindex(&dir).expect("reindex");
     assert!(report.files[0].rewritten);
     assert_eq!(report.metadata.message_count, written.len() as u64);
+    assert_eq!(
+        report.metadata.topics_with_message_count[0]
+            .topic_metadata
+            .type_description_hash,
+        clock_topic().type_hash,
+        "the type hash survives a reindex"
+    );
     assert_eq!(read_all(&dir), written);
     assert!(
         dir.join("b_0.mcap.cut").exists(),

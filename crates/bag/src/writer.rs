@@ -26,6 +26,8 @@ pub const SCHEMA_ENCODING: &str = "ros2msg";
 pub const MESSAGE_ENCODING: &str = "cdr";
 /// The MCAP profile of rosbag2.
 pub const PROFILE: &str = "ros2";
+/// The MCAP channel metadata key of the type hash (rosbag2 Jazzy's).
+pub const TYPE_HASH_KEY: &str = "topic_type_hash";
 /// rosbag2's default MCAP chunk size, bytes.
 pub const DEFAULT_CHUNK_SIZE: u64 = 768 * 1024;
 
@@ -79,6 +81,9 @@ pub struct TopicSpec {
     pub definition: String,
     /// The QoS its publishers offer.
     pub offered_qos: Vec<Qos>,
+    /// The type's ROS 2 type hash (`RIHS01_<sha256>`), or empty when not
+    /// known.
+    pub type_hash: String,
 }
 
 /// A topic added to a [`BagWriter`].
@@ -190,7 +195,10 @@ impl BagWriter {
         let schema = w
             .add_schema(&spec.type_name, SCHEMA_ENCODING, spec.definition.as_bytes())
             .map_err(BagError::mcap(&path))?;
-        let metadata = BTreeMap::from([("offered_qos_profiles".to_owned(), qos_text)]);
+        let mut metadata = BTreeMap::from([("offered_qos_profiles".to_owned(), qos_text)]);
+        if !spec.type_hash.is_empty() {
+            metadata.insert(TYPE_HASH_KEY.to_owned(), spec.type_hash.clone());
+        }
         let channel = w
             .add_channel(schema, &spec.name, MESSAGE_ENCODING, &metadata)
             .map_err(BagError::mcap(&path))?;
@@ -200,7 +208,7 @@ impl BagWriter {
                 type_name: spec.type_name.clone(),
                 serialization_format: MESSAGE_ENCODING.into(),
                 offered_qos_profiles: QosProfiles::List(spec.offered_qos.clone()),
-                type_description_hash: String::new(),
+                type_description_hash: spec.type_hash.clone(),
             },
             channel,
             count: 0,

@@ -251,6 +251,7 @@ impl Recorder<'_> {
             type_name: ros_type.clone(),
             definition,
             offered_qos: vec![types::bag_qos(&entry.qos)],
+            type_hash: msgs::type_hash(&ros_type).unwrap_or_default(),
         })?;
         let tap = Tap {
             node: self.node,
