@@ -57,24 +57,36 @@ pub fn render(bag_dir: &Path, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     let mut fitness: HashMap<u64, f64> = HashMap::new();
     let mut scenes: BTreeMap<u64, ArenaScene> = BTreeMap::new();
     let mut pending: Vec<(WindowEnd, HashMap<u64, f64>)> = Vec::new();
+    let mut skipped = 0u64;
     for m in bag.messages() {
         let m = m?;
         let t = Some(m.topic);
-        let what = &bag.topics()[m.topic].name;
-        let bad = |e: String| anyhow::anyhow!("a {what} message does not decode: {e}");
-        if t == roster_t {
-            let r: Roster = types::decode(&m.data).map_err(bad)?;
-            rosters.insert(r.window_seq, r);
+        // A message that does not decode is left out (and counted), never
+        // the end of the drawing.
+        let result = if t == roster_t {
+            types::decode::<Roster>(&m.data).map(|r| {
+                rosters.insert(r.window_seq, r);
+            })
         } else if t == genome_t {
-            let g: GenomeMsg = types::decode(&m.data).map_err(bad)?;
-            fitness.insert(g.id, g.fitness);
+            types::decode::<GenomeMsg>(&m.data).map(|g| {
+                fitness.insert(g.id, g.fitness);
+            })
         } else if t == end_t {
-            let e: WindowEnd = types::decode(&m.data).map_err(bad)?;
-            pending.push((e, fitness.clone()));
+            types::decode::<WindowEnd>(&m.data).map(|e| pending.push((e, fitness.clone())))
         } else if t == markers_t {
-            let a: MarkerArray = types::decode(&m.data).map_err(bad)?;
-            read_markers(&mut view, &a);
+            types::decode::<MarkerArray>(&m.data).map(|a| read_markers(&mut view, &a))
+        } else {
+            Ok(())
+        };
+        if let Err(e) = result {
+            skipped += 1;
+            if skipped <= 5 {
+                tracing::warn!(topic = %bag.topics()[m.topic].name, error = %e, "a message does not decode: left out");
+            }
         }
+    }
+    if skipped > 0 {
+        tracing::warn!(skipped, "messages left out of the pictures");
     }
     for (end, fitness_then) in pending {
         let roster = rosters.get(&end.window_seq).with_context(|| {
@@ -134,4 +146,140 @@ pub fn render(bag_dir: &Path, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
         written.push(path);
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use msgs::catalog;
+
+    fn write_bag(dir: &Path, with_markers: bool) {
+        let mut w = bag::BagWriter::create(dir, bag::WriterOptions::default()).expect("bag");
+        let mut topic = |name: &str| {
+            let e = catalog::lookup(name).expect("known topic");
+            let t = e.spec.ros_type();
+            w.add_topic(&bag::TopicSpec {
+                name: name.into(),
+                definition: msgs::definitions::schema(&t).expect("schema"),
+                type_name: t,
+                offered_qos: vec![types::bag_qos(&e.qos)],
+                type_hash: String::new(),
+            })
+            .expect("topic")
+        };
+        let (roster, genomes, end, markers) = (
+            topic("/evolution/roster"),
+            topic("/evolution/genomes"),
+            topic("/evolution/window_end"),
+            topic("/arena/markers"),
+        );
+        let mut t = 1u64;
+        let mut put = |w: &mut bag::BagWriter, h, data: Vec<u8>| {
+            t += 1;
+            w.write(h, t, t, &data).expect("write");
+        };
+        for id in [7u64, 9] {
+            let g = GenomeMsg {
+                id,
+                fitness: id as f64 / 10.0,
+                ..GenomeMsg::default()
+            };
+            put(&mut w, genomes, types::encode(&g).expect("encode"));
+        }
+        // Junk on a topic the drawing reads: left out, not fatal.
+        put(&mut w, genomes, vec![0, 1, 0, 0, 1]);
+        let r = Roster {
+            generation: 1,
+            window_seq: 4,
+            ids: vec![7, 9],
+            zones_x: vec![3.0],
+            zones_y: vec![4.0],
+            ..Roster::default()
+        };
+        put(&mut w, roster, types::encode(&r).expect("encode"));
+        if with_markers {
+            let world = Marker {
+                ns: "world".into(),
+                kind: Marker::LINE_STRIP,
+                points: vec![
+                    msgs::Point {
+                        x: 0.0,
+                        y: 0.0,
+                        z: 0.0,
+                    },
+                    msgs::Point {
+                        x: 20.0,
+                        y: 10.0,
+                        z: 0.0,
+                    },
+                ],
+                ..Marker::default()
+            };
+            let zone = Marker {
+                ns: "zones".into(),
+                kind: Marker::CYLINDER,
+                scale: msgs::Vector3 {
+                    x: 3.0,
+                    y: 3.0,
+                    z: 0.01,
+                },
+                ..Marker::default()
+            };
+            put(
+                &mut w,
+                markers,
+                types::encode(&MarkerArray {
+                    markers: vec![world, zone],
+                })
+                .expect("encode"),
+            );
+        }
+        let e = WindowEnd {
+            window_seq: 4,
+            generation: 1,
+            trajectory_lengths: vec![2, 1],
+            trajectory_x: vec![1.0, 2.0, 5.0],
+            trajectory_y: vec![1.0, 1.5, 5.0],
+            ..WindowEnd::default()
+        };
+        put(&mut w, end, types::encode(&e).expect("encode"));
+        w.finish().expect("finish");
+    }
+
+    #[test]
+    fn draws_the_scene_the_run_would_and_skips_junk() {
+        let base = std::env::temp_dir().join(format!("render-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&base);
+        write_bag(&base.join("bag"), true);
+        let files = render(&base.join("bag"), &base.join("out")).expect("render");
+        assert_eq!(files, vec![record::picture_path(base.join("out"), 1)]);
+        let svg = std::fs::read_to_string(&files[0]).expect("svg");
+        let want = record::render_arena_svg(&ArenaScene {
+            generation: 1,
+            width: 20.0,
+            height: 10.0,
+            robots: vec![
+                RobotTrace {
+                    id: 7,
+                    fitness: 0.7,
+                    points: vec![[1.0, 1.0], [2.0, 1.5]],
+                },
+                RobotTrace {
+                    id: 9,
+                    fitness: 0.9,
+                    points: vec![[5.0, 5.0]],
+                },
+            ],
+            zones: vec![ZoneMark {
+                centre: [3.0, 4.0],
+                radius: 1.5,
+            }],
+        });
+        assert_eq!(svg, want);
+
+        write_bag(&base.join("bag2"), false);
+        let e = render(&base.join("bag2"), &base.join("out2")).expect_err("no markers");
+        assert!(e.to_string().contains("/arena/markers"), "{e}");
+        let _ = std::fs::remove_dir_all(&base);
+    }
 }

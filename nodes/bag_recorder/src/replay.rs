@@ -169,9 +169,16 @@ pub fn replay(
         };
         let t0 = *first.get_or_insert(m.log_time);
         let due = Duration::from_nanos(((m.log_time - t0) as f64 / options.rate) as u64);
-        let elapsed = started.elapsed();
-        if due > elapsed {
-            std::thread::sleep(due - elapsed);
+        // Sleep in short slices so a signal stops a long gap promptly.
+        loop {
+            let elapsed = started.elapsed();
+            if due <= elapsed || stop.load(Ordering::SeqCst) {
+                break;
+            }
+            std::thread::sleep((due - elapsed).min(Duration::from_millis(50)));
+        }
+        if stop.load(Ordering::SeqCst) {
+            break;
         }
         if let Some(clock) = &own_clock
             && (last_clock == 0 || m.log_time >= last_clock + 10_000_000)
