@@ -49,17 +49,6 @@ impl Drop for Recorder {
     }
 }
 
-const NAMES: [&str; 8] = [
-    "neck",
-    "spine",
-    "fl_leg",
-    "fl_flipper",
-    "fr_leg",
-    "fr_flipper",
-    "bl_leg",
-    "br_leg",
-];
-
 fn state(k: usize, step: u64) -> JointState {
     let t = step as f64 * 0.002;
     let wave = |j: usize| (t * 6.0 + k as f64 + j as f64).sin() * 0.8;
@@ -68,7 +57,7 @@ fn state(k: usize, step: u64) -> JointState {
             stamp: Time::from_nanos(step * arena::TIMESTEP_NS),
             frame_id: String::new(),
         },
-        name: NAMES.iter().map(|n| (*n).to_owned()).collect(),
+        name: arena::JOINT_NAMES.iter().map(|n| (*n).to_owned()).collect(),
         position: (0..8).map(wave).collect(),
         velocity: (0..8).map(|j| wave(j + 3) * 4.0).collect(),
         effort: Vec::new(),

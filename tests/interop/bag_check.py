@@ -24,28 +24,14 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from ruamel.yaml import YAML
 
-
-def plain(value, typestore):
-    msgtype = getattr(value, "__msgtype__", None)
-    if msgtype is not None:
-        _, fields = typestore.fielddefs[msgtype]
-        return {name: plain(getattr(value, name), typestore) for name, _ in fields}
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, (list, tuple)):
-        return [plain(v, typestore) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, (bytes, bytearray)):
-        return list(value)
-    return value
+# Same folder: the Jazzy-message-to-plain-values helper of the CDR checker.
+from rosbags_check import plain
 
 
 def fail(msg):
