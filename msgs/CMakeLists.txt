@@ -3,6 +3,7 @@ project(spatial_ee_msgs)
 
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
+find_package(builtin_interfaces REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Roster.msg"
@@ -14,6 +15,9 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Genome.msg"
   "msg/MatingEvent.msg"
   "msg/GenerationStats.msg"
+  "msg/LockstepStates.msg"
+  "msg/LockstepCommands.msg"
+  DEPENDENCIES builtin_interfaces
 )
 
 ament_export_dependencies(rosidl_default_runtime)

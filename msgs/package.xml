@@ -3,12 +3,13 @@
 <package format="3">
   <name>spatial_ee_msgs</name>
   <version>0.1.0</version>
-  <description>Messages of the spatially embedded embodied evolution ecosystem (spatial-ee): rosters, genomes, evaluation requests and results, mating-window ends, matings and generation statistics.</description>
+  <description>Messages of the spatially embedded embodied evolution ecosystem (spatial-ee): rosters, genomes, evaluation requests and results, mating-window ends, matings, generation statistics and the batched lockstep states and commands.</description>
   <maintainer email="spatial-ee@localhost">spatial-ee</maintainer>
   <license>MIT OR Apache-2.0</license>
 
   <buildtool_depend>ament_cmake</buildtool_depend>
   <buildtool_depend>rosidl_default_generators</buildtool_depend>
+  <depend>builtin_interfaces</depend>
   <exec_depend>rosidl_default_runtime</exec_depend>
   <member_of_group>rosidl_interface_packages</member_of_group>
 

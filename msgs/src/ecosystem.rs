@@ -194,3 +194,60 @@ pub struct GenerationStatsMsg {
     /// "", "completed", "extinct" or "exploded".
     pub outcome: String,
 }
+
+/// spatial_ee_msgs/LockstepStates: one control step of every slot, the
+/// batched form of `/robot_<k>/joint_states` and `/robot_<k>/direction`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct LockstepStates {
+    /// Simulation time of the step.
+    pub stamp: crate::Time,
+    /// Positions per slot.
+    pub joints: u32,
+    /// Joint positions, slot after slot (`joints` each), rad.
+    pub position: Vec<f64>,
+    /// Direction input x per slot.
+    pub direction_x: Vec<f64>,
+    /// Direction input y per slot.
+    pub direction_y: Vec<f64>,
+}
+
+impl LockstepStates {
+    /// Number of slots, once the arrays agree (`Err` says how they do not).
+    pub fn slots(&self) -> Result<usize, String> {
+        let n = self.direction_x.len();
+        let joints = self.joints as usize;
+        if self.direction_y.len() != n {
+            return Err(format!(
+                "direction_x has {n} entries, direction_y {}",
+                self.direction_y.len()
+            ));
+        }
+        if Some(self.position.len()) != n.checked_mul(joints) {
+            return Err(format!(
+                "position has {} values for {n} slots of {joints} joints",
+                self.position.len()
+            ));
+        }
+        Ok(n)
+    }
+
+    /// Slot `k`'s positions (`k` below [`LockstepStates::slots`]).
+    pub fn position_of(&self, k: usize) -> &[f64] {
+        let j = self.joints as usize;
+        &self.position[k * j..(k + 1) * j]
+    }
+}
+
+/// spatial_ee_msgs/LockstepCommands: a controller process's answers to one
+/// [`LockstepStates`], the batched form of `/robot_<k>/joint_commands`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct LockstepCommands {
+    /// The stamp of the states answered.
+    pub stamp: crate::Time,
+    /// Controller process index.
+    pub process: u32,
+    /// Slots answered, ascending.
+    pub slots: Vec<u32>,
+    /// Joint targets, slot after slot, rad.
+    pub data: Vec<f64>,
+}

@@ -6,6 +6,8 @@
 //! | `/robot_<k>/joint_states` | sensor_msgs/JointState | physics -> controller | [`control_qos`] |
 //! | `/robot_<k>/direction` | geometry_msgs/Vector3Stamped | physics -> controller | [`control_qos`] |
 //! | `/robot_<k>/joint_commands` | std_msgs/Float64MultiArray | controller -> physics | [`control_qos`] |
+//! | `/lockstep/states` | spatial_ee_msgs/LockstepStates | physics -> controller processes | [`control_qos`] |
+//! | `/lockstep/commands` | spatial_ee_msgs/LockstepCommands | controller processes -> physics | [`lockstep_commands_qos`] |
 //! | `/arena/poses` | geometry_msgs/PoseArray | physics -> viewers | reliable, keep last 1 |
 //! | `/arena/markers` | visualization_msgs/MarkerArray | physics -> RViz, Foxglove | [`stream_qos`] |
 //! | `/evolution/roster` | spatial_ee_msgs/Roster | manager -> physics, controllers | [`evolution_qos`] |
@@ -108,6 +110,25 @@ pub fn joint_commands(k: usize) -> TopicSpec {
     slot(k, "joint_commands", ("std_msgs", "Float64MultiArray"))
 }
 
+/// `/lockstep/states`: every slot's joint states and direction of a
+/// control step, in one message.
+pub fn lockstep_states() -> TopicSpec {
+    TopicSpec {
+        namespace: "/lockstep".into(),
+        name: "states",
+        type_name: (PACKAGE, "LockstepStates"),
+    }
+}
+/// `/lockstep/commands`: one controller process's commands of a control
+/// step, in one message.
+pub fn lockstep_commands() -> TopicSpec {
+    TopicSpec {
+        namespace: "/lockstep".into(),
+        name: "commands",
+        type_name: (PACKAGE, "LockstepCommands"),
+    }
+}
+
 fn evolution(name: &'static str, type_name: &'static str) -> TopicSpec {
     TopicSpec {
         namespace: "/evolution".into(),
@@ -161,6 +182,19 @@ pub fn control_qos() -> QosProfile {
         .history(History::KeepLast { depth: 1 })
 }
 
+/// Controller processes on `/lockstep/commands`: the reader keeps this
+/// many samples, so the answers of every process to one step (one sample
+/// each, all on one topic) are all there when the physics node takes them.
+pub const LOCKSTEP_COMMANDS_DEPTH: usize = 256;
+
+/// `/lockstep/commands`: [`control_qos`], but keep last
+/// [`LOCKSTEP_COMMANDS_DEPTH`] (one topic carries every process's answer).
+pub fn lockstep_commands_qos() -> QosProfile {
+    control_qos().history(History::KeepLast {
+        depth: LOCKSTEP_COMMANDS_DEPTH,
+    })
+}
+
 /// Evolution topics: reliable, transient local (a late joiner, such as a
 /// restarted controller process or a recorder, still gets the latest
 /// roster), keep last 64.
@@ -193,6 +227,9 @@ mod tests {
         assert_eq!(arena_markers().ros_name(), "/arena/markers");
         assert!(arena_markers().name().is_ok());
         assert_eq!(roster().ros_name(), "/evolution/roster");
+        assert_eq!(lockstep_states().ros_name(), "/lockstep/states");
+        assert_eq!(lockstep_commands().ros_name(), "/lockstep/commands");
+        assert!(lockstep_commands().name().is_ok());
         assert!(joint_states(3).name().is_ok());
         assert!(clock().name().is_ok());
     }

@@ -1,11 +1,12 @@
 //! The controllers of one process's slots across windows: which roster to
-//! act on, decoding each owned slot's genome, routing states and
-//! directions to the slot. Plain code: the DDS side lives in `ros.rs`.
+//! act on, decoding each owned slot's genome, answering each control
+//! step's `LockstepStates` for the owned slots. Plain code: the DDS side
+//! lives in `ros.rs`.
 
 use std::collections::BTreeMap;
 
 use controller::Substrate;
-use msgs::{JointState, Roster, Vector3Stamped};
+use msgs::{LockstepStates, Roster};
 
 use crate::slots::{Answer, Ownership, SlotControl, SlotCounters};
 
@@ -19,6 +20,18 @@ pub struct HostCounters {
     pub stale_rosters: u64,
     /// Owned slots whose genome did not parse: left without controller.
     pub invalid_genomes: u64,
+    /// `LockstepStates` whose arrays disagree, or with a joint count other
+    /// than the substrate's: dropped.
+    pub malformed_states: u64,
+}
+
+/// What one `LockstepStates` gave.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StepAnswers {
+    /// Commands computed (one per owned slot with a controller).
+    pub commands: usize,
+    /// Of those, slots whose positions held a non-finite value.
+    pub non_finite: usize,
 }
 
 /// What a roster asks of the transport.
@@ -75,8 +88,6 @@ impl ControllerHost {
             sum.commands += c.commands;
             sum.malformed_states += c.malformed_states;
             sum.non_finite_states += c.non_finite_states;
-            sum.superseded_states += c.superseded_states;
-            sum.without_controller += c.without_controller;
             nan += s.nan_inputs();
         }
         (sum, nan)
@@ -176,30 +187,54 @@ impl ControllerHost {
         }
     }
 
-    /// A joint state for slot `k`.
-    pub fn on_state(&mut self, k: usize, state: &JointState) -> Answer<'_> {
-        match self.slots.get_mut(&k) {
-            Some(slot) => slot.on_state(state.header.stamp, &state.position),
-            None => Answer::NoController,
+    /// Answer one control step: every owned slot of the roster that has
+    /// a controller gets its command, handed to `command(k, targets)` in
+    /// ascending slot order. A message whose arrays disagree (or whose
+    /// joint count is not the substrate's) is dropped whole: `Err` says
+    /// why.
+    pub fn on_states(
+        &mut self,
+        states: &LockstepStates,
+        mut command: impl FnMut(usize, &[f64]),
+    ) -> Result<StepAnswers, String> {
+        let n = match states.slots() {
+            Ok(n) if states.joints as usize == self.substrate.n_joints() => n,
+            Ok(_) => {
+                self.counters.malformed_states += 1;
+                return Err(format!(
+                    "{} joints per slot, expected {}",
+                    states.joints,
+                    self.substrate.n_joints()
+                ));
+            }
+            Err(e) => {
+                self.counters.malformed_states += 1;
+                return Err(e);
+            }
+        };
+        let mut answers = StepAnswers::default();
+        for (&k, slot) in self.slots.range_mut(..n) {
+            if !slot.has_controller() {
+                continue;
+            }
+            let position = states.position_of(k);
+            let direction = [states.direction_x[k], states.direction_y[k]];
+            if let Answer::Command(targets) = slot.on_step(states.stamp, position, direction) {
+                answers.commands += 1;
+                if position.iter().any(|p| !p.is_finite()) {
+                    answers.non_finite += 1;
+                }
+                command(k, targets);
+            }
         }
-    }
-
-    /// A direction for slot `k`.
-    pub fn on_direction(&mut self, k: usize, direction: &Vector3Stamped) -> Answer<'_> {
-        match self.slots.get_mut(&k) {
-            Some(slot) => slot.on_direction(
-                direction.header.stamp,
-                [direction.vector.x, direction.vector.y],
-            ),
-            None => Answer::NoController,
-        }
+        Ok(answers)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use msgs::{Header, Time, Vector3};
+    use msgs::Time;
     use rand::SeedableRng;
 
     fn genome(seed: u64) -> neat::Genome {
@@ -232,25 +267,23 @@ mod tests {
         ControllerHost::new(Ownership { process, processes }, substrate, 150)
     }
 
-    fn state(stamp: Time, position: Vec<f64>) -> JointState {
-        JointState {
-            header: Header {
-                stamp,
-                frame_id: String::new(),
-            },
-            position,
-            ..JointState::default()
+    /// A step of `n` slots, slot k's positions all `0.25 * k`, direction
+    /// (k, -k).
+    fn states(stamp: Time, n: usize) -> LockstepStates {
+        LockstepStates {
+            stamp,
+            joints: 8,
+            position: (0..n).flat_map(|k| [0.25 * k as f64; 8]).collect(),
+            direction_x: (0..n).map(|k| k as f64).collect(),
+            direction_y: (0..n).map(|k| -(k as f64)).collect(),
         }
     }
 
-    fn direction(stamp: Time, x: f64, y: f64) -> Vector3Stamped {
-        Vector3Stamped {
-            header: Header {
-                stamp,
-                frame_id: String::new(),
-            },
-            vector: Vector3 { x, y, z: 0.0 },
-        }
+    fn answers(h: &mut ControllerHost, s: &LockstepStates) -> Vec<(usize, Vec<f64>)> {
+        let mut out = Vec::new();
+        h.on_states(s, |k, t| out.push((k, t.to_vec())))
+            .expect("well formed");
+        out
     }
 
     #[test]
@@ -264,21 +297,54 @@ mod tests {
         assert_eq!(plan.ready, vec![1, 3]);
         assert_eq!(plan.window_seq, 3);
         let t = Time::from_nanos(2_000_000);
-        assert_eq!(
-            h.on_direction(0, &direction(t, 0.0, 0.0)),
-            Answer::NoController
-        );
-        assert_eq!(h.on_direction(3, &direction(t, 0.0, 0.0)), Answer::Waiting);
-        let mut c = controller::SubstrateConfig::default()
+        let substrate = controller::SubstrateConfig::default()
             .validate()
-            .expect("substrate")
-            .decode(&genome(3));
-        let mut want = vec![0.0; 8];
-        c.step(&[0.25; 8], t.seconds(), [0.0, 0.0], &mut want)
+            .expect("substrate");
+        let want = |k: usize| {
+            let mut c = substrate.decode(&genome(k as u64));
+            let mut out = vec![0.0; 8];
+            c.step(
+                &[0.25 * k as f64; 8],
+                t.seconds(),
+                [k as f64, -(k as f64)],
+                &mut out,
+            )
             .expect("8 joints");
+            out
+        };
         assert_eq!(
-            h.on_state(3, &state(t, vec![0.25; 8])),
-            Answer::Command(&want)
+            answers(&mut h, &states(t, 5)),
+            vec![(1, want(1)), (3, want(3))]
+        );
+    }
+
+    #[test]
+    fn malformed_states_are_dropped_whole() {
+        let mut h = host(0, 1);
+        h.apply_roster(&roster(1, (0..2).map(|s| genome(s).to_json()).collect()));
+        let t = Time::from_nanos(0);
+        let mut short = states(t, 2);
+        short.position.pop();
+        let mut calls = 0;
+        assert!(h.on_states(&short, |_, _| calls += 1).is_err());
+        let mut dirs = states(t, 2);
+        dirs.direction_y.pop();
+        assert!(h.on_states(&dirs, |_, _| calls += 1).is_err());
+        let mut joints = states(t, 1);
+        joints.joints = 16;
+        assert!(h.on_states(&joints, |_, _| calls += 1).is_err());
+        assert_eq!(calls, 0);
+        assert_eq!(h.counters().malformed_states, 3);
+        // Non-finite positions are answered (they enter as 0) and reported.
+        let mut nan = states(t, 2);
+        nan.position[9] = f64::NAN;
+        let got = h.on_states(&nan, |_, _| calls += 1).expect("well formed");
+        assert_eq!(
+            got,
+            StepAnswers {
+                commands: 2,
+                non_finite: 1
+            }
         );
     }
 
@@ -291,7 +357,8 @@ mod tests {
         assert!(plan.new_slots.is_empty());
         assert_eq!(plan.owned, vec![0, 1]);
         let t = Time::from_nanos(0);
-        assert_eq!(h.on_state(2, &state(t, vec![0.0; 8])), Answer::NoController);
+        let got: Vec<usize> = answers(&mut h, &states(t, 3)).iter().map(|a| a.0).collect();
+        assert_eq!(got, vec![0, 1], "slot 2 left the roster");
         let plan = h.apply_roster(&roster(3, (0..4).map(|s| genome(s).to_json()).collect()));
         assert_eq!(plan.new_slots, vec![3]);
     }
@@ -308,7 +375,8 @@ mod tests {
         assert_eq!(plan.ready, vec![0]);
         assert_eq!(h.counters().invalid_genomes, 2);
         let t = Time::from_nanos(0);
-        assert_eq!(h.on_state(1, &state(t, vec![0.0; 8])), Answer::NoController);
+        let got: Vec<usize> = answers(&mut h, &states(t, 3)).iter().map(|a| a.0).collect();
+        assert_eq!(got, vec![0]);
     }
 
     #[test]

@@ -2,9 +2,10 @@
 //! hosts the CPG controllers of every arena slot k with k % M == P: on each
 //! `/evolution/roster` it decodes its slots' genomes and answers
 //! `/evolution/controllers_ready`; in the mating window it answers every
-//! `/robot_<k>/joint_states` (with the `/robot_<k>/direction` of the same
-//! stamp) with a `/robot_<k>/joint_commands`, computed exactly as the
-//! in-process runner does.
+//! `/lockstep/states` (every slot's joint states and direction of a control
+//! step) with one `/lockstep/commands` for its slots, computed exactly as
+//! the in-process runner does, and copies each slot's command to
+//! `/robot_<k>/joint_commands` while someone else subscribes there.
 //!
 //! It does not simulate, select or record anything. This file parses and
 //! validates the arguments, installs logging and the signal handlers and

@@ -1,6 +1,6 @@
 //! Timing decisions of the node, as plain code over `Instant`s: when a
-//! window's ControllersReady may go out, how long the control loop pauses
-//! between polls, and how often a repeated problem is logged.
+//! window's ControllersReady may go out, and how often a repeated problem
+//! is logged.
 
 use std::time::{Duration, Instant};
 
@@ -22,8 +22,8 @@ pub const NEW_ENDPOINT_SETTLE: Duration = Duration::from_millis(20);
 /// How a slot's endpoints stand with respect to the physics node.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MatchStatus {
-    /// The physics side of every endpoint is there: publishers of the
-    /// slot's joint states and direction, a subscription to its commands.
+    /// The physics side of every endpoint is there: the publisher of
+    /// `/lockstep/states` and the subscription to `/lockstep/commands`.
     Matched,
     /// Not all there; `physics_seen`: some of them are (so the physics
     /// node is up and discovery is under way).
@@ -106,56 +106,6 @@ impl ReadyGate {
     }
 }
 
-/// Spin (yield) this long after the last message: the next lockstep state
-/// usually comes within a physics step or two.
-pub const HOT: Duration = Duration::from_millis(2);
-/// Short sleeps up to this long after the last message, then long ones.
-pub const WARM: Duration = Duration::from_millis(200);
-/// The short sleep (the kernel adds its timer slack, about 50 us).
-pub const SHORT_SLEEP: Duration = Duration::from_micros(20);
-/// The long sleep when idle (between windows).
-pub const LONG_SLEEP: Duration = Duration::from_millis(1);
-
-/// What the control loop does before its next poll.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Pause {
-    /// `std::thread::yield_now`.
-    Yield,
-    /// `std::thread::sleep`.
-    Sleep(Duration),
-}
-
-/// Polling pace from the time since the last message: latency when the
-/// lockstep runs, little CPU when idle.
-#[derive(Debug, Clone, Copy)]
-pub struct Backoff {
-    last_activity: Instant,
-}
-
-impl Backoff {
-    /// Starts idle-ish at `now`.
-    pub fn new(now: Instant) -> Self {
-        Self { last_activity: now }
-    }
-
-    /// A message came at `now`.
-    pub fn activity(&mut self, now: Instant) {
-        self.last_activity = now;
-    }
-
-    /// The pause before the next poll.
-    pub fn pause(&self, now: Instant) -> Pause {
-        let quiet = now.saturating_duration_since(self.last_activity);
-        if quiet < HOT {
-            Pause::Yield
-        } else if quiet < WARM {
-            Pause::Sleep(SHORT_SLEEP)
-        } else {
-            Pause::Sleep(LONG_SLEEP)
-        }
-    }
-}
-
 pub use msgs::RateLimit;
 
 #[cfg(test)]
@@ -222,15 +172,6 @@ mod tests {
             gate.poll(t0 + NEW_ENDPOINT_SETTLE, matched),
             GateDecision::Ready
         );
-    }
-
-    #[test]
-    fn backoff_spins_then_sleeps() {
-        let t0 = Instant::now();
-        let b = Backoff::new(t0);
-        assert_eq!(b.pause(t0), Pause::Yield);
-        assert_eq!(b.pause(t0 + HOT), Pause::Sleep(SHORT_SLEEP));
-        assert_eq!(b.pause(t0 + WARM), Pause::Sleep(LONG_SLEEP));
     }
 
     #[test]

@@ -1,7 +1,10 @@
 //! The one file of this node that touches ros2-client: the process node
-//! (roster in, ControllersReady out, parameters), one node per owned slot
-//! (states and directions in, commands out), and the control loop that
-//! polls them and hands every message to [`ControllerHost`].
+//! (roster in, ControllersReady out, parameters, and the batched lockstep:
+//! `/lockstep/states` in, `/lockstep/commands` out), one node per owned
+//! slot (`controller_<k>`, which copies its slot's commands to
+//! `/robot_<k>/joint_commands` whenever someone besides the physics node
+//! subscribes there), and the control loop that blocks on the states and
+//! hands every step to [`ControllerHost`].
 
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -10,19 +13,23 @@ use std::time::{Duration, Instant};
 use anyhow::{Context as _, Result};
 use msgs::node::{publisher, spin, subscription};
 use msgs::topics::{self, TopicSpec};
-use msgs::{ControllersReady, DdsSettings, Float64MultiArray, JointState, Roster, Vector3Stamped};
+use msgs::{
+    ControllersReady, DdsSettings, Float64MultiArray, LockstepCommands, LockstepStates, Roster,
+};
+use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
 use ros2_client::dds::{Node, Publisher, Subscription};
 use ros2_client::{NodeName, NodeOptions, ParameterValue};
 
 use crate::host::{ControllerHost, RosterPlan};
-use crate::pacing::{
-    Backoff, GateDecision, MatchStatus, NEW_ENDPOINT_SETTLE, Pause, RateLimit, ReadyGate,
-};
-use crate::slots::Answer;
+use crate::pacing::{GateDecision, MatchStatus, NEW_ENDPOINT_SETTLE, RateLimit, ReadyGate};
 
-/// How often rosters and the ready gate are checked: they are rare, the
-/// control topics are polled on every turn.
+/// How often rosters and the ready gate are checked (also the longest the
+/// loop blocks waiting for states): they are rare, the states are taken
+/// as soon as they come.
 const ROSTER_POLL: Duration = Duration::from_millis(5);
+/// How often the loop looks again who subscribes to the slots'
+/// `joint_commands`.
+const OBSERVERS_EVERY: Duration = Duration::from_millis(200);
 /// One log line per problem kind per this period.
 const LOG_PERIOD: Duration = Duration::from_secs(1);
 
@@ -37,15 +44,14 @@ pub struct NodeParams {
     pub processes: u32,
 }
 
-/// The DDS endpoints of one slot, on node `controller_<k>`.
+/// The node `controller_<k>` of one slot and its `joint_commands`
+/// publisher.
 struct SlotEndpoints {
-    node: Node,
-    states: Subscription<JointState>,
-    directions: Subscription<Vector3Stamped>,
+    // Kept for the ROS graph (the node is listed while it exists).
+    _node: Node,
     commands: Publisher<Float64MultiArray>,
-    state_topic: String,
-    direction_topic: String,
-    command_topic: String,
+    /// The DDS topic name of `commands`.
+    command_dds: String,
 }
 
 impl SlotEndpoints {
@@ -60,45 +66,83 @@ impl SlotEndpoints {
         let mut node = context
             .new_node(name, options)
             .with_context(|| format!("creating node controller_{k}"))?;
-        let qos = topics::control_qos();
-        let states = subscription(&mut node, &topics::joint_states(k), &qos)?;
-        let directions = subscription(&mut node, &topics::direction(k), &qos)?;
-        let commands = publisher(&mut node, &topics::joint_commands(k), &qos)?;
+        let commands = publisher(
+            &mut node,
+            &topics::joint_commands(k),
+            &topics::control_qos(),
+        )?;
         // Not spun: the context announces the node in `ros_discovery_info`
         // (so it is in the ROS graph) without a spinner, and a spinner
         // would add a thread and two readers per slot (`/clock`, which
         // physics publishes every step, and `ros_discovery_info`).
-        let ros = |t: TopicSpec| t.ros_name();
         Ok(Self {
-            node,
-            states,
-            directions,
+            _node: node,
             commands,
-            state_topic: ros(topics::joint_states(k)),
-            direction_topic: ros(topics::direction(k)),
-            command_topic: ros(topics::joint_commands(k)),
+            command_dds: dds_name(&topics::joint_commands(k)),
         })
     }
+}
 
-    /// Matching by topic name, from the participant's discovery data:
-    /// `Publisher::get_subscription_count` cannot be used here, because
-    /// the per-node match maps of ros2-client 0.12.1 are filled by whichever
-    /// of the context's spinners happens to receive the participant's
-    /// (single) match event, so with one node per slot they miss most
-    /// matches. All ends use `control_qos`, so discovered means matched.
-    fn status(&self) -> MatchStatus {
-        let seen = [
-            self.node.publisher_count(&self.state_topic) > 0,
-            self.node.publisher_count(&self.direction_topic) > 0,
-            self.node.subscription_count(&self.command_topic) > 0,
-        ];
-        if seen.iter().all(|&s| s) {
-            MatchStatus::Matched
-        } else {
-            MatchStatus::Unmatched {
-                physics_seen: seen.iter().any(|&s| s),
-            }
+/// `rt/<ros name>`, the DDS topic name of a ROS topic.
+fn dds_name(t: &TopicSpec) -> String {
+    format!("rt{}", t.ros_name())
+}
+
+/// How the physics node stands, from the participant's discovery data:
+/// its `/lockstep/states` publisher and `/lockstep/commands` subscription.
+/// (`Publisher::get_subscription_count` cannot be used here: the match maps
+/// of ros2-client 0.12.1 are per node and filled by whichever of the
+/// context's spinners receives the participant's single match event.)
+fn physics_status(node: &Node) -> MatchStatus {
+    let seen = [
+        node.publisher_count(&topics::lockstep_states().ros_name()) > 0,
+        node.subscription_count(&topics::lockstep_commands().ros_name()) > 0,
+    ];
+    if seen.iter().all(|&s| s) {
+        MatchStatus::Matched
+    } else {
+        MatchStatus::Unmatched {
+            physics_seen: seen.iter().any(|&s| s),
         }
+    }
+}
+
+/// Slots whose `joint_commands` someone besides a physics node (a
+/// participant that reads `/lockstep/commands`) subscribes to: only theirs
+/// are copied there.
+#[derive(Default)]
+struct Observers {
+    slots: Vec<usize>,
+    at: Option<Instant>,
+}
+
+impl Observers {
+    fn refresh(&mut self, context: &ros2_client::Context, slots: &BTreeMap<usize, SlotEndpoints>) {
+        let now = Instant::now();
+        if self
+            .at
+            .is_some_and(|t| now.saturating_duration_since(t) < OBSERVERS_EVERY)
+        {
+            return;
+        }
+        self.at = Some(now);
+        let readers = context.domain_participant().discovered_readers();
+        let batch = dds_name(&topics::lockstep_commands());
+        let physics: Vec<_> = readers
+            .iter()
+            .filter(|r| r.subscription_topic_data.topic_name == batch)
+            .map(|r| r.reader_proxy.remote_reader_guid.prefix)
+            .collect();
+        self.slots = slots
+            .iter()
+            .filter(|(_, ep)| {
+                readers.iter().any(|r| {
+                    r.subscription_topic_data.topic_name == ep.command_dds
+                        && !physics.contains(&r.reader_proxy.remote_reader_guid.prefix)
+                })
+            })
+            .map(|(&k, _)| k)
+            .collect();
     }
 }
 
@@ -115,6 +159,13 @@ struct Limits {
 struct TransportCounters {
     read_errors: u64,
     write_errors: u64,
+}
+
+/// The batched lockstep endpoints of the process.
+struct Lockstep {
+    states: Subscription<LockstepStates>,
+    commands: Publisher<LockstepCommands>,
+    process: u32,
 }
 
 /// Join DDS, host the controllers of the slots `host` owns, and serve
@@ -150,6 +201,26 @@ pub fn run(
         &topics::controllers_ready(),
         &topics::evolution_qos(),
     )?;
+    let mut states: Subscription<LockstepStates> = subscription(
+        &mut process_node,
+        &topics::lockstep_states(),
+        &topics::control_qos(),
+    )?;
+    let commands: Publisher<LockstepCommands> = publisher(
+        &mut process_node,
+        &topics::lockstep_commands(),
+        &topics::lockstep_commands_qos(),
+    )?;
+    let mut poll = Poll::new().context("creating the states poll")?;
+    poll.registry()
+        .register(&mut states, Token(0), Interest::READABLE)
+        .context("registering /lockstep/states")?;
+    let mut events = Events::with_capacity(8);
+    let lockstep = Lockstep {
+        states,
+        commands,
+        process: params.process,
+    };
     spin(&mut process_node)?;
     tracing::info!(
         node = %name,
@@ -160,9 +231,9 @@ pub fn run(
 
     let mut slots: BTreeMap<usize, SlotEndpoints> = BTreeMap::new();
     let mut gate: Option<ReadyGate> = None;
-    let mut backoff = Backoff::new(Instant::now());
     let mut last_roster_poll: Option<Instant> = None;
-    let mut endpoints_made: Option<Instant> = None;
+    let mut endpoints_made: Option<Instant> = Some(Instant::now());
+    let mut observers = Observers::default();
     let mut counters = TransportCounters::default();
     let mut limits = Limits {
         malformed_state: RateLimit::new(LOG_PERIOD),
@@ -172,11 +243,16 @@ pub fn run(
     };
 
     while !stop.load(Ordering::Relaxed) {
-        let active = poll_slots(&slots, &mut host, &mut limits, &mut counters);
+        answer_states(
+            &lockstep,
+            &slots,
+            &mut host,
+            &mut observers,
+            &context,
+            &mut limits,
+            &mut counters,
+        );
         let now = Instant::now();
-        if active {
-            backoff.activity(now);
-        }
 
         if last_roster_poll.is_none_or(|t| now.saturating_duration_since(t) >= ROSTER_POLL) {
             last_roster_poll = Some(now);
@@ -219,13 +295,16 @@ pub fn run(
                 ));
             }
             if let Some(g) = &gate {
+                // Every slot is served over the process's lockstep topics.
+                let physics = physics_status(&process_node);
                 let decision = g.poll(Instant::now(), |k| {
-                    slots.get(&k).map_or(
+                    if slots.contains_key(&k) {
+                        physics
+                    } else {
                         MatchStatus::Unmatched {
                             physics_seen: false,
-                        },
-                        SlotEndpoints::status,
-                    )
+                        }
+                    }
                 });
                 let send = match &decision {
                     GateDecision::Wait => false,
@@ -269,9 +348,11 @@ pub fn run(
             }
         }
 
-        match backoff.pause(Instant::now()) {
-            Pause::Yield => std::thread::yield_now(),
-            Pause::Sleep(d) => std::thread::sleep(d),
+        // Block until states come (or the next look at the rosters).
+        let until_rosters =
+            last_roster_poll.map_or(Duration::ZERO, |t| ROSTER_POLL.saturating_sub(t.elapsed()));
+        if let Err(error) = poll.poll(&mut events, Some(until_rosters)) {
+            tracing::debug!(%error, "states poll");
         }
     }
 
@@ -279,11 +360,9 @@ pub fn run(
     let h = host.counters();
     tracing::info!(
         commands = totals.commands,
-        malformed_states = totals.malformed_states,
+        malformed_states = totals.malformed_states + h.malformed_states,
         non_finite_states = totals.non_finite_states,
         nan_inputs,
-        superseded_states = totals.superseded_states,
-        without_controller = totals.without_controller,
         malformed_rosters = h.malformed_rosters,
         invalid_genomes = h.invalid_genomes,
         read_errors = counters.read_errors,
@@ -293,57 +372,82 @@ pub fn run(
     Ok(())
 }
 
-/// Take every waiting direction and state of every slot and answer them;
-/// whether any message came.
-fn poll_slots(
+/// Take every queued `/lockstep/states` and answer each with one
+/// `/lockstep/commands` of this process's slots (copied per slot to the
+/// observed `joint_commands`).
+fn answer_states(
+    lockstep: &Lockstep,
     slots: &BTreeMap<usize, SlotEndpoints>,
     host: &mut ControllerHost,
+    observers: &mut Observers,
+    context: &ros2_client::Context,
     limits: &mut Limits,
     counters: &mut TransportCounters,
-) -> bool {
-    let mut active = false;
-    for (&k, ep) in slots {
-        loop {
-            match ep.directions.take() {
-                Ok(Some((msg, _))) => {
-                    active = true;
-                    let answer = host.on_direction(k, &msg);
-                    answer_to(k, answer, ep, limits, counters);
+) {
+    loop {
+        let msg = match lockstep.states.take() {
+            Ok(Some((msg, _))) => msg,
+            Ok(None) => break,
+            Err(error) => {
+                read_error("lockstep states", &error, limits, counters);
+                break;
+            }
+        };
+        observers.refresh(context, slots);
+        let mut out = LockstepCommands {
+            stamp: msg.stamp,
+            process: lockstep.process,
+            slots: Vec::with_capacity(slots.len()),
+            data: Vec::with_capacity(slots.len() * 8),
+        };
+        let answered = host.on_states(&msg, |k, targets| {
+            out.slots.push(k as u32);
+            out.data.extend_from_slice(targets);
+            if observers.slots.contains(&k)
+                && let Some(ep) = slots.get(&k)
+                && let Err(error) = ep
+                    .commands
+                    .publish(Float64MultiArray::joints(targets.to_vec()))
+            {
+                counters.write_errors += 1;
+                if let Some(suppressed) = limits.write_error.allow(Instant::now()) {
+                    tracing::error!(slot = k, error = ?error, suppressed, "publishing a joint command failed");
                 }
-                Ok(None) => break,
-                Err(error) => {
-                    read_error(k, "direction", &error, limits, counters);
-                    break;
+            }
+        });
+        match answered {
+            Ok(a) => {
+                if a.non_finite > 0
+                    && let Some(suppressed) = limits.non_finite_state.allow(Instant::now())
+                {
+                    tracing::warn!(
+                        stamp_ns = msg.stamp.nanos(),
+                        slots = a.non_finite,
+                        suppressed,
+                        "joint states hold non-finite positions: they enter the controller as 0"
+                    );
+                }
+            }
+            Err(problem) => {
+                if let Some(suppressed) = limits.malformed_state.allow(Instant::now()) {
+                    tracing::warn!(
+                        stamp_ns = msg.stamp.nanos(),
+                        %problem,
+                        suppressed,
+                        "malformed lockstep states dropped"
+                    );
                 }
             }
         }
-        loop {
-            match ep.states.take() {
-                Ok(Some((msg, _))) => {
-                    active = true;
-                    let non_finite = msg.position.iter().any(|p| !p.is_finite());
-                    if non_finite
-                        && let Some(suppressed) = limits.non_finite_state.allow(Instant::now())
-                    {
-                        tracing::warn!(
-                            slot = k,
-                            stamp_ns = msg.header.stamp.nanos(),
-                            suppressed,
-                            "joint state holds non-finite positions: they enter the controller as 0"
-                        );
-                    }
-                    let answer = host.on_state(k, &msg);
-                    answer_to(k, answer, ep, limits, counters);
-                }
-                Ok(None) => break,
-                Err(error) => {
-                    read_error(k, "joint state", &error, limits, counters);
-                    break;
-                }
+        if !out.slots.is_empty()
+            && let Err(error) = lockstep.commands.publish(out)
+        {
+            counters.write_errors += 1;
+            if let Some(suppressed) = limits.write_error.allow(Instant::now()) {
+                tracing::error!(error = ?error, suppressed, "publishing the lockstep commands failed");
             }
         }
     }
-    active
 }
 
 /// Make the endpoints of the plan's new slots.
@@ -376,8 +480,7 @@ fn log_roster(plan: &RosterPlan, host: &ControllerHost, counters: &TransportCoun
         malformed_states = totals.malformed_states,
         non_finite_states = totals.non_finite_states,
         nan_inputs,
-        superseded_states = totals.superseded_states,
-        without_controller = totals.without_controller,
+        malformed_states_dropped = h.malformed_states,
         malformed_rosters = h.malformed_rosters,
         stale_rosters = h.stale_rosters,
         invalid_genomes = h.invalid_genomes,
@@ -387,43 +490,7 @@ fn log_roster(plan: &RosterPlan, host: &ControllerHost, counters: &TransportCoun
     );
 }
 
-/// Act on the host's answer to one message of slot `k`.
-fn answer_to(
-    k: usize,
-    answer: Answer<'_>,
-    ep: &SlotEndpoints,
-    limits: &mut Limits,
-    counters: &mut TransportCounters,
-) {
-    match answer {
-        Answer::Command(targets) => {
-            if let Err(error) = ep
-                .commands
-                .publish(Float64MultiArray::joints(targets.to_vec()))
-            {
-                counters.write_errors += 1;
-                if let Some(suppressed) = limits.write_error.allow(Instant::now()) {
-                    tracing::error!(slot = k, error = ?error, suppressed, "publishing a joint command failed");
-                }
-            }
-        }
-        Answer::Malformed { expected, found } => {
-            if let Some(suppressed) = limits.malformed_state.allow(Instant::now()) {
-                tracing::warn!(
-                    slot = k,
-                    expected,
-                    found,
-                    suppressed,
-                    "malformed joint state dropped"
-                );
-            }
-        }
-        Answer::Waiting | Answer::NoController => {}
-    }
-}
-
 fn read_error(
-    k: usize,
     what: &str,
     error: &dyn std::fmt::Debug,
     limits: &mut Limits,
@@ -431,6 +498,6 @@ fn read_error(
 ) {
     counters.read_errors += 1;
     if let Some(suppressed) = limits.read_error.allow(Instant::now()) {
-        tracing::warn!(slot = k, what, error = ?error, suppressed, "a message did not deserialize: dropped");
+        tracing::warn!(what, error = ?error, suppressed, "a message did not deserialize: dropped");
     }
 }

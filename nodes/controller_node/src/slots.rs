@@ -1,13 +1,7 @@
-//! One arena slot's controller and the matching of a joint state with the
-//! direction of the same stamp. Plain code: no DDS here.
+//! One arena slot's controller. Plain code: no DDS here.
 
 use controller::Controller;
 use msgs::Time;
-
-/// Directions remembered per slot: physics sends direction then state for
-/// every control step, so the matching direction is almost always the
-/// newest; a few more cover a state that arrives behind a newer direction.
-pub const DIRECTIONS_KEPT: usize = 4;
 
 /// Which slots of a roster process `process` of `processes` hosts: those
 /// with `k % processes == process`.
@@ -31,14 +25,11 @@ impl Ownership {
     }
 }
 
-/// What became of one message for a slot.
+/// What became of one control step for a slot.
 #[derive(Debug, PartialEq)]
 pub enum Answer<'a> {
     /// The command to publish: the controller's targets, rad.
     Command(&'a [f64]),
-    /// Kept until its partner (state or direction of the same stamp)
-    /// arrives.
-    Waiting,
     /// A state whose position array has the wrong length: dropped.
     Malformed {
         /// Values expected (the substrate's joint count).
@@ -61,23 +52,13 @@ pub struct SlotCounters {
     /// States holding a non-finite position (answered: the controller maps
     /// such inputs to 0, as the in-process runner does).
     pub non_finite_states: u64,
-    /// Waiting states replaced by a newer one before their direction came.
-    pub superseded_states: u64,
-    /// States or directions that arrived while the slot had no controller.
-    pub without_controller: u64,
 }
 
-/// One slot: its controller (if any), the latest directions by stamp, and
-/// a state waiting for its direction.
+/// One slot: its controller (if any) and the buffer of its last command.
 #[derive(Debug)]
 pub struct SlotControl {
     n_joints: usize,
     controller: Option<Controller>,
-    /// Ring of (stamp, direction), `next` the slot to overwrite.
-    directions: [Option<(Time, [f64; 2])>; DIRECTIONS_KEPT],
-    next: usize,
-    pending: Option<Time>,
-    pending_position: Vec<f64>,
     out: Vec<f64>,
     counters: SlotCounters,
 }
@@ -88,22 +69,19 @@ impl SlotControl {
         Self {
             n_joints,
             controller: None,
-            directions: [None; DIRECTIONS_KEPT],
-            next: 0,
-            pending: None,
-            pending_position: Vec::with_capacity(n_joints),
             out: vec![0.0; n_joints],
             counters: SlotCounters::default(),
         }
     }
 
-    /// Install the controller of a new window (or none), forgetting the
-    /// previous window's directions and waiting state: stamps restart.
+    /// Install the controller of a new window (or none).
     pub fn set_controller(&mut self, controller: Option<Controller>) {
         self.controller = controller;
-        self.directions = [None; DIRECTIONS_KEPT];
-        self.next = 0;
-        self.pending = None;
+    }
+
+    /// Whether the slot has a controller in the current window.
+    pub fn has_controller(&self) -> bool {
+        self.controller.is_some()
     }
 
     /// The counts so far.
@@ -116,43 +94,13 @@ impl SlotControl {
         self.controller.as_ref().map_or(0, Controller::nan_inputs)
     }
 
-    /// A direction for `stamp`: remembered; answers a waiting state of the
-    /// same stamp.
-    pub fn on_direction(&mut self, stamp: Time, direction: [f64; 2]) -> Answer<'_> {
-        if self.controller.is_none() {
-            self.counters.without_controller += 1;
+    /// One control step: the joint positions (actuator order, rad) and
+    /// the direction input of the step stamped `stamp`; the controller's
+    /// command, with CPG time `stamp.seconds()`.
+    pub fn on_step(&mut self, stamp: Time, position: &[f64], direction: [f64; 2]) -> Answer<'_> {
+        let Some(controller) = self.controller.as_mut() else {
             return Answer::NoController;
-        }
-        if let Some(slot) = self
-            .directions
-            .iter_mut()
-            .find(|d| d.is_some_and(|(s, _)| s == stamp))
-        {
-            *slot = Some((stamp, direction));
-        } else {
-            self.directions[self.next] = Some((stamp, direction));
-            self.next = (self.next + 1) % DIRECTIONS_KEPT;
-        }
-        if self.pending == Some(stamp) {
-            self.pending = None;
-            let position = std::mem::take(&mut self.pending_position);
-            let answer_ok = self.compute(&position, stamp, direction);
-            self.pending_position = position;
-            if answer_ok {
-                return Answer::Command(&self.out);
-            }
-        }
-        Answer::Waiting
-    }
-
-    /// A joint state (positions in actuator order, rad) for `stamp`:
-    /// answered at once when the direction of the same stamp is known,
-    /// else kept until it comes.
-    pub fn on_state(&mut self, stamp: Time, position: &[f64]) -> Answer<'_> {
-        if self.controller.is_none() {
-            self.counters.without_controller += 1;
-            return Answer::NoController;
-        }
+        };
         if position.len() != self.n_joints {
             self.counters.malformed_states += 1;
             return Answer::Malformed {
@@ -160,46 +108,21 @@ impl SlotControl {
                 found: position.len(),
             };
         }
-        let direction = self
-            .directions
-            .iter()
-            .flatten()
-            .find(|(s, _)| *s == stamp)
-            .map(|(_, d)| *d);
-        match direction {
-            Some(direction) if self.compute(position, stamp, direction) => {
-                Answer::Command(&self.out)
-            }
-            Some(_) => Answer::Waiting,
-            None => {
-                if self.pending.is_some() {
-                    self.counters.superseded_states += 1;
-                }
-                self.pending = Some(stamp);
-                self.pending_position.clear();
-                self.pending_position.extend_from_slice(position);
-                Answer::Waiting
-            }
-        }
-    }
-
-    /// Run the controller into `out`; false only if the controller refused
-    /// the sizes, which the length check above rules out.
-    fn compute(&mut self, position: &[f64], stamp: Time, direction: [f64; 2]) -> bool {
-        let Some(controller) = self.controller.as_mut() else {
-            return false;
-        };
         if position.iter().any(|p| !p.is_finite()) {
             self.counters.non_finite_states += 1;
         }
         match controller.step(position, stamp.seconds(), direction, &mut self.out) {
             Ok(()) => {
                 self.counters.commands += 1;
-                true
+                Answer::Command(&self.out)
             }
+            // The length check above rules this out.
             Err(_) => {
                 self.counters.malformed_states += 1;
-                false
+                Answer::Malformed {
+                    expected: self.n_joints,
+                    found: position.len(),
+                }
             }
         }
     }
@@ -262,8 +185,7 @@ mod tests {
         let want = expected(&c, &POSITION, stamp, dir);
         let mut slot = SlotControl::new(8);
         slot.set_controller(Some(c));
-        assert_eq!(slot.on_direction(stamp, dir), Answer::Waiting);
-        match slot.on_state(stamp, &POSITION) {
+        match slot.on_step(stamp, &POSITION, dir) {
             Answer::Command(out) => {
                 let bits: Vec<u64> = out.iter().map(|v| v.to_bits()).collect();
                 let want_bits: Vec<u64> = want.iter().map(|v| v.to_bits()).collect();
@@ -275,49 +197,21 @@ mod tests {
     }
 
     #[test]
-    fn state_waits_for_the_direction_of_its_stamp() {
+    fn steps_in_a_row_follow_the_controller_state() {
         let c = controller(4);
-        let stamp = Time::from_nanos(20_000_000);
-        let old = Time::from_nanos(18_000_000);
-        let dir = [1.0, 0.0];
-        let want = expected(&c, &POSITION, stamp, dir);
+        let mut reference = c.clone();
         let mut slot = SlotControl::new(8);
         slot.set_controller(Some(c));
-        // An older direction does not answer the state.
-        assert_eq!(slot.on_direction(old, [0.0, 1.0]), Answer::Waiting);
-        assert_eq!(slot.on_state(stamp, &POSITION), Answer::Waiting);
-        assert_eq!(slot.on_direction(stamp, dir), Answer::Command(&want));
-        // Answered once only.
-        assert_eq!(slot.on_direction(stamp, dir), Answer::Waiting);
-        assert_eq!(slot.counters().commands, 1);
-    }
-
-    #[test]
-    fn a_state_behind_newer_directions_still_finds_its_own() {
-        let c = controller(5);
-        let mut slot = SlotControl::new(8);
-        slot.set_controller(Some(c.clone()));
-        let t1 = Time::from_nanos(2_000_000);
-        let t2 = Time::from_nanos(4_000_000);
-        slot.on_direction(t1, [0.1, 0.2]);
-        slot.on_direction(t2, [0.3, 0.4]);
-        let want = expected(&c, &POSITION, t1, [0.1, 0.2]);
-        assert_eq!(slot.on_state(t1, &POSITION), Answer::Command(&want));
-    }
-
-    #[test]
-    fn a_waiting_state_is_superseded_by_a_newer_one() {
-        let c = controller(6);
-        let mut slot = SlotControl::new(8);
-        slot.set_controller(Some(c.clone()));
-        let t1 = Time::from_nanos(2_000_000);
-        let t2 = Time::from_nanos(4_000_000);
-        assert_eq!(slot.on_state(t1, &POSITION), Answer::Waiting);
-        assert_eq!(slot.on_state(t2, &[0.0; 8]), Answer::Waiting);
-        assert_eq!(slot.counters().superseded_states, 1);
-        assert_eq!(slot.on_direction(t1, [0.0, 0.0]), Answer::Waiting);
-        let want = expected(&c, &[0.0; 8], t2, [0.5, 0.5]);
-        assert_eq!(slot.on_direction(t2, [0.5, 0.5]), Answer::Command(&want));
+        let mut want = vec![0.0; 8];
+        for step in 0..5u64 {
+            let stamp = Time::from_nanos(step * 20_000_000);
+            let dir = [step as f64 * 0.1, 1.0];
+            reference
+                .step(&POSITION, stamp.seconds(), dir, &mut want)
+                .expect("8 joints");
+            assert_eq!(slot.on_step(stamp, &POSITION, dir), Answer::Command(&want));
+        }
+        assert_eq!(slot.counters().commands, 5);
     }
 
     #[test]
@@ -326,16 +220,15 @@ mod tests {
         let mut slot = SlotControl::new(8);
         slot.set_controller(Some(c.clone()));
         let t = Time::from_nanos(6_000_000);
-        slot.on_direction(t, [0.0, 1.0]);
         assert_eq!(
-            slot.on_state(t, &[0.0; 3]),
+            slot.on_step(t, &[0.0; 3], [0.0, 1.0]),
             Answer::Malformed {
                 expected: 8,
                 found: 3
             }
         );
         assert_eq!(
-            slot.on_state(t, &[]),
+            slot.on_step(t, &[], [0.0, 1.0]),
             Answer::Malformed {
                 expected: 8,
                 found: 0
@@ -343,7 +236,10 @@ mod tests {
         );
         assert_eq!(slot.counters().malformed_states, 2);
         let want = expected(&c, &POSITION, t, [0.0, 1.0]);
-        assert_eq!(slot.on_state(t, &POSITION), Answer::Command(&want));
+        assert_eq!(
+            slot.on_step(t, &POSITION, [0.0, 1.0]),
+            Answer::Command(&want)
+        );
     }
 
     #[test]
@@ -356,8 +252,7 @@ mod tests {
         position[2] = f64::NAN;
         position[5] = f64::INFINITY;
         let want = expected(&c, &position, t, [0.2, 0.2]);
-        slot.on_direction(t, [0.2, 0.2]);
-        match slot.on_state(t, &position) {
+        match slot.on_step(t, &position, [0.2, 0.2]) {
             Answer::Command(out) => {
                 assert_eq!(out, want.as_slice());
                 assert!(out.iter().all(|v| v.is_finite()));
@@ -369,25 +264,15 @@ mod tests {
     }
 
     #[test]
-    fn slots_without_controller_ignore_messages() {
+    fn slots_without_controller_ignore_steps() {
         let mut slot = SlotControl::new(8);
         let t = Time::from_nanos(0);
-        assert_eq!(slot.on_direction(t, [0.0, 0.0]), Answer::NoController);
-        assert_eq!(slot.on_state(t, &POSITION), Answer::NoController);
-        assert_eq!(slot.counters().without_controller, 2);
+        assert!(!slot.has_controller());
+        assert_eq!(slot.on_step(t, &POSITION, [0.0, 0.0]), Answer::NoController);
         slot.set_controller(Some(controller(9)));
-        slot.on_direction(t, [0.0, 0.0]);
+        assert!(slot.has_controller());
         slot.set_controller(None);
-        assert_eq!(slot.on_state(t, &POSITION), Answer::NoController);
-    }
-
-    #[test]
-    fn a_new_controller_forgets_the_old_window() {
-        let mut slot = SlotControl::new(8);
-        slot.set_controller(Some(controller(10)));
-        let t = Time::from_nanos(2_000_000);
-        slot.on_direction(t, [0.0, 0.0]);
-        slot.set_controller(Some(controller(11)));
-        assert_eq!(slot.on_state(t, &POSITION), Answer::Waiting);
+        assert_eq!(slot.on_step(t, &POSITION, [0.0, 0.0]), Answer::NoController);
+        assert_eq!(slot.counters(), SlotCounters::default());
     }
 }

@@ -1,7 +1,9 @@
 //! The real `controller_node` binary against a fake physics node and
 //! manager in this test process, over DDS on loopback: roster in, ready
-//! out, lockstep commands bit-identical to a locally decoded controller,
-//! a malformed state survived, kill and rejoin, clean exit on SIGTERM.
+//! out, lockstep commands (`/lockstep/states` in, `/lockstep/commands`
+//! out) bit-identical to a locally decoded controller, copied to
+//! `/robot_<k>/joint_commands` for an observer in another participant, a
+//! malformed state survived, kill and rejoin, clean exit on SIGTERM.
 //!
 //! Run inside `launch_scripts/loopback.sh` (the test refuses to start DDS
 //! on a machine whose traffic could leave it only by convention: it sets
@@ -16,8 +18,8 @@ use std::time::{Duration, Instant};
 use msgs::node::{publisher, spin, subscription};
 use msgs::topics;
 use msgs::{
-    ControllersReady, DdsSettings, Float64MultiArray, Header, JointState, Roster, Time, Vector3,
-    Vector3Stamped,
+    ControllersReady, DdsSettings, Float64MultiArray, LockstepCommands, LockstepStates, Roster,
+    Time,
 };
 use rand::SeedableRng;
 use ros2_client::dds::{Node, NodeEvent, Publisher, Subscription};
@@ -86,18 +88,13 @@ fn poll<T>(timeout: Duration, mut f: impl FnMut() -> Option<T>) -> Option<T> {
     }
 }
 
-struct SlotPeer {
-    states: Publisher<JointState>,
-    directions: Publisher<Vector3Stamped>,
-    commands: Subscription<Float64MultiArray>,
-}
-
 /// The fake physics node and manager.
 struct Peer {
     node: Node,
     roster: Publisher<Roster>,
     ready: Subscription<ControllersReady>,
-    slots: Vec<SlotPeer>,
+    states: Publisher<LockstepStates>,
+    commands: Subscription<LockstepCommands>,
 }
 
 impl Peer {
@@ -114,90 +111,75 @@ impl Peer {
             )
             .expect("node");
         let evo = topics::evolution_qos();
-        let ctl = topics::control_qos();
         let roster = publisher(&mut node, &topics::roster(), &evo).expect("roster pub");
         let ready = subscription(&mut node, &topics::controllers_ready(), &evo).expect("ready sub");
-        let slots = (0..SLOTS)
-            .map(|k| SlotPeer {
-                states: publisher(&mut node, &topics::joint_states(k), &ctl).expect("state pub"),
-                directions: publisher(&mut node, &topics::direction(k), &ctl).expect("dir pub"),
-                commands: subscription(&mut node, &topics::joint_commands(k), &ctl)
-                    .expect("cmd sub"),
-            })
-            .collect();
+        let states = publisher(
+            &mut node,
+            &topics::lockstep_states(),
+            &topics::control_qos(),
+        )
+        .expect("states pub");
+        let commands = subscription(
+            &mut node,
+            &topics::lockstep_commands(),
+            &topics::lockstep_commands_qos(),
+        )
+        .expect("commands sub");
         spin(&mut node).expect("spinner");
         // The context lives as long as the node holds it.
         Self {
             node,
             roster,
             ready,
-            slots,
+            states,
+            commands,
         }
     }
 
     fn matched(&self) -> bool {
-        self.slots.iter().all(|s| {
-            s.states.get_subscription_count(&self.node) > 0
-                && s.directions.get_subscription_count(&self.node) > 0
-                && s.commands.get_publisher_count(&self.node) > 0
-        })
+        self.states.get_subscription_count(&self.node) > 0
+            && self.commands.get_publisher_count(&self.node) > 0
     }
 
     fn drain_commands(&self) {
-        for s in &self.slots {
-            while let Ok(Some(_)) = s.commands.take() {}
-        }
+        while let Ok(Some(_)) = self.commands.take() {}
     }
 
-    fn send(&self, k: usize, stamp: Time, direction: [f64; 2], position: &[f64]) {
-        let header = Header {
-            stamp,
-            frame_id: String::new(),
+    /// The states of step `step` for every slot; `joints` positions of
+    /// slot 0 only when `short` (a malformed message).
+    fn send(&self, step: u64, short: bool) -> Time {
+        let mut msg = LockstepStates {
+            stamp: inputs(step, 0).0,
+            joints: 8,
+            ..LockstepStates::default()
         };
-        self.slots[k]
-            .directions
-            .publish(Vector3Stamped {
-                header: header.clone(),
-                vector: Vector3 {
-                    x: direction[0],
-                    y: direction[1],
-                    z: 0.0,
-                },
-            })
-            .expect("publish direction");
-        self.send_state(k, stamp, position);
+        for k in 0..SLOTS {
+            let (_, direction, position) = inputs(step, k);
+            msg.position.extend_from_slice(&position);
+            msg.direction_x.push(direction[0]);
+            msg.direction_y.push(direction[1]);
+        }
+        if short {
+            msg.position.truncate(3);
+        }
+        let stamp = msg.stamp;
+        self.states.publish(msg).expect("publish states");
+        stamp
     }
 
-    fn send_state(&self, k: usize, stamp: Time, position: &[f64]) {
-        self.slots[k]
-            .states
-            .publish(JointState {
-                header: Header {
-                    stamp,
-                    frame_id: String::new(),
-                },
-                name: Vec::new(),
-                position: position.to_vec(),
-                velocity: vec![0.0; position.len()],
-                effort: Vec::new(),
-            })
-            .expect("publish state");
-    }
-
-    /// One command per slot, within `timeout`.
-    fn commands(&self, timeout: Duration) -> Option<Vec<Vec<f64>>> {
-        let mut got: Vec<Option<Vec<f64>>> = vec![None; SLOTS];
+    /// The process's answer to the states stamped `stamp`, per slot,
+    /// within `timeout`.
+    fn commands(&self, stamp: Time, timeout: Duration) -> Option<Vec<Vec<f64>>> {
         poll(timeout, || {
-            for (k, s) in self.slots.iter().enumerate() {
-                if got[k].is_none()
-                    && let Ok(Some((msg, _))) = s.commands.take()
-                {
-                    got[k] = Some(msg.data);
-                }
+            let (msg, _) = self.commands.take().ok().flatten()?;
+            if msg.stamp != stamp {
+                return None;
             }
-            got.iter().all(Option::is_some).then_some(())
-        })?;
-        Some(got.into_iter().flatten().collect())
+            assert_eq!(msg.process, 0);
+            assert_eq!(msg.slots, (0..SLOTS as u32).collect::<Vec<_>>());
+            assert_eq!(msg.data.len(), 8 * SLOTS);
+            Some(msg.data.chunks(8).map(<[f64]>::to_vec).collect())
+        })
     }
 
     /// ControllersReady of `window_seq`, calling `pump` on every poll.
@@ -286,6 +268,24 @@ fn lockstep_against_the_real_binary() {
     };
 
     let peer = Peer::new();
+    // An observer in a participant of its own, on slot 1's joint_commands.
+    let observer_context = msgs::make_context(DdsSettings {
+        domain_id: domain(),
+        localhost_only: true,
+    })
+    .expect("observer context");
+    let mut observer_node = observer_context
+        .new_node(
+            NodeName::new("/", "observer").expect("name"),
+            NodeOptions::new().start_parameter_services(false),
+        )
+        .expect("observer node");
+    let observed: Subscription<Float64MultiArray> = subscription(
+        &mut observer_node,
+        &topics::joint_commands(1),
+        &topics::control_qos(),
+    )
+    .expect("observer sub");
     // Node names seen in `ros_discovery_info` updates; the event channel
     // holds 8, so it is drained on every poll.
     let graph = peer.node.status_receiver().expect("a spinner runs");
@@ -335,57 +335,58 @@ fn lockstep_against_the_real_binary() {
     );
     // Lockstep steps: every command bit-identical to the local controller.
     let mut latencies = Vec::new();
+    let mut copies = 0;
     for step in 0..300u64 {
         peer.drain_commands();
         let t0 = Instant::now();
-        for k in 0..SLOTS {
-            let (stamp, direction, position) = inputs(step, k);
-            peer.send(k, stamp, direction, &position);
-        }
+        let stamp = peer.send(step, false);
         let got = peer
-            .commands(Duration::from_secs(5))
+            .commands(stamp, Duration::from_secs(5))
             .unwrap_or_else(|| panic!("no commands for step {step}; node log:\n{}", node.log()));
         latencies.push(t0.elapsed());
+        let want: Vec<Vec<f64>> = (0..SLOTS).map(|k| expected(step, k)).collect();
         for (k, cmd) in got.iter().enumerate() {
-            assert_eq!(cmd.len(), 8);
-            assert_eq!(bits(cmd), bits(&expected(step, k)), "step {step} slot {k}");
+            assert_eq!(bits(cmd), bits(&want[k]), "step {step} slot {k}");
+        }
+        // The observer's copy, once it is seen, is the same command.
+        if let Some((copy, _)) = poll(
+            Duration::from_millis(if copies == 0 { 5 } else { 500 }),
+            || observed.take().ok().flatten(),
+        ) {
+            copies += 1;
+            assert_eq!(bits(&copy.data), bits(&want[1]), "copy of step {step}");
         }
     }
+    assert!(copies > 0, "no copy on /robot_1/joint_commands");
     latencies.sort();
     eprintln!(
-        "state->command round trip, 2 slots: median {:?}, p90 {:?}, max {:?}",
+        "states->commands round trip, 2 slots: median {:?}, p90 {:?}, max {:?}; {copies} copies",
         latencies[latencies.len() / 2],
         latencies[latencies.len() * 9 / 10],
         latencies[latencies.len() - 1]
     );
 
-    // A malformed state is dropped; the next valid one is answered.
+    // A malformed step is dropped; the next valid one is answered.
     peer.drain_commands();
     let step = 1000;
-    let (stamp, direction, position) = inputs(step, 0);
-    peer.send(0, stamp, direction, &position[..3]);
+    let stamp = peer.send(step, true);
     assert!(
-        peer.slots[0].commands.take().ok().flatten().is_none()
-            && poll(Duration::from_millis(300), || peer.slots[0]
-                .commands
-                .take()
-                .ok()
-                .flatten())
-            .is_none(),
-        "a malformed state was answered"
+        peer.commands(stamp, Duration::from_millis(300)).is_none(),
+        "a malformed step was answered"
     );
-    peer.send_state(0, stamp, &position);
-    let cmd = poll(Duration::from_secs(5), || {
-        peer.slots[0].commands.take().ok().flatten()
-    })
-    .expect("the valid state after a malformed one is answered");
-    assert_eq!(bits(&cmd.0.data), bits(&expected(step, 0)));
+    let stamp = peer.send(step, false);
+    let cmd = peer
+        .commands(stamp, Duration::from_secs(5))
+        .expect("the valid step after a malformed one is answered");
+    for (k, c) in cmd.iter().enumerate() {
+        assert_eq!(bits(c), bits(&expected(step, k)), "slot {k}");
+    }
 
     // Killed and restarted with the same index: rejoins from the
     // transient-local roster and answers again.
     let first_log = node.log();
     assert!(
-        first_log.contains("malformed joint state dropped"),
+        first_log.contains("malformed lockstep states dropped"),
         "log:\n{first_log}"
     );
     drop(node);
@@ -404,11 +405,8 @@ fn lockstep_against_the_real_binary() {
     let step = 2000;
     let answered = poll(Duration::from_secs(10), || {
         peer.drain_commands();
-        for k in 0..SLOTS {
-            let (stamp, direction, position) = inputs(step, k);
-            peer.send(k, stamp, direction, &position);
-        }
-        peer.commands(Duration::from_millis(300))
+        let stamp = peer.send(step, false);
+        peer.commands(stamp, Duration::from_millis(300))
     })
     .unwrap_or_else(|| panic!("no commands after the restart; node log:\n{}", node.log()));
     for (k, cmd) in answered.iter().enumerate() {

@@ -90,6 +90,35 @@ pub fn check_command(data: &[f64]) -> Result<[f64; N_JOINTS], CommandError> {
     Ok(targets)
 }
 
+/// Why a `/lockstep/commands` sample was dropped whole.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{slots} slots but {values} values, expected {N_JOINTS} per slot")]
+pub struct BatchError {
+    /// Slots named.
+    pub slots: usize,
+    /// Values carried.
+    pub values: usize,
+}
+
+/// The slot commands of one `LockstepCommands` (`slots`, then `data` slot
+/// after slot): each slot with its checked targets, or the whole sample
+/// refused when the lengths disagree.
+pub fn split_commands<'a>(
+    slots: &'a [u32],
+    data: &'a [f64],
+) -> Result<impl Iterator<Item = (usize, Result<[f64; N_JOINTS], CommandError>)> + 'a, BatchError> {
+    if Some(data.len()) != slots.len().checked_mul(N_JOINTS) {
+        return Err(BatchError {
+            slots: slots.len(),
+            values: data.len(),
+        });
+    }
+    Ok(slots
+        .iter()
+        .zip(data.chunks_exact(N_JOINTS))
+        .map(|(&k, c)| (k as usize, check_command(c))))
+}
+
 /// Counts of one window.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Counters {
@@ -236,6 +265,39 @@ mod tests {
         for (a, b) in got.iter().zip(&odd) {
             assert_eq!(a.to_bits(), b.to_bits());
         }
+    }
+
+    #[test]
+    fn batched_commands_split_per_slot() {
+        let mut data: Vec<f64> = (0..16).map(|i| i as f64 * 0.1).collect();
+        let got: Vec<_> = split_commands(&[3, 5], &data)
+            .expect("lengths agree")
+            .collect();
+        assert_eq!(got.len(), 2);
+        assert_eq!(got[0].0, 3);
+        assert_eq!(got[0].1.as_ref().expect("finite")[..], data[..8]);
+        assert_eq!(got[1].0, 5);
+        assert_eq!(got[1].1.as_ref().expect("finite")[..], data[8..]);
+        // A NaN spoils only its own slot.
+        data[9] = f64::NAN;
+        let got: Vec<_> = split_commands(&[3, 5], &data)
+            .expect("lengths agree")
+            .collect();
+        assert!(got[0].1.is_ok());
+        assert!(matches!(
+            got[1].1,
+            Err(CommandError::NotFinite { index: 1, .. })
+        ));
+        // Lengths that disagree refuse the whole sample.
+        assert_eq!(
+            split_commands(&[3, 5], &data[..15]).err(),
+            Some(BatchError {
+                slots: 2,
+                values: 15
+            })
+        );
+        assert!(split_commands(&[1], &[]).is_err());
+        assert_eq!(split_commands(&[], &[]).expect("empty").count(), 0);
     }
 
     #[test]

@@ -3,8 +3,9 @@
 //! `/clock`, `/arena/poses`, `/arena/markers`, and per arena slot the
 //! `joint_states` and `direction` publishers and the `joint_commands`
 //! subscription, created when a roster first needs the slot and kept for
-//! the process), the serving loop, and [`DdsControl`], the lockstep
-//! `ControlPort` of the window runner.
+//! the process), the batched lockstep topics `/lockstep/states` and
+//! `/lockstep/commands`, the serving loop, and [`DdsControl`], the
+//! lockstep `ControlPort` of the window runner.
 
 use std::cell::Cell;
 use std::collections::HashSet;
@@ -15,17 +16,19 @@ use anyhow::Context as _;
 use arena::{Arena, JOINT_NAMES, N_JOINTS, Spawn, TIMESTEP, TIMESTEP_NS};
 use evolution::{EngineError, Evaluate, WindowOutcome, WindowRobot, WindowSpec};
 use futures::FutureExt as _;
-use msgs::topics::{self, control_qos, evolution_qos, stream_qos};
+use msgs::topics::{self, control_qos, evolution_qos, lockstep_commands_qos, stream_qos};
 use msgs::{
-    Clock, EvalRequest, EvalResult, Float64MultiArray, Header, JointState, MarkerArray, Pose,
-    PoseArray, Roster, Time, Vector3, Vector3Stamped, WindowEnd, WindowStart,
+    Clock, EvalRequest, EvalResult, Float64MultiArray, Header, JointState, LockstepCommands,
+    LockstepStates, MarkerArray, Pose, PoseArray, Roster, Time, Vector3, Vector3Stamped, WindowEnd,
+    WindowStart,
 };
 use neat::Genome;
+use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
 use ros2_client::{Node, NodeName, NodeOptions, ParameterValue, Publisher, Subscription};
 use runner::{ControlPort, LocalEvaluator, WindowRunner};
 use tracing::{debug, error, info, warn};
 
-use crate::lockstep::{Counters, RateLimit, StepWait, WaitRules, check_command};
+use crate::lockstep::{Counters, RateLimit, StepWait, WaitRules, check_command, split_commands};
 use crate::markers::{self, RobotMark};
 use crate::protocol::{Gate, ParsedRoster, WindowGate, parse_eval_request, window_end};
 use crate::{Demo, Settings};
@@ -34,6 +37,28 @@ use crate::{Demo, Settings};
 const POSES_EVERY: u64 = 50;
 /// How long the idle serving loop sleeps between looks at its topics.
 const IDLE: Duration = Duration::from_millis(2);
+/// The longest a control step blocks waiting for commands before it
+/// looks at every command reader anyway, the stop flag and the timeouts.
+const WAIT_SLICE: Duration = Duration::from_millis(2);
+/// How often a window re-checks which per-slot topics have subscribers
+/// (messages on a topic nobody reads are not sent at all).
+const OBSERVERS_EVERY: Duration = Duration::from_millis(100);
+/// The poll token of `/lockstep/commands`; slot k's `joint_commands` is
+/// token k + 1.
+const BATCH_TOKEN: Token = Token(0);
+
+/// Whether `probe` (a ros2-client match future run once) or, once that
+/// has matched, `count` says that the endpoint has a matched peer.
+fn matched_now(known: &Cell<bool>, count: &dyn Fn() -> usize, probe: &dyn Fn() -> bool) -> bool {
+    if known.get() {
+        count() > 0
+    } else if probe() {
+        known.set(true);
+        true
+    } else {
+        false
+    }
+}
 
 /// The endpoints of one arena slot.
 struct Slot {
@@ -50,14 +75,7 @@ impl Slot {
     /// Whether each of the slot's endpoints has a matched peer now.
     fn matched(&self, node: &Node) -> [bool; 3] {
         let check = |i: usize, count: &dyn Fn() -> usize, probe: &dyn Fn() -> bool| {
-            if self.known[i].get() {
-                count() > 0
-            } else if probe() {
-                self.known[i].set(true);
-                true
-            } else {
-                false
-            }
+            matched_now(&self.known[i], count, probe)
         };
         [
             check(0, &|| self.states.get_subscription_count(node), &|| {
@@ -82,23 +100,79 @@ impl Slot {
     }
 }
 
+/// The batched lockstep endpoints: every slot's states in one message,
+/// each controller process's commands in one message.
+struct Batch {
+    states: Publisher<LockstepStates>,
+    commands: Subscription<LockstepCommands>,
+    /// As [`Slot::known`], for `states` and `commands`.
+    known: [Cell<bool>; 2],
+}
+
+impl Batch {
+    /// Whether a controller process is matched on both topics.
+    fn matched(&self, node: &Node) -> bool {
+        matched_now(
+            &self.known[0],
+            &|| self.states.get_subscription_count(node),
+            &|| {
+                self.states
+                    .wait_for_subscription(node)
+                    .now_or_never()
+                    .is_some()
+            },
+        ) && matched_now(
+            &self.known[1],
+            &|| self.commands.get_publisher_count(node),
+            &|| {
+                self.commands
+                    .wait_for_publisher(node)
+                    .now_or_never()
+                    .is_some()
+            },
+        )
+    }
+}
+
 /// The node and its endpoints.
 struct Physics {
     node: Node,
     clock: Publisher<Clock>,
     poses: Publisher<PoseArray>,
     markers: Publisher<MarkerArray>,
+    batch: Batch,
     slots: Vec<Slot>,
+    /// Wakes a waiting control step when a command reader has data.
+    poll: Poll,
 }
 
 impl Physics {
     fn new(mut node: Node) -> anyhow::Result<Self> {
+        let mut commands = msgs::node::subscription(
+            &mut node,
+            &topics::lockstep_commands(),
+            &lockstep_commands_qos(),
+        )?;
+        let poll = Poll::new().context("creating the command poll")?;
+        poll.registry()
+            .register(&mut commands, BATCH_TOKEN, Interest::READABLE)
+            .context("registering /lockstep/commands")?;
         Ok(Self {
             clock: msgs::node::publisher(&mut node, &topics::clock(), &stream_qos())?,
             poses: msgs::node::publisher(&mut node, &topics::arena_poses(), &stream_qos())?,
             markers: msgs::node::publisher(&mut node, &topics::arena_markers(), &stream_qos())?,
+            batch: Batch {
+                states: msgs::node::publisher(
+                    &mut node,
+                    &topics::lockstep_states(),
+                    &control_qos(),
+                )?,
+                commands,
+                known: Default::default(),
+            },
             node,
             slots: Vec::new(),
+            poll,
         })
     }
 
@@ -108,14 +182,16 @@ impl Physics {
         let qos = control_qos();
         while self.slots.len() < n {
             let k = self.slots.len();
+            let mut commands =
+                msgs::node::subscription(&mut self.node, &topics::joint_commands(k), &qos)?;
+            self.poll
+                .registry()
+                .register(&mut commands, Token(k + 1), Interest::READABLE)
+                .with_context(|| format!("registering /robot_{k}/joint_commands"))?;
             let slot = Slot {
                 states: msgs::node::publisher(&mut self.node, &topics::joint_states(k), &qos)?,
                 direction: msgs::node::publisher(&mut self.node, &topics::direction(k), &qos)?,
-                commands: msgs::node::subscription(
-                    &mut self.node,
-                    &topics::joint_commands(k),
-                    &qos,
-                )?,
+                commands,
                 known: Default::default(),
             };
             self.slots.push(slot);
@@ -148,14 +224,16 @@ impl Physics {
             clock,
             poses,
             markers: marker_pub,
+            batch,
             slots,
+            poll,
         } = self;
         let view = markers::View {
             world: [config.world.width, config.world.height],
             zone_radius: config.zones.radius,
             zones: spec.zones,
         };
-        let mut control = DdsControl::new(node, slots, lockstep, stop);
+        let mut control = DdsControl::new(node, batch, slots, poll, lockstep, stop);
         let mut pub_errors = RateLimit::new(Duration::from_secs(1));
         let started = Instant::now();
         let mut observe = |step: u64, arena: &Arena| {
@@ -249,11 +327,20 @@ struct Timing {
 }
 
 /// The lockstep [`ControlPort`] over DDS: per control step it publishes
-/// every slot's direction and joint state, then collects one command per
-/// slot.
+/// every slot's direction and joint state in one `/lockstep/states` (and
+/// on each slot's `direction` and `joint_states` topics, to whoever
+/// subscribes), then collects one command per slot, from
+/// `/lockstep/commands` or from the slot's `joint_commands`.
 struct DdsControl<'a> {
     node: &'a Node,
+    batch: &'a Batch,
     slots: &'a [Slot],
+    poll: &'a mut Poll,
+    events: Events,
+    /// Per poll token (`/lockstep/commands`, then slot k at k + 1): the
+    /// reader may hold data. Set by its poll event, cleared only when a
+    /// take finds the reader empty.
+    ready: Vec<bool>,
     lockstep: Lockstep,
     stop: &'a AtomicBool,
     /// Slots of the current window.
@@ -264,6 +351,14 @@ struct DdsControl<'a> {
     /// its comes again (a restarted controller rejoins), so a dead
     /// controller costs one timeout, not one per step.
     commanded: Vec<bool>,
+    /// Per slot: answered on `/lockstep/commands` in this window. A
+    /// well-formed command on its `joint_commands` is then the copy its
+    /// controller publishes for observers, not an answer.
+    batched: Vec<bool>,
+    /// Per slot: `joint_states` and `direction` have a subscriber (only
+    /// then are they published), and when that was last looked at.
+    observed: Vec<[bool; 2]>,
+    observed_at: Option<Instant>,
     timing: Timing,
     counters: Counters,
     names: Vec<String>,
@@ -272,14 +367,28 @@ struct DdsControl<'a> {
 }
 
 impl<'a> DdsControl<'a> {
-    fn new(node: &'a Node, slots: &'a [Slot], lockstep: Lockstep, stop: &'a AtomicBool) -> Self {
+    fn new(
+        node: &'a Node,
+        batch: &'a Batch,
+        slots: &'a [Slot],
+        poll: &'a mut Poll,
+        lockstep: Lockstep,
+        stop: &'a AtomicBool,
+    ) -> Self {
         Self {
             node,
+            batch,
             slots,
+            poll,
+            events: Events::with_capacity(256),
+            ready: vec![true; slots.len() + 1],
             lockstep,
             stop,
             n: 0,
             commanded: Vec::new(),
+            batched: Vec::new(),
+            observed: Vec::new(),
+            observed_at: None,
             timing: Timing::default(),
             counters: Counters::default(),
             names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
@@ -300,13 +409,133 @@ impl<'a> DdsControl<'a> {
         self.slots[k].matched(self.node)
     }
 
+    /// Mark the readers that got data since the last look, waiting up to
+    /// `timeout` for one; whether any did.
+    fn collect(&mut self, timeout: Duration) -> bool {
+        if let Err(e) = self.poll.poll(&mut self.events, Some(timeout)) {
+            // Interrupted: look at every reader.
+            debug!(error = %e, "command poll");
+            self.ready.fill(true);
+            return true;
+        }
+        let mut any = false;
+        for event in &self.events {
+            if let Some(r) = self.ready.get_mut(event.token().0) {
+                *r = true;
+                any = true;
+            }
+        }
+        any
+    }
+
+    /// The next command queued on slot `k`'s `joint_commands`, if its
+    /// reader may hold one.
+    fn take_slot(&mut self, k: usize) -> Option<Result<Float64MultiArray, String>> {
+        if !self.ready[k + 1] {
+            return None;
+        }
+        match self.slots[k].commands.take() {
+            Ok(Some((cmd, _))) => Some(Ok(cmd)),
+            Ok(None) => {
+                self.ready[k + 1] = false;
+                None
+            }
+            Err(e) => Some(Err(e.to_string())),
+        }
+    }
+
     /// Empty slot `k`'s command queue; returns how many commands it held.
     fn drain(&mut self, k: usize) -> u64 {
         let mut n = 0;
-        while let Ok(Some(_)) = self.slots[k].commands.take() {
+        while let Some(Ok(_)) = self.take_slot(k) {
             n += 1;
         }
         n
+    }
+
+    /// Take every `/lockstep/commands` sample queued: the targets of the
+    /// step stamped `stamp`.
+    fn take_batches(
+        &mut self,
+        stamp: Time,
+        wait: &mut StepWait,
+        targets: &mut [[f64; N_JOINTS]],
+    ) -> bool {
+        let mut got = false;
+        while self.ready[0] {
+            match self.batch.commands.take() {
+                Ok(Some((msg, _))) => {
+                    got = true;
+                    self.on_batch(&msg, stamp, wait, targets);
+                }
+                Ok(None) => self.ready[0] = false,
+                Err(e) => {
+                    self.malformed_batch(None, &e);
+                    break;
+                }
+            }
+        }
+        got
+    }
+
+    /// One process's answers: each well-formed slot command of this
+    /// step's stamp answers its slot (or brings back a held slot); a
+    /// sample of an older stamp answers an earlier step that timed out and
+    /// only marks its slots as attended again.
+    fn on_batch(
+        &mut self,
+        msg: &LockstepCommands,
+        stamp: Time,
+        wait: &mut StepWait,
+        targets: &mut [[f64; N_JOINTS]],
+    ) {
+        let fresh = msg.stamp == stamp;
+        if !fresh {
+            self.counters.stale += 1;
+        }
+        let commands = match split_commands(&msg.slots, &msg.data) {
+            Ok(c) => c,
+            Err(e) => {
+                self.malformed_batch(Some(msg.process), &e);
+                return;
+            }
+        };
+        for (k, command) in commands {
+            if k >= self.n {
+                self.counters.dropped += 1;
+                if let Some(held_back) = self.malformed_log.allow(Instant::now()) {
+                    warn!(
+                        slot = k,
+                        process = msg.process,
+                        held_back,
+                        "command for a slot outside the roster dropped"
+                    );
+                }
+                continue;
+            }
+            match command {
+                Ok(t) => {
+                    self.batched[k] = true;
+                    if fresh && (wait.answer(k) || !self.commanded[k]) {
+                        targets[k] = t;
+                    }
+                    self.commanded[k] = true;
+                }
+                Err(e) => self.malformed(k, &e),
+            }
+        }
+    }
+
+    fn malformed_batch(&mut self, process: Option<u32>, why: &dyn std::fmt::Display) {
+        self.counters.dropped += 1;
+        if let Some(held_back) = self.malformed_log.allow(Instant::now()) {
+            warn!(
+                ?process,
+                held_back,
+                dropped = self.counters.dropped,
+                "/lockstep/commands sample dropped: {why}"
+            );
+        }
     }
 
     fn malformed(&mut self, k: usize, why: &dyn std::fmt::Display) {
@@ -318,6 +547,23 @@ impl<'a> DdsControl<'a> {
                 dropped = self.counters.dropped,
                 "command dropped: {why}"
             );
+        }
+    }
+
+    /// Look again (at most every [`OBSERVERS_EVERY`]) which slots'
+    /// `joint_states` and `direction` have subscribers.
+    fn refresh_observed(&mut self) {
+        let now = Instant::now();
+        if self
+            .observed_at
+            .is_some_and(|t| now.saturating_duration_since(t) < OBSERVERS_EVERY)
+        {
+            return;
+        }
+        self.observed_at = Some(now);
+        for k in 0..self.n {
+            let [states, direction, _] = self.matched(k);
+            self.observed[k] = [states, direction];
         }
     }
 }
@@ -333,23 +579,34 @@ impl ControlPort for DdsControl<'_> {
             )));
         }
         // Commands left from an earlier window belong to no step of this one.
-        let leftovers: u64 = (0..self.slots.len()).map(|k| self.drain(k)).sum();
+        self.ready.fill(true);
+        let mut leftovers: u64 = (0..self.slots.len()).map(|k| self.drain(k)).sum();
+        while let Ok(Some(_)) = self.batch.commands.take() {
+            leftovers += 1;
+        }
         if leftovers > 0 {
             debug!(leftovers, "commands from before the window thrown away");
         }
         self.commanded = vec![!self.lockstep.only_attended; self.n];
+        self.batched = vec![false; self.n];
+        self.observed = vec![[false; 2]; self.n];
+        self.observed_at = None;
         if self.lockstep.only_attended {
             return Ok(());
         }
         let t0 = Instant::now();
         loop {
             self.stopped()?;
+            // A slot is served by a controller process on the batched
+            // topics or by a peer on its own topics.
+            let batch = self.batch.matched(self.node);
             let unmatched: Vec<usize> = (0..self.n)
-                .filter(|&k| self.matched(k) != [true; 3])
+                .filter(|&k| !batch && self.matched(k) != [true; 3])
                 .collect();
             if unmatched.is_empty() {
                 debug!(
                     slots = self.n,
+                    batch,
                     ms = t0.elapsed().as_millis() as u64,
                     "every slot matched"
                 );
@@ -363,6 +620,7 @@ impl ControlPort for DdsControl<'_> {
                         state_subscriber = state,
                         direction_subscriber = direction,
                         command_publisher = command,
+                        lockstep_topics = batch,
                         "slot endpoints did not match; its commands will time out"
                     );
                 }
@@ -382,6 +640,7 @@ impl ControlPort for DdsControl<'_> {
     ) -> Result<(), EngineError> {
         self.stopped()?;
         let n = self.n;
+        self.collect(Duration::ZERO);
         // Commands for slots outside the roster are dropped and counted.
         for k in n..self.slots.len() {
             let extra = self.drain(k);
@@ -398,41 +657,62 @@ impl ControlPort for DdsControl<'_> {
         if self.lockstep.drop_stale {
             // Only attended slots: a command queued for a held slot is its
             // controller coming back, taken below as the slot's rejoin.
+            // (On `/lockstep/commands` the stamp tells stale answers apart.)
             for k in 0..n {
                 if self.commanded[k] {
-                    self.counters.stale += self.drain(k);
+                    let drained = self.drain(k);
+                    if !self.batched[k] {
+                        self.counters.stale += drained;
+                    }
                 }
             }
         }
         let publish_start = Instant::now();
         let stamp = Time::from_nanos(step * TIMESTEP_NS);
+        let states = LockstepStates {
+            stamp,
+            joints: N_JOINTS as u32,
+            position: joints[..n].iter().flatten().copied().collect(),
+            direction_x: directions[..n].iter().map(|d| d[0]).collect(),
+            direction_y: directions[..n].iter().map(|d| d[1]).collect(),
+        };
+        self.batch
+            .states
+            .publish(states)
+            .map_err(|e| EngineError::Port(format!("publishing /lockstep/states: {e}")))?;
+        self.refresh_observed();
         for k in 0..n {
+            let [state_seen, direction_seen] = self.observed[k];
             let header = Header {
                 stamp,
                 frame_id: String::new(),
             };
-            let dir = Vector3Stamped {
-                header: header.clone(),
-                vector: Vector3 {
-                    x: directions[k][0],
-                    y: directions[k][1],
-                    z: 0.0,
-                },
-            };
-            let state = JointState {
-                header,
-                name: self.names.clone(),
-                position: joints[k].to_vec(),
-                velocity: Vec::new(),
-                effort: Vec::new(),
-            };
             let slot = &self.slots[k];
-            slot.direction
-                .publish(dir)
-                .map_err(|e| EngineError::Port(format!("publishing /robot_{k}/direction: {e}")))?;
-            slot.states.publish(state).map_err(|e| {
-                EngineError::Port(format!("publishing /robot_{k}/joint_states: {e}"))
-            })?;
+            if direction_seen {
+                let dir = Vector3Stamped {
+                    header: header.clone(),
+                    vector: Vector3 {
+                        x: directions[k][0],
+                        y: directions[k][1],
+                        z: 0.0,
+                    },
+                };
+                slot.direction.publish(dir).map_err(|e| {
+                    EngineError::Port(format!("publishing /robot_{k}/direction: {e}"))
+                })?;
+            }
+            if state_seen {
+                let state = JointState {
+                    header,
+                    name: self.names.clone(),
+                    position: joints[k].to_vec(),
+                    velocity: Vec::new(),
+                    effort: Vec::new(),
+                };
+                slot.states.publish(state).map_err(|e| {
+                    EngineError::Port(format!("publishing /robot_{k}/joint_states: {e}"))
+                })?;
+            }
         }
         let wait_start = Instant::now();
         self.timing.publish += wait_start - publish_start;
@@ -442,8 +722,9 @@ impl ControlPort for DdsControl<'_> {
             if expect[k] {
                 continue;
             }
-            while let Ok(Some((cmd, _))) = self.slots[k].commands.take() {
+            while let Some(Ok(cmd)) = self.take_slot(k) {
                 match check_command(&cmd.data) {
+                    Ok(_) if self.batched[k] => {}
                     Ok(t) => {
                         *target = t;
                         self.commanded[k] = true;
@@ -453,28 +734,26 @@ impl ControlPort for DdsControl<'_> {
             }
         }
         let mut wait = StepWait::new(expect, Instant::now());
-        let mut idle_rounds = 0u32;
         while !wait.done() {
-            let mut got = false;
+            self.take_batches(stamp, &mut wait, targets);
             for (k, target) in targets.iter_mut().enumerate().take(n) {
                 while wait.is_pending(k) {
-                    match self.slots[k].commands.take() {
-                        Ok(Some((cmd, _))) => {
-                            got = true;
-                            match check_command(&cmd.data) {
-                                Ok(t) => {
-                                    *target = t;
-                                    wait.answer(k);
-                                    self.commanded[k] = true;
-                                }
-                                Err(e) => self.malformed(k, &e),
+                    match self.take_slot(k) {
+                        Some(Ok(cmd)) => match check_command(&cmd.data) {
+                            // A copy of an answer on /lockstep/commands.
+                            Ok(_) if self.batched[k] => {}
+                            Ok(t) => {
+                                *target = t;
+                                wait.answer(k);
+                                self.commanded[k] = true;
                             }
-                        }
-                        Ok(None) => break,
-                        Err(e) => {
+                            Err(e) => self.malformed(k, &e),
+                        },
+                        Some(Err(e)) => {
                             self.malformed(k, &e);
                             break;
                         }
+                        None => break,
                     }
                 }
             }
@@ -497,17 +776,10 @@ impl ControlPort for DdsControl<'_> {
                 );
             }
             self.stopped()?;
-            // Spin briefly (answers usually take tens of microseconds),
-            // then sleep so controller processes on the same cores run.
-            if got {
-                idle_rounds = 0;
-            } else {
-                idle_rounds += 1;
-            }
-            if idle_rounds < 50 {
-                std::thread::yield_now();
-            } else {
-                std::thread::sleep(Duration::from_micros(20));
+            // Block until a command reader has data; after a quiet slice,
+            // look at every reader anyway.
+            if !self.collect(WAIT_SLICE) {
+                self.ready.fill(true);
             }
         }
         self.timing.wait += wait_start.elapsed();
