@@ -9,7 +9,11 @@
 //! - a malformed roster is dropped, and a window runs when its
 //!   `WindowStart` comes; its `WindowEnd` equals the in-process
 //!   `LocalWindow` outcome bit for bit, with no timeouts or drops;
-//! - a second window reuses the slots and adds one.
+//! - a second window reuses the slots and adds one;
+//! - a third window is driven over the batched `/lockstep/states` and
+//!   `/lockstep/commands` (the answers split over two "processes"), with a
+//!   malformed sample, a NaN command and a command for a slot outside the
+//!   roster dropped and counted, and ends like the in-process run.
 //!
 //! `PHYSICS_TEST_SLOTS` (default 4) and `PHYSICS_TEST_WINDOW_S` (default 2)
 //! resize it for measurements (the lockstep rate is printed);
@@ -27,8 +31,8 @@ use std::time::{Duration, Instant};
 use evolution::{EvalPurpose, Evaluate, MatingWindow, WindowRobot, WindowSpec};
 use msgs::topics::{self, control_qos, evolution_qos};
 use msgs::{
-    EvalRequest, EvalResult, Float64MultiArray, JointState, Roster, Vector3Stamped, WindowEnd,
-    WindowStart,
+    EvalRequest, EvalResult, Float64MultiArray, JointState, LockstepCommands, LockstepStates,
+    Roster, Vector3Stamped, WindowEnd, WindowStart,
 };
 use neat::{Genome, InnovationTracker, VariationConfig};
 use rand::SeedableRng;
@@ -129,6 +133,82 @@ fn drive_window(
             if end.window_seq == seq {
                 let wall = first.map_or(0.0, |f| f.elapsed().as_secs_f64());
                 return (end, answered, wall);
+            }
+            panic!("unexpected window end {end:?}");
+        }
+        if idle {
+            std::thread::yield_now();
+        }
+    }
+}
+
+/// Answer the lockstep of one window over `/lockstep/states` and
+/// `/lockstep/commands` until its `WindowEnd` comes: even slots as
+/// "process" 0, odd slots as "process" 1. At the first step, three bad
+/// samples go first: slots and values that disagree, a NaN command for
+/// slot 0, and a command for slot `n` (outside the roster).
+fn drive_batch_window(
+    states: &Subscription<LockstepStates>,
+    commands: &Publisher<LockstepCommands>,
+    genomes: &[Genome],
+    substrate: &controller::Substrate,
+    ends: &Subscription<WindowEnd>,
+    seq: u64,
+    deadline: Instant,
+) -> (WindowEnd, u64) {
+    let mut controllers: Vec<_> = genomes.iter().map(|g| substrate.decode(g)).collect();
+    let n = genomes.len();
+    let mut answered = 0u64;
+    let mut out = [0.0; 8];
+    loop {
+        assert!(
+            Instant::now() < deadline,
+            "window {seq} did not end in time"
+        );
+        let mut idle = true;
+        while let Ok(Some((msg, _))) = states.take() {
+            idle = false;
+            assert_eq!(msg.slots(), Ok(n), "one entry per slot");
+            if answered == 0 {
+                let bad = |slots: Vec<u32>, data: Vec<f64>| LockstepCommands {
+                    stamp: msg.stamp,
+                    process: 7,
+                    slots,
+                    data,
+                };
+                for b in [
+                    bad(vec![0, 1], vec![0.0; 8]),
+                    bad(vec![0], vec![f64::NAN; 8]),
+                    bad(vec![n as u32], vec![0.0; 8]),
+                ] {
+                    commands.publish(b).expect("publish a bad sample");
+                }
+            }
+            for process in 0..2u32 {
+                let mut answer = LockstepCommands {
+                    stamp: msg.stamp,
+                    process,
+                    ..LockstepCommands::default()
+                };
+                for k in (process as usize..n).step_by(2) {
+                    controllers[k]
+                        .step(
+                            msg.position_of(k),
+                            msg.stamp.seconds(),
+                            [msg.direction_x[k], msg.direction_y[k]],
+                            &mut out,
+                        )
+                        .expect("controller step");
+                    answer.slots.push(k as u32);
+                    answer.data.extend_from_slice(&out);
+                    answered += 1;
+                }
+                commands.publish(answer).expect("publish commands");
+            }
+        }
+        if let Ok(Some((end, _))) = ends.take() {
+            if end.window_seq == seq {
+                return (end, answered);
             }
             panic!("unexpected window end {end:?}");
         }
@@ -247,25 +327,65 @@ fn serves_evaluations_and_windows_like_the_in_process_run() {
 
     let substrate = config.substrate.validate().expect("substrate");
     let mut local_window = runner::LocalWindow::new(&config).expect("local window");
-    for (seq, n) in [(1u64, slots), (2, slots + 1)] {
+    let mut batch: Option<(Subscription<LockstepStates>, Publisher<LockstepCommands>)> = None;
+    for (seq, n) in [(1u64, slots), (2, slots + 1), (3, slots)] {
+        if seq == 3 {
+            // The batched topics, once they have matched the node's.
+            let states: Subscription<LockstepStates> =
+                msgs::node::subscription(&mut node, &topics::lockstep_states(), &control_qos())
+                    .expect("states sub");
+            let commands: Publisher<LockstepCommands> = msgs::node::publisher(
+                &mut node,
+                &topics::lockstep_commands(),
+                &topics::lockstep_commands_qos(),
+            )
+            .expect("commands pub");
+            while states.get_publisher_count(&node) == 0
+                || commands.get_subscription_count(&node) == 0
+            {
+                assert!(Instant::now() < deadline, "batched topics did not match");
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            batch = Some((states, commands));
+        }
         let msg = roster(seq, &genomes[..n], &config);
         rosters.publish(msg.clone()).expect("roster");
         std::thread::sleep(Duration::from_millis(100));
         starts
             .publish(WindowStart { window_seq: seq })
             .expect("start");
-        let (end, answered, wall) =
-            drive_window(&peers, &genomes[..n], &substrate, &ends, seq, deadline);
-        let steps = (window_s / arena::TIMESTEP).round();
-        eprintln!(
-            "window {seq}: {n} slots, {answered} commands, {:.0} lockstep steps/s ({:.0} robot-steps/s), timeouts {}, dropped {}",
-            steps / wall,
-            steps * n as f64 / wall,
-            end.timeouts,
-            end.dropped
-        );
-        assert!(end.error.is_empty(), "{}", end.error);
-        assert_eq!((end.timeouts, end.dropped), (0, 0));
+        let end = if let Some((states, commands)) = &batch {
+            let (end, answered) = drive_batch_window(
+                states,
+                commands,
+                &genomes[..n],
+                &substrate,
+                &ends,
+                seq,
+                deadline,
+            );
+            eprintln!(
+                "window {seq} (batched): {n} slots, {answered} commands, timeouts {}, dropped {}",
+                end.timeouts, end.dropped
+            );
+            assert!(end.error.is_empty(), "{}", end.error);
+            assert_eq!((end.timeouts, end.dropped), (0, 3));
+            end
+        } else {
+            let (end, answered, wall) =
+                drive_window(&peers, &genomes[..n], &substrate, &ends, seq, deadline);
+            let steps = (window_s / arena::TIMESTEP).round();
+            eprintln!(
+                "window {seq}: {n} slots, {answered} commands, {:.0} lockstep steps/s ({:.0} robot-steps/s), timeouts {}, dropped {}",
+                steps / wall,
+                steps * n as f64 / wall,
+                end.timeouts,
+                end.dropped
+            );
+            assert!(end.error.is_empty(), "{}", end.error);
+            assert_eq!((end.timeouts, end.dropped), (0, 0));
+            end
+        };
         assert_eq!(end.generation, seq as u32);
 
         let zones = [[5.0, 5.0]];
