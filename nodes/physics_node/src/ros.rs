@@ -40,6 +40,10 @@ const IDLE: Duration = Duration::from_millis(2);
 /// The longest a control step blocks waiting for commands before it
 /// looks at every command reader anyway, the stop flag and the timeouts.
 const WAIT_SLICE: Duration = Duration::from_millis(2);
+/// How long a control step polls for commands without blocking: an
+/// answer usually takes a few hundred microseconds, and waking from a
+/// blocked poll adds tens of microseconds to each step.
+const SPIN: Duration = Duration::from_micros(600);
 /// How often a window re-checks which per-slot topics have subscribers
 /// (messages on a topic nobody reads are not sent at all).
 const OBSERVERS_EVERY: Duration = Duration::from_millis(100);
@@ -200,9 +204,10 @@ impl Physics {
         Ok(())
     }
 
-    /// Run one window: endpoints for its slots, the lockstep control, and
-    /// `/clock`, `/arena/poses` and `/arena/markers` after the physics
-    /// steps.
+    /// Run one window: endpoints for its slots, the lockstep control
+    /// (which also publishes `/clock` at each control step, once the
+    /// step's commands are in), and `/arena/poses`, `/arena/markers` and
+    /// the window's last `/clock` after the physics steps.
     fn run_window(
         &mut self,
         runner: &mut WindowRunner,
@@ -212,7 +217,7 @@ impl Physics {
         realtime: bool,
         stop: &AtomicBool,
     ) -> (Result<WindowOutcome, EngineError>, Counters) {
-        let decimation = u64::from(config.window.decimation.max(1));
+        let last_step = (config.window.duration_s / TIMESTEP).round() as u64;
         if let Err(e) = self.ensure_slots(spec.robots.len()) {
             return (
                 Err(EngineError::Port(format!("{e:#}"))),
@@ -233,12 +238,12 @@ impl Physics {
             zone_radius: config.zones.radius,
             zones: spec.zones,
         };
-        let mut control = DdsControl::new(node, batch, slots, poll, lockstep, stop);
+        let mut control = DdsControl::new(node, clock, batch, slots, poll, lockstep, stop);
         let mut pub_errors = RateLimit::new(Duration::from_secs(1));
         let started = Instant::now();
         let mut observe = |step: u64, arena: &Arena| {
             let stamp = Time::from_nanos(step * TIMESTEP_NS);
-            if step.is_multiple_of(decimation)
+            if step == last_step
                 && let Err(e) = clock.publish(Clock { clock: stamp })
                 && pub_errors.allow(Instant::now()).is_some()
             {
@@ -292,6 +297,7 @@ impl Physics {
         debug!(
             control_steps = t.steps,
             publish_us = per_step(t.publish),
+            observers_us = per_step(t.observers),
             wait_us = per_step(t.wait),
             total_s = started.elapsed().as_secs_f64(),
             "lockstep timing per control step"
@@ -322,6 +328,8 @@ struct Timing {
     steps: u64,
     /// Publishing directions and joint states.
     publish: Duration,
+    /// Of which: looking which per-slot topics have subscribers.
+    observers: Duration,
     /// Waiting for (and taking) the commands.
     wait: Duration,
 }
@@ -333,6 +341,9 @@ struct Timing {
 /// `/lockstep/commands` or from the slot's `joint_commands`.
 struct DdsControl<'a> {
     node: &'a Node,
+    /// `/clock`, published once a control step has its commands: the
+    /// lockstep messages do not queue behind its deliveries.
+    clock: &'a Publisher<Clock>,
     batch: &'a Batch,
     slots: &'a [Slot],
     poll: &'a mut Poll,
@@ -364,11 +375,13 @@ struct DdsControl<'a> {
     names: Vec<String>,
     malformed_log: RateLimit,
     timeout_log: RateLimit,
+    clock_log: RateLimit,
 }
 
 impl<'a> DdsControl<'a> {
     fn new(
         node: &'a Node,
+        clock: &'a Publisher<Clock>,
         batch: &'a Batch,
         slots: &'a [Slot],
         poll: &'a mut Poll,
@@ -377,6 +390,7 @@ impl<'a> DdsControl<'a> {
     ) -> Self {
         Self {
             node,
+            clock,
             batch,
             slots,
             poll,
@@ -394,6 +408,7 @@ impl<'a> DdsControl<'a> {
             names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
             malformed_log: RateLimit::new(Duration::from_secs(1)),
             timeout_log: RateLimit::new(Duration::from_secs(1)),
+            clock_log: RateLimit::new(Duration::from_secs(1)),
         }
     }
 
@@ -565,6 +580,7 @@ impl<'a> DdsControl<'a> {
             let [states, direction, _] = self.matched(k);
             self.observed[k] = [states, direction];
         }
+        self.timing.observers += now.elapsed();
     }
 }
 
@@ -776,14 +792,23 @@ impl ControlPort for DdsControl<'_> {
                 );
             }
             self.stopped()?;
-            // Block until a command reader has data; after a quiet slice,
-            // look at every reader anyway.
-            if !self.collect(WAIT_SLICE) {
+            // Spin briefly (an answer takes a few hundred microseconds),
+            // then block until a command reader has data; after a quiet
+            // slice, look at every reader anyway.
+            if wait_start.elapsed() < SPIN {
+                std::thread::yield_now();
+                self.collect(Duration::ZERO);
+            } else if !self.collect(WAIT_SLICE) {
                 self.ready.fill(true);
             }
         }
         self.timing.wait += wait_start.elapsed();
         self.timing.steps += 1;
+        if let Err(e) = self.clock.publish(Clock { clock: stamp })
+            && self.clock_log.allow(Instant::now()).is_some()
+        {
+            warn!(error = %e, "publishing /clock");
+        }
         Ok(())
     }
 }
