@@ -175,15 +175,16 @@ fn a_recorded_run_reads_back_draws_its_pictures_and_replays() {
 
     // Both independent readers open and decode everything.
     let report = check(&bag);
-    let clock = count(&report, "/clock");
-    // 3 windows of 1 s at a control step of 2 x 2 ms.
-    assert_eq!(clock, 750, "{report}");
+    // 3 windows of 1 s at a control step of 2 x 2 ms: 250 control steps
+    // each, and /clock once per control step plus the window's end time.
+    let steps = 750;
+    assert_eq!(count(&report, "/clock"), steps + 3, "{}", report["topics"]);
     for k in 0..6 {
         for kind in ["joint_states", "joint_commands"] {
             assert_eq!(
                 count(&report, &format!("/robot_{k}/{kind}")),
-                clock,
-                "/robot_{k}/{kind}"
+                steps,
+                "/robot_{k}/{kind}: every control step is in the bag"
             );
         }
     }
@@ -314,10 +315,9 @@ fn zstd_chunks_and_chosen_robots() {
             "/robot_4/joint_states"
         ]
     );
-    assert_eq!(
-        count(&report, "/robot_4/joint_states"),
-        count(&report, "/clock")
-    );
+    for t in ["/robot_4/joint_states", "/robot_0/joint_commands"] {
+        assert_eq!(count(&report, t), 750, "{t}: every control step");
+    }
 }
 
 #[test]

@@ -70,10 +70,27 @@ pub fn robot_topic(k: usize, kind: &str) -> Option<Entry> {
     })
 }
 
+/// The batched lockstep topics (`/lockstep/states`, `/lockstep/commands`):
+/// the same numbers as the per-robot topics, for the nodes themselves; not
+/// recorded unless asked for.
+pub fn lockstep_topics() -> Vec<Entry> {
+    vec![
+        Entry {
+            spec: topics::lockstep_states(),
+            qos: topics::control_qos(),
+        },
+        Entry {
+            spec: topics::lockstep_commands(),
+            qos: topics::lockstep_commands_qos(),
+        },
+    ]
+}
+
 /// The topic called `name` (e.g. `/robot_3/joint_states`, `/clock`).
 pub fn lookup(name: &str) -> Option<Entry> {
     if let Some(e) = global_topics()
         .into_iter()
+        .chain(lockstep_topics())
         .find(|e| e.spec.ros_name() == name)
     {
         return Some(e);
@@ -90,7 +107,11 @@ pub fn lookup(name: &str) -> Option<Entry> {
 
 /// What [`lookup`] knows, for error messages.
 pub fn known_names() -> String {
-    let mut names: Vec<String> = global_topics().iter().map(|e| e.spec.ros_name()).collect();
+    let mut names: Vec<String> = global_topics()
+        .iter()
+        .chain(&lockstep_topics())
+        .map(|e| e.spec.ros_name())
+        .collect();
     names.extend(ROBOT_TOPICS.iter().map(|k| format!("/robot_<k>/{k}")));
     names.join(", ")
 }
@@ -121,7 +142,11 @@ mod tests {
         ] {
             assert!(lookup(bad).is_none(), "{bad}");
         }
-        for e in global_topics() {
+        assert_eq!(
+            lookup("/lockstep/commands").expect("lockstep").qos,
+            topics::lockstep_commands_qos()
+        );
+        for e in global_topics().into_iter().chain(lockstep_topics()) {
             assert!(
                 crate::definitions::schema(&e.spec.ros_type()).is_some(),
                 "{}",

@@ -97,6 +97,14 @@ visualization_msgs/MeshFile mesh_file\nbool mesh_use_embedded_materials\n",
         include_str!("../msg/Roster.msg"),
     ),
     (
+        "spatial_ee_msgs/msg/LockstepStates",
+        include_str!("../msg/LockstepStates.msg"),
+    ),
+    (
+        "spatial_ee_msgs/msg/LockstepCommands",
+        include_str!("../msg/LockstepCommands.msg"),
+    ),
+    (
         "spatial_ee_msgs/msg/ControllersReady",
         include_str!("../msg/ControllersReady.msg"),
     ),

@@ -12,11 +12,9 @@ pub mod types;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// The default log filter of the binaries that record or replay: RustDDS's
-/// per-datagram size warnings (large ACKNACKs of a many-topic reader) are
-/// noise here.
-pub const LOG_FILTER: &str =
-    "info,rustdds=warn,rustdds::network::udp_sender=error,ros2_client=warn";
+/// The default log filter of `bag_recorder`: RustDDS at error, as in the
+/// other nodes (its warnings are per endpoint and per large datagram).
+pub const LOG_FILTER: &str = "info,rustdds=error,ros2_client=warn";
 
 /// A flag that SIGINT or SIGTERM sets (watched by a thread of its own), so
 /// the recorder finishes its bag and replay stops between messages.

@@ -5,8 +5,8 @@
 use byteorder::LittleEndian;
 use msgs::{
     Clock, ControllersReady, EvalRequest, EvalResult, Float64MultiArray, GenerationStatsMsg,
-    GenomeMsg, JointState, MarkerArray, MatingEvent, PoseArray, Roster, Vector3Stamped, WindowEnd,
-    WindowStart,
+    GenomeMsg, JointState, LockstepCommands, LockstepStates, MarkerArray, MatingEvent, PoseArray,
+    Roster, Vector3Stamped, WindowEnd, WindowStart,
 };
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -68,6 +68,8 @@ pub fn dispatch<V: Visit>(ros_type: &str, v: V) -> Option<V::Out> {
         "geometry_msgs/msg/PoseArray" => v.visit::<PoseArray>(),
         "visualization_msgs/msg/MarkerArray" => v.visit::<MarkerArray>(),
         "spatial_ee_msgs/msg/Roster" => v.visit::<Roster>(),
+        "spatial_ee_msgs/msg/LockstepStates" => v.visit::<LockstepStates>(),
+        "spatial_ee_msgs/msg/LockstepCommands" => v.visit::<LockstepCommands>(),
         "spatial_ee_msgs/msg/ControllersReady" => v.visit::<ControllersReady>(),
         "spatial_ee_msgs/msg/WindowStart" => v.visit::<WindowStart>(),
         "spatial_ee_msgs/msg/WindowEnd" => v.visit::<WindowEnd>(),
