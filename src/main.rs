@@ -68,21 +68,8 @@ enum Command {
     },
 }
 
-/// Logging when `RUST_LOG` is unset: this program at info; RustDDS (in
-/// `bench dds`, which is the evolution manager's bus), whose info and warn
-/// lines are per endpoint, per large datagram and per full notification
-/// pipe, at error, as in the nodes.
-const DEFAULT_LOG: &str = "info,rustdds=error,ros2_client=warn";
-
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(DEFAULT_LOG)),
-        )
-        .init();
+    msgs::init_logging();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model { robots, save_xml } => model::run(robots, save_xml.as_deref()),

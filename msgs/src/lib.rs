@@ -12,6 +12,7 @@ pub mod catalog;
 mod context;
 pub mod definitions;
 mod ecosystem;
+mod logging;
 pub mod node;
 mod rate_limit;
 mod standard;
@@ -20,6 +21,7 @@ mod type_hash;
 
 pub use context::{ContextError, DdsSettings, make_context};
 pub use ecosystem::*;
+pub use logging::{DEFAULT_FILTER, init_logging};
 pub use rate_limit::RateLimit;
 pub use standard::*;
 pub use type_hash::type_hash;

@@ -12,10 +12,6 @@ pub mod types;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// The default log filter of `bag_recorder`: RustDDS at error, as in the
-/// other nodes (its warnings are per endpoint and per large datagram).
-pub const LOG_FILTER: &str = "info,rustdds=error,ros2_client=warn";
-
 /// A flag that SIGINT or SIGTERM sets (watched by a thread of its own), so
 /// the recorder finishes its bag and replay stops between messages.
 pub fn stop_on_signal() -> anyhow::Result<Arc<AtomicBool>> {

@@ -48,19 +48,8 @@ struct Args {
     check: bool,
 }
 
-/// Logging when `RUST_LOG` is unset: this node at info; RustDDS, whose
-/// info and warn lines are per endpoint and per large datagram, at error.
-const DEFAULT_LOG: &str = "info,rustdds=error,ros2_client=warn";
-
 fn main() -> std::process::ExitCode {
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(DEFAULT_LOG)),
-        )
-        .init();
+    msgs::init_logging();
     match run(Args::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
