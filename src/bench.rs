@@ -60,6 +60,29 @@ pub enum Bench {
     Record(crate::bench_record::RecordArgs),
 }
 
+/// The folder of the node binaries a DDS bench starts: `dir`, or the one
+/// this binary is in; each of `needed` must be there.
+pub(crate) fn node_bins(
+    dir: Option<&std::path::Path>,
+    needed: &[&str],
+) -> anyhow::Result<std::path::PathBuf> {
+    let bins = match dir {
+        Some(d) => d.to_path_buf(),
+        None => std::env::current_exe()?
+            .parent()
+            .ok_or_else(|| anyhow::anyhow!("the folder of this binary"))?
+            .to_path_buf(),
+    };
+    for b in needed {
+        anyhow::ensure!(
+            bins.join(b).exists(),
+            "{} missing: cargo build --release --workspace --bins",
+            bins.join(b).display()
+        );
+    }
+    Ok(bins)
+}
+
 pub fn run(which: &Bench) -> anyhow::Result<()> {
     match *which {
         Bench::Generation(ref args) => crate::bench_generation::run(args),

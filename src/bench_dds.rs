@@ -94,20 +94,10 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
         "--robots must be in [1, 150]"
     );
     anyhow::ensure!(args.window_s > 0.0, "--window-s must be positive");
-    let bins = match &args.bin_dir {
-        Some(d) => d.clone(),
-        None => std::env::current_exe()?
-            .parent()
-            .context("binary folder")?
-            .to_path_buf(),
-    };
-    for b in ["physics_node", "controller_node"] {
-        anyhow::ensure!(
-            bins.join(b).exists(),
-            "{} missing: cargo build --release --workspace --bins",
-            bins.join(b).display()
-        );
-    }
+    let bins = crate::bench::node_bins(
+        args.bin_dir.as_deref(),
+        &["physics_node", "controller_node"],
+    )?;
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut tracker = InnovationTracker::new();
     let variation = neat::VariationConfig::default();

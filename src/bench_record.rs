@@ -239,18 +239,7 @@ pub fn run(args: &RecordArgs) -> anyhow::Result<()> {
         args.seconds.is_finite() && args.seconds > 0.0,
         "--seconds must be positive"
     );
-    let bins = match &args.bin_dir {
-        Some(d) => d.clone(),
-        None => std::env::current_exe()?
-            .parent()
-            .context("binary folder")?
-            .to_path_buf(),
-    };
-    anyhow::ensure!(
-        bins.join("bag_recorder").exists(),
-        "{} missing: cargo build --release --workspace --bins",
-        bins.join("bag_recorder").display()
-    );
+    let bins = crate::bench::node_bins(args.bin_dir.as_deref(), &["bag_recorder"])?;
     let base = args
         .domain_base
         .unwrap_or(200 + (std::process::id() % 5) as u16 * 6);

@@ -13,34 +13,22 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+mod support;
+
+use support::{Kill, root};
 
 fn bins() -> PathBuf {
-    let dir = std::env::var_os("SPATIAL_EE_BIN_DIR")
-        .map_or_else(|| root().join("target/release"), PathBuf::from);
-    for b in [
+    support::bin_dir(&[
         "spatial-ee",
         "physics_node",
         "controller_node",
         "evolution_manager",
         "bag_recorder",
-    ] {
-        assert!(
-            dir.join(b).exists(),
-            "{} missing: build with `cargo build --release --bins` (launch_scripts/test.sh does)",
-            dir.join(b).display()
-        );
-    }
-    dir
+    ])
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("spatial-ee-bags-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("tmp dir");
-    dir
+    support::tmp("bags", name)
 }
 
 /// A DDS domain of its own per test (tests of one binary run in parallel):
@@ -55,17 +43,6 @@ const SHORT: &str = "name: bags\nseed: 21\ngenerations: 3\npopulation: {initial:
     evaluation: {duration_s: 0.4}\nwindow: {duration_s: 1.0, bias: nearest_zone, decimation: 2}\n\
     zones: {count: 2}\npairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
     energy: {enabled: true}\ndeath: {method: fitness}\n";
-
-struct Kill(Vec<Child>);
-
-impl Drop for Kill {
-    fn drop(&mut self) {
-        for c in &mut self.0 {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
 
 fn ok(out: &Output, what: &str) {
     assert!(

@@ -7,33 +7,21 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+mod support;
+
+use support::root;
 
 fn bin_dir() -> PathBuf {
-    let dir = std::env::var_os("SPATIAL_EE_BIN_DIR")
-        .map_or_else(|| root().join("target/release"), PathBuf::from);
-    for b in [
+    support::bin_dir(&[
         "spatial-ee",
         "physics_node",
         "controller_node",
         "evolution_manager",
-    ] {
-        assert!(
-            dir.join(b).exists(),
-            "{} missing: build with `cargo build --release --bins` (launch_scripts/test.sh does)",
-            dir.join(b).display()
-        );
-    }
-    dir
+    ])
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("spatial-ee-eco-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("tmp dir");
-    dir
+    support::tmp("eco", name)
 }
 
 /// A short experiment with zones, a bias and energy, so that every part of

@@ -4,24 +4,12 @@
 //! restarted process rejoins. Real processes over DDS, inside the
 //! loopback-only namespace of launch_scripts/test.sh, bounded in time.
 
-use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+mod support;
 
-struct Kill(Vec<Child>);
-
-impl Drop for Kill {
-    fn drop(&mut self) {
-        for c in &mut self.0 {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
+use support::Kill;
 
 fn rows(dir: &std::path::Path) -> usize {
     std::fs::read_to_string(dir.join("generations.csv"))
@@ -30,17 +18,8 @@ fn rows(dir: &std::path::Path) -> usize {
 
 #[test]
 fn a_killed_controller_is_survived_and_a_restarted_one_rejoins() {
-    let bins = std::env::var_os("SPATIAL_EE_BIN_DIR")
-        .map_or_else(|| root().join("target/release"), PathBuf::from);
-    for b in ["physics_node", "controller_node", "evolution_manager"] {
-        assert!(
-            bins.join(b).exists(),
-            "{b} missing: run launch_scripts/test.sh"
-        );
-    }
-    let dir = std::env::temp_dir().join(format!("spatial-ee-faults-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("tmp");
+    let bins = support::bin_dir(&["physics_node", "controller_node", "evolution_manager"]);
+    let dir = support::tmp("faults", "run");
     let cfg = dir.join("faults.yaml");
     std::fs::write(
         &cfg,
