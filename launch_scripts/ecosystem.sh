@@ -95,7 +95,7 @@ trap 'exit 143' TERM
 recorder=""
 if [ -n "$record" ]; then
   # Checked before any node starts, so a bad value costs no run.
-  "$bin/bag_recorder" --out "$record" --robots "$record_robots" --compression "$record_compression" --check
+  "$bin/bag_recorder" --out "$record" --robots "$record_robots" --compression "$record_compression" --check || exit 2
   "$bin/bag_recorder" --out "$record" --robots "$record_robots" --compression "$record_compression" >"$logs/bag_recorder.log" 2>&1 &
   recorder=$!
   pids+=("$recorder")

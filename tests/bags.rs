@@ -455,6 +455,24 @@ fn bad_input_is_named_and_refused() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    let fresh = dir.join("fresh-bag");
+    let out = ecosystem(
+        &cfg,
+        &dir.join("run2"),
+        &d,
+        &[
+            "--record",
+            fresh.to_str().expect("utf-8"),
+            "--record-robots",
+            "1,x",
+        ],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.code() == Some(2) && err.contains("all, none"),
+        "{err}"
+    );
+    assert!(!dir.join("run2/generations.csv").exists(), "no run started");
 }
 
 #[test]
