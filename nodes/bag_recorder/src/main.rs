@@ -20,7 +20,7 @@ enum CompressionArg {
 
 /// Record the ecosystem's topics into a rosbag2 bag (MCAP).
 #[derive(Debug, Parser)]
-#[command(name = "bag_recorder", version, about)]
+#[command(name = "bag_recorder", version)]
 struct Args {
     /// The bag folder to create (must not exist, or be empty).
     #[arg(long, short)]
