@@ -156,37 +156,44 @@ pub fn definition(ros_type: &str) -> Option<&'static str> {
         .map(|(_, d)| *d)
 }
 
+/// The fields of a `.msg` text as (type as written, name): comments,
+/// blank lines and constants (`int32 X=1`) left out.
+pub(crate) fn field_lines(text: &str) -> impl Iterator<Item = (&str, &str)> {
+    text.lines().filter_map(|l| {
+        let l = l.split('#').next().unwrap_or_default().trim();
+        let mut parts = l.split_whitespace();
+        let ty = parts.next()?;
+        let name = parts.next()?;
+        if name.contains('=') || parts.next().is_some_and(|p| p.starts_with('=')) {
+            return None;
+        }
+        Some((ty, name))
+    })
+}
+
+/// `pkg/msg/Type` of a message type written `Type` or `pkg/Type` (no array
+/// suffix) in a `.msg` file of package `pkg`.
+pub(crate) fn qualify(pkg: &str, base: &str) -> String {
+    match base.split_once('/') {
+        Some((p, t)) => format!("{p}/msg/{t}"),
+        None => format!("{pkg}/msg/{base}"),
+    }
+}
+
 /// `pkg/msg/Type` of a field type as written in a `.msg` file of package
 /// `pkg` (`Type`, `pkg/Type`, with any array suffix), or None for a
 /// primitive.
 fn field_type(pkg: &str, token: &str) -> Option<String> {
     let base = token.split('[').next().unwrap_or(token);
     let base = base.split("<=").next().unwrap_or(base);
-    if PRIMITIVES.contains(&base) {
-        return None;
-    }
-    Some(match base.split_once('/') {
-        Some((p, t)) => format!("{p}/msg/{t}"),
-        None => format!("{pkg}/msg/{base}"),
-    })
+    (!PRIMITIVES.contains(&base)).then(|| qualify(pkg, base))
 }
 
 /// The types `ros_type`'s fields use, in field order.
 fn dependencies(ros_type: &str, text: &str) -> Vec<String> {
     let pkg = ros_type.split('/').next().unwrap_or_default();
-    text.lines()
-        .map(|l| l.split('#').next().unwrap_or_default().trim())
-        .filter(|l| !l.is_empty())
-        .filter_map(|l| {
-            let mut parts = l.split_whitespace();
-            let ty = parts.next()?;
-            let name = parts.next()?;
-            // Constants (`int32 X=1`) have no message type.
-            if name.contains('=') || parts.next().is_some_and(|p| p.starts_with('=')) {
-                return None;
-            }
-            field_type(pkg, ty)
-        })
+    field_lines(text)
+        .filter_map(|(ty, _)| field_type(pkg, ty))
         .collect()
 }
 

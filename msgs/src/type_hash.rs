@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 
 use sha2::{Digest, Sha256};
 
-use crate::definitions::definition;
+use crate::definitions::{definition, field_lines, qualify};
 
 /// `FIELD_TYPE_*` of type_description_interfaces/FieldType for a
 /// primitive `.msg` type.
@@ -47,15 +47,7 @@ struct Field {
 fn fields(ros_type: &str) -> Option<Vec<Field>> {
     let pkg = ros_type.split('/').next()?;
     let mut out = Vec::new();
-    for line in definition(ros_type)?.lines() {
-        let line = line.split('#').next().unwrap_or_default().trim();
-        let mut parts = line.split_whitespace();
-        let (Some(ty), Some(name)) = (parts.next(), parts.next()) else {
-            continue;
-        };
-        if name.contains('=') || parts.next().is_some_and(|p| p.starts_with('=')) {
-            continue;
-        }
+    for (ty, name) in field_lines(definition(ros_type)?) {
         let (base, increment, capacity) = match ty.split_once('[') {
             None => (ty, 0, 0),
             Some((base, rest)) => {
@@ -74,10 +66,7 @@ fn fields(ros_type: &str) -> Option<Vec<Field>> {
         } else if let Some(id) = primitive_id(base) {
             (u32::from(id), 0, String::new())
         } else {
-            let nested = match base.split_once('/') {
-                Some((p, t)) => format!("{p}/msg/{t}"),
-                None => format!("{pkg}/msg/{base}"),
-            };
+            let nested = qualify(pkg, base);
             (1, 0, nested)
         };
         out.push(Field {
