@@ -41,9 +41,6 @@ while [ "$#" -gt 0 ]; do
 done
 case "$controllers" in ''|*[!0-9]*) echo "ecosystem.sh: --controllers must be a positive integer" >&2; exit 2 ;; esac
 [ "$controllers" -ge 1 ] || { echo "ecosystem.sh: --controllers must be at least 1" >&2; exit 2; }
-if [ -n "$record" ] && [ -e "$record" ] && [ -n "$(ls -A "$record" 2>/dev/null)" ]; then
-  echo "ecosystem.sh: --record $record exists and is not empty; choose a new folder for the bag" >&2; exit 2
-fi
 if [ -n "$resume" ]; then
   [ -z "$config" ] && [ "${#sets[@]}" -eq 0 ] && [ -z "$out" ] || { echo "ecosystem.sh: --resume takes no CONFIG, --seed, --set or --out" >&2; exit 2; }
   [ -f "$resume/config.yaml" ] || { echo "ecosystem.sh: $resume holds no run (no config.yaml)" >&2; exit 2; }
@@ -72,6 +69,12 @@ for b in "${needed[@]}"; do
   [ -x "$bin/$b" ] || { echo "ecosystem.sh: $bin/$b missing" >&2; exit 2; }
 done
 
+if [ -n "$record" ]; then
+  # Checked before anything starts or is written, so a bad value or a used
+  # folder costs no run.
+  "$bin/bag_recorder" --out "$record" --robots "$record_robots" --compression "$record_compression" --check || exit 2
+fi
+
 logs="$out/logs"
 mkdir -p "$logs"
 pids=()
@@ -94,8 +97,6 @@ trap 'exit 143' TERM
 
 recorder=""
 if [ -n "$record" ]; then
-  # Checked before any node starts, so a bad value costs no run.
-  "$bin/bag_recorder" --out "$record" --robots "$record_robots" --compression "$record_compression" --check || exit 2
   "$bin/bag_recorder" --out "$record" --robots "$record_robots" --compression "$record_compression" >"$logs/bag_recorder.log" 2>&1 &
   recorder=$!
   pids+=("$recorder")

@@ -472,7 +472,7 @@ fn bad_input_is_named_and_refused() {
         out.status.code() == Some(2) && err.contains("all, none"),
         "{err}"
     );
-    assert!(!dir.join("run2/generations.csv").exists(), "no run started");
+    assert!(!dir.join("run2").exists(), "nothing started or written");
 }
 
 #[test]

@@ -30,7 +30,7 @@ pub use reader::{Bag, BagMessage, BagTopic};
 pub use reindex::{ReindexReport, ReindexedFile, reindex};
 pub use writer::{
     BagWriter, Compression, DEFAULT_CHUNK_SIZE, MESSAGE_ENCODING, PROFILE, SCHEMA_ENCODING,
-    TYPE_HASH_KEY, TopicHandle, TopicSpec, WriterOptions,
+    TYPE_HASH_KEY, TopicHandle, TopicSpec, WriterOptions, ensure_new_folder,
 };
 
 #[cfg(test)]

@@ -177,7 +177,6 @@ pub fn reindex(dir: &Path) -> Result<ReindexReport, BagError> {
     let mut order: Vec<String> = Vec::new();
     let mut files = Vec::new();
     let mut infos = Vec::new();
-    let (mut first, mut last, mut total) = (u64::MAX, 0u64, 0u64);
     for name in &names {
         let path = dir.join(name);
         let bytes = std::fs::read(&path).map_err(BagError::io(&path))?;
@@ -220,11 +219,6 @@ pub fn reindex(dir: &Path) -> Result<ReindexReport, BagError> {
             f_last = f_last.max(m.log_time);
         }
         let n = recovered.messages.len() as u64;
-        total += n;
-        if n > 0 {
-            first = first.min(f_first);
-            last = last.max(f_last);
-        }
         let info = FileInformation {
             path: name.clone(),
             starting_time: SinceEpoch {
@@ -237,7 +231,7 @@ pub fn reindex(dir: &Path) -> Result<ReindexReport, BagError> {
         };
         let rewritten = recovered.cut.is_some();
         if rewritten {
-            let file_meta = metadata_from(&topics, &order, std::slice::from_ref(&info), n);
+            let file_meta = metadata_from(&topics, &order, std::slice::from_ref(&info));
             rewrite(&path, &recovered, &file_meta)?;
             tracing::info!(file = %path.display(), messages = n, cut = ?recovered.cut, "rewrote a cut storage file");
         }
@@ -249,11 +243,7 @@ pub fn reindex(dir: &Path) -> Result<ReindexReport, BagError> {
         });
         infos.push(info);
     }
-    let mut metadata = metadata_from(&topics, &order, &infos, total);
-    if total > 0 {
-        metadata.starting_time.nanoseconds_since_epoch = first;
-        metadata.duration.nanoseconds = last - first;
-    }
+    let metadata = metadata_from(&topics, &order, &infos);
     metadata.write(dir)?;
     Ok(ReindexReport { files, metadata })
 }
@@ -262,8 +252,8 @@ fn metadata_from(
     topics: &BTreeMap<String, TopicTally>,
     order: &[String],
     files: &[FileInformation],
-    total: u64,
 ) -> Metadata {
+    let total = files.iter().map(|f| f.message_count).sum();
     let start = files
         .iter()
         .filter(|f| f.message_count > 0)

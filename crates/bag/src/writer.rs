@@ -114,12 +114,7 @@ impl BagWriter {
     /// Starts a bag in `dir`, which must not exist or be empty. Writes the
     /// MCAP header and a `metadata.yaml` with no messages yet.
     pub fn create(dir: &Path, options: WriterOptions) -> Result<Self, BagError> {
-        if dir.exists() {
-            let mut entries = std::fs::read_dir(dir).map_err(BagError::io(dir))?;
-            if entries.next().is_some() {
-                return Err(BagError::NotEmpty { path: dir.into() });
-            }
-        }
+        ensure_new_folder(dir)?;
         if options.chunk_size == 0 {
             return Err(BagError::Usage("chunk size must be at least 1 byte".into()));
         }
@@ -170,10 +165,12 @@ impl BagWriter {
         self.count
     }
 
-    fn writer(&mut self) -> Result<&mut mcap::Writer<BufWriter<File>>, BagError> {
-        self.mcap
-            .as_mut()
-            .ok_or_else(|| BagError::Usage("the bag is already finished".into()))
+    /// The open MCAP writer and the storage path (for errors).
+    fn writer(&mut self) -> Result<(&mut mcap::Writer<BufWriter<File>>, &Path), BagError> {
+        match self.mcap.as_mut() {
+            Some(w) => Ok((w, &self.file_path)),
+            None => Err(BagError::Usage("the bag is already finished".into())),
+        }
     }
 
     /// Adds a topic (its schema and channel). Adding a topic again with the
@@ -189,19 +186,18 @@ impl BagWriter {
             }
             return Ok(TopicHandle(i));
         }
-        let path = self.file_path.clone();
         let qos_text = qos::profiles_to_yaml(&spec.offered_qos);
-        let w = self.writer()?;
+        let (w, path) = self.writer()?;
         let schema = w
             .add_schema(&spec.type_name, SCHEMA_ENCODING, spec.definition.as_bytes())
-            .map_err(BagError::mcap(&path))?;
+            .map_err(BagError::mcap(path))?;
         let mut metadata = BTreeMap::from([("offered_qos_profiles".to_owned(), qos_text)]);
         if !spec.type_hash.is_empty() {
             metadata.insert(TYPE_HASH_KEY.to_owned(), spec.type_hash.clone());
         }
         let channel = w
             .add_channel(schema, &spec.name, MESSAGE_ENCODING, &metadata)
-            .map_err(BagError::mcap(&path))?;
+            .map_err(BagError::mcap(path))?;
         self.topics.push(TopicState {
             meta: TopicMetadata {
                 name: spec.name.clone(),
@@ -228,7 +224,6 @@ impl BagWriter {
         publish_time: u64,
         data: &[u8],
     ) -> Result<(), BagError> {
-        let path = self.file_path.clone();
         let state = self
             .topics
             .get(topic.0)
@@ -240,9 +235,10 @@ impl BagWriter {
             log_time,
             publish_time,
         };
-        self.writer()?
-            .write_to_known_channel(&header, data)
-            .map_err(BagError::mcap(&path))?;
+        // The hot path: the error's path is built only on an error.
+        let (w, path) = self.writer()?;
+        w.write_to_known_channel(&header, data)
+            .map_err(|e| BagError::mcap(path)(e))?;
         self.topics[topic.0].count += 1;
         self.count += 1;
         self.first = Some(self.first.map_or(log_time, |f| f.min(log_time)));
@@ -253,8 +249,8 @@ impl BagWriter {
     /// Closes the open chunk (its messages are now on disk for good) and
     /// rewrites `metadata.yaml` with the counts so far.
     pub fn flush(&mut self) -> Result<(), BagError> {
-        let path = self.file_path.clone();
-        self.writer()?.flush().map_err(BagError::mcap(&path))?;
+        let (w, path) = self.writer()?;
+        w.flush().map_err(BagError::mcap(path))?;
         self.metadata().write(&self.dir)
     }
 
@@ -320,6 +316,18 @@ impl BagWriter {
         metadata.write(&self.dir)?;
         Ok(metadata)
     }
+}
+
+/// Checks that `dir` can take a new bag: it does not exist, or is an empty
+/// folder. A bag is never written over anything.
+pub fn ensure_new_folder(dir: &Path) -> Result<(), BagError> {
+    if dir.exists() {
+        let mut entries = std::fs::read_dir(dir).map_err(BagError::io(dir))?;
+        if entries.next().is_some() {
+            return Err(BagError::NotEmpty { path: dir.into() });
+        }
+    }
+    Ok(())
 }
 
 impl Drop for BagWriter {

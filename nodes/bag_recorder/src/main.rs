@@ -86,13 +86,7 @@ fn run(args: Args) -> anyhow::Result<()> {
             .transpose()?,
     };
     options.check()?;
-    if options.out.exists() && std::fs::read_dir(&options.out).is_ok_and(|mut d| d.next().is_some())
-    {
-        anyhow::bail!(
-            "{} exists and is not empty; choose a new folder for the bag",
-            options.out.display()
-        );
-    }
+    bag::ensure_new_folder(&options.out)?;
     if args.check {
         return Ok(());
     }
