@@ -168,7 +168,8 @@ pub fn replay(
             continue;
         };
         let t0 = *first.get_or_insert(m.log_time);
-        let due = Duration::from_nanos(((m.log_time - t0) as f64 / options.rate) as u64);
+        let due =
+            Duration::from_nanos((m.log_time.saturating_sub(t0) as f64 / options.rate) as u64);
         // Sleep in short slices so a signal stops a long gap promptly.
         loop {
             let elapsed = started.elapsed();
