@@ -400,19 +400,22 @@ impl Bus {
     }
 }
 
-fn spin_node(bus: &Rc<RefCell<Bus>>) -> anyhow::Result<()> {
-    bus.borrow_mut().spin()
+/// The manager's bus on DDS (from the environment's settings), spinning,
+/// once the physics node is there.
+fn connect(config: &ExperimentConfig, settings: &Settings) -> anyhow::Result<Rc<RefCell<Bus>>> {
+    let bus = Rc::new(RefCell::new(Bus::new(
+        config,
+        settings,
+        DdsSettings::from_env()?,
+    )?));
+    bus.borrow_mut().spin()?;
+    bus.borrow().wait_for_physics()?;
+    Ok(bus)
 }
 
 /// A new run into `out`.
 pub fn start(config: ExperimentConfig, out: &Path, settings: &Settings) -> anyhow::Result<Summary> {
-    let bus = Rc::new(RefCell::new(Bus::new(
-        &config,
-        settings,
-        DdsSettings::from_env()?,
-    )?));
-    spin_node(&bus)?;
-    bus.borrow().wait_for_physics()?;
+    let bus = connect(&config, settings)?;
     tracing::info!(out = %out.display(), seed = config.seed, "physics_node found; starting the run");
     let options = RunOptions {
         pictures: settings.pictures,
@@ -433,13 +436,7 @@ pub fn start(config: ExperimentConfig, out: &Path, settings: &Settings) -> anyho
 /// Continue the run recorded in `dir`.
 pub fn resume(dir: &Path, settings: &Settings) -> anyhow::Result<Summary> {
     let config = config::load_file(&dir.join(record::CONFIG_FILE), &[])?;
-    let bus = Rc::new(RefCell::new(Bus::new(
-        &config,
-        settings,
-        DdsSettings::from_env()?,
-    )?));
-    spin_node(&bus)?;
-    bus.borrow().wait_for_physics()?;
+    let bus = connect(&config, settings)?;
     let options = RunOptions {
         pictures: settings.pictures,
     };
