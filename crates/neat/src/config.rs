@@ -13,12 +13,14 @@ pub struct VariationConfig {
     /// Probability that an offspring is a crossover of its two parents
     /// (otherwise a clone of one of them, picked at random).
     pub crossover_prob: f64,
-    /// Probability that an offspring's weights are perturbed; when they
-    /// are, every connection weight (enabled or not) gets its own
-    /// N(0, `weight_mutation_sigma`) increment.
+    /// Probability that a connection weight (each on its own, enabled or
+    /// not) gets a N(0, `weight_mutation_sigma`) increment.
     pub weight_mutation_prob: f64,
     /// Standard deviation of a weight perturbation.
     pub weight_mutation_sigma: f64,
+    /// Every weight an operator makes (initial, added, perturbed) is
+    /// clipped to [-`weight_limit`, `weight_limit`] (SPEC section 3: 3.0).
+    pub weight_limit: f64,
     /// Probability of one add-connection mutation per offspring.
     pub add_connection_prob: f64,
     /// Probability of one add-node mutation per offspring.
@@ -37,6 +39,7 @@ impl Default for VariationConfig {
             crossover_prob: 0.9,
             weight_mutation_prob: 0.8,
             weight_mutation_sigma: 0.5,
+            weight_limit: 3.0,
             add_connection_prob: 0.05,
             add_node_prob: 0.03,
             init_weight_sigma: 3.0,
@@ -71,6 +74,9 @@ impl VariationConfig {
             if !value.is_finite() || value < 0.0 {
                 return Err(VariationConfigError::Sigma { field, value });
             }
+        }
+        if !(self.weight_limit.is_finite() && self.weight_limit > 0.0) {
+            return Err(VariationConfigError::WeightLimit(self.weight_limit));
         }
         Ok(())
     }

@@ -129,6 +129,9 @@ pub enum VariationConfigError {
         /// Offending value.
         value: f64,
     },
+    /// The weight bound is not a finite number > 0.
+    #[error("variation.weight_limit = {0}: must be a finite number > 0")]
+    WeightLimit(f64),
 }
 
 /// Why a serialized [`crate::InnovationTracker`] is inconsistent.

@@ -22,7 +22,7 @@ pub const KEEP_DISABLED_PROB: f64 = 0.75;
 /// Which mutations [`Genome::mutate`] applied.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct MutationReport {
-    /// The weights were perturbed.
+    /// At least one weight was perturbed.
     pub weights: bool,
     /// A connection was added.
     pub added_connection: bool,
@@ -44,6 +44,18 @@ fn normal(rng: &mut impl Rng, sigma: f64) -> f64 {
     let z: f64 = rng.sample(StandardNormal);
     let w = sigma * z;
     if w.is_finite() { w } else { 0.0 }
+}
+
+/// `w` clipped to [-`limit`, `limit`]; a non-finite `w` becomes 0 and an
+/// unusable limit (NaN, negative) leaves `w` as it is.
+fn clip(w: f64, limit: f64) -> f64 {
+    if !w.is_finite() {
+        0.0
+    } else if limit >= 0.0 {
+        w.clamp(-limit, limit)
+    } else {
+        w
+    }
 }
 
 /// Fitness with NaN ranked below everything.
@@ -78,7 +90,7 @@ impl Genome {
             .map(|source| ConnGene {
                 source,
                 target: OUTPUT_ID,
-                weight: normal(rng, cfg.init_weight_sigma),
+                weight: clip(normal(rng, cfg.init_weight_sigma), cfg.weight_limit),
                 enabled: true,
                 innovation: tracker.connection(source, OUTPUT_ID),
             })
@@ -90,11 +102,11 @@ impl Genome {
         if chance(rng, cfg.init_hidden_prob) {
             let count = rng.random_range(1..=2);
             for _ in 0..count {
-                let Some(node) = genome.split_random(tracker, rng) else {
+                let Some(node) = genome.split_random(cfg.weight_limit, tracker, rng) else {
                     continue;
                 };
                 for source in 0..NUM_INPUTS {
-                    let weight = normal(rng, cfg.init_weight_sigma);
+                    let weight = clip(normal(rng, cfg.init_weight_sigma), cfg.weight_limit);
                     if let Some(c) = genome
                         .conns
                         .iter_mut()
@@ -123,15 +135,27 @@ impl Genome {
         genome
     }
 
-    /// Adds N(0, `sigma`) to every connection weight, enabled or not. A sum
-    /// that would overflow leaves that weight unchanged.
-    pub fn mutate_weights(&mut self, sigma: f64, rng: &mut impl Rng) {
+    /// Weight perturbation (SPEC section 3): each connection weight,
+    /// enabled or not, on its own with probability `prob`, gets a
+    /// N(0, `sigma`) increment and is then clipped to [-`limit`, `limit`].
+    /// Every weight draws its coin (and, when perturbed, its increment) in
+    /// gene order, so a seeded generator reproduces the result. Returns how
+    /// many weights were perturbed.
+    pub fn mutate_weights(
+        &mut self,
+        prob: f64,
+        sigma: f64,
+        limit: f64,
+        rng: &mut impl Rng,
+    ) -> usize {
+        let mut perturbed = 0;
         for c in &mut self.conns {
-            let w = c.weight + normal(rng, sigma);
-            if w.is_finite() {
-                c.weight = w;
+            if chance(rng, prob) {
+                c.weight = clip(c.weight + normal(rng, sigma), limit);
+                perturbed += 1;
             }
         }
+        perturbed
     }
 
     /// Add-connection mutation: joins a random pair of nodes that has no
@@ -164,7 +188,7 @@ impl Genome {
             return false;
         }
         let (source, target) = candidates[rng.random_range(0..candidates.len())];
-        let weight = normal(rng, cfg.init_weight_sigma);
+        let weight = clip(normal(rng, cfg.init_weight_sigma), cfg.weight_limit);
         let innovation = tracker.connection(source, target);
         if self.conn(innovation).is_some() {
             // Only with a tracker that never saw this genome's genes.
@@ -183,20 +207,27 @@ impl Genome {
 
     /// Add-node mutation: splits a random enabled connection `a -> b`
     /// into `a -> new -> b`; the old gene is disabled, `a -> new` gets
-    /// weight 1 and `new -> b` the old weight, and the new node is hidden
+    /// weight 1 (clipped to `weight_limit`, so
+    /// a bound below 1 holds too) and `new -> b` the old weight, and the new node is hidden
     /// with a random activation. Node id and innovations come from the
     /// tracker. A connection whose recorded split node is already in this
     /// genome (possible after crossover re-enabled a split gene) is not a
     /// candidate. Returns `false` (genome unchanged) when no connection
     /// can be split.
-    pub fn add_node(&mut self, tracker: &mut InnovationTracker, rng: &mut impl Rng) -> bool {
-        let added = self.split_random(tracker, rng).is_some();
+    pub fn add_node(
+        &mut self,
+        cfg: &VariationConfig,
+        tracker: &mut InnovationTracker,
+        rng: &mut impl Rng,
+    ) -> bool {
+        let added = self.split_random(cfg.weight_limit, tracker, rng).is_some();
         debug_assert!(self.validate().is_ok(), "add_node broke an invariant");
         added
     }
 
-    /// One offspring's mutations (SPEC section 3): with probability
-    /// `weight_mutation_prob` all weights are perturbed; then with
+    /// One offspring's mutations (SPEC section 3): each weight on its own
+    /// with probability `weight_mutation_prob` is perturbed and clipped to
+    /// `weight_limit` ([`Genome::mutate_weights`]); then with
     /// probability `add_connection_prob` one add-connection; then with
     /// probability `add_node_prob` one add-node. Weights go first so a
     /// fresh split keeps its function-preserving weights (1, old weight).
@@ -207,15 +238,17 @@ impl Genome {
         rng: &mut impl Rng,
     ) -> MutationReport {
         let mut report = MutationReport::default();
-        if chance(rng, cfg.weight_mutation_prob) {
-            self.mutate_weights(cfg.weight_mutation_sigma, rng);
-            report.weights = true;
-        }
+        report.weights = self.mutate_weights(
+            cfg.weight_mutation_prob,
+            cfg.weight_mutation_sigma,
+            cfg.weight_limit,
+            rng,
+        ) > 0;
         if chance(rng, cfg.add_connection_prob) {
             report.added_connection = self.add_connection(cfg, tracker, rng);
         }
         if chance(rng, cfg.add_node_prob) {
-            report.added_node = self.add_node(tracker, rng);
+            report.added_node = self.add_node(cfg, tracker, rng);
         }
         report
     }
@@ -265,7 +298,12 @@ impl Genome {
     }
 
     /// Splits a random splittable enabled connection; the new node's id.
-    fn split_random(&mut self, tracker: &mut InnovationTracker, rng: &mut impl Rng) -> Option<u32> {
+    fn split_random(
+        &mut self,
+        limit: f64,
+        tracker: &mut InnovationTracker,
+        rng: &mut impl Rng,
+    ) -> Option<u32> {
         let candidates: Vec<usize> = self
             .conns
             .iter()
@@ -303,7 +341,7 @@ impl Genome {
         self.insert_conn(ConnGene {
             source: old.source,
             target: record.node,
-            weight: 1.0,
+            weight: clip(1.0, limit),
             enabled: true,
             innovation: record.in_innovation,
         });
@@ -444,8 +482,26 @@ mod tests {
 
     #[test]
     fn initial_weights_are_broad() {
+        // Without a bound the weights are N(0, 3); with the default bound
+        // of 3 the 31.7% beyond one sd sit at +-3 (sd of the clipped
+        // normal: 3 sqrt(0.516) = 2.155).
+        let bounded = VariationConfig {
+            init_hidden_prob: 0.0,
+            ..Default::default()
+        };
+        let mut tracker = InnovationTracker::new();
+        let mut r = rng(1);
+        let weights: Vec<f64> = (0..400)
+            .flat_map(|_| Genome::random(&bounded, &mut tracker, &mut r).conns)
+            .map(|c| c.weight)
+            .collect();
+        let var = weights.iter().map(|w| w * w).sum::<f64>() / weights.len() as f64;
+        assert!((var.sqrt() - 2.155).abs() < 0.1, "sd {}", var.sqrt());
+        let at_bound = weights.iter().filter(|w| w.abs() == 3.0).count() as f64;
+        assert!((at_bound / weights.len() as f64 - 0.317).abs() < 0.03);
         let cfg = VariationConfig {
             init_hidden_prob: 0.0,
+            weight_limit: 1e9,
             ..Default::default()
         };
         let mut tracker = InnovationTracker::new();
@@ -462,7 +518,7 @@ mod tests {
     fn add_node_splits_as_specified_and_is_tracked() {
         let mut tracker = InnovationTracker::new();
         let mut g = minimal(&mut tracker);
-        assert!(g.add_node(&mut tracker, &mut rng(3)));
+        assert!(g.add_node(&VariationConfig::default(), &mut tracker, &mut rng(3)));
         g.validate().unwrap();
         let disabled: Vec<&ConnGene> = g.conns().iter().filter(|c| !c.enabled).collect();
         assert_eq!(disabled.len(), 1);
@@ -485,7 +541,7 @@ mod tests {
         let mut seed = 0;
         loop {
             let mut trial = other.clone();
-            trial.add_node(&mut tracker, &mut rng(seed));
+            trial.add_node(&VariationConfig::default(), &mut tracker, &mut rng(seed));
             if !trial.conn(old.innovation).unwrap().enabled {
                 other = trial;
                 break;
@@ -510,11 +566,11 @@ mod tests {
         // Keep only connection 0 -> 5, split it, then re-enable it (as a
         // crossover may): it must not be split again into a duplicate node.
         g.conns.truncate(1);
-        assert!(g.add_node(&mut tracker, &mut rng(0)));
+        assert!(g.add_node(&VariationConfig::default(), &mut tracker, &mut rng(0)));
         g.conns[0].enabled = true;
         g.conns.iter_mut().skip(1).for_each(|c| c.enabled = false);
         g.validate().unwrap();
-        assert!(!g.add_node(&mut tracker, &mut rng(0)));
+        assert!(!g.add_node(&VariationConfig::default(), &mut tracker, &mut rng(0)));
         g.validate().unwrap();
     }
 
@@ -522,7 +578,7 @@ mod tests {
     fn add_node_needs_an_enabled_connection() {
         let mut tracker = InnovationTracker::new();
         let mut g = Genome::new(Genome::io_nodes(), vec![]).unwrap();
-        assert!(!g.add_node(&mut tracker, &mut rng(0)));
+        assert!(!g.add_node(&VariationConfig::default(), &mut tracker, &mut rng(0)));
     }
 
     #[test]
@@ -533,8 +589,8 @@ mod tests {
         // Fully connected input -> output: nothing to add.
         assert!(!g.add_connection(&cfg, &mut tracker, &mut rng(0)));
         // Two hidden nodes in a chain 0 -> a -> b -> 5.
-        assert!(g.add_node(&mut tracker, &mut rng(1)));
-        assert!(g.add_node(&mut tracker, &mut rng(2)));
+        assert!(g.add_node(&VariationConfig::default(), &mut tracker, &mut rng(1)));
+        assert!(g.add_node(&VariationConfig::default(), &mut tracker, &mut rng(2)));
         let mut added = 0;
         for seed in 0..200 {
             if g.add_connection(&cfg, &mut tracker, &mut rng(seed)) {
@@ -569,7 +625,7 @@ mod tests {
         let cfg = VariationConfig::default();
         let mut tracker = InnovationTracker::new();
         let mut base = minimal(&mut tracker);
-        assert!(base.add_node(&mut tracker, &mut rng(5)));
+        assert!(base.add_node(&VariationConfig::default(), &mut tracker, &mut rng(5)));
         let mut a = base.clone();
         let mut b = base.clone();
         assert!(a.add_connection(&cfg, &mut tracker, &mut rng(11)));
@@ -591,20 +647,81 @@ mod tests {
     }
 
     #[test]
-    fn weight_mutation_perturbs_every_weight() {
+    fn weight_mutation_perturbs_every_weight_at_probability_one() {
         let mut tracker = InnovationTracker::new();
         let base = minimal(&mut tracker);
         let mut g = base.clone();
-        g.mutate_weights(0.5, &mut rng(0));
+        assert_eq!(g.mutate_weights(1.0, 0.5, 100.0, &mut rng(0)), 5);
         for (a, b) in base.conns().iter().zip(g.conns()) {
             assert_ne!(a.weight, b.weight);
             assert!((a.weight - b.weight).abs() < 5.0);
         }
         let mut same = base.clone();
-        same.mutate_weights(0.0, &mut rng(0));
+        same.mutate_weights(1.0, 0.0, 100.0, &mut rng(0));
         assert_eq!(same, base);
-        same.mutate_weights(f64::NAN, &mut rng(0));
+        same.mutate_weights(1.0, f64::NAN, 100.0, &mut rng(0));
         assert_eq!(same, base);
+        assert_eq!(same.mutate_weights(0.0, 0.5, 100.0, &mut rng(0)), 0);
+        assert_eq!(same, base);
+    }
+
+    #[test]
+    fn weight_mutation_draws_a_coin_per_weight() {
+        // At p = 0.5 over 5 weights x 400 genomes, about half of the
+        // weights move: per-weight coins, not one coin per genome (which
+        // would move all five or none).
+        let mut tracker = InnovationTracker::new();
+        let base = minimal(&mut tracker);
+        let mut r = rng(7);
+        let (mut moved, mut mixed) = (0, 0);
+        for _ in 0..400 {
+            let mut g = base.clone();
+            let n = g.mutate_weights(0.5, 0.5, 100.0, &mut r);
+            let changed = base
+                .conns()
+                .iter()
+                .zip(g.conns())
+                .filter(|(a, b)| a.weight != b.weight)
+                .count();
+            assert_eq!(n, changed);
+            moved += changed;
+            mixed += usize::from((1..5).contains(&changed));
+        }
+        let share = moved as f64 / 2000.0;
+        assert!((0.45..0.55).contains(&share), "share {share}");
+        assert!(mixed > 300, "{mixed} genomes with some but not all weights moved");
+    }
+
+    #[test]
+    fn weight_mutation_clips_to_the_limit() {
+        // minimal() has weights 1..=5; limit 3 with a perturbation of sd 0
+        // clips 4 and 5 to 3 (and leaves 1..=3).
+        let mut tracker = InnovationTracker::new();
+        let mut g = minimal(&mut tracker);
+        g.mutate_weights(1.0, 0.0, 3.0, &mut rng(0));
+        let w: Vec<f64> = g.conns().iter().map(|c| c.weight).collect();
+        assert_eq!(w, vec![1.0, 2.0, 3.0, 3.0, 3.0]);
+        // A perturbation of sd 100 lands almost always outside: clipped.
+        g.mutate_weights(1.0, 100.0, 3.0, &mut rng(1));
+        assert!(g.conns().iter().all(|c| c.weight.abs() <= 3.0));
+        assert!(g.conns().iter().filter(|c| c.weight.abs() == 3.0).count() >= 4);
+    }
+
+    #[test]
+    fn initial_and_added_weights_are_clipped() {
+        let cfg = VariationConfig {
+            init_weight_sigma: 50.0,
+            weight_limit: 2.0,
+            init_hidden_prob: 1.0,
+            ..Default::default()
+        };
+        let mut tracker = InnovationTracker::new();
+        let mut r = rng(3);
+        for _ in 0..50 {
+            let mut g = Genome::random(&cfg, &mut tracker, &mut r);
+            g.add_connection(&cfg, &mut tracker, &mut r);
+            assert!(g.conns().iter().all(|c| c.weight.abs() <= 2.0), "{}", g.to_json());
+        }
     }
 
     #[test]
@@ -769,7 +886,7 @@ mod tests {
             let mut h = g.clone();
             let mut r = rng(seed);
             for _ in 0..10 {
-                h.add_node(&mut tracker, &mut r);
+                h.add_node(&VariationConfig::default(), &mut tracker, &mut r);
                 h.add_connection(&cfg, &mut tracker, &mut r);
                 h.validate().unwrap();
             }
@@ -780,6 +897,6 @@ mod tests {
         assert_eq!(tracker.next_innovation(), 4);
         assert_eq!(tracker.next_node_id(), 8);
         let mut h = g.clone();
-        assert!(h.add_node(&mut tracker, &mut rng(0)));
+        assert!(h.add_node(&VariationConfig::default(), &mut tracker, &mut rng(0)));
     }
 }

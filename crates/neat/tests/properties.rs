@@ -20,7 +20,12 @@ fn run(seed: u64, steps: usize, cfg: &VariationConfig) -> String {
         let next = match rng.random_range(0..5) {
             0 => {
                 let mut g = pop[i].clone();
-                g.mutate_weights(cfg.weight_mutation_sigma, &mut rng);
+                g.mutate_weights(
+                    cfg.weight_mutation_prob,
+                    cfg.weight_mutation_sigma,
+                    cfg.weight_limit,
+                    &mut rng,
+                );
                 g
             }
             1 => {
@@ -30,7 +35,7 @@ fn run(seed: u64, steps: usize, cfg: &VariationConfig) -> String {
             }
             2 => {
                 let mut g = pop[i].clone();
-                g.add_node(&mut tracker, &mut rng);
+                g.add_node(cfg, &mut tracker, &mut rng);
                 g
             }
             3 => Genome::crossover(&pop[i], &pop[j], &mut rng),
@@ -41,6 +46,16 @@ fn run(seed: u64, steps: usize, cfg: &VariationConfig) -> String {
         };
         if let Err(e) = next.validate() {
             panic!("step {step}: invalid genome: {e}\n{}", next.to_json());
+        }
+        for c in next.conns() {
+            assert!(
+                c.weight.abs() <= cfg.weight_limit,
+                "step {step}: weight {} of innovation {} leaves [-{}, {}]",
+                c.weight,
+                c.innovation,
+                cfg.weight_limit,
+                cfg.weight_limit
+            );
         }
         let json = next.to_json();
         assert_eq!(Genome::from_json(&json).expect("round trip"), next);
@@ -88,6 +103,33 @@ proptest! {
     #[test]
     fn default_rates_stay_valid(seed in any::<u64>(), steps in 50usize..200) {
         run(seed, steps, &VariationConfig::default());
+    }
+
+    #[test]
+    fn weights_stay_bounded_under_strong_mutation(seed in any::<u64>(), steps in 50usize..200, limit in 0.1f64..5.0) {
+        // Strong perturbations (sd 4 against a bound of at most 5) would
+        // leave the bound at once without the clip.
+        let cfg = VariationConfig {
+            weight_mutation_prob: 1.0,
+            weight_mutation_sigma: 4.0,
+            weight_limit: limit,
+            ..structural()
+        };
+        run(seed, steps, &cfg);
+    }
+
+    #[test]
+    fn a_genome_mutated_1000_times_keeps_its_weights_bounded(seed in any::<u64>()) {
+        let cfg = VariationConfig::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut tracker = InnovationTracker::new();
+        let mut g = Genome::random(&cfg, &mut tracker, &mut rng);
+        for i in 0..1000 {
+            g.mutate(&cfg, &mut tracker, &mut rng);
+            for c in g.conns() {
+                prop_assert!(c.weight.abs() <= 3.0, "mutation {}: weight {}", i, c.weight);
+            }
+        }
     }
 
     #[test]
