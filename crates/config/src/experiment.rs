@@ -50,6 +50,7 @@ pub struct ExperimentConfig {
 
 impl Default for ExperimentConfig {
     fn default() -> Self {
+        let window = WindowConfig::default();
         Self {
             name: "spatial".into(),
             seed: 1,
@@ -57,10 +58,15 @@ impl Default for ExperimentConfig {
             threads: 0,
             world: WorldConfig::default(),
             population: PopulationConfig::default(),
-            evaluation: EvalConfig::default(),
+            // SPEC section 6: as long as the mating window by default (the
+            // loader does the same for a config that sets only the window).
+            evaluation: EvalConfig {
+                duration_s: window.duration_s,
+                ..EvalConfig::default()
+            },
             substrate: SubstrateConfig::default(),
             variation: VariationConfig::default(),
-            window: WindowConfig::default(),
+            window,
             pairing: PairingConfig::default(),
             zones: ZonesConfig::default(),
             reproduction: ReproductionConfig::default(),
@@ -97,9 +103,12 @@ impl Default for WorldConfig {
 pub struct PopulationConfig {
     /// Robots at generation 0; also the N that fitness and age death keep.
     pub initial: usize,
-    /// Extinction: the run stops when fewer than this many robots live.
+    /// Extinction (SPEC 7.7): the run stops when fewer than this many
+    /// robots live after death selection (default 1: an empty population).
     pub min: usize,
-    /// Explosion: the run stops when more than this many robots live.
+    /// Explosion (SPEC 7.7): the run stops when the population after
+    /// reproduction (parents plus offspring, before death selection)
+    /// reaches this many robots (N >= max; default 100).
     pub max: usize,
 }
 
@@ -107,7 +116,7 @@ impl Default for PopulationConfig {
     fn default() -> Self {
         Self {
             initial: 30,
-            min: 2,
+            min: 1,
             max: 100,
         }
     }
@@ -135,8 +144,8 @@ pub struct WindowConfig {
     pub duration_s: f64,
     /// Movement bias given on the 2 direction inputs.
     pub bias: Bias,
-    /// Frame of the direction vector: `heading` (the robot's own frame,
-    /// default) or `world`.
+    /// Frame of the direction vector: `world` (default, SPEC section 5) or
+    /// `heading` (the robot's own frame).
     pub frame: DirectionFrame,
     /// Controllers step every `decimation` physics steps (targets held).
     pub decimation: u32,
@@ -149,7 +158,7 @@ impl Default for WindowConfig {
         Self {
             duration_s: 60.0,
             bias: Bias::None,
-            frame: DirectionFrame::Heading,
+            frame: DirectionFrame::World,
             decimation: 1,
             trajectory_interval_s: 1.0,
         }
@@ -196,7 +205,8 @@ pub enum Relocation {
     /// Every zone moves to a uniform random position every `interval`
     /// generations.
     Interval,
-    /// A zone moves right after a mating happened inside it.
+    /// A zone moves right after a mating happened inside it: every pair of
+    /// the generation inside it mates first, then it moves (the default).
     Event,
 }
 
@@ -222,7 +232,7 @@ impl Default for ZonesConfig {
             count: 0,
             radius: 2.0,
             min_distance: 4.0,
-            relocation: Relocation::Static,
+            relocation: Relocation::Event,
             interval: 10,
         }
     }
@@ -384,6 +394,10 @@ impl Default for RecordsConfig {
 /// Most robots one arena holds.
 pub const MAX_ROBOTS: usize = 150;
 
+/// Least periodic distance between two robots of the initial population, m
+/// (SPEC Revisions 2026-12-16).
+pub const INITIAL_SPACING: f64 = 1.0;
+
 fn check(
     ok: bool,
     key: &str,
@@ -442,10 +456,26 @@ impl ExperimentConfig {
             p.max,
         )?;
         check(
-            p.min <= p.initial,
+            (1..=p.initial).contains(&p.min),
             "population.min",
-            &format!("an integer in [0, population.initial = {}]", p.initial),
+            &format!("an integer in [1, population.initial = {}]", p.initial),
             p.min,
+        )?;
+        // The initial robots stand at least INITIAL_SPACING apart: their
+        // exclusion discs must cover at most a third of the world, where
+        // random sequential placement finds room quickly.
+        let area = self.world.width * self.world.height;
+        let spacing_area = p.initial as f64 * std::f64::consts::PI * (INITIAL_SPACING / 2.0).powi(2);
+        check(
+            spacing_area <= area / 3.0,
+            "population.initial",
+            &format!(
+                "at most {} robots for a {} m x {} m world (they are placed at least {INITIAL_SPACING} m apart)",
+                (area / 3.0 / (std::f64::consts::PI * (INITIAL_SPACING / 2.0).powi(2))).floor(),
+                self.world.width,
+                self.world.height
+            ),
+            p.initial,
         )?;
         self.evaluation
             .validate()
@@ -492,7 +522,6 @@ impl ExperimentConfig {
         )?;
         // Each zone excludes a disc of radius min_distance / 2 from the
         // others: they must fit in the world with room to spare.
-        let area = self.world.width * self.world.height;
         let needed = z.count as f64 * std::f64::consts::PI * (z.min_distance / 2.0).powi(2);
         check(
             needed <= 0.5 * area,

@@ -150,6 +150,33 @@ fn parse_yaml(origin: &str, text: &str) -> Result<Value, ConfigError> {
     })
 }
 
+/// SPEC section 6: the isolated evaluation is as long as the mating window
+/// unless `evaluation.duration_s` is given. A tree that sets
+/// `window.duration_s` but not the evaluation's gets the window's value
+/// (a wrongly typed window value is left for serde to name).
+fn evaluation_follows_window(mut tree: Value) -> Value {
+    let window = tree
+        .get("window")
+        .and_then(|w| w.get("duration_s"))
+        .cloned();
+    let Some(window) = window else {
+        return tree; // both take the defaults, which agree
+    };
+    let Value::Mapping(top) = &mut tree else {
+        return tree;
+    };
+    let eval = top
+        .entry(Value::String("evaluation".into()))
+        .or_insert_with(|| Value::Mapping(Mapping::new()));
+    if let Value::Mapping(eval) = eval {
+        let key = Value::String("duration_s".into());
+        if !eval.contains_key(&key) {
+            eval.insert(key, window);
+        }
+    }
+    tree
+}
+
 /// Type the tree, then validate it.
 fn typed(origin: &str, tree: Value) -> Result<ExperimentConfig, ConfigError> {
     let Value::Mapping(user) = &tree else {
@@ -163,6 +190,7 @@ fn typed(origin: &str, tree: Value) -> Result<ExperimentConfig, ConfigError> {
         unreachable!("ExperimentConfig serializes to a mapping")
     };
     check_keys(origin, user, &schema, "")?;
+    let tree = evaluation_follows_window(tree);
     let config: ExperimentConfig =
         serde_path_to_error::deserialize(tree).map_err(|e| ConfigError::Value {
             origin: origin.to_string(),

@@ -14,10 +14,10 @@ use serde::{Deserialize, Serialize};
 pub enum DirectionFrame {
     /// The robot's own planar frame: components along the core body's x
     /// and y axes, so "ahead" reads the same whatever way the robot faces.
-    /// The default: a controller can then steer without knowing its yaw.
-    #[default]
     Heading,
-    /// The world frame: the vector as it is.
+    /// The world frame: the vector as it is. The default (SPEC section 5:
+    /// the paper's formulas and both reference implementations).
+    #[default]
     World,
 }
 

@@ -39,8 +39,8 @@ pub struct EvalConfig {
     /// starts at the origin with yaw 0, so this is also the target's world
     /// position. Used only by the directional fitness.
     pub target_offset: [f64; 2],
-    /// Frame of the direction inputs (default `heading`: the robot's own
-    /// frame; `world`: the world frame).
+    /// Frame of the direction inputs (default `world`: the world frame, as
+    /// in the paper's formulas; `heading`: the robot's own frame).
     pub frame: DirectionFrame,
     /// Control decimation k: the controller is stepped every k physics
     /// steps and its targets held in between (default 1: every step).
@@ -58,7 +58,7 @@ impl Default for EvalConfig {
             fitness: FitnessKind::Distance,
             w_progress: 1.0,
             target_offset: [5.0, 0.0],
-            frame: DirectionFrame::Heading,
+            frame: DirectionFrame::World,
             decimation: 1,
             trajectory_interval_s: 1.0,
         }

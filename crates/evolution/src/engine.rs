@@ -93,6 +93,11 @@ pub struct WindowOutcome {
     pub yaws: Vec<f64>,
     /// Downsampled trajectory of each robot (may be empty).
     pub trajectories: Vec<Vec<Vec2>>,
+    /// Times the physics went unstable during the window (MuJoCo's bad
+    /// acceleration check); each time every robot was put back where it
+    /// stood the step before, at rest.
+    #[serde(default)]
+    pub arena_resets: u32,
 }
 
 /// Port: run a mating window.
@@ -107,9 +112,9 @@ pub trait MatingWindow {
 pub enum Outcome {
     /// All generations ran.
     Completed,
-    /// Population fell below the minimum.
+    /// The population after death selection fell below `population.min`.
     Extinct,
-    /// Population rose above the maximum.
+    /// The population after reproduction reached `population.max`.
     Exploded,
 }
 
@@ -149,13 +154,64 @@ pub struct EngineState {
     pub zones: Vec<Vec2>,
     /// Innovation numbers of this run.
     pub tracker: InnovationTracker,
-    /// The run's random stream.
-    pub rng: ChaCha8Rng,
+    /// The run's random streams, one per kind of decision.
+    pub streams: Streams,
     /// Next individual id.
     pub next_id: u64,
     /// Set once the run ended.
     pub outcome: Option<Outcome>,
 }
+
+/// The seeded random streams of a run, one per kind of random decision
+/// (SPEC Revisions 2026-12-16). Each is the ChaCha8 generator of the run's
+/// seed on its own stream number, so a setting that only one kind reads
+/// (the zone count, say) leaves every other kind's draws unchanged: the
+/// common random numbers a grid of runs compares on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Streams {
+    /// Initial genomes.
+    pub genomes: ChaCha8Rng,
+    /// Initial positions and yaws.
+    pub placement: ChaCha8Rng,
+    /// Zone placement, relocation and zone assignment of individuals.
+    pub zones: ChaCha8Rng,
+    /// Pairing order.
+    pub pairing: ChaCha8Rng,
+    /// Crossover and mutation of offspring.
+    pub variation: ChaCha8Rng,
+    /// Where and with which yaw offspring spawn.
+    pub offspring: ChaCha8Rng,
+    /// Death draws.
+    pub death: ChaCha8Rng,
+    /// The incubation EA (tournaments and its variation).
+    pub incubation: ChaCha8Rng,
+}
+
+impl Streams {
+    /// The streams of `seed`: stream numbers 1..=8 in the order of the
+    /// fields.
+    pub fn new(seed: u64) -> Self {
+        let stream = |k: u64| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            rng.set_stream(k);
+            rng
+        };
+        Self {
+            genomes: stream(1),
+            placement: stream(2),
+            zones: stream(3),
+            pairing: stream(4),
+            variation: stream(5),
+            offspring: stream(6),
+            death: stream(7),
+            incubation: stream(8),
+        }
+    }
+}
+
+/// Tries to place one robot of the initial population at least
+/// [`config::INITIAL_SPACING`] from the others before giving up.
+const PLACEMENT_TRIES: usize = 100_000;
 
 /// One generation's result, for the records.
 #[derive(Debug, Clone)]
@@ -174,6 +230,8 @@ pub struct GenerationReport {
     pub zones: Vec<Vec2>,
     /// Indices of the zones that moved this generation.
     pub moved_zones: Vec<usize>,
+    /// Ids of the newborns whose isolated evaluation diverged (fitness 0).
+    pub diverged: Vec<u64>,
     /// Set when the run ended with this generation.
     pub outcome: Option<Outcome>,
 }
@@ -195,6 +253,9 @@ pub struct Engine {
     config: ExperimentConfig,
     torus: Torus,
     state: EngineState,
+    /// Ids of the initial individuals whose evaluation diverged (for the
+    /// generation-0 row of a new run; empty after a resume).
+    initial_diverged: Vec<u64>,
 }
 
 impl Engine {
@@ -206,32 +267,38 @@ impl Engine {
     ) -> Result<(Self, Vec<IncubationReport>), EngineError> {
         let torus = Torus::new(config.world.width, config.world.height)
             .map_err(|e| EngineError::Checkpoint(e.to_string()))?;
-        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+        let mut streams = Streams::new(config.seed);
         let mut tracker = InnovationTracker::new();
         let n = config.population.initial;
         let zones = place_zones(
             &torus,
             config.zones.count,
             config.zones.min_distance,
-            &mut rng,
+            &mut streams.zones,
         );
         let mut genomes: Vec<Genome> = (0..n)
-            .map(|_| Genome::random(&config.variation, &mut tracker, &mut rng))
+            .map(|_| Genome::random(&config.variation, &mut tracker, &mut streams.genomes))
             .collect();
         let mut reports = Vec::new();
         if config.incubation.enabled {
-            genomes = incubate(&config, genomes, &mut tracker, &mut rng, eval, &mut reports)?;
+            genomes = incubate(
+                &config,
+                genomes,
+                &mut tracker,
+                &mut streams.incubation,
+                eval,
+                &mut reports,
+            )?;
         }
         let refs: Vec<&Genome> = genomes.iter().collect();
-        let fitness = checked(eval.evaluate(&refs, EvalPurpose::Birth)?, n, "evaluate")?;
+        let mut fitness = checked(eval.evaluate(&refs, EvalPurpose::Birth)?, n, "evaluate")?;
+        let diverged_at = zero_diverged(&mut fitness);
+        let places = place_initial(&torus, n, &mut streams.placement)?;
         let mut population = Vec::with_capacity(n);
-        for (i, (genome, fitness)) in genomes.into_iter().zip(fitness).enumerate() {
-            let position = [
-                rng.random_range(0.0..torus.width()),
-                rng.random_range(0.0..torus.height()),
-            ];
-            let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-            let zone = (!zones.is_empty()).then(|| rng.random_range(0..zones.len()));
+        for (i, ((genome, fitness), (position, yaw))) in
+            genomes.into_iter().zip(fitness).zip(places).enumerate()
+        {
+            let zone = (!zones.is_empty()).then(|| streams.zones.random_range(0..zones.len()));
             population.push(Individual {
                 id: i as u64,
                 genome,
@@ -245,12 +312,13 @@ impl Engine {
                 zone,
             });
         }
+        let initial_diverged = diverged_at.iter().map(|&i| population[i].id).collect();
         let state = EngineState {
             generation: 0,
             population,
             zones,
             tracker,
-            rng,
+            streams,
             next_id: n as u64,
             outcome: None,
         };
@@ -259,6 +327,7 @@ impl Engine {
                 config,
                 torus,
                 state,
+                initial_diverged,
             },
             reports,
         ))
@@ -279,7 +348,14 @@ impl Engine {
             config,
             torus,
             state,
+            initial_diverged: Vec::new(),
         })
+    }
+
+    /// Ids of the initial individuals whose isolated evaluation diverged
+    /// (scored 0); empty for a resumed run.
+    pub fn initial_diverged(&self) -> &[u64] {
+        &self.initial_diverged
     }
 
     /// The state to checkpoint.
@@ -295,7 +371,9 @@ impl Engine {
     /// Statistics of the current population, as a generation-0 row.
     pub fn initial_stats(&self) -> GenerationStats {
         let positions: Vec<Vec2> = self.state.population.iter().map(|i| i.position).collect();
-        self.stats(0, 0, 0, &[], &positions)
+        let mut stats = self.stats(0, 0, 0, &[], &positions);
+        stats.diverged = self.initial_diverged.len();
+        stats
     }
 
     /// Set once the run ended.
@@ -304,8 +382,11 @@ impl Engine {
     }
 
     /// Run one generation: mating window, parent selection, zone
-    /// relocation, reproduction (with fitness at birth), energy, death
-    /// selection, termination.
+    /// relocation, reproduction (with fitness at birth), energy, then
+    /// termination by explosion (parents plus offspring >= `population.max`:
+    /// the run stops before death selection), death selection, and
+    /// termination by extinction (fewer than `population.min` left) or by
+    /// the generation count.
     pub fn step(
         &mut self,
         eval: &mut impl Evaluate,
@@ -366,7 +447,7 @@ impl Engine {
             .collect();
 
         // 3. Parent selection on the end positions.
-        let rng = &mut self.state.rng;
+        let rng = &mut self.state.streams.pairing;
         let pairs: Vec<Pair> = match cfg.pairing.method {
             PairingMethod::Proximity => {
                 let all: Vec<usize> = (0..n).collect();
@@ -411,7 +492,7 @@ impl Engine {
                 &mut self.state.zones,
                 k,
                 cfg.zones.min_distance,
-                rng,
+                &mut self.state.streams.zones,
             );
         }
 
@@ -419,6 +500,7 @@ impl Engine {
         let mut births = Vec::new();
         let mut is_parent = vec![false; n];
         let mut matings_of = vec![0usize; n];
+        let streams = &mut self.state.streams;
         for p in &pairs {
             is_parent[p.a] = true;
             is_parent[p.b] = true;
@@ -433,15 +515,16 @@ impl Engine {
                     b.fitness,
                     &cfg.variation,
                     &mut self.state.tracker,
-                    rng,
+                    &mut streams.variation,
                 );
                 let near = if k % 2 == 0 { a.position } else { b.position };
-                let r = cfg.reproduction.spawn_radius * rng.random::<f64>().sqrt();
-                let theta = rng.random_range(0.0..std::f64::consts::TAU);
+                let spawn = &mut streams.offspring;
+                let r = cfg.reproduction.spawn_radius * spawn.random::<f64>().sqrt();
+                let theta = spawn.random_range(0.0..std::f64::consts::TAU);
                 let position = torus.wrap([near[0] + r * theta.cos(), near[1] + r * theta.sin()]);
-                let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+                let yaw = spawn.random_range(-std::f64::consts::PI..std::f64::consts::PI);
                 let zone = (!self.state.zones.is_empty())
-                    .then(|| rng.random_range(0..self.state.zones.len()));
+                    .then(|| streams.zones.random_range(0..self.state.zones.len()));
                 births.push(Individual {
                     id: self.state.next_id,
                     genome,
@@ -457,14 +540,19 @@ impl Engine {
                 self.state.next_id += 1;
             }
         }
-        // Fitness at birth, once.
+        // Fitness at birth, once; a diverged evaluation scores 0.
+        let mut diverged = Vec::new();
         if !births.is_empty() {
             let refs: Vec<&Genome> = births.iter().map(|b| &b.genome).collect();
-            let fitness = checked(
+            let mut fitness = checked(
                 eval.evaluate(&refs, EvalPurpose::Birth)?,
                 births.len(),
                 "evaluate",
             )?;
+            diverged = zero_diverged(&mut fitness)
+                .into_iter()
+                .map(|i| births[i].id)
+                .collect();
             for (b, f) in births.iter_mut().zip(fitness) {
                 b.fitness = f;
             }
@@ -478,10 +566,38 @@ impl Engine {
             }
         }
 
-        // 6. Death selection over the old population and the newborns.
-        let rng = &mut self.state.rng;
         let mut everyone = std::mem::take(&mut self.state.population);
         everyone.extend(births.iter().cloned());
+        let matings: Vec<(u64, u64, f64, Option<usize>)> = pairs
+            .iter()
+            .map(|p| (everyone[p.a].id, everyone[p.b].id, p.distance, p.zone))
+            .collect();
+
+        // 7a. Explosion (SPEC 7.7): parents plus offspring, before death
+        // selection, reach N_max; the run stops here, nobody dies.
+        if everyone.len() >= cfg.population.max {
+            self.state.population = everyone;
+            self.state.generation = generation;
+            self.state.outcome = Some(Outcome::Exploded);
+            let mut stats = self.stats(generation, births.len(), 0, &pairs, &positions);
+            stats.zone_occupancy = occupancy;
+            stats.diverged = diverged.len();
+            stats.arena_resets = outcome.arena_resets as usize;
+            return Ok(GenerationReport {
+                stats,
+                births,
+                deaths: Vec::new(),
+                matings,
+                trajectories,
+                zones: self.state.zones.clone(),
+                moved_zones,
+                diverged,
+                outcome: Some(Outcome::Exploded),
+            });
+        }
+
+        // 6. Death selection over the old population and the newborns.
+        let rng = &mut self.state.streams.death;
         let mortals: Vec<Mortal> = everyone
             .iter()
             .enumerate()
@@ -508,34 +624,32 @@ impl Engine {
             .collect();
         self.state.generation = generation;
 
-        // 7. Termination.
+        // 7b. Extinction (fewer than N_min after death selection) or the
+        // last generation.
         let size = self.state.population.len();
-        let outcome = if size < cfg.population.min {
+        let run_outcome = if size < cfg.population.min {
             Some(Outcome::Extinct)
-        } else if size > cfg.population.max {
-            Some(Outcome::Exploded)
         } else if generation >= cfg.generations {
             Some(Outcome::Completed)
         } else {
             None
         };
-        self.state.outcome = outcome;
+        self.state.outcome = run_outcome;
 
         let mut stats = self.stats(generation, births.len(), deaths.len(), &pairs, &positions);
         stats.zone_occupancy = occupancy;
-        let ids: Vec<u64> = mortals.iter().map(|m| m.id).collect();
+        stats.diverged = diverged.len();
+        stats.arena_resets = outcome.arena_resets as usize;
         Ok(GenerationReport {
             stats,
-            matings: pairs
-                .iter()
-                .map(|p| (ids[p.a], ids[p.b], p.distance, p.zone))
-                .collect(),
+            matings,
             births,
             deaths,
             trajectories,
             zones: self.state.zones.clone(),
             moved_zones,
-            outcome,
+            diverged,
+            outcome: run_outcome,
         })
     }
 
@@ -587,8 +701,63 @@ impl Engine {
                 &self.state.zones,
                 self.config.zones.radius,
             ),
+            diverged: 0,
+            arena_resets: 0,
         }
     }
+}
+
+/// Sets every non-finite fitness (a diverged isolated evaluation) to 0 and
+/// returns the indices it changed (SPEC Revisions 2026-12-16).
+fn zero_diverged(fitness: &mut [f64]) -> Vec<usize> {
+    let mut changed = Vec::new();
+    for (i, f) in fitness.iter_mut().enumerate() {
+        if !f.is_finite() {
+            *f = 0.0;
+            changed.push(i);
+        }
+    }
+    changed
+}
+
+/// Positions and yaws of the initial population: uniform on the torus,
+/// each at least [`config::INITIAL_SPACING`] (periodic distance) from those
+/// placed before it. Config validation keeps the discs to a third of the
+/// world, where this finds room in a few tries; the bound only turns a
+/// world that cannot hold them into an error instead of a hang.
+fn place_initial(
+    torus: &Torus,
+    n: usize,
+    rng: &mut ChaCha8Rng,
+) -> Result<Vec<(Vec2, f64)>, EngineError> {
+    let mut placed: Vec<(Vec2, f64)> = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut found = None;
+        for _ in 0..PLACEMENT_TRIES {
+            let p = [
+                rng.random_range(0.0..torus.width()),
+                rng.random_range(0.0..torus.height()),
+            ];
+            if placed
+                .iter()
+                .all(|(q, _)| torus.distance(p, *q) >= config::INITIAL_SPACING)
+            {
+                found = Some(p);
+                break;
+            }
+        }
+        let p = found.ok_or_else(|| {
+            EngineError::Port(format!(
+                "could not place robot {i} of {n} at least {} m from the others in a {} m x {} m world",
+                config::INITIAL_SPACING,
+                torus.width(),
+                torus.height()
+            ))
+        })?;
+        let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        placed.push((p, yaw));
+    }
+    Ok(placed)
 }
 
 fn checked(v: Vec<f64>, expected: usize, port: &'static str) -> Result<Vec<f64>, EngineError> {
@@ -621,6 +790,7 @@ fn incubate(
         n,
         "evaluate",
     )?;
+    zero_diverged(&mut fitness);
     for g in 1..=inc.generations {
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by(|&a, &b| rank(fitness[b], fitness[a]).then(a.cmp(&b)));
@@ -642,11 +812,12 @@ fn incubate(
             ));
         }
         let refs: Vec<&Genome> = children.iter().collect();
-        let child_fitness = checked(
+        let mut child_fitness = checked(
             eval.evaluate(&refs, EvalPurpose::Incubation)?,
             children.len(),
             "evaluate",
         )?;
+        zero_diverged(&mut child_fitness);
         next.extend(children);
         next_fitness.extend(child_fitness);
         genomes = next;

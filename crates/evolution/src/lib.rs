@@ -9,7 +9,7 @@
 //! where each ended. The in-process runner implements them with MuJoCo
 //! directly; the ROS 2 evolution manager implements them over DDS; unit
 //! tests implement them with fakes. Every random choice comes from one
-//! ChaCha8 stream seeded by the config and kept in the checkpointable
+//! ChaCha8 stream per kind of decision ([`Streams`]), seeded by the config and kept in the checkpointable
 //! [`EngineState`].
 
 mod bias;
@@ -22,6 +22,7 @@ mod zones;
 pub use bias::bias_vector;
 pub use death::{density, density_death_probability, select_deaths};
 pub use engine::{
+    Streams,
     Engine, EngineError, EngineState, EvalPurpose, Evaluate, GenerationReport, IncubationReport,
     Individual, MatingWindow, Outcome, WindowOutcome, WindowRobot, WindowSpec,
 };

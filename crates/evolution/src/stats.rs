@@ -36,6 +36,12 @@ pub struct GenerationStats {
     pub dispersion: f64,
     /// Share of the robots that ended the window inside a zone.
     pub zone_occupancy: f64,
+    /// Isolated evaluations of the generation's newborns that diverged
+    /// (non-finite state or fitness) and scored 0.
+    pub diverged: usize,
+    /// Times the shared arena's physics went unstable in the window (each
+    /// time the robots were put back where they stood the step before).
+    pub arena_resets: usize,
 }
 
 /// (min, mean, max, population std); NaN for an empty slice.

@@ -34,6 +34,7 @@ impl<F: FnMut(usize, &WindowSpec<'_>) -> [f64; 2]> MatingWindow for FakeWindow<F
             yaws: vec![0.0; positions.len()],
             trajectories: positions.iter().map(|&p| vec![p]).collect(),
             positions,
+            arena_resets: 0,
         })
     }
 }
@@ -76,7 +77,7 @@ fn same_seed_same_run() {
 fn energy_bookkeeping() {
     // Everyone gathers at one point: with proximity pairing all pair up.
     let c = config(
-        "population: {initial: 6, min: 0, max: 100}\ngenerations: 3\n\
+        "population: {initial: 6, min: 1, max: 100}\ngenerations: 3\n\
          energy: {enabled: true, initial: 100, depletion: 5, mating_cost: 10}\n\
          death: {method: energy}\nreproduction: {offspring_per_pair: 2}\n",
     );
@@ -105,7 +106,7 @@ fn energy_bookkeeping() {
     assert_eq!(r.stats.energy_mean, (6.0 * 85.0 + 6.0 * 100.0) / 12.0);
     // A negative cost restores energy.
     let c = config(
-        "population: {initial: 2, min: 0, max: 100}\ngenerations: 3\n\
+        "population: {initial: 2, min: 1, max: 100}\ngenerations: 3\n\
          energy: {enabled: true, initial: 50, depletion: 5, mating_cost: -20}\ndeath: {method: energy}\n",
     );
     let (mut e, _) = Engine::new(c, &mut FakeEval).expect("init");
@@ -153,7 +154,7 @@ fn energy_death_removes_the_exhausted() {
 #[test]
 fn event_driven_relocation_moves_only_zones_with_a_mating() {
     let mut c = config(
-        "population: {initial: 6, min: 0, max: 100}\ngenerations: 5\n\
+        "population: {initial: 6, min: 1, max: 100}\ngenerations: 5\n\
          pairing: {method: zones, radius: 10}\nzones: {count: 3, radius: 2, min_distance: 4, relocation: event}\n",
     );
     c.death.method = DeathMethod::Fitness;
@@ -196,7 +197,7 @@ fn event_driven_relocation_moves_only_zones_with_a_mating() {
 #[test]
 fn interval_relocation_moves_every_zone_on_schedule() {
     let c = config(
-        "population: {initial: 4, min: 0, max: 100}\ngenerations: 5\n\
+        "population: {initial: 4, min: 1, max: 100}\ngenerations: 5\n\
          zones: {count: 2, relocation: interval, interval: 2}\n",
     );
     let (mut e, _) = Engine::new(c, &mut FakeEval).expect("init");
@@ -241,7 +242,7 @@ fn fitness_death_holds_the_size_and_runs_to_completion() {
 fn parents_die_and_explosion() {
     // Everyone pairs; parents die; 2 offspring per pair: the size holds.
     let c = config(
-        "population: {initial: 6, min: 2, max: 10}\ngenerations: 5\ndeath: {method: parents_die}\n",
+        "population: {initial: 6, min: 2, max: 20}\ngenerations: 5\ndeath: {method: parents_die}\n",
     );
     let (mut e, _) = Engine::new(c, &mut FakeEval).expect("init");
     let r = e
@@ -268,8 +269,223 @@ fn parents_die_and_explosion() {
             &mut FakeWindow(|i, _: &WindowSpec<'_>| [3.0 + 0.01 * i as f64, 3.0]),
         )
         .expect("step");
+    // 6 parents + 12 offspring = 18 >= 10: exploded before death
+    // selection, everyone still counted.
     assert_eq!(r.outcome, Some(Outcome::Exploded));
-    assert!(r.stats.population > 10);
+    assert_eq!((r.stats.population, r.stats.births, r.stats.deaths), (18, 12, 0));
+    assert_eq!(e.state().population.len(), 18);
+}
+
+/// Robots `2k` and `2k + 1` (k < pairs) stand 1 cm apart at grid point k;
+/// every other robot alone at its own grid point; grid points 3 m apart.
+fn pairs_then_loners(pairs: usize) -> impl FnMut(usize, &WindowSpec<'_>) -> [f64; 2] {
+    move |i: usize, _: &WindowSpec<'_>| {
+        let (point, offset) = if i < 2 * pairs {
+            (i / 2, 0.01 * (i % 2) as f64)
+        } else {
+            (i - pairs, 0.0)
+        };
+        [
+            0.5 + 3.0 * (point % 8) as f64 + offset,
+            0.5 + 3.0 * (point / 8) as f64,
+        ]
+    }
+}
+
+#[test]
+fn explosion_counts_parents_plus_offspring_before_death() {
+    // 60 robots, 20 pairs of 2 offspring: 60 + 40 = 100 >= 100, exploded
+    // in that generation, with population 100 and no deaths in its row.
+    let yaml = "population: {initial: 60, max: 100}\ngenerations: 5\npairing: {radius: 0.5}\n";
+    let (mut e, _) = Engine::new(config(yaml), &mut FakeEval).expect("init");
+    let r = e
+        .step(&mut FakeEval, &mut FakeWindow(pairs_then_loners(20)))
+        .expect("step");
+    assert_eq!(r.stats.matings, 20);
+    assert_eq!(r.outcome, Some(Outcome::Exploded));
+    assert_eq!((r.stats.population, r.stats.births, r.stats.deaths), (100, 40, 0));
+    assert!(r.deaths.is_empty());
+    assert_eq!(e.outcome(), Some(Outcome::Exploded));
+    // 19 pairs: 60 + 38 = 98 < 100, fitness death brings it back to 60.
+    let (mut e, _) = Engine::new(config(yaml), &mut FakeEval).expect("init");
+    let r = e
+        .step(&mut FakeEval, &mut FakeWindow(pairs_then_loners(19)))
+        .expect("step");
+    assert_eq!(r.outcome, None);
+    assert_eq!((r.stats.population, r.stats.births, r.stats.deaths), (60, 38, 38));
+}
+
+#[test]
+fn ninety_nine_without_offspring_does_not_explode() {
+    let yaml = "population: {initial: 99, max: 100}\ngenerations: 2\npairing: {radius: 0.001}\n";
+    let (mut e, _) = Engine::new(config(yaml), &mut FakeEval).expect("init");
+    // The initial robots stand >= 1 m apart: nobody pairs within 1 mm.
+    let r = e.step(&mut FakeEval, &mut stay()).expect("step");
+    assert_eq!((r.stats.matings, r.stats.population), (0, 99));
+    assert_eq!(r.outcome, None);
+    let r = e.step(&mut FakeEval, &mut stay()).expect("step");
+    assert_eq!(r.outcome, Some(Outcome::Completed));
+}
+
+#[test]
+fn extinction_is_an_empty_population_by_default() {
+    let c = config("population: {initial: 4}\n");
+    assert_eq!(c.population.min, 1);
+    assert_eq!(c.population.max, 100);
+    // Two robots that never pair, both certain to die at age 1: the
+    // population after death selection is empty, 0 < 1, extinct.
+    let c = config(
+        "population: {initial: 2}\ngenerations: 5\ndeath: {method: probabilistic_age, age_max: 0.5}\n\
+         pairing: {radius: 0.001}\n",
+    );
+    let (mut e, _) = Engine::new(c, &mut FakeEval).expect("init");
+    // Age 1 after the first window: P(death) = min(1 / 0.5, 1) = 1.
+    let r = e.step(&mut FakeEval, &mut stay()).expect("step");
+    assert_eq!((r.stats.population, r.stats.deaths), (0, 2));
+    assert_eq!(r.outcome, Some(Outcome::Extinct));
+}
+
+/// Scores like [`FakeEval`] but reports every genome whose first weight is
+/// negative as diverged (NaN), as the physics ports do.
+struct DivergingEval;
+
+impl Evaluate for DivergingEval {
+    fn evaluate(
+        &mut self,
+        genomes: &[&Genome],
+        _purpose: EvalPurpose,
+    ) -> Result<Vec<f64>, EngineError> {
+        Ok(genomes
+            .iter()
+            .map(|g| {
+                if g.conns()[0].weight < 0.0 {
+                    f64::NAN
+                } else {
+                    g.conns().iter().map(|c| c.weight.abs()).sum()
+                }
+            })
+            .collect())
+    }
+}
+
+#[test]
+fn a_diverged_evaluation_scores_zero_and_is_counted() {
+    let yaml = "population: {initial: 12}\ngenerations: 3\npairing: {method: random}\n";
+    let (mut e, _) = Engine::new(config(yaml), &mut DivergingEval).expect("init");
+    let bad: Vec<u64> = e
+        .state()
+        .population
+        .iter()
+        .filter(|i| i.genome.conns()[0].weight < 0.0)
+        .map(|i| i.id)
+        .collect();
+    assert!(!bad.is_empty(), "seed 1 draws some negative first weights");
+    assert_eq!(e.initial_diverged(), bad.as_slice());
+    assert_eq!(e.initial_stats().diverged, bad.len());
+    for ind in &e.state().population {
+        assert!(ind.fitness.is_finite());
+        if bad.contains(&ind.id) {
+            assert_eq!(ind.fitness, 0.0);
+        }
+    }
+    let r = e.step(&mut DivergingEval, &mut stay()).expect("step");
+    let want: Vec<u64> = r
+        .births
+        .iter()
+        .filter(|b| b.genome.conns()[0].weight < 0.0)
+        .map(|b| b.id)
+        .collect();
+    assert_eq!(r.diverged, want);
+    assert_eq!(r.stats.diverged, want.len());
+    assert!(r.births.iter().all(|b| b.fitness.is_finite()));
+    assert!(r.stats.fitness_mean.is_finite());
+}
+
+#[test]
+fn arena_resets_reach_the_generation_row() {
+    struct Unstable;
+    impl MatingWindow for Unstable {
+        fn run(&mut self, spec: &WindowSpec<'_>) -> Result<WindowOutcome, EngineError> {
+            Ok(WindowOutcome {
+                positions: spec.robots.iter().map(|r| r.position).collect(),
+                yaws: vec![0.0; spec.robots.len()],
+                trajectories: vec![Vec::new(); spec.robots.len()],
+                arena_resets: 3,
+            })
+        }
+    }
+    let (mut e, _) = Engine::new(config("population: {initial: 4}\n"), &mut FakeEval).expect("init");
+    assert_eq!(e.step(&mut FakeEval, &mut Unstable).expect("step").stats.arena_resets, 3);
+}
+
+#[test]
+fn initial_robots_stand_at_least_a_metre_apart() {
+    let c = config("population: {initial: 150, max: 150}\n");
+    let (e, _) = Engine::new(c, &mut FakeEval).expect("init");
+    let t = world::Torus::default();
+    let pop = &e.state().population;
+    let mut least = f64::INFINITY;
+    for (i, a) in pop.iter().enumerate() {
+        for b in &pop[i + 1..] {
+            least = least.min(t.distance(a.position, b.position));
+        }
+    }
+    assert!(least >= 1.0, "closest pair {least} m");
+    // A world too small for them is refused by the config, naming the key.
+    let err = from_yaml("t.yaml", "population: {initial: 40}\nworld: {width: 5, height: 5}\n", &[])
+        .expect_err("40 robots 1 m apart do not fit in 5 m x 5 m")
+        .to_string();
+    assert!(err.contains("population.initial"), "{err}");
+}
+
+#[test]
+fn one_setting_changes_only_its_own_draws() {
+    // Common random numbers: the zone count is read only by the zone
+    // stream, so the initial genomes, their fitness, the placement and the
+    // first generation's variation draws stay byte-identical.
+    let base = "population: {initial: 10}\ngenerations: 3\npairing: {method: random}\n";
+    let start = |zones: usize| {
+        let c = from_yaml(
+            "t.yaml",
+            base,
+            &[format!("zones.count={zones}")],
+        )
+        .expect("config");
+        let (e, _) = Engine::new(c, &mut FakeEval).expect("init");
+        let pop: Vec<String> = e
+            .state()
+            .population
+            .iter()
+            .map(|i| {
+                format!(
+                    "{} {} {:?} {:?} {:?}",
+                    i.id,
+                    i.genome.to_json(),
+                    i.fitness.to_bits(),
+                    i.position,
+                    i.yaw.to_bits()
+                )
+            })
+            .collect();
+        (e, pop)
+    };
+    let (mut a, pop_a) = start(3);
+    let (mut b, pop_b) = start(7);
+    assert_eq!(pop_a, pop_b);
+    assert_ne!(a.state().zones, b.state().zones);
+    // Random pairing ignores zones, so the first generation's pairs and
+    // offspring genomes agree too.
+    let ra = a.step(&mut FakeEval, &mut stay()).expect("a");
+    let rb = b.step(&mut FakeEval, &mut stay()).expect("b");
+    assert_eq!(ra.matings, rb.matings);
+    let genomes = |r: &evolution::GenerationReport| {
+        r.births.iter().map(|i| i.genome.to_json()).collect::<Vec<_>>()
+    };
+    assert_eq!(genomes(&ra), genomes(&rb));
+    // A different seed does change them.
+    let c = from_yaml("t.yaml", base, &["seed=2".into()]).expect("config");
+    let (e, _) = Engine::new(c, &mut FakeEval).expect("init");
+    assert_ne!(e.state().population[0].genome, a.state().population[0].genome);
 }
 
 #[test]
