@@ -9,4 +9,5 @@ float64[] trajectory_x
 float64[] trajectory_y
 uint64 timeouts              # control steps a slot's command came too late
 uint64 dropped               # malformed or unknown commands dropped
+uint32 arena_resets          # times the physics went unstable (each undone, poses kept)
 string error                 # empty when the window ran

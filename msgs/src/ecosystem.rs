@@ -99,6 +99,9 @@ pub struct WindowEnd {
     pub timeouts: u64,
     /// Malformed or unknown commands dropped.
     pub dropped: u64,
+    /// Times the arena's physics went unstable in the window (each undone:
+    /// every robot kept its pose from before).
+    pub arena_resets: u32,
     /// Empty when the window ran.
     pub error: String,
 }

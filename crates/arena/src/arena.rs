@@ -90,6 +90,20 @@ pub struct Arena {
     ids: Vec<u32>,
     xml: String,
     sim: Sim,
+    /// qpos, ctrl and time before the step in progress, to put the robots
+    /// back if MuJoCo resets the world (sized at rebuild: stepping
+    /// allocates nothing).
+    before: Snapshot,
+    /// Instabilities since the last rebuild.
+    resets: u64,
+}
+
+/// The part of the state a reset must not lose.
+#[derive(Debug, Default)]
+struct Snapshot {
+    qpos: Vec<f64>,
+    ctrl: Vec<f64>,
+    time: f64,
 }
 
 impl Arena {
@@ -110,7 +124,9 @@ impl Arena {
             template,
             ids: Vec::new(),
             xml,
+            before: Snapshot::sized(&sim),
             sim,
+            resets: 0,
         })
     }
 
@@ -121,7 +137,9 @@ impl Arena {
         validate_roster(&self.config, &self.torus, roster)?;
         let xml = world_xml(&self.template, &self.torus, roster);
         let sim = compile(&xml, roster.iter().map(|s| s.id))?;
+        self.before = Snapshot::sized(&sim);
         self.sim = sim;
+        self.resets = 0;
         self.xml = xml;
         self.ids.clear();
         self.ids.extend(roster.iter().map(|s| s.id));
@@ -201,9 +219,34 @@ impl Arena {
     }
 
     /// Advance physics by one timestep, then wrap robots that left the box.
+    ///
+    /// When MuJoCo finds the state unstable (NaN, Inf or huge positions,
+    /// velocities or accelerations) it resets the whole world to the
+    /// model's spawn poses. That must not teleport every robot: the step is
+    /// undone instead (every robot back where it stood before it, at rest,
+    /// with its targets), time still advances by one step, and
+    /// [`Arena::resets`] counts it for the caller to report.
     pub fn step(&mut self) {
-        self.sim.data.step();
+        let data = &self.sim.data;
+        self.before.qpos.copy_from_slice(data.qpos());
+        self.before.ctrl.copy_from_slice(data.ctrl());
+        self.before.time = self.sim.time();
+        if self.sim.step_checked() {
+            let data = &mut self.sim.data;
+            data.qpos_mut().copy_from_slice(&self.before.qpos);
+            data.qvel_mut().fill(0.0);
+            data.ctrl_mut().copy_from_slice(&self.before.ctrl);
+            data.set_time(self.before.time + self.sim.model.opt().timestep);
+            data.forward();
+            self.resets += 1;
+        }
         self.wrap();
+    }
+
+    /// Times MuJoCo found the world unstable since the last rebuild (each
+    /// undone by [`Arena::step`]).
+    pub fn resets(&self) -> u64 {
+        self.resets
     }
 
     /// Move every robot whose torso left [0, W) x [0, H) to the opposite
@@ -252,6 +295,16 @@ impl Arena {
             path: path.display().to_string(),
             source,
         })
+    }
+}
+
+impl Snapshot {
+    fn sized(sim: &Sim) -> Self {
+        Self {
+            qpos: vec![0.0; sim.data.qpos().len()],
+            ctrl: vec![0.0; sim.data.ctrl().len()],
+            time: 0.0,
+        }
     }
 }
 

@@ -100,6 +100,22 @@ impl RobotSlots {
     }
 }
 
+/// The warnings after which MuJoCo resets the whole data by itself (NaN,
+/// Inf or huge values in qpos, qvel or qacc: its automatic reset).
+const RESET_WARNINGS: [MjtWarning; 3] = [
+    MjtWarning::mjWARN_BADQPOS,
+    MjtWarning::mjWARN_BADQVEL,
+    MjtWarning::mjWARN_BADQACC,
+];
+
+/// What [`Sim::arm_reset_warnings`] writes into the reset warnings'
+/// counters. MuJoCo prints a warning (to stdout and to `MUJOCO_LOG.TXT` in
+/// the working folder) only when its counter is 0, and its reset zeroes
+/// every counter: with the counters at this mark, MuJoCo stays quiet and
+/// any change of them shows that it found the state unstable. The callers
+/// log and count that themselves.
+const ARMED: i32 = 1_000_000;
+
 /// A compiled model with its data and the slots of every robot in it.
 #[derive(Debug)]
 pub(crate) struct Sim {
@@ -119,7 +135,33 @@ impl Sim {
             .collect::<Result<Vec<_>, _>>()?;
         let data =
             MjData::try_new(model.clone()).map_err(|e| ArenaError::Compile(e.to_string()))?;
-        Ok(Self { model, data, slots })
+        let mut sim = Self { model, data, slots };
+        sim.arm_reset_warnings();
+        Ok(sim)
+    }
+
+    /// Put the reset warnings' counters at [`ARMED`] (after a new data, a
+    /// reset, or a detected instability).
+    pub fn arm_reset_warnings(&mut self) {
+        let warnings = self.data.warning_mut();
+        for w in RESET_WARNINGS {
+            warnings[w as usize].number = ARMED;
+        }
+    }
+
+    /// One `mj_step`; `true` when MuJoCo found the state unstable during it
+    /// (and, by its automatic reset, put the whole data back to the model's
+    /// initial state). The warnings are re-armed for the next step.
+    pub fn step_checked(&mut self) -> bool {
+        self.data.step();
+        let warnings = self.data.warning();
+        let unstable = RESET_WARNINGS
+            .iter()
+            .any(|&w| warnings[w as usize].number != ARMED);
+        if unstable {
+            self.arm_reset_warnings();
+        }
+        unstable
     }
 
     pub fn slot(&self, index: usize) -> Result<&RobotSlots, ArenaError> {

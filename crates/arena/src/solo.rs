@@ -75,6 +75,7 @@ impl SoloWorld {
             });
         }
         self.sim.data.reset();
+        self.sim.arm_reset_warnings();
         self.sim.place(0, pose, SPAWN_HEIGHT)?;
         self.sim.data.forward();
         Ok(())
@@ -99,7 +100,24 @@ impl SoloWorld {
 
     /// Advance physics by one timestep.
     pub fn step(&mut self) {
-        self.sim.data.step();
+        self.step_checked();
+    }
+
+    /// Advance physics by one timestep; `true` when MuJoCo found the state
+    /// unstable (NaN, Inf or huge positions, velocities or accelerations)
+    /// and reset the world: the evaluation diverged. MuJoCo prints nothing;
+    /// the caller reports it.
+    pub fn step_checked(&mut self) -> bool {
+        self.sim.step_checked()
+    }
+
+    /// Corrupt the state (a NaN in the robot's velocity), so that the next
+    /// step trips MuJoCo's instability check. For fault-injection tests of
+    /// the divergence path; nothing else calls it.
+    pub fn inject_instability(&mut self) {
+        if let Some(v) = self.sim.data.qvel_mut().first_mut() {
+            *v = f64::NAN;
+        }
     }
 
     /// Simulation time since the last reset, seconds.

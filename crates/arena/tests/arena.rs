@@ -198,3 +198,40 @@ fn zero_robots_per_arena_config_is_rejected() {
     .unwrap_err();
     assert!(e.to_string().contains("width"));
 }
+
+#[test]
+fn an_unstable_step_keeps_every_robot_where_it_stood() {
+    // Regression: MuJoCo's automatic reset on a NaN velocity put the whole
+    // world back at the spawn poses, silently, and wrote MUJOCO_LOG.TXT.
+    let mut a = Arena::new(ArenaConfig::default()).expect("arena");
+    a.rebuild(&roster(3)).expect("rebuild");
+    a.set_targets(1, &[0.5; N_JOINTS]).expect("targets");
+    for _ in 0..200 {
+        a.step();
+    }
+    assert_eq!(a.resets(), 0);
+    let before: Vec<Pose> = (0..3).map(|i| a.pose(i).expect("pose")).collect();
+    let t = a.time();
+    let spawn = roster(3);
+    // Robot 1 has walked off its spawn pose: a reset would be visible.
+    assert!((before[1].x - spawn[1].pose.x).abs() + (before[1].y - spawn[1].pose.y).abs() > 1e-4);
+    a.free_velocity_mut(0).expect("velocity")[0] = f64::NAN;
+    a.step();
+    assert_eq!(a.resets(), 1);
+    assert!((a.time() - t - arena::TIMESTEP).abs() < 1e-12, "time {} after {t}", a.time());
+    for (i, b) in before.iter().enumerate() {
+        let p = a.pose(i).expect("pose");
+        assert!(
+            (p.x - b.x).abs() < 1e-9 && (p.y - b.y).abs() < 1e-9 && (p.yaw - b.yaw).abs() < 1e-9,
+            "robot {i} moved from {b:?} to {p:?}"
+        );
+    }
+    // The world goes on stepping normally, and MuJoCo wrote no log file.
+    for _ in 0..10 {
+        a.step();
+    }
+    assert_eq!(a.resets(), 1);
+    assert!(!std::path::Path::new("MUJOCO_LOG.TXT").exists());
+    a.rebuild(&roster(2)).expect("rebuild");
+    assert_eq!(a.resets(), 0);
+}

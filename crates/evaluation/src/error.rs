@@ -46,6 +46,13 @@ pub enum EvalError {
         /// Torso y, metres.
         y: f64,
     },
+    /// MuJoCo found the state unstable (NaN, Inf or huge positions,
+    /// velocities or accelerations) and reset the world.
+    #[error("physics went unstable at t = {time_s} s (MuJoCo reset the world)")]
+    Unstable {
+        /// Simulation time of the step, seconds.
+        time_s: f64,
+    },
     /// A worker thread of an [`crate::Evaluator`] could not make its world
     /// (the MuJoCo message is kept as text so every affected slot gets it).
     #[error("evaluator worker could not create its solo world: {0}")]
@@ -54,4 +61,13 @@ pub enum EvalError {
     /// this slot (a bug, reported instead of propagated).
     #[error("evaluator worker panicked before evaluating this genome")]
     WorkerPanicked,
+}
+
+impl EvalError {
+    /// The evaluation ran but its physics diverged ([`EvalError::Diverged`],
+    /// [`EvalError::Unstable`]): a property of the genome's behaviour that
+    /// the method scores as fitness 0, not a failure of the run.
+    pub fn is_divergence(&self) -> bool {
+        matches!(self, EvalError::Diverged { .. } | EvalError::Unstable { .. })
+    }
 }

@@ -55,6 +55,24 @@ pub fn evaluate(
     controller: &mut Controller,
     cfg: &EvalConfig,
 ) -> Result<EvalResult, EvalError> {
+    run(world, controller, cfg, None)
+}
+
+/// A fault injected into an evaluation, for tests of the divergence path:
+/// after physics step `at_step` the robot's velocity is made NaN, so the
+/// next step goes through MuJoCo's own instability check and reset.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InjectedFault {
+    /// The physics step after which the state is corrupted.
+    pub at_step: u64,
+}
+
+fn run(
+    world: &mut SoloWorld,
+    controller: &mut Controller,
+    cfg: &EvalConfig,
+    fault: Option<InjectedFault>,
+) -> Result<EvalResult, EvalError> {
     cfg.validate()?;
     if controller.n_joints() != N_JOINTS {
         return Err(EvalError::JointCount {
@@ -91,7 +109,14 @@ pub fn evaluate(
             controller.step(&s.joints, world.time(), direction, &mut targets)?;
             world.set_targets(&targets)?;
         }
-        world.step();
+        if world.step_checked() {
+            return Err(EvalError::Unstable {
+                time_s: world.time(),
+            });
+        }
+        if fault.is_some_and(|f| f.at_step == k) {
+            world.inject_instability();
+        }
         let xy = finite_xy(world)?;
         path_length += (xy[0] - prev[0]).hypot(xy[1] - prev[1]);
         prev = xy;
@@ -124,6 +149,17 @@ pub fn evaluate_genome(
     substrate: &Substrate,
     cfg: &EvalConfig,
 ) -> Result<EvalResult, EvalError> {
+    evaluate_genome_with(world, genome, substrate, cfg, None)
+}
+
+/// [`evaluate_genome`] with an optional [`InjectedFault`].
+pub fn evaluate_genome_with(
+    world: &mut SoloWorld,
+    genome: &Genome,
+    substrate: &Substrate,
+    cfg: &EvalConfig,
+    fault: Option<InjectedFault>,
+) -> Result<EvalResult, EvalError> {
     if substrate.n_joints() != N_JOINTS {
         return Err(EvalError::JointCount {
             expected: N_JOINTS,
@@ -131,5 +167,5 @@ pub fn evaluate_genome(
         });
     }
     let mut controller = substrate.decode(genome);
-    evaluate(world, &mut controller, cfg)
+    run(world, &mut controller, cfg, fault)
 }

@@ -8,7 +8,7 @@ use neat::Genome;
 
 use crate::config::EvalConfig;
 use crate::error::EvalError;
-use crate::evaluate::{EvalResult, evaluate_genome};
+use crate::evaluate::{EvalResult, InjectedFault, evaluate_genome_with};
 
 /// Evaluates batches of genomes over several OS threads, each with its own
 /// [`arena::SoloWorld`] made from one shared compiled [`SoloModel`].
@@ -24,6 +24,9 @@ pub struct Evaluator {
     substrate: Substrate,
     cfg: EvalConfig,
     threads: usize,
+    /// Fault injection for tests: make every genome whose fingerprint is a
+    /// multiple of this diverge (see [`Evaluator::with_divergence_every`]).
+    diverge_every: Option<u64>,
 }
 
 impl Evaluator {
@@ -53,7 +56,18 @@ impl Evaluator {
             substrate,
             cfg,
             threads,
+            diverge_every: None,
         })
+    }
+
+    /// For tests of the divergence path end to end: every genome whose
+    /// [`fingerprint`] is a multiple of `every` has its physics corrupted
+    /// (a NaN velocity) after its first step, so MuJoCo's own instability
+    /// check fires and the evaluation ends in [`EvalError::Unstable`]. The
+    /// choice depends on the genome alone, never on threads or order.
+    pub fn with_divergence_every(mut self, every: u64) -> Self {
+        self.diverge_every = Some(every.max(1));
+        self
     }
 
     /// Number of worker threads (resolved: never 0).
@@ -113,11 +127,28 @@ impl Evaluator {
                 break;
             };
             let result = match &mut world {
-                Ok(world) => evaluate_genome(world, genome, &self.substrate, &self.cfg),
+                Ok(world) => {
+                    let fault = self
+                        .diverge_every
+                        .filter(|&k| fingerprint(genome) % k == 0)
+                        .map(|_| InjectedFault { at_step: 0 });
+                    evaluate_genome_with(world, genome, &self.substrate, &self.cfg, fault)
+                }
                 Err(msg) => Err(EvalError::WorkerSetup(msg.clone())),
             };
             done.push((i, result));
         }
         done
     }
+}
+
+/// A stable 64-bit fingerprint of a genome: FNV-1a over its JSON text (the
+/// same on every machine and release, unlike `std`'s hasher).
+pub fn fingerprint(genome: &Genome) -> u64 {
+    genome
+        .to_json()
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+        })
 }

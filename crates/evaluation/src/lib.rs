@@ -32,6 +32,6 @@ mod fitness;
 
 pub use config::{EvalConfig, FitnessKind};
 pub use error::{EvalConfigError, EvalError};
-pub use evaluate::{EvalResult, evaluate, evaluate_genome};
-pub use evaluator::Evaluator;
+pub use evaluate::{EvalResult, InjectedFault, evaluate, evaluate_genome, evaluate_genome_with};
+pub use evaluator::{Evaluator, fingerprint};
 pub use fitness::{direction_to_target, directional_fitness, distance_fitness, progress_bias};

@@ -11,11 +11,11 @@ use crate::recorder::GENERATIONS_FILE;
 
 /// The header line of `generations.csv` (without its newline). The column
 /// order is fixed; `wall_s` is the only non-deterministic column and is
-/// last, so `cut -d, -f1-15` of two runs with the same seed compares equal.
-pub const GENERATIONS_HEADER: &str = "generation,population,births,deaths,matings,mean_pair_distance,fitness_min,fitness_mean,fitness_max,fitness_std,energy_mean,energy_min,energy_max,dispersion,zone_occupancy,wall_s";
+/// last, so `cut -d, -f1-17` of two runs with the same seed compares equal.
+pub const GENERATIONS_HEADER: &str = "generation,population,births,deaths,matings,mean_pair_distance,fitness_min,fitness_mean,fitness_max,fitness_std,energy_mean,energy_min,energy_max,dispersion,zone_occupancy,diverged,arena_resets,wall_s";
 
 /// The number of columns of `generations.csv`.
-const COLUMNS: usize = 16;
+const COLUMNS: usize = 18;
 
 /// The statistics of one finished generation, one row of
 /// `generations.csv`. The evolution engine computes them; this crate only
@@ -61,6 +61,12 @@ pub struct GenerationRow {
     /// Zone occupancy of the population (as the engine defines it, e.g. the
     /// fraction of robots inside a zone).
     pub zone_occupancy: f64,
+    /// Isolated evaluations of the generation's newborns (of the initial
+    /// population in generation 0) that diverged and scored 0.
+    pub diverged: u64,
+    /// Times the shared arena's physics went unstable in the mating window
+    /// (each time undone: every robot kept its pose from before).
+    pub arena_resets: u64,
     /// Wall-clock seconds since the start of the run; the only
     /// non-deterministic column.
     pub wall_s: f64,
@@ -112,11 +118,12 @@ impl GenerationRow {
             self.energy_max,
             self.dispersion,
             self.zone_occupancy,
-            self.wall_s,
         ] {
             out.push(',');
             push_float(&mut out, x);
         }
+        let _ = write!(out, ",{},{},", self.diverged, self.arena_resets);
+        push_float(&mut out, self.wall_s);
         out.push('\n');
         out
     }
@@ -148,7 +155,9 @@ impl GenerationRow {
             energy_max: float(12)?,
             dispersion: float(13)?,
             zone_occupancy: float(14)?,
-            wall_s: float(15)?,
+            diverged: parse_int(fields[15], "diverged")?,
+            arena_resets: parse_int(fields[16], "arena_resets")?,
+            wall_s: float(17)?,
         })
     }
 }
@@ -211,6 +220,8 @@ pub(crate) mod tests {
             energy_max: 100.0,
             dispersion: 7.125,
             zone_occupancy: 0.4,
+            diverged: 1,
+            arena_resets: 0,
             wall_s: 12.5,
         }
     }
@@ -225,7 +236,7 @@ pub(crate) mod tests {
     fn line_formatting_is_exact() {
         assert_eq!(
             row(2).to_csv_line(),
-            "2,30,4,3,2,2.1,-0.25,0.3333333333333333,3,0.000000000001,50.5,0,100,7.125,0.4,12.5\n"
+            "2,30,4,3,2,2.1,-0.25,0.3333333333333333,3,0.000000000001,50.5,0,100,7.125,0.4,1,0,12.5\n"
         );
     }
 

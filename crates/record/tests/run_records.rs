@@ -69,6 +69,8 @@ fn row(g: u64) -> GenerationRow {
         energy_max: 20.0,
         dispersion: 3.25,
         zone_occupancy: 0.5,
+        diverged: 0,
+        arena_resets: 0,
         // The same in every run here, so whole files can be compared.
         wall_s: g as f64 * 0.5,
     }

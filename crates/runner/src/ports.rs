@@ -19,6 +19,13 @@ pub struct LocalEvaluator {
     incubation: Evaluator,
 }
 
+/// Test-only fault injection: with `SPATIAL_EE_FAULT_DIVERGE_EVERY=K` in the
+/// environment, every genome whose [`evaluation::fingerprint`] is a multiple
+/// of K has its isolated evaluation corrupted after its first physics step,
+/// so the divergence path runs end to end (MuJoCo's check, fitness 0, the
+/// records) in both drivers. Never set in a real run.
+pub const FAULT_DIVERGE_ENV: &str = "SPATIAL_EE_FAULT_DIVERGE_EVERY";
+
 impl LocalEvaluator {
     /// Evaluators for `config` over `threads` threads (0: every core).
     pub fn new(config: &ExperimentConfig, threads: usize) -> Result<Self, EngineError> {
@@ -28,16 +35,24 @@ impl LocalEvaluator {
             fitness: FitnessKind::Directional,
             ..config.evaluation.clone()
         };
-        Ok(Self {
-            birth: Evaluator::new(
-                model.clone(),
-                substrate.clone(),
-                config.evaluation.clone(),
-                threads,
-            )
-            .map_err(port)?,
-            incubation: Evaluator::new(model, substrate, incubation_cfg, threads).map_err(port)?,
-        })
+        let mut birth = Evaluator::new(
+            model.clone(),
+            substrate.clone(),
+            config.evaluation.clone(),
+            threads,
+        )
+        .map_err(port)?;
+        let mut incubation =
+            Evaluator::new(model, substrate, incubation_cfg, threads).map_err(port)?;
+        if let Some(every) = std::env::var(FAULT_DIVERGE_ENV)
+            .ok()
+            .and_then(|v| v.parse::<u64>().ok())
+        {
+            tracing::info!(every, "fault injection: evaluations of some genomes will diverge");
+            birth = birth.with_divergence_every(every);
+            incubation = incubation.with_divergence_every(every);
+        }
+        Ok(Self { birth, incubation })
     }
 }
 
@@ -56,10 +71,16 @@ impl Evaluate for LocalEvaluator {
             EvalPurpose::Incubation => &self.incubation,
         };
         let owned: Vec<Genome> = genomes.iter().map(|g| (*g).clone()).collect();
+        // A diverged evaluation is reported as NaN: the engine scores it 0
+        // and records it with the genome's id.
         evaluator
             .evaluate(&owned)
             .into_iter()
-            .map(|r| r.map(|e| e.fitness).map_err(port))
+            .map(|r| match r {
+                Ok(e) => Ok(e.fitness),
+                Err(e) if e.is_divergence() => Ok(f64::NAN),
+                Err(e) => Err(port(e)),
+            })
             .collect()
     }
 }
@@ -203,6 +224,7 @@ impl WindowRunner {
                 positions: spec.robots.iter().map(|r| r.position).collect(),
                 yaws: spec.robots.iter().map(|r| r.yaw).collect(),
                 trajectories: vec![Vec::new(); n],
+                arena_resets: 0,
             });
         }
         self.arena.rebuild(&roster).map_err(port)?;
@@ -272,6 +294,7 @@ impl WindowRunner {
             positions,
             yaws,
             trajectories,
+            arena_resets: u32::try_from(self.arena.resets()).unwrap_or(u32::MAX),
         })
     }
 }

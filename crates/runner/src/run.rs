@@ -113,8 +113,25 @@ fn row(stats: &GenerationStats, wall_s: f64) -> GenerationRow {
         energy_max: stats.energy_max,
         dispersion: stats.dispersion,
         zone_occupancy: stats.zone_occupancy,
+        diverged: stats.diverged as u64,
+        arena_resets: stats.arena_resets as u64,
         wall_s,
     }
+}
+
+/// Log and record the individuals whose isolated evaluation diverged.
+fn record_diverged(recorder: &mut RunRecorder, generation: u32, ids: &[u64]) -> Result<(), RunError> {
+    if ids.is_empty() {
+        return Ok(());
+    }
+    for id in ids {
+        tracing::warn!(generation, genome = id, "isolated evaluation diverged; fitness 0");
+    }
+    recorder.append(
+        Stream::Events,
+        &json!({"generation": generation, "kind": "diverged", "ids": ids}),
+    )?;
+    Ok(())
 }
 
 fn better(best: &mut (f64, u64), ind: &Individual) {
@@ -148,6 +165,7 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
         if !engine.state().zones.is_empty() {
             recorder.append(Stream::Events, &json!({"generation": 0, "kind": "zones", "moved": [], "zones": engine.state().zones}))?;
         }
+        record_diverged(&mut recorder, 0, engine.initial_diverged())?;
         let mut stats = engine.initial_stats();
         stats.births = stats.population;
         let wall = start.elapsed().as_secs_f64();
@@ -268,6 +286,18 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
             Stream::Events,
             &json!({"generation": g, "kind": "deaths", "ids": report.deaths}),
         )?;
+        record_diverged(&mut self.recorder, g, &report.diverged)?;
+        if report.stats.arena_resets > 0 {
+            tracing::warn!(
+                generation = g,
+                resets = report.stats.arena_resets,
+                "the shared arena's physics went unstable in the mating window; each time every robot was put back where it stood the step before"
+            );
+            self.recorder.append(
+                Stream::Events,
+                &json!({"generation": g, "kind": "arena_resets", "count": report.stats.arena_resets}),
+            )?;
+        }
         if !report.moved_zones.is_empty() {
             self.recorder.append(Stream::Events, &json!({"generation": g, "kind": "zones", "moved": report.moved_zones, "zones": report.zones}))?;
         }

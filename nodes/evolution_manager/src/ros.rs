@@ -347,6 +347,7 @@ fn outcome(end: &WindowEnd, n: usize) -> Result<WindowOutcome, EngineError> {
         positions: end.x.iter().zip(&end.y).map(|(&x, &y)| [x, y]).collect(),
         yaws: end.yaw.clone(),
         trajectories,
+        arena_resets: end.arena_resets,
     })
 }
 

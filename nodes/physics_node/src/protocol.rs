@@ -239,6 +239,7 @@ pub fn window_end(
             .collect(),
         timeouts: counters.timeouts,
         dropped: counters.dropped,
+        arena_resets: outcome.arena_resets,
         error: String::new(),
     })
 }
