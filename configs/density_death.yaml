@@ -4,10 +4,10 @@
 # death.density.rho_c in {3, 5, 7}, 45 seeds each.
 name: density_death
 generations: 100
-population: {initial: 30, min: 2, max: 100}
-window: {duration_s: 60, bias: nearest_zone}
+population: {initial: 30, min: 1, max: 100}   # extinct at 0 after death, exploded at >= 100 after reproduction
+window: {duration_s: 60, bias: nearest_zone}   # evaluation 60 s too (SPEC 6, 8)
 pairing: {method: zones, radius: 10}
-zones: {count: 13, radius: 2.0, min_distance: 4.0, relocation: static}
+zones: {count: 13, radius: 2.0, min_distance: 4.0, relocation: event}   # event-driven: the paper's default
 reproduction: {offspring_per_pair: 2, spawn_radius: 3.0}
 death:
   method: density

@@ -5,9 +5,9 @@
 # 48 seeds each, e.g. --set zones.count=15 --set death.age_max=6 --seed 3.
 name: zones_probabilistic_age
 generations: 100
-population: {initial: 30, min: 2, max: 100}
-window: {duration_s: 60, bias: nearest_zone}
+population: {initial: 30, min: 1, max: 100}   # extinct at 0 after death, exploded at >= 100 after reproduction
+window: {duration_s: 60, bias: nearest_zone}   # evaluation 60 s too (SPEC 6, 8)
 pairing: {method: zones, radius: 10}
-zones: {count: 10, radius: 2.0, min_distance: 4.0, relocation: static}
+zones: {count: 10, radius: 2.0, min_distance: 4.0, relocation: event}   # event-driven: the paper's default
 reproduction: {offspring_per_pair: 2, spawn_radius: 3.0}
 death: {method: probabilistic_age, age_max: 5}

@@ -477,6 +477,16 @@ impl ExperimentConfig {
             ),
             p.initial,
         )?;
+        // The window first: the evaluation's length defaults to its.
+        let w = &self.window;
+        positive("window.duration_s", w.duration_s)?;
+        check(
+            w.decimation >= 1,
+            "window.decimation",
+            "an integer >= 1",
+            w.decimation,
+        )?;
+        positive("window.trajectory_interval_s", w.trajectory_interval_s)?;
         self.evaluation
             .validate()
             .map_err(|e| ConfigError::Section("evaluation".into(), e.to_string()))?;
@@ -493,15 +503,6 @@ impl ExperimentConfig {
             .validate()
             .map_err(|e| ConfigError::Section("variation".into(), e.to_string()))?;
 
-        let w = &self.window;
-        positive("window.duration_s", w.duration_s)?;
-        check(
-            w.decimation >= 1,
-            "window.decimation",
-            "an integer >= 1",
-            w.decimation,
-        )?;
-        positive("window.trajectory_interval_s", w.trajectory_interval_s)?;
 
         positive("pairing.radius", self.pairing.radius)?;
         let z = &self.zones;

@@ -1,7 +1,9 @@
 //! Config parsing: defaults, overrides, and a table of bad configs with the
 //! error text each must produce.
 
-use config::{Bias, DeathMethod, ExperimentConfig, PairingMethod, from_yaml, to_yaml};
+use config::{
+    Bias, DeathMethod, DirectionFrame, ExperimentConfig, PairingMethod, Relocation, from_yaml, to_yaml,
+};
 
 #[test]
 fn empty_config_is_the_spec_defaults() {
@@ -24,6 +26,34 @@ fn empty_config_is_the_spec_defaults() {
     assert_eq!(c.variation.add_connection_prob, 0.05);
     assert_eq!(c.variation.add_node_prob, 0.03);
     assert_eq!(c.substrate.prune_threshold, 0.2);
+    // SPEC Revisions 2026-12-16.
+    assert_eq!((c.population.min, c.population.max), (1, 100));
+    assert_eq!(c.zones.relocation, Relocation::Event);
+    assert_eq!(c.window.frame, DirectionFrame::World);
+    assert_eq!(c.evaluation.frame, DirectionFrame::World);
+    assert_eq!(c.evaluation.duration_s, 60.0);
+    assert_eq!(c.variation.weight_limit, 3.0);
+}
+
+#[test]
+fn the_evaluation_is_as_long_as_the_window_unless_set() {
+    let c = from_yaml("w.yaml", "window: {duration_s: 30}\n", &[]).expect("valid");
+    assert_eq!(c.evaluation.duration_s, 30.0);
+    let c = from_yaml("w.yaml", "window: {duration_s: 30}\nevaluation: {fitness: distance}\n", &[])
+        .expect("valid");
+    assert_eq!(c.evaluation.duration_s, 30.0);
+    let c = from_yaml("w.yaml", "", &["window.duration_s=12".into()]).expect("valid");
+    assert_eq!(c.evaluation.duration_s, 12.0);
+    let c = from_yaml(
+        "w.yaml",
+        "window: {duration_s: 30}\nevaluation: {duration_s: 10}\n",
+        &[],
+    )
+    .expect("valid");
+    assert_eq!((c.window.duration_s, c.evaluation.duration_s), (30.0, 10.0));
+    // The resolved file states both, so a resumed run reads the same.
+    let again = from_yaml("resolved", &to_yaml(&c), &["window.duration_s=5".into()]).expect("valid");
+    assert_eq!(again.evaluation.duration_s, 10.0);
 }
 
 #[test]
@@ -61,6 +91,21 @@ fn overrides_apply_before_validation() {
 
 /// (file text, overrides, a piece of text the error must contain)
 const BAD: &[(&str, &[&str], &str)] = &[
+    (
+        "population: {min: 0}\n",
+        &[],
+        "`population.min` = 0 is not allowed: must be an integer in [1, population.initial = 30]",
+    ),
+    (
+        "population: {initial: 40}\nworld: {width: 5, height: 5}\n",
+        &[],
+        "`population.initial` = 40 is not allowed: must be at most 10 robots for a 5 m x 5 m world",
+    ),
+    (
+        "variation: {weight_limit: 0}\n",
+        &[],
+        "variation.weight_limit = 0: must be a finite number > 0",
+    ),
     (
         "windw:\n  duration_s: 3\n",
         &[],
