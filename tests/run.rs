@@ -264,3 +264,126 @@ fn bad_input_is_refused_with_a_clear_message() {
     ]);
     assert!(e.contains("resuming the run in"), "{e}");
 }
+
+#[test]
+fn family_configs_resolve_to_the_papers_rules() {
+    for entry in std::fs::read_dir(root().join("configs")).expect("configs/") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_none_or(|e| e != "yaml") {
+            continue;
+        }
+        let c = config::load_file(&path, &[]).expect("valid config");
+        let name = path.display();
+        assert_eq!(c.population.min, 1, "{name}: extinction is an empty population");
+        assert_eq!(c.population.max, 100, "{name}: explosion at 100");
+        assert_eq!(c.window.frame, config::DirectionFrame::World, "{name}");
+        if c.name != "quickstart" {
+            assert_eq!(
+                c.evaluation.duration_s, c.window.duration_s,
+                "{name}: the evaluation is as long as the window"
+            );
+            let want = if c.name.starts_with("baseline") { 30.0 } else { 60.0 };
+            assert_eq!(c.window.duration_s, want, "{name}");
+        }
+        if c.zones.count > 0 {
+            assert_eq!(c.zones.relocation, config::Relocation::Event, "{name}");
+        }
+    }
+}
+
+#[test]
+fn a_diverging_evaluation_scores_zero_and_the_run_goes_on() {
+    let dir = tmp("diverge");
+    let cfg = tiny_config(&dir, 2, 1.0);
+    let out = dir.join("run");
+    let status = bin()
+        .args(["run", cfg.to_str().expect("utf-8"), "--out"])
+        .arg(&out)
+        .env(runner::FAULT_DIVERGE_ENV, "3")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .output()
+        .expect("spawn");
+    let stderr = String::from_utf8_lossy(&status.stderr);
+    assert!(status.status.success(), "{stderr}");
+    // Every diverged genome is logged with its id, listed in events.jsonl,
+    // scored 0 in genomes.jsonl and counted in its generation's row.
+    let events = std::fs::read_to_string(out.join("events.jsonl")).expect("events");
+    let mut diverged: Vec<(u64, u64)> = Vec::new();
+    for line in events.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).expect("json");
+        if v["kind"] == "diverged" {
+            let g = v["generation"].as_u64().expect("generation");
+            for id in v["ids"].as_array().expect("ids") {
+                diverged.push((g, id.as_u64().expect("id")));
+            }
+        }
+    }
+    assert!(!diverged.is_empty(), "no evaluation diverged: the hook did nothing");
+    let genomes = std::fs::read_to_string(out.join("genomes.jsonl")).expect("genomes");
+    let fitness: std::collections::BTreeMap<u64, f64> = genomes
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).expect("json");
+            (v["id"].as_u64().expect("id"), v["fitness"].as_f64().expect("fitness"))
+        })
+        .collect();
+    for &(g, id) in &diverged {
+        assert_eq!(fitness[&id], 0.0, "genome {id}");
+        assert!(
+            stderr.contains(&format!("genome={id}")) && stderr.contains("diverged"),
+            "genome {id} of generation {g} not logged:\n{stderr}"
+        );
+    }
+    let csv = std::fs::read_to_string(out.join("generations.csv")).expect("csv");
+    let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
+    let col = header.iter().position(|&h| h == "diverged").expect("diverged column");
+    let counted: usize = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(col).expect("field").parse::<usize>().expect("count"))
+        .sum();
+    assert_eq!(counted, diverged.len());
+    // Without the hook the same run has none.
+    let clean = dir.join("clean");
+    run_ok(&["run", cfg.to_str().expect("utf-8"), "--out", clean.to_str().expect("utf-8")]);
+    let clean_events = std::fs::read_to_string(clean.join("events.jsonl")).expect("events");
+    assert!(!clean_events.contains("\"diverged\""));
+    let summary = std::fs::read_to_string(out.join("summary.json")).expect("summary");
+    assert!(summary.contains("\"outcome\""), "{summary}");
+}
+
+#[test]
+fn the_zone_count_leaves_the_initial_population_unchanged() {
+    // Common random numbers (SPEC Revisions): for one seed the initial
+    // genomes, their fitness and their places do not depend on zones.count.
+    let dir = tmp("streams");
+    let cfg = tiny_config(&dir, 1, 0.5);
+    let mut initial = Vec::new();
+    for zones in ["2", "5"] {
+        let out = dir.join(format!("z{zones}"));
+        run_ok(&[
+            "run",
+            cfg.to_str().expect("utf-8"),
+            "--set",
+            &format!("zones.count={zones}"),
+            "--out",
+            out.to_str().expect("utf-8"),
+        ]);
+        let genomes = std::fs::read_to_string(out.join("genomes.jsonl")).expect("genomes");
+        let gen0: Vec<String> = genomes
+            .lines()
+            .filter(|l| l.contains("\"birth_generation\":0"))
+            .map(str::to_string)
+            .collect();
+        assert_eq!(gen0.len(), 8);
+        let checkpoint: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("checkpoint.json")).expect("checkpoint"),
+        )
+        .expect("json");
+        let zones_now = checkpoint.to_string();
+        initial.push((gen0, zones_now));
+    }
+    assert_eq!(initial[0].0, initial[1].0, "generation-0 genomes differ");
+    assert_ne!(initial[0].1, initial[1].1);
+}

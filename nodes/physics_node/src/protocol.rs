@@ -413,6 +413,7 @@ mod tests {
             positions: vec![[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]],
             yaws: vec![0.5, 0.6, 0.7],
             trajectories: vec![vec![[0.0, 0.1], [0.2, 0.3]], vec![], vec![[0.4, 0.5]]],
+            arena_resets: 2,
         };
         let counters = Counters {
             timeouts: 3,
@@ -421,6 +422,7 @@ mod tests {
             stale: 0,
         };
         let end = window_end(&r, &outcome, &counters).expect("lengths agree");
+        assert_eq!(end.arena_resets, 2);
         assert_eq!(end.window_seq, 5);
         assert_eq!(end.generation, 4);
         assert_eq!(end.x, vec![1.0, 3.0, 5.0]);
