@@ -12,4 +12,6 @@ float64 fitness_std
 float64 energy_mean
 float64 dispersion
 float64 zone_occupancy
+uint32 diverged              # newborns' isolated evaluations that diverged (fitness 0)
+uint32 arena_resets          # unstable arena steps in the window (undone)
 string outcome               # "", "completed", "extinct" or "exploded"

@@ -194,6 +194,10 @@ pub struct GenerationStatsMsg {
     pub dispersion: f64,
     /// Share of robots in a zone.
     pub zone_occupancy: f64,
+    /// Newborns' isolated evaluations that diverged (scored 0).
+    pub diverged: u32,
+    /// Unstable arena steps in the window (each undone).
+    pub arena_resets: u32,
     /// "", "completed", "extinct" or "exploded".
     pub outcome: String,
 }

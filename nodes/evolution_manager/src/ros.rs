@@ -310,6 +310,8 @@ impl Bus {
             energy_mean: s.energy_mean,
             dispersion: s.dispersion,
             zone_occupancy: s.zone_occupancy,
+            diverged: u32::try_from(s.diverged).unwrap_or(u32::MAX),
+            arena_resets: u32::try_from(s.arena_resets).unwrap_or(u32::MAX),
             outcome: report
                 .outcome
                 .map_or(String::new(), |o| format!("{o:?}").to_lowercase()),
