@@ -274,7 +274,10 @@ fn family_configs_resolve_to_the_papers_rules() {
         }
         let c = config::load_file(&path, &[]).expect("valid config");
         let name = path.display();
-        assert_eq!(c.population.min, 1, "{name}: extinction is an empty population");
+        assert_eq!(
+            c.population.min, 1,
+            "{name}: extinction is an empty population"
+        );
         assert_eq!(c.population.max, 100, "{name}: explosion at 100");
         assert_eq!(c.window.frame, config::DirectionFrame::World, "{name}");
         if c.name != "quickstart" {
@@ -282,7 +285,11 @@ fn family_configs_resolve_to_the_papers_rules() {
                 c.evaluation.duration_s, c.window.duration_s,
                 "{name}: the evaluation is as long as the window"
             );
-            let want = if c.name.starts_with("baseline") { 30.0 } else { 60.0 };
+            let want = if c.name.starts_with("baseline") {
+                30.0
+            } else {
+                60.0
+            };
             assert_eq!(c.window.duration_s, want, "{name}");
         }
         if c.zones.count > 0 {
@@ -319,13 +326,19 @@ fn a_diverging_evaluation_scores_zero_and_the_run_goes_on() {
             }
         }
     }
-    assert!(!diverged.is_empty(), "no evaluation diverged: the hook did nothing");
+    assert!(
+        !diverged.is_empty(),
+        "no evaluation diverged: the hook did nothing"
+    );
     let genomes = std::fs::read_to_string(out.join("genomes.jsonl")).expect("genomes");
     let fitness: std::collections::BTreeMap<u64, f64> = genomes
         .lines()
         .map(|l| {
             let v: serde_json::Value = serde_json::from_str(l).expect("json");
-            (v["id"].as_u64().expect("id"), v["fitness"].as_f64().expect("fitness"))
+            (
+                v["id"].as_u64().expect("id"),
+                v["fitness"].as_f64().expect("fitness"),
+            )
         })
         .collect();
     for &(g, id) in &diverged {
@@ -337,16 +350,30 @@ fn a_diverging_evaluation_scores_zero_and_the_run_goes_on() {
     }
     let csv = std::fs::read_to_string(out.join("generations.csv")).expect("csv");
     let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
-    let col = header.iter().position(|&h| h == "diverged").expect("diverged column");
+    let col = header
+        .iter()
+        .position(|&h| h == "diverged")
+        .expect("diverged column");
     let counted: usize = csv
         .lines()
         .skip(1)
-        .map(|l| l.split(',').nth(col).expect("field").parse::<usize>().expect("count"))
+        .map(|l| {
+            l.split(',')
+                .nth(col)
+                .expect("field")
+                .parse::<usize>()
+                .expect("count")
+        })
         .sum();
     assert_eq!(counted, diverged.len());
     // Without the hook the same run has none.
     let clean = dir.join("clean");
-    run_ok(&["run", cfg.to_str().expect("utf-8"), "--out", clean.to_str().expect("utf-8")]);
+    run_ok(&[
+        "run",
+        cfg.to_str().expect("utf-8"),
+        "--out",
+        clean.to_str().expect("utf-8"),
+    ]);
     let clean_events = std::fs::read_to_string(clean.join("events.jsonl")).expect("events");
     assert!(!clean_events.contains("\"diverged\""));
     let summary = std::fs::read_to_string(out.join("summary.json")).expect("summary");

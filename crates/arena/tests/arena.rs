@@ -218,7 +218,11 @@ fn an_unstable_step_keeps_every_robot_where_it_stood() {
     a.free_velocity_mut(0).expect("velocity")[0] = f64::NAN;
     a.step();
     assert_eq!(a.resets(), 1);
-    assert!((a.time() - t - arena::TIMESTEP).abs() < 1e-12, "time {} after {t}", a.time());
+    assert!(
+        (a.time() - t - arena::TIMESTEP).abs() < 1e-12,
+        "time {} after {t}",
+        a.time()
+    );
     for (i, b) in before.iter().enumerate() {
         let p = a.pose(i).expect("pose");
         assert!(

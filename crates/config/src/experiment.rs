@@ -465,7 +465,8 @@ impl ExperimentConfig {
         // exclusion discs must cover at most a third of the world, where
         // random sequential placement finds room quickly.
         let area = self.world.width * self.world.height;
-        let spacing_area = p.initial as f64 * std::f64::consts::PI * (INITIAL_SPACING / 2.0).powi(2);
+        let spacing_area =
+            p.initial as f64 * std::f64::consts::PI * (INITIAL_SPACING / 2.0).powi(2);
         check(
             spacing_area <= area / 3.0,
             "population.initial",
@@ -502,7 +503,6 @@ impl ExperimentConfig {
         self.variation
             .validate()
             .map_err(|e| ConfigError::Section("variation".into(), e.to_string()))?;
-
 
         positive("pairing.radius", self.pairing.radius)?;
         let z = &self.zones;

@@ -2,7 +2,8 @@
 //! error text each must produce.
 
 use config::{
-    Bias, DeathMethod, DirectionFrame, ExperimentConfig, PairingMethod, Relocation, from_yaml, to_yaml,
+    Bias, DeathMethod, DirectionFrame, ExperimentConfig, PairingMethod, Relocation, from_yaml,
+    to_yaml,
 };
 
 #[test]
@@ -39,8 +40,12 @@ fn empty_config_is_the_spec_defaults() {
 fn the_evaluation_is_as_long_as_the_window_unless_set() {
     let c = from_yaml("w.yaml", "window: {duration_s: 30}\n", &[]).expect("valid");
     assert_eq!(c.evaluation.duration_s, 30.0);
-    let c = from_yaml("w.yaml", "window: {duration_s: 30}\nevaluation: {fitness: distance}\n", &[])
-        .expect("valid");
+    let c = from_yaml(
+        "w.yaml",
+        "window: {duration_s: 30}\nevaluation: {fitness: distance}\n",
+        &[],
+    )
+    .expect("valid");
     assert_eq!(c.evaluation.duration_s, 30.0);
     let c = from_yaml("w.yaml", "", &["window.duration_s=12".into()]).expect("valid");
     assert_eq!(c.evaluation.duration_s, 12.0);
@@ -52,7 +57,8 @@ fn the_evaluation_is_as_long_as_the_window_unless_set() {
     .expect("valid");
     assert_eq!((c.window.duration_s, c.evaluation.duration_s), (30.0, 10.0));
     // The resolved file states both, so a resumed run reads the same.
-    let again = from_yaml("resolved", &to_yaml(&c), &["window.duration_s=5".into()]).expect("valid");
+    let again =
+        from_yaml("resolved", &to_yaml(&c), &["window.duration_s=5".into()]).expect("valid");
     assert_eq!(again.evaluation.duration_s, 10.0);
 }
 

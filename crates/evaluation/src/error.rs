@@ -68,6 +68,9 @@ impl EvalError {
     /// [`EvalError::Unstable`]): a property of the genome's behaviour that
     /// the method scores as fitness 0, not a failure of the run.
     pub fn is_divergence(&self) -> bool {
-        matches!(self, EvalError::Diverged { .. } | EvalError::Unstable { .. })
+        matches!(
+            self,
+            EvalError::Diverged { .. } | EvalError::Unstable { .. }
+        )
     }
 }

@@ -22,9 +22,8 @@ mod zones;
 pub use bias::bias_vector;
 pub use death::{density, density_death_probability, select_deaths};
 pub use engine::{
-    Streams,
     Engine, EngineError, EngineState, EvalPurpose, Evaluate, GenerationReport, IncubationReport,
-    Individual, MatingWindow, Outcome, WindowOutcome, WindowRobot, WindowSpec,
+    Individual, MatingWindow, Outcome, Streams, WindowOutcome, WindowRobot, WindowSpec,
 };
 pub use pairing::{Pair, pair_proximity, pair_random, pair_zones};
 pub use stats::GenerationStats;

@@ -272,7 +272,10 @@ fn parents_die_and_explosion() {
     // 6 parents + 12 offspring = 18 >= 10: exploded before death
     // selection, everyone still counted.
     assert_eq!(r.outcome, Some(Outcome::Exploded));
-    assert_eq!((r.stats.population, r.stats.births, r.stats.deaths), (18, 12, 0));
+    assert_eq!(
+        (r.stats.population, r.stats.births, r.stats.deaths),
+        (18, 12, 0)
+    );
     assert_eq!(e.state().population.len(), 18);
 }
 
@@ -303,7 +306,10 @@ fn explosion_counts_parents_plus_offspring_before_death() {
         .expect("step");
     assert_eq!(r.stats.matings, 20);
     assert_eq!(r.outcome, Some(Outcome::Exploded));
-    assert_eq!((r.stats.population, r.stats.births, r.stats.deaths), (100, 40, 0));
+    assert_eq!(
+        (r.stats.population, r.stats.births, r.stats.deaths),
+        (100, 40, 0)
+    );
     assert!(r.deaths.is_empty());
     assert_eq!(e.outcome(), Some(Outcome::Exploded));
     // 19 pairs: 60 + 38 = 98 < 100, fitness death brings it back to 60.
@@ -312,7 +318,10 @@ fn explosion_counts_parents_plus_offspring_before_death() {
         .step(&mut FakeEval, &mut FakeWindow(pairs_then_loners(19)))
         .expect("step");
     assert_eq!(r.outcome, None);
-    assert_eq!((r.stats.population, r.stats.births, r.stats.deaths), (60, 38, 38));
+    assert_eq!(
+        (r.stats.population, r.stats.births, r.stats.deaths),
+        (60, 38, 38)
+    );
 }
 
 #[test]
@@ -414,8 +423,15 @@ fn arena_resets_reach_the_generation_row() {
             })
         }
     }
-    let (mut e, _) = Engine::new(config("population: {initial: 4}\n"), &mut FakeEval).expect("init");
-    assert_eq!(e.step(&mut FakeEval, &mut Unstable).expect("step").stats.arena_resets, 3);
+    let (mut e, _) =
+        Engine::new(config("population: {initial: 4}\n"), &mut FakeEval).expect("init");
+    assert_eq!(
+        e.step(&mut FakeEval, &mut Unstable)
+            .expect("step")
+            .stats
+            .arena_resets,
+        3
+    );
 }
 
 #[test]
@@ -432,9 +448,13 @@ fn initial_robots_stand_at_least_a_metre_apart() {
     }
     assert!(least >= 1.0, "closest pair {least} m");
     // A world too small for them is refused by the config, naming the key.
-    let err = from_yaml("t.yaml", "population: {initial: 40}\nworld: {width: 5, height: 5}\n", &[])
-        .expect_err("40 robots 1 m apart do not fit in 5 m x 5 m")
-        .to_string();
+    let err = from_yaml(
+        "t.yaml",
+        "population: {initial: 40}\nworld: {width: 5, height: 5}\n",
+        &[],
+    )
+    .expect_err("40 robots 1 m apart do not fit in 5 m x 5 m")
+    .to_string();
     assert!(err.contains("population.initial"), "{err}");
 }
 
@@ -445,12 +465,7 @@ fn one_setting_changes_only_its_own_draws() {
     // first generation's variation draws stay byte-identical.
     let base = "population: {initial: 10}\ngenerations: 3\npairing: {method: random}\n";
     let start = |zones: usize| {
-        let c = from_yaml(
-            "t.yaml",
-            base,
-            &[format!("zones.count={zones}")],
-        )
-        .expect("config");
+        let c = from_yaml("t.yaml", base, &[format!("zones.count={zones}")]).expect("config");
         let (e, _) = Engine::new(c, &mut FakeEval).expect("init");
         let pop: Vec<String> = e
             .state()
@@ -479,13 +494,19 @@ fn one_setting_changes_only_its_own_draws() {
     let rb = b.step(&mut FakeEval, &mut stay()).expect("b");
     assert_eq!(ra.matings, rb.matings);
     let genomes = |r: &evolution::GenerationReport| {
-        r.births.iter().map(|i| i.genome.to_json()).collect::<Vec<_>>()
+        r.births
+            .iter()
+            .map(|i| i.genome.to_json())
+            .collect::<Vec<_>>()
     };
     assert_eq!(genomes(&ra), genomes(&rb));
     // A different seed does change them.
     let c = from_yaml("t.yaml", base, &["seed=2".into()]).expect("config");
     let (e, _) = Engine::new(c, &mut FakeEval).expect("init");
-    assert_ne!(e.state().population[0].genome, a.state().population[0].genome);
+    assert_ne!(
+        e.state().population[0].genome,
+        a.state().population[0].genome
+    );
 }
 
 #[test]

@@ -689,7 +689,10 @@ mod tests {
         }
         let share = moved as f64 / 2000.0;
         assert!((0.45..0.55).contains(&share), "share {share}");
-        assert!(mixed > 300, "{mixed} genomes with some but not all weights moved");
+        assert!(
+            mixed > 300,
+            "{mixed} genomes with some but not all weights moved"
+        );
     }
 
     #[test]
@@ -720,7 +723,11 @@ mod tests {
         for _ in 0..50 {
             let mut g = Genome::random(&cfg, &mut tracker, &mut r);
             g.add_connection(&cfg, &mut tracker, &mut r);
-            assert!(g.conns().iter().all(|c| c.weight.abs() <= 2.0), "{}", g.to_json());
+            assert!(
+                g.conns().iter().all(|c| c.weight.abs() <= 2.0),
+                "{}",
+                g.to_json()
+            );
         }
     }
 

@@ -11,6 +11,7 @@ mod ports;
 mod run;
 
 pub use ports::{
-    ControlPort, FAULT_DIVERGE_ENV, LocalControl, LocalEvaluator, LocalWindow, WindowRunner, step_time,
+    ControlPort, FAULT_DIVERGE_ENV, LocalControl, LocalEvaluator, LocalWindow, WindowRunner,
+    step_time,
 };
 pub use run::{Progress, Run, RunCheckpoint, RunError, RunOptions, default_out_dir, genome_record};

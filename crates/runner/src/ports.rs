@@ -48,7 +48,10 @@ impl LocalEvaluator {
             .ok()
             .and_then(|v| v.parse::<u64>().ok())
         {
-            tracing::info!(every, "fault injection: evaluations of some genomes will diverge");
+            tracing::info!(
+                every,
+                "fault injection: evaluations of some genomes will diverge"
+            );
             birth = birth.with_divergence_every(every);
             incubation = incubation.with_divergence_every(every);
         }

@@ -120,12 +120,20 @@ fn row(stats: &GenerationStats, wall_s: f64) -> GenerationRow {
 }
 
 /// Log and record the individuals whose isolated evaluation diverged.
-fn record_diverged(recorder: &mut RunRecorder, generation: u32, ids: &[u64]) -> Result<(), RunError> {
+fn record_diverged(
+    recorder: &mut RunRecorder,
+    generation: u32,
+    ids: &[u64],
+) -> Result<(), RunError> {
     if ids.is_empty() {
         return Ok(());
     }
     for id in ids {
-        tracing::warn!(generation, genome = id, "isolated evaluation diverged; fitness 0");
+        tracing::warn!(
+            generation,
+            genome = id,
+            "isolated evaluation diverged; fitness 0"
+        );
     }
     recorder.append(
         Stream::Events,
