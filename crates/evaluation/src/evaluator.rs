@@ -130,7 +130,7 @@ impl Evaluator {
                 Ok(world) => {
                     let fault = self
                         .diverge_every
-                        .filter(|&k| fingerprint(genome) % k == 0)
+                        .filter(|&k| fingerprint(genome).is_multiple_of(k))
                         .map(|_| InjectedFault { at_step: 0 });
                     evaluate_genome_with(world, genome, &self.substrate, &self.cfg, fault)
                 }

@@ -237,13 +237,16 @@ impl Genome {
         tracker: &mut InnovationTracker,
         rng: &mut impl Rng,
     ) -> MutationReport {
-        let mut report = MutationReport::default();
-        report.weights = self.mutate_weights(
+        let perturbed = self.mutate_weights(
             cfg.weight_mutation_prob,
             cfg.weight_mutation_sigma,
             cfg.weight_limit,
             rng,
-        ) > 0;
+        );
+        let mut report = MutationReport {
+            weights: perturbed > 0,
+            ..MutationReport::default()
+        };
         if chance(rng, cfg.add_connection_prob) {
             report.added_connection = self.add_connection(cfg, tracker, rng);
         }
