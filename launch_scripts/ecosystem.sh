@@ -2,14 +2,23 @@
 # Run an experiment as the ROS 2 ecosystem: one physics_node, M
 # controller_node processes and the evolution_manager, talking only over DDS.
 #   usage: bash launch_scripts/ecosystem.sh CONFIG [--seed N] [--out DIR] [--set KEY=VALUE]...
-#                 [--controllers M] [--pictures] [--record BAG [--record-robots all|none|0,3]
-#                 [--record-compression none|zstd]]
+#                 [--controllers M] [--pictures] [--reply-timeout-s S] [--controller-restarts N]
+#                 [--record BAG [--record-robots all|none|0,3] [--record-compression none|zstd]]
 #          bash launch_scripts/ecosystem.sh --resume DIR [--controllers M] [--record BAG ...]
 # Builds the node binaries if needed (set SPATIAL_EE_BIN_DIR to use
 # prebuilt ones), starts the nodes, waits for the run, stops every process
-# it started on exit or Ctrl-C, and exits with the run's status. Discovery is
-# localhost-only unless ROS_LOCALHOST_ONLY=0 / ROS_AUTOMATIC_DISCOVERY_RANGE
-# says otherwise; ROS_DOMAIN_ID is honoured. Node logs go to OUT/logs/.
+# it started on exit, Ctrl-C or TERM, and exits with the run's status.
+# Discovery is localhost-only unless ROS_LOCALHOST_ONLY=0 /
+# ROS_AUTOMATIC_DISCOVERY_RANGE says otherwise; ROS_DOMAIN_ID is honoured.
+# Node logs go to OUT/logs/ (the manager's also to stderr).
+# A node that dies is named with its log on stderr at once: physics_node or
+# the evolution_manager (unless it finished the run, status 0) stops the
+# ecosystem, exit status non-zero; a controller process is restarted (its
+# slots hold their targets meanwhile) at most --controller-restarts times
+# in all (default 3), then it stops the ecosystem too; a dead bag_recorder
+# leaves the run going (`spatial-ee bag reindex BAG` recovers its bag).
+# --reply-timeout-s S: the manager's limit on one physics reply (default:
+# 60 s plus 0.1 s per simulated robot-second of the request).
 # --record BAG runs bag_recorder alongside: a rosbag2 (MCAP) bag of /clock,
 # /arena/*, /evolution/* and the joint states and commands of the chosen
 # robots (default all), finished when the run ends.
@@ -18,6 +27,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() { sed -n '2,8p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
 config="" out="" resume="" controllers=2 record="" record_robots=all record_compression=none
+controller_restarts=3
 sets=() manager_extra=()
 while [ "$#" -gt 0 ]; do
   case "$1" in
@@ -30,6 +40,8 @@ while [ "$#" -gt 0 ]; do
     --controllers) [ "$#" -ge 2 ] || usage; controllers="$2"; shift 2 ;;
     --resume) [ "$#" -ge 2 ] || usage; resume="$2"; shift 2 ;;
     --pictures) manager_extra+=(--pictures); shift ;;
+    --reply-timeout-s) [ "$#" -ge 2 ] || usage; manager_extra+=(--reply-timeout-s "$2"); shift 2 ;;
+    --controller-restarts) [ "$#" -ge 2 ] || usage; controller_restarts="$2"; shift 2 ;;
     --record) [ "$#" -ge 2 ] || usage; record="$2"; shift 2 ;;
     --record=*) record="${1#--record=}"; shift ;;
     --record-robots) [ "$#" -ge 2 ] || usage; record_robots="$2"; shift 2 ;;
@@ -41,6 +53,7 @@ while [ "$#" -gt 0 ]; do
 done
 case "$controllers" in ''|*[!0-9]*) echo "ecosystem.sh: --controllers must be a positive integer" >&2; exit 2 ;; esac
 [ "$controllers" -ge 1 ] || { echo "ecosystem.sh: --controllers must be at least 1" >&2; exit 2; }
+case "$controller_restarts" in ''|*[!0-9]*) echo "ecosystem.sh: --controller-restarts must be a non-negative integer" >&2; exit 2 ;; esac
 if [ -n "$resume" ]; then
   [ -z "$config" ] && [ "${#sets[@]}" -eq 0 ] && [ -z "$out" ] || { echo "ecosystem.sh: --resume takes no CONFIG, --seed, --set or --out" >&2; exit 2; }
   [ -f "$resume/config.yaml" ] || { echo "ecosystem.sh: $resume holds no run (no config.yaml)" >&2; exit 2; }
@@ -77,7 +90,8 @@ fi
 
 logs="$out/logs"
 mkdir -p "$logs"
-pids=()
+pids=()              # every process started, for the cleanup
+declare -A name_of=() log_of=()
 cleanup() {
   trap - EXIT INT TERM
   local p
@@ -92,36 +106,81 @@ cleanup() {
   wait 2>/dev/null || true
 }
 trap cleanup EXIT
-trap 'exit 130' INT
-trap 'exit 143' TERM
+trap 'echo "ecosystem: interrupted; stopping every node" >&2; exit 130' INT
+trap 'echo "ecosystem: terminated; stopping every node" >&2; exit 143' TERM
+
+# started NAME LOG: book-keeping for the last background process.
+started() { pids+=("$!"); name_of[$!]="$1"; log_of[$!]="$2"; }
 
 recorder=""
 if [ -n "$record" ]; then
-  "$bin/bag_recorder" --out "$record" --robots "$record_robots" --compression "$record_compression" >"$logs/bag_recorder.log" 2>&1 &
+  "$bin/bag_recorder" --out "$record" --robots "$record_robots" --compression "$record_compression" >>"$logs/bag_recorder.log" 2>&1 &
   recorder=$!
-  pids+=("$recorder")
+  started bag_recorder "$logs/bag_recorder.log"
   echo "ecosystem: recording into $record" >&2
 fi
 
 node_args=(--config "$node_config" "${sets[@]}")
-"$bin/physics_node" "${node_args[@]}" >"$logs/physics.log" 2>&1 &
-pids+=($!)
-for ((p = 0; p < controllers; p++)); do
-  "$bin/controller_node" "${node_args[@]}" --process "$p" --processes "$controllers" >"$logs/controller_$p.log" 2>&1 &
-  pids+=($!)
-done
+"$bin/physics_node" "${node_args[@]}" >>"$logs/physics.log" 2>&1 &
+physics=$!
+started physics_node "$logs/physics.log"
+declare -A controller_of=()
+start_controller() {
+  "$bin/controller_node" "${node_args[@]}" --process "$1" --processes "$controllers" >>"$logs/controller_$1.log" 2>&1 &
+  started "controller_node $1" "$logs/controller_$1.log"
+  controller_of[$!]="$1"
+}
+for ((p = 0; p < controllers; p++)); do start_controller "$p"; done
 echo "ecosystem: physics_node + $controllers controller process(es) up (domain $ROS_DOMAIN_ID); logs in $logs" >&2
 
-status=0
+# The manager's log goes to the terminal and to its file.
+manager_log="$logs/evolution_manager.log"
 if [ -n "$resume" ]; then
-  "$bin/evolution_manager" --resume "$resume" --processes "$controllers" "${manager_extra[@]}" &
+  "$bin/evolution_manager" --resume "$resume" --processes "$controllers" "${manager_extra[@]}" 2> >(tee -a "$manager_log" >&2) &
 else
-  "$bin/evolution_manager" "$config" --out "$out" --processes "$controllers" "${sets[@]}" "${manager_extra[@]}" &
+  "$bin/evolution_manager" "$config" --out "$out" --processes "$controllers" "${sets[@]}" "${manager_extra[@]}" 2> >(tee -a "$manager_log" >&2) &
 fi
 manager=$!
-pids+=("$manager")
-wait "$manager" || status=$?
-if [ -n "$recorder" ]; then
+started evolution_manager "$manager_log"
+
+# Wait for whichever node ends first, until the manager does.
+watched=("$physics" "$manager" "${!controller_of[@]}")
+[ -z "$recorder" ] || watched+=("$recorder")
+restarts=0 status=0
+while :; do
+  died="" code=0
+  wait -n -p died "${watched[@]}" || code=$?
+  [ -n "$died" ] || continue   # a trapped signal interrupted the wait
+  remaining=()
+  for p in "${watched[@]}"; do [ "$p" = "$died" ] || remaining+=("$p"); done
+  watched=("${remaining[@]}")
+  what="${name_of[$died]} (pid $died)"
+  if [ "$died" = "$manager" ]; then
+    status=$code
+    [ "$code" = 0 ] || echo "ecosystem.sh: $what failed with status $code; its log: ${log_of[$died]}; stopping the others" >&2
+    break
+  elif [ "$died" = "$recorder" ]; then
+    echo "ecosystem.sh: $what died with status $code; its log: ${log_of[$died]}; the run goes on unrecorded (\`spatial-ee bag reindex $record\` recovers the bag)" >&2
+    recorder=""
+  elif [ -n "${controller_of[$died]:-}" ]; then
+    k="${controller_of[$died]}"
+    unset "controller_of[$died]"
+    if [ "$restarts" -ge "$controller_restarts" ]; then
+      echo "ecosystem.sh: $what died with status $code; its log: ${log_of[$died]}; $restarts restart(s) used up (--controller-restarts $controller_restarts): stopping the others" >&2
+      status=$((code == 0 ? 1 : code))
+      break
+    fi
+    restarts=$((restarts + 1))
+    echo "ecosystem.sh: $what died with status $code; its log: ${log_of[$died]}; restarting it (restart $restarts of $controller_restarts; its slots hold meanwhile)" >&2
+    start_controller "$k"
+    watched+=("$!")
+  else
+    echo "ecosystem.sh: $what died with status $code; its log: ${log_of[$died]}; stopping the others" >&2
+    status=$((code == 0 ? 1 : code))
+    break
+  fi
+done
+if [ -n "$recorder" ] && [ "$status" = 0 ]; then
   # Let the last messages arrive, then have the recorder finish the bag.
   sleep 0.5
   kill -TERM "$recorder" 2>/dev/null || true

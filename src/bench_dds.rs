@@ -146,6 +146,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
             processes: args.controllers,
             ready_timeout: std::time::Duration::from_secs(30),
             physics_timeout: std::time::Duration::from_secs(30),
+            reply_timeout: None,
             pictures: false,
         };
         let dds = DdsSettings {

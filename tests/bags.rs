@@ -8,14 +8,14 @@
 //! namespace of launch_scripts/test.sh, bounded in time.
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
 mod support;
 
-use support::{Kill, root};
+use support::{Proc, ok, root};
 
 fn bins() -> PathBuf {
     support::bin_dir(&[
@@ -44,27 +44,21 @@ const SHORT: &str = "name: bags\nseed: 21\ngenerations: 3\npopulation: {initial:
     zones: {count: 2}\npairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
     energy: {enabled: true}\ndeath: {method: fitness}\n";
 
-fn ok(out: &Output, what: &str) {
-    assert!(
-        out.status.success(),
-        "{what} failed ({}):\n{}\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
+/// `ecosystem.sh CONFIG --out OUT EXTRA...` run to its end (at most 180 s;
+/// on timeout the panic shows the tails of OUT/logs/).
 fn ecosystem(cfg: &Path, out: &Path, domain: &str, extra: &[&str]) -> Output {
-    Command::new("bash")
-        .arg(root().join("launch_scripts/ecosystem.sh"))
-        .arg(cfg)
-        .arg("--out")
-        .arg(out)
-        .args(extra)
-        .env("SPATIAL_EE_BIN_DIR", bins())
-        .env("ROS_DOMAIN_ID", domain)
-        .output()
-        .expect("ecosystem.sh")
+    support::output(
+        Command::new("bash")
+            .arg(root().join("launch_scripts/ecosystem.sh"))
+            .arg(cfg)
+            .arg("--out")
+            .arg(out)
+            .args(extra)
+            .env("SPATIAL_EE_BIN_DIR", bins())
+            .env("ROS_DOMAIN_ID", domain),
+        Duration::from_secs(180),
+        &[&out.join("logs")],
+    )
 }
 
 /// bag_check.py's JSON (it fails the test if either reader objects).
@@ -75,11 +69,13 @@ fn check(bag: &Path) -> Value {
         "{} missing: run launch_scripts/setup.sh",
         python.display()
     );
-    let out = Command::new(python)
-        .arg(root().join("tests/interop/bag_check.py"))
-        .arg(bag)
-        .output()
-        .expect("bag_check.py");
+    let out = support::output(
+        Command::new(python)
+            .arg(root().join("tests/interop/bag_check.py"))
+            .arg(bag),
+        Duration::from_secs(120),
+        &[],
+    );
     ok(&out, "bag_check.py");
     serde_json::from_slice(&out.stdout).expect("bag_check.py JSON")
 }
@@ -89,23 +85,26 @@ fn count(report: &Value, topic: &str) -> u64 {
 }
 
 fn spatial_ee(args: &[&str], domain: &str) -> Output {
-    Command::new(bins().join("spatial-ee"))
-        .args(args)
-        .env("ROS_DOMAIN_ID", domain)
-        .env("ROS_LOCALHOST_ONLY", "1")
-        .output()
-        .expect("spatial-ee")
+    support::output(
+        Command::new(bins().join("spatial-ee"))
+            .args(args)
+            .env("ROS_DOMAIN_ID", domain)
+            .env("ROS_LOCALHOST_ONLY", "1"),
+        Duration::from_secs(120),
+        &[],
+    )
 }
 
-fn recorder(args: &[&str], domain: &str, log: &Path) -> Child {
-    Command::new(bins().join("bag_recorder"))
-        .args(args)
-        .env("ROS_DOMAIN_ID", domain)
-        .env("ROS_LOCALHOST_ONLY", "1")
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(log).expect("log"))
-        .spawn()
-        .expect("bag_recorder")
+fn recorder(args: &[&str], domain: &str, log: &Path) -> Proc {
+    Proc::spawn(
+        Command::new(bins().join("bag_recorder"))
+            .args(args)
+            .env("ROS_DOMAIN_ID", domain)
+            .env("ROS_LOCALHOST_ONLY", "1")
+            .stdout(Stdio::null())
+            .stderr(std::fs::File::create(log).expect("log")),
+        &[log],
+    )
 }
 
 /// Waits (bounded) for `path` to exist.
@@ -117,25 +116,20 @@ fn wait_for(path: &Path, limit: Duration) {
     }
 }
 
-fn terminate(child: &mut Child) {
-    let pid = child.id().to_string();
-    let _ = Command::new("kill").args(["-TERM", &pid]).status();
-    let t0 = Instant::now();
-    loop {
-        if let Ok(Some(status)) = child.try_wait() {
-            assert!(status.success(), "bag_recorder exited with {status}");
-            return;
-        }
-        assert!(
-            t0.elapsed() < Duration::from_secs(20),
-            "bag_recorder did not stop"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
+/// SIGTERM, then a clean exit within 20 s.
+fn terminate(child: &mut Proc) {
+    child.signal("TERM");
+    let status = child.wait(Duration::from_secs(20));
+    assert!(
+        status.success(),
+        "bag_recorder exited with {status}\n{}",
+        child.report()
+    );
 }
 
 #[test]
 fn a_recorded_run_reads_back_draws_its_pictures_and_replays() {
+    support::require_loopback_only();
     let dir = tmp("record");
     let cfg = dir.join("short.yaml");
     std::fs::write(&cfg, SHORT).expect("config");
@@ -216,7 +210,7 @@ fn a_recorded_run_reads_back_draws_its_pictures_and_replays() {
     let again = dir.join("again");
     let log = dir.join("again.log");
     let slots: Vec<String> = (0..6).map(|k| k.to_string()).collect();
-    let mut rec = Kill(vec![recorder(
+    let mut rec = recorder(
         &[
             "--out",
             again.to_str().expect("utf-8"),
@@ -225,7 +219,7 @@ fn a_recorded_run_reads_back_draws_its_pictures_and_replays() {
         ],
         &d,
         &log,
-    )]);
+    );
     wait_for(&again.join("metadata.yaml"), Duration::from_secs(10));
     let out = spatial_ee(
         &["replay", bag.to_str().expect("utf-8"), "--delay-s", "1.5"],
@@ -236,7 +230,7 @@ fn a_recorded_run_reads_back_draws_its_pictures_and_replays() {
     assert_eq!(replayed["published"], report["messages"], "{replayed}");
     assert_eq!(replayed["own_clock"], false);
     std::thread::sleep(Duration::from_millis(500));
-    terminate(&mut rec.0[0]);
+    terminate(&mut rec);
     let second = check(&again);
     let log = std::fs::read_to_string(&log).unwrap_or_default();
     for (topic, v) in report["topics"].as_object().expect("topics") {
@@ -257,6 +251,7 @@ fn a_recorded_run_reads_back_draws_its_pictures_and_replays() {
 
 #[test]
 fn zstd_chunks_and_chosen_robots() {
+    support::require_loopback_only();
     let dir = tmp("zstd");
     let cfg = dir.join("short.yaml");
     std::fs::write(&cfg, SHORT).expect("config");
@@ -299,6 +294,7 @@ fn zstd_chunks_and_chosen_robots() {
 
 #[test]
 fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
+    support::require_loopback_only();
     let dir = tmp("kill");
     let cfg = dir.join("long.yaml");
     std::fs::write(
@@ -310,7 +306,7 @@ fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
     .expect("config");
     let bag = dir.join("bag");
     let d = domain(2);
-    let mut rec = Kill(vec![recorder(
+    let mut rec = recorder(
         &[
             "--out",
             bag.to_str().expect("utf-8"),
@@ -319,10 +315,10 @@ fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
         ],
         &d,
         &dir.join("recorder.log"),
-    )]);
+    );
     wait_for(&bag.join("metadata.yaml"), Duration::from_secs(10));
     let run = dir.join("run");
-    let mut eco = Kill(vec![
+    let mut eco = Proc::spawn(
         Command::new("bash")
             .arg(root().join("launch_scripts/ecosystem.sh"))
             .arg(&cfg)
@@ -331,10 +327,9 @@ fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
             .env("SPATIAL_EE_BIN_DIR", bins())
             .env("ROS_DOMAIN_ID", &d)
             .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("ecosystem.sh"),
-    ]);
+            .stderr(Stdio::null()),
+        &[&run.join("logs")],
+    );
     // Kill the recorder (no chance to finish) once its bag holds two
     // generations' ends (its metadata.yaml is rewritten at every chunk
     // boundary).
@@ -352,13 +347,14 @@ fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
     while generations_in_bag() < 2 {
         assert!(
             t0.elapsed() < Duration::from_secs(120),
-            "the run did not get going"
+            "the run did not get going\n{}",
+            eco.report()
         );
+        eco.assert_running();
         std::thread::sleep(Duration::from_millis(20));
     }
     std::thread::sleep(Duration::from_millis(100));
-    rec.0[0].kill().expect("SIGKILL the recorder");
-    let _ = rec.0[0].wait();
+    rec.kill();
     // What metadata.yaml said at the last chunk boundary before the kill.
     let stale = std::fs::read_to_string(bag.join("metadata.yaml")).expect("metadata");
     let stale_count: u64 = stale
@@ -367,10 +363,11 @@ fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
         .and_then(|n| n.parse().ok())
         .expect("message_count in metadata.yaml");
     assert!(stale_count > 0, "chunks were closed before the kill");
-    let status = eco.0[0].wait().expect("ecosystem");
+    let status = eco.wait(Duration::from_secs(180));
     assert!(
         status.success(),
-        "the run itself is not affected by the recorder's death"
+        "the run itself is not affected by the recorder's death\n{}",
+        eco.report()
     );
 
     let info = spatial_ee(&["bag", "info", bag.to_str().expect("utf-8")], &d);
@@ -409,11 +406,13 @@ fn bad_input_is_named_and_refused() {
     let dir = tmp("bad");
     let d = domain(3);
     let run = |args: &[&str]| {
-        Command::new(bins().join("bag_recorder"))
-            .args(args)
-            .env("ROS_DOMAIN_ID", &d)
-            .output()
-            .expect("bag_recorder")
+        support::output(
+            Command::new(bins().join("bag_recorder"))
+                .args(args)
+                .env("ROS_DOMAIN_ID", &d),
+            Duration::from_secs(30),
+            &[],
+        )
     };
     let bag = dir.join("b");
     let b = bag.to_str().expect("utf-8");
@@ -478,21 +477,24 @@ fn bad_input_is_named_and_refused() {
 #[test]
 fn bench_record_prints_rates_sizes_and_losses() {
     // Domains 4..=9 of this test binary's block are the bench's.
-    let out = Command::new(bins().join("spatial-ee"))
-        .args([
-            "bench",
-            "record",
-            "--robots",
-            "3",
-            "--seconds",
-            "0.5",
-            "--domain-base",
-            &domain(4),
-        ])
-        .arg("--bin-dir")
-        .arg(bins())
-        .output()
-        .expect("spatial-ee bench record");
+    support::require_loopback_only();
+    let out = support::output(
+        Command::new(bins().join("spatial-ee"))
+            .args([
+                "bench",
+                "record",
+                "--robots",
+                "3",
+                "--seconds",
+                "0.5",
+                "--domain-base",
+                &domain(4),
+            ])
+            .arg("--bin-dir")
+            .arg(bins()),
+        Duration::from_secs(240),
+        &[],
+    );
     ok(&out, "spatial-ee bench record");
     let v: Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
     for key in [

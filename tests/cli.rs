@@ -1,14 +1,22 @@
 //! End-to-end checks of the `spatial-ee` binary: model, demo, bench arena.
 
 use std::path::PathBuf;
-use std::process::Command;
+use std::process::{Command, Output};
+use std::time::Duration;
+
+mod support;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_spatial-ee"))
 }
 
+/// `spatial-ee ARGS` to its end, bounded in time.
+fn run(args: &[&str]) -> Output {
+    support::output(bin().args(args), Duration::from_secs(180), &[])
+}
+
 fn run_ok(args: &[&str]) -> String {
-    let out = bin().args(args).output().expect("spawn spatial-ee");
+    let out = run(args);
     assert!(
         out.status.success(),
         "spatial-ee {args:?} failed: {}",
@@ -88,10 +96,11 @@ fn saved_xml_loads_and_steps_in_mujoco_and_its_python_bindings() {
         d = mujoco.MjData(m)\n\
         [mujoco.mj_step(m, d) for _ in range(200)]\n\
         print(mujoco.__version__, m.nu, m.nbody, round(float(d.time), 3))\n";
-    let out = Command::new(&python)
-        .args(["-c", script, path.to_str().expect("utf-8 path")])
-        .output()
-        .expect("run python");
+    let out = support::output(
+        Command::new(&python).args(["-c", script, path.to_str().expect("utf-8 path")]),
+        Duration::from_secs(60),
+        &[],
+    );
     assert!(
         out.status.success(),
         "python: {}",
@@ -105,10 +114,7 @@ fn saved_xml_loads_and_steps_in_mujoco_and_its_python_bindings() {
 
 #[test]
 fn too_many_robots_is_a_clear_error() {
-    let out = bin()
-        .args(["model", "--robots", "151"])
-        .output()
-        .expect("spawn");
+    let out = run(&["model", "--robots", "151"]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -131,10 +137,7 @@ fn demo_runs_and_reports() {
             .join("\n")
     };
     assert_eq!(table(&out), table(&again));
-    let bad = bin()
-        .args(["demo", "--seconds=-1"])
-        .output()
-        .expect("spawn");
+    let bad = run(&["demo", "--seconds=-1"]);
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--seconds must be a positive number"));
 }

@@ -6,6 +6,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::time::Duration;
 
 mod support;
 
@@ -42,55 +43,44 @@ fn rows_without_wall(dir: &Path) -> String {
 
 #[test]
 fn dds_run_equals_the_in_process_run() {
+    support::require_loopback_only();
     let bins = bin_dir();
     let dir = tmp("equal");
     let cfg = dir.join("short.yaml");
     std::fs::write(&cfg, SHORT).expect("config");
     let local = dir.join("local");
-    let out = Command::new(bins.join("spatial-ee"))
-        .args([
+    let out = support::output(
+        Command::new(bins.join("spatial-ee")).args([
             "run",
             cfg.to_str().expect("utf-8"),
             "--out",
             local.to_str().expect("utf-8"),
-        ])
-        .output()
-        .expect("spatial-ee run");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        ]),
+        Duration::from_secs(120),
+        &[],
     );
+    support::ok(&out, "spatial-ee run");
 
     let dds = dir.join("dds");
     let domain = 10 + std::process::id() % 100;
-    let out = Command::new("bash")
-        .arg(root().join("launch_scripts/ecosystem.sh"))
-        .args([
-            cfg.to_str().expect("utf-8"),
-            "--out",
-            dds.to_str().expect("utf-8"),
-            "--controllers",
-            "2",
-        ])
-        .env("SPATIAL_EE_BIN_DIR", &bins)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .output()
-        .expect("ecosystem.sh");
-    let logs = ["physics.log", "controller_0.log", "controller_1.log"]
-        .iter()
-        .map(|f| {
-            format!(
-                "--- {f}\n{}",
-                std::fs::read_to_string(dds.join("logs").join(f)).unwrap_or_default()
-            )
-        })
-        .collect::<String>();
-    assert!(
-        out.status.success(),
-        "ecosystem failed: {}\n{logs}",
-        String::from_utf8_lossy(&out.stderr)
+    let logs = dds.join("logs");
+    let out = support::output(
+        Command::new("bash")
+            .arg(root().join("launch_scripts/ecosystem.sh"))
+            .args([
+                cfg.to_str().expect("utf-8"),
+                "--out",
+                dds.to_str().expect("utf-8"),
+                "--controllers",
+                "2",
+            ])
+            .env("SPATIAL_EE_BIN_DIR", &bins)
+            .env("ROS_DOMAIN_ID", domain.to_string()),
+        Duration::from_secs(180),
+        &[&logs],
     );
+    let logs = support::log_tails(&[logs]);
+    support::ok(&out, &format!("ecosystem.sh\n{logs}"));
 
     assert_eq!(
         rows_without_wall(&local),

@@ -4,12 +4,12 @@
 //! restarted process rejoins. Real processes over DDS, inside the
 //! loopback-only namespace of launch_scripts/test.sh, bounded in time.
 
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod support;
 
-use support::Kill;
+use support::Proc;
 
 fn rows(dir: &std::path::Path) -> usize {
     std::fs::read_to_string(dir.join("generations.csv"))
@@ -18,6 +18,7 @@ fn rows(dir: &std::path::Path) -> usize {
 
 #[test]
 fn a_killed_controller_is_survived_and_a_restarted_one_rejoins() {
+    support::require_loopback_only();
     let bins = support::bin_dir(&["physics_node", "controller_node", "evolution_manager"]);
     let dir = support::tmp("faults", "run");
     let cfg = dir.join("faults.yaml");
@@ -30,44 +31,50 @@ fn a_killed_controller_is_survived_and_a_restarted_one_rejoins() {
     let out = dir.join("run");
     let domain = (60 + std::process::id() % 50).to_string();
     let c = cfg.to_str().expect("utf-8").to_string();
-    let node = |bin: &str, log: &str| {
-        let mut cmd = Command::new(bins.join(bin));
-        cmd.env("ROS_DOMAIN_ID", &domain)
-            .env("ROS_LOCALHOST_ONLY", "1")
-            .stdout(Stdio::null())
-            .stderr(std::fs::File::create(dir.join(log)).expect("log"));
-        cmd
+    let node = |bin: &str, log: &str, args: &[&str]| {
+        let path = dir.join(log);
+        Proc::spawn(
+            Command::new(bins.join(bin))
+                .args(args)
+                .env("ROS_DOMAIN_ID", &domain)
+                .env("ROS_LOCALHOST_ONLY", "1")
+                .stdout(Stdio::null())
+                .stderr(std::fs::File::create(&path).expect("log")),
+            &[&path],
+        )
     };
     let controller = |p: u32, log: &str| {
-        node("controller_node", log)
-            .args([
+        node(
+            "controller_node",
+            log,
+            &[
                 "--config",
                 &c,
                 "--process",
                 &p.to_string(),
                 "--processes",
                 "2",
-            ])
-            .spawn()
-            .expect("controller")
+            ],
+        )
     };
-    let mut procs = Kill(vec![
-        node("physics_node", "physics.log")
-            .args([
-                "--config",
-                &c,
-                "--timeout-policy",
-                "hold",
-                "--command-timeout-ms",
-                "300",
-            ])
-            .spawn()
-            .expect("physics"),
-        controller(0, "c0.log"),
-        controller(1, "c1.log"),
-    ]);
-    let mut manager = node("evolution_manager", "manager.log")
-        .args([
+    let _physics = node(
+        "physics_node",
+        "physics.log",
+        &[
+            "--config",
+            &c,
+            "--timeout-policy",
+            "hold",
+            "--command-timeout-ms",
+            "300",
+        ],
+    );
+    let _c0 = controller(0, "c0.log");
+    let mut c1 = controller(1, "c1.log");
+    let mut manager = node(
+        "evolution_manager",
+        "manager.log",
+        &[
             &c,
             "--out",
             out.to_str().expect("utf-8"),
@@ -75,37 +82,30 @@ fn a_killed_controller_is_survived_and_a_restarted_one_rejoins() {
             "2",
             "--ready-timeout-s",
             "2",
-        ])
-        .spawn()
-        .expect("manager");
+        ],
+    );
 
     let deadline = Instant::now() + Duration::from_secs(240);
-    let wait_rows = |n: usize, manager: &mut Child| {
+    let wait_rows = |n: usize, manager: &mut Proc| {
         while rows(&out) < n {
-            assert!(Instant::now() < deadline, "stuck before generation {n}");
             assert!(
-                manager.try_wait().expect("wait").is_none(),
-                "manager ended early"
+                Instant::now() < deadline,
+                "stuck before generation {n}\n{}",
+                manager.report()
             );
+            manager.assert_running();
             std::thread::sleep(Duration::from_millis(20));
         }
     };
     // Generations 0 and 1 done: kill controller process 1 (slots 1, 3, 5).
     wait_rows(2, &mut manager);
     let killed_at = rows(&out);
-    let _ = procs.0[2].kill();
-    let _ = procs.0[2].wait();
+    c1.kill();
     // Two more generations without it.
     wait_rows(killed_at + 2, &mut manager);
     let restarted_at = rows(&out);
-    procs.0[2] = controller(1, "c1-restarted.log");
-    let status = loop {
-        if let Some(s) = manager.try_wait().expect("wait") {
-            break s;
-        }
-        assert!(Instant::now() < deadline, "the run did not finish");
-        std::thread::sleep(Duration::from_millis(50));
-    };
+    let _c1 = controller(1, "c1-restarted.log");
+    let status = manager.wait(deadline.saturating_duration_since(Instant::now()));
     let log = std::fs::read_to_string(dir.join("manager.log")).unwrap_or_default();
     assert!(status.success(), "manager failed:\n{log}");
     let summary = std::fs::read_to_string(out.join("summary.json")).expect("summary");

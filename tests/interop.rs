@@ -6,24 +6,17 @@
 //! `ros2 node list` see under rmw_cyclonedds. Runs inside the loopback-only
 //! namespace of launch_scripts/test.sh, bounded in time.
 
-use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod support;
 
-use support::root;
+use support::{Proc, root};
 
 #[test]
 fn cyclonedds_peer_talks_to_the_physics_node() {
-    let bins = std::env::var_os("SPATIAL_EE_BIN_DIR")
-        .map_or_else(|| root().join("target/release"), PathBuf::from);
-    let physics = bins.join("physics_node");
-    assert!(
-        physics.exists(),
-        "{} missing: run launch_scripts/test.sh",
-        physics.display()
-    );
+    support::require_loopback_only();
+    let physics = support::bin_dir(&["physics_node"]).join("physics_node");
     let python = root().join(".venv/bin/python");
     assert!(
         python.exists(),
@@ -31,44 +24,51 @@ fn cyclonedds_peer_talks_to_the_physics_node() {
         python.display()
     );
     let domain = (120 + std::process::id() % 100).to_string();
+    let dir = support::tmp("interop", "peer");
+    let log = dir.join("physics.log");
 
-    let mut node = Command::new(&physics)
-        .args([
-            "--config",
-            root()
-                .join("configs/quickstart.yaml")
-                .to_str()
-                .expect("utf-8"),
-        ])
-        .args(["--demo-robots", "2", "--demo-seconds", "60", "--realtime"])
-        .env("ROS_DOMAIN_ID", &domain)
-        .env("ROS_LOCALHOST_ONLY", "1")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start physics_node");
+    let mut node = Proc::spawn(
+        Command::new(&physics)
+            .args([
+                "--config",
+                root()
+                    .join("configs/quickstart.yaml")
+                    .to_str()
+                    .expect("utf-8"),
+            ])
+            .args(["--demo-robots", "2", "--demo-seconds", "60", "--realtime"])
+            .env("ROS_DOMAIN_ID", &domain)
+            .env("ROS_LOCALHOST_ONLY", "1")
+            .stdout(Stdio::null())
+            .stderr(std::fs::File::create(&log).expect("log")),
+        &[&log],
+    );
     let started = Instant::now();
-    let peer = Command::new(&python)
-        .arg(root().join("tests/interop/cyclonedds_peer.py"))
-        .args(["--domain", &domain, "--timeout", "40"])
-        .output()
-        .expect("run the python peer");
-    let still_running = node.try_wait().expect("wait").is_none();
-    let _ = node.kill();
-    let node_out = node.wait_with_output().expect("reap physics_node");
+    let peer = support::output(
+        Command::new(&python)
+            .arg(root().join("tests/interop/cyclonedds_peer.py"))
+            .args(["--domain", &domain, "--timeout", "40"])
+            // The peer's own loopback-only Cyclone config, not the caller's.
+            .env_remove("CYCLONEDDS_URI"),
+        Duration::from_secs(60),
+        &[&log],
+    );
+    let still_running = node.exited().is_none();
+    node.kill();
     let stdout = String::from_utf8_lossy(&peer.stdout);
     assert!(
         peer.status.success(),
-        "python peer failed after {:?}:\n{stdout}\n{}\nphysics_node:\n{}",
+        "python peer failed after {:?}:\n{stdout}\n{}\n{}",
         started.elapsed(),
         String::from_utf8_lossy(&peer.stderr),
-        String::from_utf8_lossy(&node_out.stderr)
+        node.report()
     );
     assert!(
         still_running,
         "physics_node died during the test (a malformed command must not crash it)"
     );
     for line in [
+        "cyclonedds config: loopback-only",
         "joint_states:",
         "clock:",
         "command applied:",
@@ -78,4 +78,5 @@ fn cyclonedds_peer_talks_to_the_physics_node() {
         assert!(stdout.contains(line), "missing `{line}` in:\n{stdout}");
     }
     assert!(started.elapsed() < Duration::from_secs(90));
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -3,8 +3,12 @@
 //! exactly the records of an uninterrupted one, bad input is refused.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
+
+mod support;
+
+use support::Proc;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_spatial-ee"))
@@ -36,8 +40,13 @@ fn tiny_config(dir: &Path, generations: u32, window_s: f64) -> PathBuf {
     path
 }
 
+/// `spatial-ee ARGS` to its end, bounded in time.
+fn run(args: &[&str]) -> Output {
+    support::output(bin().args(args), Duration::from_secs(300), &[])
+}
+
 fn run_ok(args: &[&str]) -> String {
-    let out = bin().args(args).output().expect("spawn");
+    let out = run(args);
     assert!(
         out.status.success(),
         "spatial-ee {args:?}: {}",
@@ -158,19 +167,20 @@ fn a_killed_run_resumes_to_the_records_of_an_uninterrupted_one() {
         full.to_str().expect("utf-8"),
     ]);
 
-    let mut child = bin()
-        .args([
-            "run",
-            c,
-            "--set",
-            "death.method=fitness",
-            "--out",
-            killed.to_str().expect("utf-8"),
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("spawn");
+    let mut child = Proc::spawn(
+        bin()
+            .args([
+                "run",
+                c,
+                "--set",
+                "death.method=fitness",
+                "--out",
+                killed.to_str().expect("utf-8"),
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null()),
+        &[],
+    );
     // Kill it once at least two generations are on disk (bounded wait).
     let deadline = Instant::now() + Duration::from_secs(120);
     loop {
@@ -184,13 +194,12 @@ fn a_killed_run_resumes_to_the_records_of_an_uninterrupted_one() {
             "the run never reached generation 2"
         );
         assert!(
-            child.try_wait().expect("wait").is_none(),
+            child.exited().is_none(),
             "the run ended before it could be killed"
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-    child.kill().expect("kill");
-    child.wait().expect("reap");
+    child.kill();
     assert!(
         !killed.join("summary.json").exists(),
         "killed before the end"
@@ -230,7 +239,7 @@ fn bad_input_is_refused_with_a_clear_message() {
     let dir = tmp("bad");
     let cfg = tiny_config(&dir, 1, 2.0);
     let err = |args: &[&str]| {
-        let out = bin().args(args).output().expect("spawn");
+        let out = run(args);
         assert!(!out.status.success(), "{args:?} succeeded");
         String::from_utf8_lossy(&out.stderr).into_owned()
     };

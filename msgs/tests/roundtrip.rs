@@ -6,8 +6,14 @@ use std::time::{Duration, Instant};
 use msgs::{DdsSettings, Float64MultiArray, Header, JointState, Time, make_context, topics};
 use ros2_client::{NodeName, NodeOptions};
 
+/// What every process test shares (deadlines, loopback check): the
+/// workspace's `tests/support`.
+#[path = "../../tests/support/mod.rs"]
+mod e2e;
+
 #[test]
 fn joint_state_and_command_round_trip() {
+    e2e::require_loopback_only();
     let settings = DdsSettings {
         domain_id: 77,
         localhost_only: true,

@@ -10,12 +10,26 @@ arrives and advances; a std_msgs/Float64MultiArray command on
 /robot_0/joint_commands is applied (robot 0's commanded joints move toward
 the target, robot 1's stay); ros_discovery_info lists the node `physics`.
 Prints one line per check and exits non-zero on the first failure.
+
+Cyclone DDS runs on the loopback interface only (its own default is every
+interface, multicast on the default one): CYCLONEDDS_URI is set to
+LOOPBACK_ONLY below unless the caller set one.
 """
 
 import argparse
+import os
 import sys
 import time
 from dataclasses import dataclass
+
+# Read by the Cyclone C library when the participant's domain is created,
+# so it must be in the environment before that.
+LOOPBACK_ONLY = (
+    "<CycloneDDS><Domain><General><Interfaces>"
+    '<NetworkInterface name="lo" multicast="true"/>'
+    "</Interfaces><DontRoute>true</DontRoute></General></Domain></CycloneDDS>"
+)
+os.environ.setdefault("CYCLONEDDS_URI", LOOPBACK_ONLY)
 
 from cyclonedds.core import Qos, Policy
 from cyclonedds.domain import DomainParticipant
@@ -133,6 +147,8 @@ def main():
     ap.add_argument("--domain", type=int, required=True)
     ap.add_argument("--timeout", type=float, default=20.0)
     args = ap.parse_args()
+    uri = os.environ["CYCLONEDDS_URI"]
+    print("cyclonedds config: " + ("loopback-only" if uri == LOOPBACK_ONLY else uri), flush=True)
     dp = DomainParticipant(args.domain)
     deadline = time.monotonic() + args.timeout
 

@@ -25,6 +25,11 @@ use rand::SeedableRng;
 use ros2_client::dds::{Node, NodeEvent, Publisher, Subscription};
 use ros2_client::{NodeName, NodeOptions};
 
+/// What every process test shares (deadlines, loopback check): the
+/// workspace's `tests/support`.
+#[path = "../../../tests/support/mod.rs"]
+mod e2e;
+
 const SLOTS: usize = 2;
 
 fn domain() -> u16 {
@@ -243,6 +248,7 @@ fn bits(v: &[f64]) -> Vec<u64> {
 
 #[test]
 fn lockstep_against_the_real_binary() {
+    e2e::require_loopback_only();
     let dir = tmp_dir();
     let config = dir.join("config.yaml");
     std::fs::write(
@@ -419,13 +425,9 @@ fn lockstep_against_the_real_binary() {
 
     // SIGTERM: a clean exit within a second.
     let mut node = node;
-    let pid = node.child.id().to_string();
+    let pid = node.child.id();
     let t0 = Instant::now();
-    let status = Command::new("kill")
-        .args(["-TERM", &pid])
-        .status()
-        .expect("kill");
-    assert!(status.success());
+    e2e::signal(&[pid], "TERM");
     let exit = poll(Duration::from_secs(3), || {
         node.child.try_wait().ok().flatten()
     })

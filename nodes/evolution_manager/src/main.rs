@@ -39,6 +39,12 @@ struct Args {
     /// How long to wait for the physics node to appear, s.
     #[arg(long, default_value_t = 60.0)]
     physics_timeout_s: f64,
+    /// The longest wait for one physics reply (an evaluation batch, a
+    /// window), s; default 60 s plus 0.1 s per simulated robot-second of
+    /// the request (100 robots x 60 s: 660 s). The run fails when it passes
+    /// (and at once when the physics node's endpoints disappear).
+    #[arg(long, value_name = "S")]
+    reply_timeout_s: Option<f64>,
     /// Write a top-down SVG of the arena every generation.
     #[arg(long)]
     pictures: bool,
@@ -61,10 +67,17 @@ fn run(args: &Args) -> anyhow::Result<()> {
         args.ready_timeout_s.is_finite() && args.ready_timeout_s > 0.0,
         "--ready-timeout-s must be a positive number"
     );
+    if let Some(s) = args.reply_timeout_s {
+        anyhow::ensure!(
+            s.is_finite() && s > 0.0,
+            "--reply-timeout-s = {s} is not allowed: must be a positive number of seconds"
+        );
+    }
     let settings = ros::Settings {
         processes: args.processes,
         ready_timeout: std::time::Duration::from_secs_f64(args.ready_timeout_s),
         physics_timeout: std::time::Duration::from_secs_f64(args.physics_timeout_s.max(0.1)),
+        reply_timeout: args.reply_timeout_s.map(std::time::Duration::from_secs_f64),
         pictures: args.pictures,
     };
     let summary = if let Some(dir) = &args.resume {

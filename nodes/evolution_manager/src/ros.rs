@@ -35,15 +35,60 @@ pub struct Settings {
     pub ready_timeout: Duration,
     /// Wait for the physics node at most this long at start.
     pub physics_timeout: Duration,
+    /// The limit on one physics reply (an evaluation batch's results, a
+    /// window's end); `None`: [`ReplyLimit::Scaled`], by the work.
+    pub reply_timeout: Option<Duration>,
     /// Pictures per generation.
     pub pictures: bool,
 }
 
-/// How long an evaluation batch or a window may take before the manager
-/// gives up on the physics node.
-const REPLY_TIMEOUT: Duration = Duration::from_secs(3600);
+/// How long the manager waits for one physics reply before it gives up on
+/// the physics node: a fixed limit (`--reply-timeout-s`), or by default
+/// [`ReplyLimit::BASE`] plus [`ReplyLimit::PER_ROBOT_S`] per simulated
+/// robot-second of the request (an evaluation batch: genomes x
+/// `evaluation.duration_s`; a window: robots x `window.duration_s`).
+///
+/// Measured on a 2-core machine (release, one thread, ARIEL gecko):
+/// isolated evaluations take 0.0075 s of wall time per simulated
+/// robot-second (30 genomes x 10 s: 2.25 s), the window in process 0.011
+/// and over DDS at decimation 1 about 0.012 s (30 robots x 4 s: 1.45 s).
+/// So 0.1 s per robot-second is an 8-13 fold margin for a loaded machine:
+/// a batch of 100 robots x 60 s (6000 robot-s, about 45 s of work on one
+/// thread) may take 660 s. The base covers what a window waits for that is
+/// not physics: the physics node's match timeout (10 s) and its wait for a
+/// late controller (`--wait-limit-s`, 30 s) before it holds that slot.
+/// Raise `--reply-timeout-s` when those are raised.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReplyLimit {
+    /// The same limit for every reply.
+    Fixed(Duration),
+    /// [`ReplyLimit::BASE`] plus [`ReplyLimit::PER_ROBOT_S`] per simulated
+    /// robot-second.
+    Scaled,
+}
+
+impl ReplyLimit {
+    /// The fixed part of the default limit.
+    pub const BASE: Duration = Duration::from_secs(60);
+    /// Wall time allowed per simulated robot-second, s.
+    pub const PER_ROBOT_S: f64 = 0.1;
+
+    /// The limit for a request of `robots` x `simulated_s` of work.
+    pub fn for_work(self, robots: usize, simulated_s: f64) -> Duration {
+        match self {
+            Self::Fixed(d) => d,
+            Self::Scaled => {
+                let work = (robots as f64 * simulated_s).max(0.0);
+                Self::BASE + Duration::from_secs_f64((work * Self::PER_ROBOT_S).min(1e7))
+            }
+        }
+    }
+}
+
 /// Poll interval of the reply loops.
 const POLL: Duration = Duration::from_micros(200);
+/// How often a reply loop checks that the physics node is still matched.
+const LIVENESS_EVERY: Duration = Duration::from_secs(1);
 
 /// Every endpoint of the manager: the engine's two ports over DDS.
 pub struct Bus {
@@ -58,7 +103,9 @@ pub struct Bus {
     window_end: Subscription<WindowEnd>,
     eval_result: Subscription<EvalResult>,
     settings: Settings,
+    reply_limit: ReplyLimit,
     window_s: f64,
+    eval_s: f64,
     /// Unique per manager process, so window sequence numbers of a resumed
     /// run never repeat ones a long-lived physics node already ran.
     nonce: u64,
@@ -116,7 +163,11 @@ impl Bus {
             window_end: subscription(&mut node, &topics::window_end(), &q)?,
             eval_result: subscription(&mut node, &topics::eval_result(), &q)?,
             settings: settings.clone(),
+            reply_limit: settings
+                .reply_timeout
+                .map_or(ReplyLimit::Scaled, ReplyLimit::Fixed),
             window_s: config.window.duration_s,
+            eval_s: config.evaluation.duration_s,
             nonce: (std::process::id() as u64) << 32
                 ^ std::time::SystemTime::now()
                     .duration_since(std::time::UNIX_EPOCH)
@@ -166,7 +217,9 @@ impl Bus {
         self.eval_request
             .publish(request)
             .map_err(|e| port(format!("publishing an EvalRequest: {e:?}")))?;
-        let deadline = Instant::now() + REPLY_TIMEOUT;
+        let limit = self.reply_limit.for_work(genomes.len(), self.eval_s);
+        let t0 = Instant::now();
+        let mut checked = t0;
         loop {
             match self.eval_result.take() {
                 Ok(Some((r, _))) if r.request_id == request_id => {
@@ -182,9 +235,13 @@ impl Bus {
                 Ok(None) => std::thread::sleep(POLL),
                 Err(e) => tracing::warn!(error = ?e, "dropped a malformed EvalResult"),
             }
-            if Instant::now() > deadline {
-                return Err(port("no EvalResult from physics_node within an hour"));
-            }
+            self.check_reply_wait(
+                t0,
+                &mut checked,
+                limit,
+                || self.eval_result.get_publisher_count(&self.node),
+                &format!("the EvalResult of {} genomes", genomes.len()),
+            )?;
         }
     }
 
@@ -240,7 +297,9 @@ impl Bus {
         self.window_start
             .publish(WindowStart { window_seq })
             .map_err(|e| port(format!("publishing WindowStart: {e:?}")))?;
-        let deadline = Instant::now() + REPLY_TIMEOUT;
+        let limit = self.reply_limit.for_work(n, self.window_s);
+        let t0 = Instant::now();
+        let mut checked = t0;
         let end = loop {
             match self.window_end.take() {
                 Ok(Some((e, _))) if e.window_seq == window_seq => break e,
@@ -248,9 +307,16 @@ impl Bus {
                 Ok(None) => std::thread::sleep(POLL),
                 Err(e) => tracing::warn!(error = ?e, "dropped a malformed WindowEnd"),
             }
-            if Instant::now() > deadline {
-                return Err(port("no WindowEnd from physics_node within an hour"));
-            }
+            self.check_reply_wait(
+                t0,
+                &mut checked,
+                limit,
+                || self.window_end.get_publisher_count(&self.node),
+                &format!(
+                    "the WindowEnd of generation {} ({n} robots)",
+                    spec.generation
+                ),
+            )?;
         };
         if !end.error.is_empty() {
             return Err(port(format!("physics_node: window failed: {}", end.error)));
@@ -264,6 +330,35 @@ impl Bus {
             );
         }
         outcome(&end, n)
+    }
+
+    /// Fails a reply wait that began at `t0` once `limit` has passed, or
+    /// (looked at every [`LIVENESS_EVERY`]) once the physics node's
+    /// publisher of the reply is gone (`publishers` matched: 0), e.g. when
+    /// its process died.
+    fn check_reply_wait(
+        &self,
+        t0: Instant,
+        checked: &mut Instant,
+        limit: Duration,
+        publishers: impl Fn() -> usize,
+        what: &str,
+    ) -> Result<(), EngineError> {
+        let now = Instant::now();
+        if now.duration_since(t0) > limit {
+            return Err(port(format!(
+                "no reply from physics_node within {limit:?} ({what}; --reply-timeout-s sets the limit)"
+            )));
+        }
+        if now.duration_since(*checked) >= LIVENESS_EVERY {
+            *checked = now;
+            if publishers() == 0 {
+                return Err(port(format!(
+                    "physics_node left while the manager waited for {what} (its endpoints are gone)"
+                )));
+            }
+        }
+        Ok(())
     }
 
     fn publish_individual(&self, ind: &Individual) {
@@ -450,6 +545,17 @@ pub fn resume(dir: &Path, settings: &Settings) -> anyhow::Result<Summary> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_default_reply_limit_scales_with_the_work() {
+        let s = ReplyLimit::Scaled;
+        assert_eq!(s.for_work(0, 60.0), Duration::from_secs(60));
+        // 100 robots x 60 s = 6000 robot-seconds: 60 s + 600 s.
+        assert_eq!(s.for_work(100, 60.0), Duration::from_secs(660));
+        assert_eq!(s.for_work(6, 0.5), Duration::from_millis(60_300));
+        let f = ReplyLimit::Fixed(Duration::from_secs(5));
+        assert_eq!(f.for_work(100, 60.0), Duration::from_secs(5));
+    }
 
     #[test]
     fn window_end_unflattens_trajectories() {

@@ -7,6 +7,11 @@
 //! killed at the end, also when an assertion fails. Run inside
 //! `launch_scripts/loopback.sh`.
 
+/// What every process test shares (deadlines, loopback check): the
+/// workspace's `tests/support`.
+#[path = "../../../tests/support/mod.rs"]
+mod e2e;
+
 mod support;
 
 mod node;
@@ -76,6 +81,7 @@ fn check_layout(a: &MarkerArray) {
 
 #[test]
 fn arena_markers_show_every_robot_and_the_world() {
+    e2e::require_loopback_only();
     let domain = 80 + (std::process::id() % 40) as u16;
     let mut child = node::start(
         domain,

@@ -7,6 +7,11 @@
 //! killed at the end, also when an assertion fails. Run inside
 //! `launch_scripts/loopback.sh`.
 
+/// What every process test shares (deadlines, loopback check): the
+/// workspace's `tests/support`.
+#[path = "../../../tests/support/mod.rs"]
+mod e2e;
+
 mod node;
 
 use std::time::{Duration, Instant};
@@ -24,6 +29,7 @@ fn off_target(q: &[f64]) -> f64 {
 
 #[test]
 fn demo_applies_commands_and_survives_malformed_ones() {
+    e2e::require_loopback_only();
     let domain = 100 + (std::process::id() % 100) as u16;
     let mut child = node::start(
         domain,

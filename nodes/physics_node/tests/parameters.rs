@@ -6,6 +6,11 @@
 //! the end, also when an assertion fails. Run inside
 //! `launch_scripts/loopback.sh`.
 
+/// What every process test shares (deadlines, loopback check): the
+/// workspace's `tests/support`.
+#[path = "../../../tests/support/mod.rs"]
+mod e2e;
+
 mod node;
 
 use std::time::{Duration, Instant};
@@ -77,6 +82,7 @@ fn call<Req: Message + Clone + 'static, Resp: Message + 'static>(
 
 #[test]
 fn parameter_services_list_the_node_settings() {
+    e2e::require_loopback_only();
     let domain = 30 + (std::process::id() % 50) as u16;
     let mut child = node::start(
         domain,

@@ -21,6 +21,11 @@
 //! time; the child is killed at the end. Run inside
 //! `launch_scripts/loopback.sh`.
 
+/// What every process test shares (deadlines, loopback check): the
+/// workspace's `tests/support`.
+#[path = "../../../tests/support/mod.rs"]
+mod e2e;
+
 mod node;
 
 use std::collections::HashMap;
@@ -233,6 +238,7 @@ where
 
 #[test]
 fn serves_evaluations_and_windows_like_the_in_process_run() {
+    e2e::require_loopback_only();
     let slots: usize = env_or("PHYSICS_TEST_SLOTS", 4);
     let window_s: f64 = env_or("PHYSICS_TEST_WINDOW_S", 2.0);
     let config_path =

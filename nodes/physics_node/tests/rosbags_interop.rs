@@ -4,6 +4,11 @@
 //! Also checks the Marker constants and field list against Jazzy's. No
 //! DDS: nothing here opens a socket.
 
+/// What every process test shares (deadlines, loopback check): the
+/// workspace's `tests/support`.
+#[path = "../../../tests/support/mod.rs"]
+mod e2e;
+
 mod support;
 
 use msgs::{

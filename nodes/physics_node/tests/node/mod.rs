@@ -11,7 +11,8 @@ use msgs::DdsSettings;
 use ros2_client::dds::{Context, Node};
 use ros2_client::{NodeName, NodeOptions};
 
-/// A child process killed and reaped on drop: no node outlives its test.
+/// A child process killed and reaped on drop: no node outlives its test
+/// (after SIGKILL the reaping wait returns at once).
 pub struct Killed(pub Child);
 
 impl Drop for Killed {
@@ -22,8 +23,10 @@ impl Drop for Killed {
 }
 
 /// `physics_node` with `args` (e.g. the demo options) on `domain`,
-/// localhost-only, its log on the test's stderr.
+/// localhost-only, its log on the test's stderr; first checks that only
+/// `lo` is up.
 pub fn start(domain: u16, args: &[&str]) -> Killed {
+    crate::e2e::require_loopback_only();
     let child = Command::new(env!("CARGO_BIN_EXE_physics_node"))
         .args(args)
         .env("ROS_DOMAIN_ID", domain.to_string())
@@ -37,8 +40,10 @@ pub fn start(domain: u16, args: &[&str]) -> Killed {
 }
 
 /// A test's own ROS 2 node `/<name>` on `domain` (no rosout), with its
-/// spinner running. Keep the context alive as long as the node.
+/// spinner running. Keep the context alive as long as the node. First
+/// checks that only `lo` is up.
 pub fn client(domain: u16, name: &str, options: NodeOptions) -> (Context, Node) {
+    crate::e2e::require_loopback_only();
     let context = msgs::make_context(DdsSettings {
         domain_id: domain,
         localhost_only: true,

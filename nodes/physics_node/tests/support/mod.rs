@@ -67,7 +67,7 @@ pub fn rosbags(cases: &[Case]) -> Vec<Value> {
         std::fs::write(&path, &c.bytes).expect("write cdr");
         cmd.arg(c.ros_type).arg(&path);
     }
-    let out = cmd.output().expect("run rosbags_check.py");
+    let out = crate::e2e::output(&mut cmd, std::time::Duration::from_secs(120), &[]);
     let _ = std::fs::remove_dir_all(&dir);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
