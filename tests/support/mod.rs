@@ -153,8 +153,7 @@ pub fn tmp(test: &str, name: &str) -> PathBuf {
 /// Panics at once unless `lo` is the only network interface that is up:
 /// called first by every test that starts DDS, so that a plain `cargo
 /// test` outside `launch_scripts/loopback.sh` cannot send discovery
-/// traffic off the machine. Reads the IFF_UP bit of
-/// `/sys/class/net/<if>/flags`.
+/// traffic off the machine.
 pub fn require_loopback_only() {
     let up = interfaces_up();
     assert!(
@@ -166,20 +165,40 @@ pub fn require_loopback_only() {
     );
 }
 
-/// The names of the network interfaces whose IFF_UP flag is set.
+/// The network interfaces of this process's network namespace that are
+/// up. The interfaces are those of `/proc/self/net/dev` (always this
+/// namespace's); an interface is up when the IFF_UP bit of
+/// `/sys/class/net/<if>/flags` is set. `/sys` shows the namespace it was
+/// mounted in, which after `unshare --net` is another one: when its
+/// interfaces are not this namespace's, every interface counts as up.
 pub fn interfaces_up() -> Vec<String> {
-    let mut up = Vec::new();
-    let entries = std::fs::read_dir("/sys/class/net").expect("/sys/class/net is readable");
-    for e in entries.flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        let flags = std::fs::read_to_string(e.path().join("flags")).unwrap_or_default();
-        let flags = u32::from_str_radix(flags.trim().trim_start_matches("0x"), 16).unwrap_or(0);
-        if flags & 0x1 != 0 {
-            up.push(name);
-        }
-    }
-    up.sort();
-    up
+    let dev = std::fs::read_to_string("/proc/self/net/dev").expect("/proc/self/net/dev");
+    let mut names: Vec<String> = dev
+        .lines()
+        .skip(2)
+        .filter_map(|l| Some(l.split_once(':')?.0.trim().to_string()))
+        .collect();
+    names.sort();
+    let mut sys: Vec<String> = std::fs::read_dir("/sys/class/net")
+        .map(|r| {
+            r.flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    sys.sort();
+    let sysfs_is_ours = sys == names;
+    names
+        .into_iter()
+        .filter(|n| {
+            !sysfs_is_ours || {
+                let flags = std::fs::read_to_string(format!("/sys/class/net/{n}/flags"))
+                    .unwrap_or_default();
+                u32::from_str_radix(flags.trim().trim_start_matches("0x"), 16).unwrap_or(1) & 0x1
+                    != 0
+            }
+        })
+        .collect()
 }
 
 /// The last [`TAIL_BYTES`] of `bytes`, as text.
