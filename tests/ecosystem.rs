@@ -1,16 +1,18 @@
 //! The ROS 2 ecosystem end to end: physics_node, controller_node processes
 //! and evolution_manager as separate processes over real DDS give the same
-//! records as `spatial-ee run` for one seed and config. Needs the release
-//! binaries (launch_scripts/test.sh builds them) and runs inside the
-//! loopback-only namespace that test.sh sets up.
+//! records as `spatial-ee run` for one seed and config, with every node's
+//! log in OUT/logs/; `ecosystem.sh` stops every process it started on
+//! SIGINT (Ctrl-C) and SIGTERM. Needs the release binaries
+//! (launch_scripts/test.sh builds them) and runs inside the loopback-only
+//! namespace that test.sh sets up.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 mod support;
 
-use support::root;
+use support::{Proc, root};
 
 fn bin_dir() -> PathBuf {
     support::bin_dir(&[
@@ -79,8 +81,24 @@ fn dds_run_equals_the_in_process_run() {
         Duration::from_secs(180),
         &[&logs],
     );
-    let logs = support::log_tails(&[logs]);
-    support::ok(&out, &format!("ecosystem.sh\n{logs}"));
+    let log_text = support::log_tails(std::slice::from_ref(&logs));
+    support::ok(&out, &format!("ecosystem.sh\n{log_text}"));
+
+    // Every node's log is in OUT/logs/, the manager's also on stderr.
+    for (f, line) in [
+        ("physics.log", "window end"),
+        ("controller_0.log", "controllers ready"),
+        ("controller_1.log", "controllers ready"),
+        ("evolution_manager.log", "generation done"),
+    ] {
+        let text = std::fs::read_to_string(logs.join(f)).unwrap_or_default();
+        assert!(text.contains(line), "no `{line}` in {f}:\n{log_text}");
+    }
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("generation done"),
+        "the manager's progress on stderr"
+    );
+    let logs = log_text;
 
     assert_eq!(
         rows_without_wall(&local),
@@ -96,6 +114,74 @@ fn dds_run_equals_the_in_process_run() {
         let a = std::fs::read(local.join(f)).expect("local record");
         let b = std::fs::read(dds.join(f)).expect("dds record");
         assert!(a == b, "{f} differs between the in-process and the DDS run");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn ecosystem_sh_on_sigint_and_sigterm_stops_every_process_it_started() {
+    support::require_loopback_only();
+    let bins = bin_dir();
+    let dir = tmp("signals");
+    let cfg = dir.join("long.yaml");
+    std::fs::write(&cfg, SHORT.replace("generations: 2", "generations: 50")).expect("config");
+    for (signal, code) in [("INT", 130), ("TERM", 143)] {
+        let out = dir.join(signal);
+        let mut eco = Proc::spawn_captured(
+            Command::new("bash")
+                .arg(root().join("launch_scripts/ecosystem.sh"))
+                .arg(&cfg)
+                .arg("--out")
+                .arg(&out)
+                .args(["--controllers", "2"])
+                .env("SPATIAL_EE_BIN_DIR", &bins)
+                .env("ROS_DOMAIN_ID", (140 + std::process::id() % 50).to_string()),
+            &[&out.join("logs")],
+        );
+        // Mid-run: generation 0 recorded, the nodes busy.
+        let t0 = Instant::now();
+        while std::fs::read_to_string(out.join("generations.csv")).map_or(0, |s| s.lines().count())
+            < 2
+        {
+            assert!(
+                t0.elapsed() < Duration::from_secs(120),
+                "no generation\n{}",
+                eco.report()
+            );
+            eco.assert_running();
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let started: Vec<u32> = ["physics_node", "controller_node", "evolution_manager"]
+            .iter()
+            .flat_map(|n| support::descendants_named(eco.id(), n))
+            .map(|(p, _)| p)
+            .collect();
+        assert_eq!(started.len(), 4, "physics, 2 controllers, manager");
+        let sent = Instant::now();
+        eco.signal(signal);
+        let result = eco.output(Duration::from_secs(30));
+        let took = sent.elapsed();
+        assert_eq!(
+            result.status.code(),
+            Some(code),
+            "SIG{signal}: {}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+        let t0 = Instant::now();
+        let mut left: Vec<u32> = started.clone();
+        while !left.is_empty() && t0.elapsed() < Duration::from_secs(10) {
+            left.retain(|&p| support::alive(p));
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        assert!(left.is_empty(), "SIG{signal}: still running: {left:?}");
+        assert!(
+            took < Duration::from_secs(10),
+            "SIG{signal}: stopping took {took:?}"
+        );
+        assert!(
+            !out.join("summary.json").exists(),
+            "SIG{signal}: the run was interrupted"
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -136,3 +136,193 @@ fn a_killed_controller_is_survived_and_a_restarted_one_rejoins() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Programs ecosystem.sh starts for a run without a recorder.
+const NODES: [&str; 3] = ["physics_node", "controller_node", "evolution_manager"];
+
+/// A run of `generations` through `ecosystem.sh` with 2 controller
+/// processes and `extra` flags, its stdout and stderr captured.
+fn ecosystem(
+    name: &str,
+    generations: u32,
+    domain: u32,
+    extra: &[&str],
+) -> (std::path::PathBuf, Proc) {
+    let bins = support::bin_dir(&NODES);
+    let dir = support::tmp("faults", name);
+    let cfg = dir.join("eco.yaml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "name: eco-faults\nseed: 9\ngenerations: {generations}\npopulation: {{initial: 6, min: 2, max: 60}}\n\
+             evaluation: {{duration_s: 0.3}}\nwindow: {{duration_s: 1.5, decimation: 5}}\ndeath: {{method: fitness}}\n"
+        ),
+    )
+    .expect("config");
+    let out = dir.join("run");
+    let proc = Proc::spawn_captured(
+        Command::new("bash")
+            .arg(support::root().join("launch_scripts/ecosystem.sh"))
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&out)
+            .args(["--controllers", "2"])
+            .args(extra)
+            .env("SPATIAL_EE_BIN_DIR", &bins)
+            .env(
+                "ROS_DOMAIN_ID",
+                (domain + std::process::id() % 20).to_string(),
+            ),
+        &[&out.join("logs")],
+    );
+    (out, proc)
+}
+
+/// Waits (bounded) until `out` holds `n` generations' rows.
+fn wait_rows(out: &std::path::Path, n: usize, eco: &mut Proc) {
+    let t0 = Instant::now();
+    while rows(out) < n {
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "stuck before generation {n}\n{}",
+            eco.report()
+        );
+        eco.assert_running();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Every node process ecosystem.sh runs now: (pid, arguments).
+fn nodes(eco: &Proc) -> Vec<(u32, Vec<String>)> {
+    NODES
+        .iter()
+        .flat_map(|n| support::descendants_named(eco.id(), n))
+        .collect()
+}
+
+/// Waits (bounded) until none of `pids` is alive.
+fn all_gone(pids: &[u32], limit: Duration) -> Vec<u32> {
+    let t0 = Instant::now();
+    loop {
+        let left: Vec<u32> = pids
+            .iter()
+            .copied()
+            .filter(|&p| support::alive(p))
+            .collect();
+        if left.is_empty() || t0.elapsed() > limit {
+            return left;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn ecosystem_sh_stops_everything_when_physics_node_dies_and_names_it() {
+    support::require_loopback_only();
+    let (out, mut eco) = ecosystem("physics-dies", 30, 0, &[]);
+    wait_rows(&out, 2, &mut eco);
+    let running = nodes(&eco);
+    assert_eq!(
+        running.len(),
+        4,
+        "physics, 2 controllers, manager: {running:?}"
+    );
+    let physics = support::descendants_named(eco.id(), "physics_node")[0].0;
+    let killed = Instant::now();
+    support::signal(&[physics], "KILL");
+    let result = eco.output(Duration::from_secs(60));
+    let took = killed.elapsed();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        !result.status.success(),
+        "exit status {}: {stderr}",
+        result.status
+    );
+    assert!(
+        stderr.contains(&format!("physics_node (pid {physics}) died"))
+            && stderr.contains("logs/physics.log")
+            && stderr.contains("stopping the others"),
+        "the dead node and its log are named:\n{stderr}"
+    );
+    let pids: Vec<u32> = running.iter().map(|(p, _)| *p).collect();
+    assert_eq!(
+        all_gone(&pids, Duration::from_secs(10)),
+        Vec::<u32>::new(),
+        "left running"
+    );
+    // The manager's liveness check or the script's watch; not an hour.
+    assert!(
+        took < Duration::from_secs(20),
+        "ecosystem.sh took {took:?} to stop"
+    );
+    assert!(rows(&out) < 31, "the run did not go on");
+}
+
+#[test]
+fn ecosystem_sh_at_defaults_restarts_a_killed_controller_and_the_run_completes() {
+    support::require_loopback_only();
+    let (out, mut eco) = ecosystem("controller-restarted", 5, 20, &[]);
+    wait_rows(&out, 2, &mut eco);
+    let (victim, _) = support::descendants_named(eco.id(), "controller_node")
+        .into_iter()
+        .find(|(_, args)| args.windows(2).any(|w| w[0] == "--process" && w[1] == "1"))
+        .expect("controller process 1");
+    support::signal(&[victim], "KILL");
+    let result = eco.output(Duration::from_secs(300));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        result.status.success(),
+        "exit status {}: {stderr}",
+        result.status
+    );
+    assert!(
+        stderr.contains(&format!("controller_node 1 (pid {victim}) died"))
+            && stderr.contains("logs/controller_1.log")
+            && stderr.contains("restarting it (restart 1 of 3"),
+        "the dead controller is named, with its log, and restarted:\n{stderr}"
+    );
+    assert_eq!(rows(&out), 6, "generations 0..=5 recorded");
+    let summary = std::fs::read_to_string(out.join("summary.json")).expect("summary");
+    assert!(summary.contains("\"completed\""), "{summary}");
+    // The restarted process joined the last window: no late commands there.
+    let log = std::fs::read_to_string(out.join("logs/evolution_manager.log")).unwrap_or_default();
+    assert!(
+        !log.lines()
+            .any(|l| l.contains("late or malformed commands") && l.contains("generation=5")),
+        "the restarted process did not rejoin:\n{log}"
+    );
+    // Its log holds both processes' lines (appended, not overwritten).
+    let c1 = std::fs::read_to_string(out.join("logs/controller_1.log")).unwrap_or_default();
+    let starts = c1
+        .lines()
+        .filter(|l| l.contains("starting") && l.contains("process=1"))
+        .count();
+    assert!(starts >= 2, "two starts in controller_1.log:\n{c1}");
+}
+
+#[test]
+fn ecosystem_sh_without_restarts_stops_when_a_controller_dies() {
+    support::require_loopback_only();
+    let (out, mut eco) = ecosystem("controller-fatal", 30, 40, &["--controller-restarts", "0"]);
+    wait_rows(&out, 2, &mut eco);
+    let running = nodes(&eco);
+    let (victim, _) = support::descendants_named(eco.id(), "controller_node")[0].clone();
+    support::signal(&[victim], "KILL");
+    let result = eco.output(Duration::from_secs(60));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        !result.status.success(),
+        "exit status {}: {stderr}",
+        result.status
+    );
+    assert!(
+        stderr.contains(&format!("(pid {victim}) died")) && stderr.contains("restart(s) used up"),
+        "{stderr}"
+    );
+    let pids: Vec<u32> = running.iter().map(|(p, _)| *p).collect();
+    assert_eq!(
+        all_gone(&pids, Duration::from_secs(10)),
+        Vec::<u32>::new(),
+        "left running"
+    );
+}

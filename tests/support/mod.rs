@@ -271,6 +271,33 @@ pub fn descendants(pid: u32) -> Vec<u32> {
     out
 }
 
+/// The command line of `pid` (empty once it is gone).
+pub fn cmdline(pid: u32) -> Vec<String> {
+    std::fs::read(format!("/proc/{pid}/cmdline"))
+        .map(|b| {
+            b.split(|&c| c == 0)
+                .filter(|a| !a.is_empty())
+                .map(|a| String::from_utf8_lossy(a).into_owned())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// The living descendants of `pid` whose program (the file name of their
+/// first argument) is `program`, with their arguments.
+pub fn descendants_named(pid: u32, program: &str) -> Vec<(u32, Vec<String>)> {
+    descendants(pid)
+        .into_iter()
+        .filter(|&p| alive(p))
+        .map(|p| (p, cmdline(p)))
+        .filter(|(_, args)| {
+            args.first()
+                .and_then(|a| Path::new(a).file_name())
+                .is_some_and(|n| n == program)
+        })
+        .collect()
+}
+
 /// Whether `pid` is a living (not zombie) process.
 pub fn alive(pid: u32) -> bool {
     std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| {
