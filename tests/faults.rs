@@ -326,3 +326,171 @@ fn ecosystem_sh_without_restarts_stops_when_a_controller_dies() {
         "left running"
     );
 }
+
+/// The messages of `topic` in the bag at `dir`: (log time ns, CDR bytes).
+fn bag_messages(dir: &std::path::Path, topic: &str) -> Vec<(u64, Vec<u8>)> {
+    let bag = bag::Bag::open(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let Some(t) = bag.topic(topic) else {
+        return Vec::new();
+    };
+    let mut out: Vec<(u64, Vec<u8>)> = bag
+        .messages()
+        .map(|m| m.expect("a readable message"))
+        .filter(|m| m.topic == t)
+        .map(|m| (m.log_time, m.data))
+        .collect();
+    out.sort_by_key(|m| m.0);
+    out
+}
+
+#[test]
+fn a_held_slot_holds_its_last_targets() {
+    support::require_loopback_only();
+    let bins = support::bin_dir(&[
+        "physics_node",
+        "controller_node",
+        "evolution_manager",
+        "bag_recorder",
+    ]);
+    let dir = support::tmp("faults", "held");
+    let cfg = dir.join("held.yaml");
+    // One long window at full control rate: the kill lands in its middle.
+    std::fs::write(
+        &cfg,
+        "name: held\nseed: 5\ngenerations: 1\npopulation: {initial: 6, min: 2, max: 60}\n\
+         evaluation: {duration_s: 0.3}\nwindow: {duration_s: 6.0, decimation: 1}\ndeath: {method: fitness}\n",
+    )
+    .expect("config");
+    let out = dir.join("run");
+    let bag = dir.join("bag");
+    let domain = (90 + std::process::id() % 20).to_string();
+    let c = cfg.to_str().expect("utf-8").to_string();
+    let node = |bin: &str, log: &str, args: &[&str]| {
+        let path = dir.join(log);
+        Proc::spawn(
+            Command::new(bins.join(bin))
+                .args(args)
+                .env("ROS_DOMAIN_ID", &domain)
+                .env("ROS_LOCALHOST_ONLY", "1")
+                .stdout(Stdio::null())
+                .stderr(std::fs::File::create(&path).expect("log")),
+            &[&path],
+        )
+    };
+    let mut recorder = node(
+        "bag_recorder",
+        "recorder.log",
+        &["--out", bag.to_str().expect("utf-8"), "--robots", "1"],
+    );
+    let physics_log = dir.join("physics.log");
+    let _physics = node(
+        "physics_node",
+        "physics.log",
+        &[
+            "--config",
+            &c,
+            "--timeout-policy",
+            "hold",
+            "--command-timeout-ms",
+            "300",
+        ],
+    );
+    let _c0 = node(
+        "controller_node",
+        "c0.log",
+        &["--config", &c, "--process", "0", "--processes", "2"],
+    );
+    let mut c1 = node(
+        "controller_node",
+        "c1.log",
+        &["--config", &c, "--process", "1", "--processes", "2"],
+    );
+    let mut manager = node(
+        "evolution_manager",
+        "manager.log",
+        &[
+            &c,
+            "--out",
+            out.to_str().expect("utf-8"),
+            "--processes",
+            "2",
+        ],
+    );
+    // Kill controller process 1 (slots 1, 3, 5) half a second into the
+    // window.
+    let t0 = Instant::now();
+    while !std::fs::read_to_string(&physics_log)
+        .unwrap_or_default()
+        .contains("window start")
+    {
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "no window started\n{}",
+            manager.report()
+        );
+        manager.assert_running();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    c1.kill();
+    let status = manager.wait(Duration::from_secs(120));
+    assert!(status.success(), "manager failed\n{}", manager.report());
+    recorder.signal("TERM");
+    let status = recorder.wait(Duration::from_secs(20));
+    assert!(status.success(), "recorder failed\n{}", recorder.report());
+
+    let commands: Vec<(u64, Vec<f64>)> = bag_messages(&bag, "/robot_1/joint_commands")
+        .into_iter()
+        .map(|(t, b)| {
+            let m: msgs::Float64MultiArray = bag_recorder::types::decode(&b).expect("command");
+            (t, m.data)
+        })
+        .collect();
+    let states: Vec<(u64, u64, Vec<f64>)> = bag_messages(&bag, "/robot_1/joint_states")
+        .into_iter()
+        .map(|(t, b)| {
+            let m: msgs::JointState = bag_recorder::types::decode(&b).expect("state");
+            (t, m.header.stamp.nanos(), m.position)
+        })
+        .collect();
+    let (killed_at, last) = commands.last().cloned().expect("slot 1 was commanded");
+    assert!(
+        commands.len() > 100,
+        "{} commands before the kill",
+        commands.len()
+    );
+    // The states of the window after its last command.
+    let held: Vec<&(u64, u64, Vec<f64>)> = states.iter().filter(|s| s.0 > killed_at).collect();
+    let first = held.first().expect("states after the kill").1;
+    let span_s = (held.last().expect("states").1 - first) as f64 / 1e9;
+    assert!(
+        span_s > 3.0,
+        "the kill did not land in the window's middle: {span_s} s held"
+    );
+    // What the physics holds, within its actuators' range.
+    let limit = std::f64::consts::FRAC_PI_2;
+    let target: Vec<f64> = last.iter().map(|v| v.clamp(-limit, limit)).collect();
+    // The servos are weak (kp = 1 against the body's weight), so the
+    // joints creep toward what they hold: the mean distance to the last
+    // targets shrinks over the held seconds and never grows, while that to
+    // any other targets (here: zero, a reset) would not.
+    let off = |q: &[f64], t: &[f64]| q.iter().zip(t).map(|(a, b)| (a - b).abs()).sum::<f64>() / 8.0;
+    let zero = [0.0; 8];
+    let start = off(&held[0].2, &target);
+    let end = off(&held[held.len() - 1].2, &target);
+    let worst = held.iter().map(|s| off(&s.2, &target)).fold(0.0, f64::max);
+    let (zero_start, zero_end) = (off(&held[0].2, &zero), off(&held[held.len() - 1].2, &zero));
+    eprintln!(
+        "held {span_s:.2} s: off the last targets {start:.3} -> {end:.3} (worst {worst:.3}), off zero {zero_start:.3} -> {zero_end:.3}"
+    );
+    assert!(
+        end < start - 0.05 && worst < start + 0.02,
+        "the held slot does not approach its last targets {target:.3?}: {start:.3} -> {end:.3}, worst {worst:.3}"
+    );
+    let log = std::fs::read_to_string(&physics_log).unwrap_or_default();
+    assert!(
+        log.contains("holding the last targets"),
+        "the physics node logs the hold:\n{log}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
