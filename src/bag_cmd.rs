@@ -74,6 +74,11 @@ pub struct ReplayArgs {
     /// discover them) before the first message.
     #[arg(long, default_value_t = 1.0)]
     delay_s: f64,
+    /// Then wait at most S seconds until every replayed topic has a matched
+    /// subscriber (default 0: do not wait); topics still without one are
+    /// listed as `unmatched_topics`.
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    wait_subscribers_s: f64,
     /// Only these topics (repeat or comma separate; default all).
     #[arg(long, value_delimiter = ',')]
     topics: Vec<String>,
@@ -95,10 +100,16 @@ pub fn replay_cmd(args: &ReplayArgs) -> anyhow::Result<()> {
         "--delay-s must be a non-negative number of seconds, not {}",
         args.delay_s
     );
+    anyhow::ensure!(
+        args.wait_subscribers_s.is_finite() && args.wait_subscribers_s >= 0.0,
+        "--wait-subscribers-s must be a non-negative number of seconds, not {}",
+        args.wait_subscribers_s
+    );
     let options = ReplayOptions {
         bag: args.bag.clone(),
         rate: args.rate,
         delay: Duration::from_secs_f64(args.delay_s),
+        wait_subscribers: Duration::from_secs_f64(args.wait_subscribers_s),
         topics: args.topics.clone(),
     };
     let stop = bag_recorder::stop_on_signal()?;
@@ -112,6 +123,7 @@ pub fn replay_cmd(args: &ReplayArgs) -> anyhow::Result<()> {
             "failed": report.failed,
             "skipped_topics": report.skipped_topics,
             "own_clock": report.own_clock,
+            "unmatched_topics": report.unmatched_topics,
         })
         .to_string(),
     )

@@ -221,15 +221,43 @@ fn a_recorded_run_reads_back_draws_its_pictures_and_replays() {
         &log,
     );
     wait_for(&again.join("metadata.yaml"), Duration::from_secs(10));
+    // Barriers, not sleeps: replay starts once every topic has matched the
+    // recorder; the recorder stops once it has stored what replay sent.
     let out = spatial_ee(
-        &["replay", bag.to_str().expect("utf-8"), "--delay-s", "1.5"],
+        &[
+            "replay",
+            bag.to_str().expect("utf-8"),
+            "--delay-s",
+            "0",
+            "--wait-subscribers-s",
+            "30",
+        ],
         &d,
     );
     ok(&out, "spatial-ee replay");
     let replayed: Value = serde_json::from_slice(&out.stdout).expect("replay JSON");
     assert_eq!(replayed["published"], report["messages"], "{replayed}");
     assert_eq!(replayed["own_clock"], false);
-    std::thread::sleep(Duration::from_millis(500));
+    assert_eq!(
+        replayed["unmatched_topics"],
+        serde_json::json!([]),
+        "every replayed topic had the recorder"
+    );
+    let sent = replayed["published"].as_u64().expect("published");
+    let stored = || {
+        std::fs::read_to_string(again.join("metadata.yaml"))
+            .unwrap_or_default()
+            .lines()
+            .find_map(|l| l.trim().strip_prefix("message_count: "))
+            .and_then(|n| n.parse::<u64>().ok())
+            .unwrap_or(0)
+    };
+    // metadata.yaml is rewritten at every flush (1 s).
+    let t0 = Instant::now();
+    while stored() < sent && t0.elapsed() < Duration::from_secs(20) {
+        rec.assert_running();
+        std::thread::sleep(Duration::from_millis(50));
+    }
     terminate(&mut rec);
     let second = check(&again);
     let log = std::fs::read_to_string(&log).unwrap_or_default();

@@ -226,3 +226,31 @@ fn bench_generation_splits_the_time_and_prints_the_ratios() {
         );
     }
 }
+
+#[test]
+fn bench_arena_memory_does_not_grow_with_rebuilds() {
+    // A leaked world per rebuild (a 30-robot MjModel + MjData) would add
+    // megabytes per rebuild; what grows is the allocator's first pools.
+    let growth = |rebuilds: u32| {
+        let out = run_ok(&[
+            "bench",
+            "arena",
+            "--robots",
+            "2",
+            "--steps",
+            "40",
+            "--rebuilds",
+            &rebuilds.to_string(),
+        ]);
+        let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
+        v["rss_growth_mib"].as_f64().expect("rss_growth_mib")
+    };
+    let (few, many) = (growth(10), growth(60));
+    eprintln!("RSS growth: {few:.2} MiB over 10 rebuilds, {many:.2} MiB over 60");
+    assert!(few < 32.0, "{few} MiB over 10 rebuilds");
+    assert!(
+        many - few < 5.0,
+        "50 more rebuilds of a 30-robot world grew the RSS by {:.2} MiB: a leak",
+        many - few
+    );
+}

@@ -127,15 +127,19 @@ fn ecosystem_sh_on_sigint_and_sigterm_stops_every_process_it_started() {
     std::fs::write(&cfg, SHORT.replace("generations: 2", "generations: 50")).expect("config");
     for (signal, code) in [("INT", 130), ("TERM", 143)] {
         let out = dir.join(signal);
+        // As from a terminal: SIGINT not ignored. (A shell starts its
+        // background jobs with SIGINT ignored, and a script cannot trap a
+        // signal ignored on entry; this test may itself run under one.)
         let mut eco = Proc::spawn_captured(
-            Command::new("bash")
+            Command::new("env")
+                .args(["--default-signal=INT", "bash"])
                 .arg(root().join("launch_scripts/ecosystem.sh"))
                 .arg(&cfg)
                 .arg("--out")
                 .arg(&out)
                 .args(["--controllers", "2"])
                 .env("SPATIAL_EE_BIN_DIR", &bins)
-                .env("ROS_DOMAIN_ID", (140 + std::process::id() % 50).to_string()),
+                .env("ROS_DOMAIN_ID", (110 + std::process::id() % 30).to_string()),
             &[&out.join("logs")],
         );
         // Mid-run: generation 0 recorded, the nodes busy.
@@ -184,4 +188,33 @@ fn ecosystem_sh_on_sigint_and_sigterm_stops_every_process_it_started() {
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bench_dds_runs_the_same_window_over_dds_as_in_process() {
+    support::require_loopback_only();
+    // Its DDS domains: 150 + pid % 40 + decimation (1, 10).
+    let bins = bin_dir();
+    let out = support::output(
+        Command::new(bins.join("spatial-ee"))
+            .args(["bench", "dds", "--robots", "3", "--window-s", "0.5"])
+            .arg("--bin-dir")
+            .arg(&bins),
+        Duration::from_secs(180),
+        &[],
+    );
+    support::ok(&out, "spatial-ee bench dds");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    for d in ["decimation_1", "decimation_10"] {
+        assert_eq!(
+            v[d]["identical_end_poses"], true,
+            "{d}: the DDS window ends where the in-process one does: {v}"
+        );
+        for arm in ["dds_robot_steps_per_s", "inprocess_robot_steps_per_s"] {
+            assert!(
+                v[d][arm].as_f64().is_some_and(|x| x.is_finite() && x > 0.0),
+                "{d}.{arm} in {v}"
+            );
+        }
+    }
 }

@@ -363,7 +363,8 @@ fn a_held_slot_holds_its_last_targets() {
     .expect("config");
     let out = dir.join("run");
     let bag = dir.join("bag");
-    let domain = (90 + std::process::id() % 20).to_string();
+    // Domains: 0..60 the ecosystem.sh tests, 60..110 the first test.
+    let domain = (110 + std::process::id() % 20).to_string();
     let c = cfg.to_str().expect("utf-8").to_string();
     let node = |bin: &str, log: &str, args: &[&str]| {
         let path = dir.join(log);

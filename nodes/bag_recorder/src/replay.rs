@@ -25,6 +25,10 @@ pub struct ReplayOptions {
     /// Wait this long after creating the publishers (discovery) before the
     /// first message.
     pub delay: Duration,
+    /// Then wait at most this long until every replayed topic has a matched
+    /// subscriber (zero: do not wait), so that a subscriber started before
+    /// the replay misses nothing of its start.
+    pub wait_subscribers: Duration,
     /// Only these topics (empty: all).
     pub topics: Vec<String>,
 }
@@ -40,10 +44,15 @@ pub struct ReplayReport {
     pub skipped_topics: Vec<String>,
     /// Whether replay published its own `/clock` (the bag had none).
     pub own_clock: bool,
+    /// Replayed topics that had no matched subscriber when the replay
+    /// began (filled when `wait_subscribers` is set).
+    pub unmatched_topics: Vec<String>,
 }
 
 trait Republish {
     fn publish(&self, data: &[u8]) -> Result<(), String>;
+    /// Matched subscribers (`node`: the publisher's own).
+    fn subscribers(&self, node: &Node) -> usize;
 }
 
 struct Typed<M: Message>(Publisher<M>);
@@ -52,6 +61,10 @@ impl<M: Message> Republish for Typed<M> {
     fn publish(&self, data: &[u8]) -> Result<(), String> {
         let msg = types::decode::<M>(data)?;
         self.0.publish(msg).map_err(|e| format!("{e:?}"))
+    }
+
+    fn subscribers(&self, node: &Node) -> usize {
+        self.0.get_subscription_count(node)
     }
 }
 
@@ -155,6 +168,26 @@ pub fn replay(
         "replaying"
     );
     std::thread::sleep(options.delay);
+    if !options.wait_subscribers.is_zero() {
+        let deadline = Instant::now() + options.wait_subscribers;
+        loop {
+            let unmatched: Vec<String> = publishers
+                .iter()
+                .zip(bag.topics())
+                .filter_map(|(p, t)| p.as_ref().map(|p| (p, t)))
+                .filter(|(p, _)| p.subscribers(&node) == 0)
+                .map(|(_, t)| t.name.clone())
+                .collect();
+            if unmatched.is_empty() || Instant::now() >= deadline || stop.load(Ordering::SeqCst) {
+                if !unmatched.is_empty() {
+                    warn!(topics = ?unmatched, "replaying without subscribers on these topics");
+                }
+                report.unmatched_topics = unmatched;
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
     let started = Instant::now();
     let mut first: Option<u64> = None;
     let mut last_clock = 0u64;
