@@ -1,8 +1,12 @@
 //! Faults in the ecosystem: a controller process killed mid-run is
 //! survived (its robots time out and hold their targets, the manager logs
 //! it, the run completes, every finished generation stays readable), and a
-//! restarted process rejoins. Real processes over DDS, inside the
-//! loopback-only namespace of launch_scripts/test.sh, bounded in time.
+//! restarted process rejoins; a held slot's joints go to its last targets.
+//! Through `ecosystem.sh` at its defaults: a killed controller is named and
+//! restarted and the run completes; a dead physics_node (or a controller
+//! with restarts used up) is named with its log and every node stops. Real
+//! processes over DDS, inside the loopback-only namespace of
+//! launch_scripts/test.sh, bounded in time.
 
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
