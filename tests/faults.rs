@@ -367,7 +367,7 @@ fn a_held_slot_holds_its_last_targets() {
     .expect("config");
     let out = dir.join("run");
     let bag = dir.join("bag");
-    // Domains: 0..60 the ecosystem.sh tests, 60..110 the first test.
+    // Domains: 0..60 and 130..150 the ecosystem.sh tests, 60..110 the first.
     let domain = (110 + std::process::id() % 20).to_string();
     let c = cfg.to_str().expect("utf-8").to_string();
     let node = |bin: &str, log: &str, args: &[&str]| {
@@ -498,4 +498,20 @@ fn a_held_slot_holds_its_last_targets() {
         "the physics node logs the hold:\n{log}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn ecosystem_sh_passes_the_reply_timeout_and_names_a_failed_manager() {
+    support::require_loopback_only();
+    let (out, eco) = ecosystem("reply-timeout", 30, 130, &["--reply-timeout-s", "0"]);
+    let result = eco.output(Duration::from_secs(60));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(!result.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("--reply-timeout-s = 0 is not allowed")
+            && stderr.contains("evolution_manager (pid ")
+            && stderr.contains("logs/evolution_manager.log"),
+        "the manager refuses the value and ecosystem.sh names it:\n{stderr}"
+    );
+    assert_eq!(rows(&out), 0, "no generation ran");
 }
