@@ -1,14 +1,22 @@
 //! End-to-end checks of the `spatial-ee` binary: model, demo, bench arena.
 
 use std::path::PathBuf;
-use std::process::Command;
+use std::process::{Command, Output};
+use std::time::Duration;
+
+mod support;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_spatial-ee"))
 }
 
+/// `spatial-ee ARGS` to its end, bounded in time.
+fn run(args: &[&str]) -> Output {
+    support::output(bin().args(args), Duration::from_secs(180), &[])
+}
+
 fn run_ok(args: &[&str]) -> String {
-    let out = bin().args(args).output().expect("spawn spatial-ee");
+    let out = run(args);
     assert!(
         out.status.success(),
         "spatial-ee {args:?} failed: {}",
@@ -88,10 +96,11 @@ fn saved_xml_loads_and_steps_in_mujoco_and_its_python_bindings() {
         d = mujoco.MjData(m)\n\
         [mujoco.mj_step(m, d) for _ in range(200)]\n\
         print(mujoco.__version__, m.nu, m.nbody, round(float(d.time), 3))\n";
-    let out = Command::new(&python)
-        .args(["-c", script, path.to_str().expect("utf-8 path")])
-        .output()
-        .expect("run python");
+    let out = support::output(
+        Command::new(&python).args(["-c", script, path.to_str().expect("utf-8 path")]),
+        Duration::from_secs(60),
+        &[],
+    );
     assert!(
         out.status.success(),
         "python: {}",
@@ -105,10 +114,7 @@ fn saved_xml_loads_and_steps_in_mujoco_and_its_python_bindings() {
 
 #[test]
 fn too_many_robots_is_a_clear_error() {
-    let out = bin()
-        .args(["model", "--robots", "151"])
-        .output()
-        .expect("spawn");
+    let out = run(&["model", "--robots", "151"]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -131,10 +137,7 @@ fn demo_runs_and_reports() {
             .join("\n")
     };
     assert_eq!(table(&out), table(&again));
-    let bad = bin()
-        .args(["demo", "--seconds=-1"])
-        .output()
-        .expect("spawn");
+    let bad = run(&["demo", "--seconds=-1"]);
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--seconds must be a positive number"));
 }
@@ -222,4 +225,32 @@ fn bench_generation_splits_the_time_and_prints_the_ratios() {
             "{phase} missing in {v}"
         );
     }
+}
+
+#[test]
+fn bench_arena_memory_does_not_grow_with_rebuilds() {
+    // A leaked world per rebuild (a 30-robot MjModel + MjData) would add
+    // megabytes per rebuild; what grows is the allocator's first pools.
+    let growth = |rebuilds: u32| {
+        let out = run_ok(&[
+            "bench",
+            "arena",
+            "--robots",
+            "2",
+            "--steps",
+            "40",
+            "--rebuilds",
+            &rebuilds.to_string(),
+        ]);
+        let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
+        v["rss_growth_mib"].as_f64().expect("rss_growth_mib")
+    };
+    let (few, many) = (growth(10), growth(60));
+    eprintln!("RSS growth: {few:.2} MiB over 10 rebuilds, {many:.2} MiB over 60");
+    assert!(few < 32.0, "{few} MiB over 10 rebuilds");
+    assert!(
+        many - few < 5.0,
+        "50 more rebuilds of a 30-robot world grew the RSS by {:.2} MiB: a leak",
+        many - few
+    );
 }
