@@ -312,14 +312,14 @@ fn a_diverging_evaluation_scores_zero_and_the_run_goes_on() {
     let dir = tmp("diverge");
     let cfg = tiny_config(&dir, 2, 1.0);
     let out = dir.join("run");
-    let status = bin()
-        .args(["run", cfg.to_str().expect("utf-8"), "--out"])
-        .arg(&out)
-        .env(runner::FAULT_DIVERGE_ENV, "3")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .output()
-        .expect("spawn");
+    let status = support::output(
+        bin()
+            .args(["run", cfg.to_str().expect("utf-8"), "--out"])
+            .arg(&out)
+            .env(runner::FAULT_DIVERGE_ENV, "3"),
+        Duration::from_secs(300),
+        &[],
+    );
     let stderr = String::from_utf8_lossy(&status.stderr);
     assert!(status.status.success(), "{stderr}");
     // Every diverged genome is logged with its id, listed in events.jsonl,
