@@ -95,7 +95,7 @@ mod tests {
 
     #[test]
     fn serde_names_and_default() {
-        assert_eq!(DirectionFrame::default(), DirectionFrame::Heading);
+        assert_eq!(DirectionFrame::default(), DirectionFrame::World);
         let parse = |s: &str| serde_json::from_str::<DirectionFrame>(s);
         assert_eq!(parse("\"heading\"").ok(), Some(DirectionFrame::Heading));
         assert_eq!(parse("\"world\"").ok(), Some(DirectionFrame::World));
