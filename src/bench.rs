@@ -58,6 +58,10 @@ pub enum Bench {
     /// robot-second with and without zstd, and messages lost. Starts DDS:
     /// run it inside launch_scripts/loopback.sh.
     Record(crate::bench_record::RecordArgs),
+    /// `analyze` over a synthetic sweep (by default 720 runs x 100
+    /// generations, with genomes): seconds to analyze, with and without
+    /// genotype diversity.
+    Analyze(crate::analyze::BenchAnalyzeArgs),
 }
 
 /// The folder of the node binaries a DDS bench starts: `dir`, or the one
@@ -88,6 +92,7 @@ pub fn run(which: &Bench) -> anyhow::Result<()> {
         Bench::Generation(ref args) => crate::bench_generation::run(args),
         Bench::Dds(ref args) => crate::bench_dds::run(args),
         Bench::Record(ref args) => crate::bench_record::run(args),
+        Bench::Analyze(ref args) => crate::analyze::bench(args),
         Bench::Arena {
             robots,
             steps,

@@ -2,6 +2,7 @@
 //! MuJoCo. This binary parses arguments, sets up logging and calls into the
 //! transport-free libraries; it holds no method logic of its own.
 
+mod analyze;
 mod bag_cmd;
 mod bench;
 mod bench_dds;
@@ -61,6 +62,12 @@ enum Command {
     /// Republish a recorded bag on its original topics (with /clock) over
     /// DDS, or draw the run's arena pictures from it (`--render DIR`).
     Replay(bag_cmd::ReplayArgs),
+    /// Analyze a sweep folder: outcome tables per cell, the order parameter
+    /// phi and its critical value, figures, and DIR/report/index.html.
+    Analyze(analyze::AnalyzeArgs),
+    /// Report one run folder: its curves, arena pictures, outcome and
+    /// config in RUN_DIR/report/index.html.
+    Report(analyze::ReportArgs),
     /// Benchmarks; each prints one JSON object on stdout.
     Bench {
         #[command(subcommand)]
@@ -77,6 +84,8 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(&args),
         Command::Bag { cmd } => bag_cmd::run(&cmd),
         Command::Replay(args) => bag_cmd::replay_cmd(&args),
+        Command::Analyze(args) => analyze::analyze(&args),
+        Command::Report(args) => analyze::report(&args),
         Command::Bench { which } => bench::run(&which),
     };
     match result {

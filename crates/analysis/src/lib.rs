@@ -17,13 +17,18 @@
 // Tests may unwrap: a failing unwrap is a failing test.
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
+pub mod charts;
 pub mod diversity;
 mod error;
 pub mod figures;
+pub mod html;
 pub mod phi;
 pub mod records;
+mod run_report;
 pub mod stats;
 pub mod sweep;
+pub mod synthetic;
+mod sweep_report;
 pub mod tables;
 
 pub use diversity::{DiversityConfig, DiversityPoint};
@@ -32,3 +37,5 @@ pub use phi::{Critical, PhiPoint, PhiSlice, order_parameter};
 pub use records::{Generations, RunData, RunSummary};
 pub use sweep::{Sweep, SweepSpec};
 pub use tables::{CellStats, cell_stats};
+pub use sweep_report::{AnalyzeOptions, SweepReport, analyze_sweep};
+pub use run_report::{RunReport, report_run};

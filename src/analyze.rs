@@ -1,0 +1,142 @@
+//! `spatial-ee analyze` (a sweep folder) and `spatial-ee report` (a run
+//! folder): tables, figures and a self-contained HTML page, from the
+//! `analysis` crate; and `bench analyze`, its cost on a synthetic sweep.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use analysis::{AnalysisError, AnalyzeOptions, DiversityConfig};
+use anyhow::Context;
+
+/// Options of `spatial-ee analyze`.
+#[derive(Debug, clap::Args)]
+pub struct AnalyzeArgs {
+    /// The sweep folder (holding sweep.yaml); a run folder gets its run
+    /// report instead.
+    dir: PathBuf,
+    /// The report folder (default DIR/report).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// The axis of the order parameter phi (default: the sweep's first).
+    #[arg(long, value_name = "KEY")]
+    axis: Option<String>,
+    /// Skip genotype diversity (reading every genomes.jsonl).
+    #[arg(long)]
+    no_diversity: bool,
+}
+
+/// Options of `spatial-ee report`.
+#[derive(Debug, clap::Args)]
+pub struct ReportArgs {
+    /// The run folder (written by `spatial-ee run` or ecosystem.sh).
+    run_dir: PathBuf,
+    /// The report folder (default RUN_DIR/report).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// Options of `spatial-ee bench analyze`.
+#[derive(Debug, clap::Args)]
+pub struct BenchAnalyzeArgs {
+    /// Where the synthetic sweep is written (default: a new temp folder,
+    /// removed afterwards).
+    #[arg(long)]
+    dir: Option<PathBuf>,
+    /// Seeds per cell (15 cells; 48 gives 720 runs).
+    #[arg(long, default_value_t = 48)]
+    seeds: usize,
+    /// Generations per run.
+    #[arg(long, default_value_t = 100)]
+    generations: u64,
+}
+
+fn report_dir(dir: &Path, out: Option<&Path>) -> PathBuf {
+    out.map_or_else(|| dir.join("report"), Path::to_path_buf)
+}
+
+/// `spatial-ee analyze`.
+pub fn analyze(args: &AnalyzeArgs) -> anyhow::Result<()> {
+    let out = report_dir(&args.dir, args.out.as_deref());
+    if !args.dir.join(analysis::sweep::SWEEP_FILE).exists() {
+        if args.dir.join(analysis::records::GENERATIONS_FILE).exists() {
+            tracing::info!(dir = %args.dir.display(), "a run folder, not a sweep: writing its run report");
+            return report(&ReportArgs { run_dir: args.dir.clone(), out: args.out.clone() });
+        }
+        return Err(AnalysisError::NotASweepOrRun { dir: args.dir.clone() }.into());
+    }
+    let opts = AnalyzeOptions {
+        out,
+        axis: args.axis.clone(),
+        diversity: (!args.no_diversity).then(DiversityConfig::default),
+    };
+    let r = analysis::analyze_sweep(&args.dir, &opts).with_context(|| format!("analyzing the sweep in {}", args.dir.display()))?;
+    let [listed, finished, unfinished, unreadable] = r.counts;
+    tracing::info!(listed, finished, unfinished, unreadable, figures = r.figures.len(), "sweep analyzed");
+    if let Some(axis) = &r.axis {
+        for s in &r.phi {
+            eprintln!("{}: {}", s.label(), analysis::phi::critical_sentence(axis, s));
+        }
+    }
+    crate::emit(&r.index.display().to_string())
+}
+
+/// `spatial-ee report`.
+pub fn report(args: &ReportArgs) -> anyhow::Result<()> {
+    let out = report_dir(&args.run_dir, args.out.as_deref());
+    let r = analysis::report_run(&args.run_dir, &out, Some(&DiversityConfig::default()))
+        .with_context(|| format!("reporting the run in {}", args.run_dir.display()))?;
+    tracing::info!(figures = r.figures.len(), pictures = r.pictures.len(), "run report written");
+    crate::emit(&r.index.display().to_string())
+}
+
+/// `spatial-ee bench analyze`: writes a synthetic sweep, times `analyze`
+/// on it (with and without diversity), prints one JSON object.
+pub fn bench(args: &BenchAnalyzeArgs) -> anyhow::Result<()> {
+    let spec = analysis::synthetic::SyntheticSweep { seeds: args.seeds, generations: args.generations, ..analysis::synthetic::SyntheticSweep::paper_sized() };
+    let (dir, temp) = match &args.dir {
+        Some(d) => (d.clone(), false),
+        None => (std::env::temp_dir().join(format!("spatial-ee-bench-analyze-{}", std::process::id())), true),
+    };
+    let t = Instant::now();
+    analysis::synthetic::write_synthetic_sweep(&dir, &spec)?;
+    let write_s = t.elapsed().as_secs_f64();
+    let bytes = dir_size(&dir);
+    let t = Instant::now();
+    let full = analysis::analyze_sweep(&dir, &AnalyzeOptions { out: dir.join("report"), axis: None, diversity: Some(DiversityConfig::default()) })?;
+    let analyze_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    analysis::analyze_sweep(&dir, &AnalyzeOptions { out: dir.join("report-nodiv"), axis: None, diversity: None })?;
+    let analyze_no_diversity_s = t.elapsed().as_secs_f64();
+    let html_bytes = std::fs::metadata(&full.index).map(|m| m.len()).unwrap_or(0);
+    if temp {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let out = serde_json::json!({
+        "runs": spec.runs(),
+        "generations": spec.generations,
+        "population": spec.population,
+        "threads": std::thread::available_parallelism().map_or(1, usize::from),
+        "sweep_bytes": bytes,
+        "write_synthetic_s": write_s,
+        "analyze_s": analyze_s,
+        "analyze_no_diversity_s": analyze_no_diversity_s,
+        "figures": full.figures.len(),
+        "index_html_bytes": html_bytes,
+    });
+    crate::emit(&out.to_string())
+}
+
+fn dir_size(dir: &Path) -> u64 {
+    let mut total = 0;
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            match e.metadata() {
+                Ok(m) if m.is_dir() => stack.push(e.path()),
+                Ok(m) => total += m.len(),
+                Err(_) => {}
+            }
+        }
+    }
+    total
+}
