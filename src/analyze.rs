@@ -60,21 +60,39 @@ pub fn analyze(args: &AnalyzeArgs) -> anyhow::Result<()> {
     if !args.dir.join(analysis::sweep::SWEEP_FILE).exists() {
         if args.dir.join(analysis::records::GENERATIONS_FILE).exists() {
             tracing::info!(dir = %args.dir.display(), "a run folder, not a sweep: writing its run report");
-            return report(&ReportArgs { run_dir: args.dir.clone(), out: args.out.clone() });
+            return report(&ReportArgs {
+                run_dir: args.dir.clone(),
+                out: args.out.clone(),
+            });
         }
-        return Err(AnalysisError::NotASweepOrRun { dir: args.dir.clone() }.into());
+        return Err(AnalysisError::NotASweepOrRun {
+            dir: args.dir.clone(),
+        }
+        .into());
     }
     let opts = AnalyzeOptions {
         out,
         axis: args.axis.clone(),
         diversity: (!args.no_diversity).then(DiversityConfig::default),
     };
-    let r = analysis::analyze_sweep(&args.dir, &opts).with_context(|| format!("analyzing the sweep in {}", args.dir.display()))?;
+    let r = analysis::analyze_sweep(&args.dir, &opts)
+        .with_context(|| format!("analyzing the sweep in {}", args.dir.display()))?;
     let [listed, finished, unfinished, unreadable] = r.counts;
-    tracing::info!(listed, finished, unfinished, unreadable, figures = r.figures.len(), "sweep analyzed");
+    tracing::info!(
+        listed,
+        finished,
+        unfinished,
+        unreadable,
+        figures = r.figures.len(),
+        "sweep analyzed"
+    );
     if let Some(axis) = &r.axis {
         for s in &r.phi {
-            eprintln!("{}: {}", s.label(), analysis::phi::critical_sentence(axis, s));
+            eprintln!(
+                "{}: {}",
+                s.label(),
+                analysis::phi::critical_sentence(axis, s)
+            );
         }
     }
     crate::emit(&r.index.display().to_string())
@@ -85,27 +103,52 @@ pub fn report(args: &ReportArgs) -> anyhow::Result<()> {
     let out = report_dir(&args.run_dir, args.out.as_deref());
     let r = analysis::report_run(&args.run_dir, &out, Some(&DiversityConfig::default()))
         .with_context(|| format!("reporting the run in {}", args.run_dir.display()))?;
-    tracing::info!(figures = r.figures.len(), pictures = r.pictures.len(), "run report written");
+    tracing::info!(
+        figures = r.figures.len(),
+        pictures = r.pictures.len(),
+        "run report written"
+    );
     crate::emit(&r.index.display().to_string())
 }
 
 /// `spatial-ee bench analyze`: writes a synthetic sweep, times `analyze`
 /// on it (with and without diversity), prints one JSON object.
 pub fn bench(args: &BenchAnalyzeArgs) -> anyhow::Result<()> {
-    let spec = analysis::synthetic::SyntheticSweep { seeds: args.seeds, generations: args.generations, ..analysis::synthetic::SyntheticSweep::paper_sized() };
+    let spec = analysis::synthetic::SyntheticSweep {
+        seeds: args.seeds,
+        generations: args.generations,
+        ..analysis::synthetic::SyntheticSweep::paper_sized()
+    };
     let (dir, temp) = match &args.dir {
         Some(d) => (d.clone(), false),
-        None => (std::env::temp_dir().join(format!("spatial-ee-bench-analyze-{}", std::process::id())), true),
+        None => (
+            std::env::temp_dir().join(format!("spatial-ee-bench-analyze-{}", std::process::id())),
+            true,
+        ),
     };
     let t = Instant::now();
     analysis::synthetic::write_synthetic_sweep(&dir, &spec)?;
     let write_s = t.elapsed().as_secs_f64();
     let bytes = dir_size(&dir);
     let t = Instant::now();
-    let full = analysis::analyze_sweep(&dir, &AnalyzeOptions { out: dir.join("report"), axis: None, diversity: Some(DiversityConfig::default()) })?;
+    let full = analysis::analyze_sweep(
+        &dir,
+        &AnalyzeOptions {
+            out: dir.join("report"),
+            axis: None,
+            diversity: Some(DiversityConfig::default()),
+        },
+    )?;
     let analyze_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    analysis::analyze_sweep(&dir, &AnalyzeOptions { out: dir.join("report-nodiv"), axis: None, diversity: None })?;
+    analysis::analyze_sweep(
+        &dir,
+        &AnalyzeOptions {
+            out: dir.join("report-nodiv"),
+            axis: None,
+            diversity: None,
+        },
+    )?;
     let analyze_no_diversity_s = t.elapsed().as_secs_f64();
     let html_bytes = std::fs::metadata(&full.index).map(|m| m.len()).unwrap_or(0);
     if temp {

@@ -98,7 +98,11 @@ pub fn heatmap(h: &Heatmap<'_>) -> Result<Figure, AnalysisError> {
                     ],
                     color_of(v).filled(),
                 )))?;
-                let text = if v.is_nan() { "no runs".to_owned() } else { format!("{v:.*}", h.digits) };
+                let text = if v.is_nan() {
+                    "no runs".to_owned()
+                } else {
+                    format!("{v:.*}", h.digits)
+                };
                 let light = !v.is_nan() && (v - lo) / (hi - lo).max(1e-12) < 0.55;
                 let style = TextStyle::from((FONT, LABEL_SIZE).into_font())
                     .color(if light { &WHITE } else { &BLACK })
@@ -146,7 +150,11 @@ pub fn outcome_histogram(
     x_desc: &str,
     values: &[(f64, Outcome)],
 ) -> Result<Figure, AnalysisError> {
-    let max = values.iter().map(|v| v.0).filter(|v| v.is_finite()).fold(0.0, f64::max);
+    let max = values
+        .iter()
+        .map(|v| v.0)
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max);
     let bin = ((max + 1.0) / 25.0).ceil().max(1.0);
     let nbins = ((max / bin).floor() as usize) + 1;
     let mut counts = vec![[0usize; 3]; nbins];
@@ -154,7 +162,12 @@ pub fn outcome_histogram(
         let b = ((v / bin).floor() as usize).min(nbins - 1);
         counts[b][OUTCOMES.iter().position(|x| x.0 == o).unwrap_or(0)] += 1;
     }
-    let top = counts.iter().map(|c| c.iter().sum::<usize>()).max().unwrap_or(0).max(1);
+    let top = counts
+        .iter()
+        .map(|c| c.iter().sum::<usize>())
+        .max()
+        .unwrap_or(0)
+        .max(1);
     draw(name, caption, 450, |root| {
         let mut chart = ChartBuilder::on(root)
             .caption(title, (FONT, TITLE_SIZE))
@@ -182,7 +195,10 @@ pub fn outcome_histogram(
                     let below: usize = c[..k].iter().sum();
                     let x0 = b as f64 * bin;
                     Rectangle::new(
-                        [(x0 + 0.05 * bin, below as f64), (x0 + 0.95 * bin, (below + c[k]) as f64)],
+                        [
+                            (x0 + 0.05 * bin, below as f64),
+                            (x0 + 0.95 * bin, (below + c[k]) as f64),
+                        ],
                         color.filled(),
                     )
                 })
@@ -190,7 +206,9 @@ pub fn outcome_histogram(
             chart
                 .draw_series(bars)?
                 .label(*label)
-                .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], color.filled()));
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 20, y + 6)], color.filled())
+                });
         }
         chart
             .configure_series_labels()
@@ -240,7 +258,10 @@ pub fn outcome_scatter(
                 .collect();
             let n = pts.len();
             chart
-                .draw_series(pts.into_iter().map(|p| Circle::new(p, 5, color.mix(0.75).filled())))?
+                .draw_series(
+                    pts.into_iter()
+                        .map(|p| Circle::new(p, 5, color.mix(0.75).filled())),
+                )?
                 .label(format!("{label} ({n})"))
                 .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
         }
@@ -259,10 +280,26 @@ pub fn outcome_scatter(
 /// error bars, each slice's critical value as a dashed vertical line with
 /// its interval as a horizontal bar on phi = 0. Non-numeric axes are drawn
 /// at their positions 0, 1, 2, ...
-pub fn phi_chart(name: &str, caption: &str, axis_key: &str, slices: &[PhiSlice]) -> Result<Figure, AnalysisError> {
-    let numeric = slices.iter().all(|s| s.points.iter().all(|p| p.value.is_some()));
-    let labels: Vec<String> = slices.first().map(|s| s.points.iter().map(|p| p.label.clone()).collect()).unwrap_or_default();
-    let x_of = |i: usize, v: Option<f64>| if numeric { v.unwrap_or(f64::NAN) } else { i as f64 };
+pub fn phi_chart(
+    name: &str,
+    caption: &str,
+    axis_key: &str,
+    slices: &[PhiSlice],
+) -> Result<Figure, AnalysisError> {
+    let numeric = slices
+        .iter()
+        .all(|s| s.points.iter().all(|p| p.value.is_some()));
+    let labels: Vec<String> = slices
+        .first()
+        .map(|s| s.points.iter().map(|p| p.label.clone()).collect())
+        .unwrap_or_default();
+    let x_of = |i: usize, v: Option<f64>| {
+        if numeric {
+            v.unwrap_or(f64::NAN)
+        } else {
+            i as f64
+        }
+    };
     let xs: Vec<f64> = slices
         .iter()
         .flat_map(|s| s.points.iter().enumerate().map(|(i, p)| x_of(i, p.value)))
@@ -270,7 +307,10 @@ pub fn phi_chart(name: &str, caption: &str, axis_key: &str, slices: &[PhiSlice])
     let (x0, x1) = padded_range(xs, false);
     let draw_fn = |root: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>| -> DrawResult {
         let mut chart = ChartBuilder::on(root)
-            .caption(format!("order parameter phi against {axis_key}"), (FONT, TITLE_SIZE))
+            .caption(
+                format!("order parameter phi against {axis_key}"),
+                (FONT, TITLE_SIZE),
+            )
             .margin(12)
             .x_label_area_size(48)
             .y_label_area_size(70)
@@ -297,22 +337,55 @@ pub fn phi_chart(name: &str, caption: &str, axis_key: &str, slices: &[PhiSlice])
             .y_label_formatter(&tick)
             .light_line_style(RGBColor(235, 235, 235))
             .draw()?;
-        chart.draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], BLACK.mix(0.5).stroke_width(1)))?;
+        chart.draw_series(LineSeries::new(
+            [(x0, 0.0), (x1, 0.0)],
+            BLACK.mix(0.5).stroke_width(1),
+        ))?;
         for (k, s) in slices.iter().enumerate() {
             let color = series_color(k);
-            let pts: Vec<(f64, f64)> = s.points.iter().enumerate().map(|(i, p)| (x_of(i, p.value), p.phi)).collect();
+            let pts: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (x_of(i, p.value), p.phi))
+                .collect();
             chart
                 .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?
-                .label(if slices.len() == 1 && s.held.is_empty() { "phi (all runs)".to_owned() } else { s.label() })
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                .label(if slices.len() == 1 && s.held.is_empty() {
+                    "phi (all runs)".to_owned()
+                } else {
+                    s.label()
+                })
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
             chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
             chart.draw_series(s.points.iter().enumerate().map(|(i, p)| {
-                ErrorBar::new_vertical(x_of(i, p.value), p.lo, p.phi, p.hi, color.stroke_width(1), 10)
+                ErrorBar::new_vertical(
+                    x_of(i, p.value),
+                    p.lo,
+                    p.phi,
+                    p.hi,
+                    color.stroke_width(1),
+                    10,
+                )
             }))?;
             if let Critical::Crossing { value, lo, hi, .. } = s.critical {
-                chart.draw_series(DashedLineSeries::new([(value, -1.1), (value, 1.1)], 6, 4, color.stroke_width(2)))?;
+                chart.draw_series(DashedLineSeries::new(
+                    [(value, -1.1), (value, 1.1)],
+                    6,
+                    4,
+                    color.stroke_width(2),
+                ))?;
                 if lo.is_finite() && hi.is_finite() {
-                    chart.draw_series(std::iter::once(ErrorBar::new_horizontal(0.0, lo, value, hi, color.stroke_width(3), 12)))?;
+                    chart.draw_series(std::iter::once(ErrorBar::new_horizontal(
+                        0.0,
+                        lo,
+                        value,
+                        hi,
+                        color.stroke_width(3),
+                        12,
+                    )))?;
                 }
                 chart.draw_series(std::iter::once(Text::new(
                     format!("critical {value:.2}"),
@@ -356,9 +429,24 @@ mod tests {
         })
         .unwrap();
         assert!(f.svg.contains("no runs") && f.svg.contains("0.50"));
-        let h = outcome_histogram("x", "c", "t", "robots", &[(3.0, Outcome::Completed), (0.0, Outcome::Extinct)]).unwrap();
+        let h = outcome_histogram(
+            "x",
+            "c",
+            "t",
+            "robots",
+            &[(3.0, Outcome::Completed), (0.0, Outcome::Extinct)],
+        )
+        .unwrap();
         assert!(h.svg.contains("extinct"));
-        let s = outcome_scatter("s", "c", "t", "robots", "m", &[(3.0, 1.0, Outcome::Exploded)]).unwrap();
+        let s = outcome_scatter(
+            "s",
+            "c",
+            "t",
+            "robots",
+            "m",
+            &[(3.0, 1.0, Outcome::Exploded)],
+        )
+        .unwrap();
         assert!(s.svg.contains("exploded (1)"));
     }
 }

@@ -224,13 +224,19 @@ pub(crate) fn padded_range(values: impl IntoIterator<Item = f64>, from_zero: boo
 /// three significant decimals.
 pub(crate) fn tick(v: &f64) -> String {
     if (v.round() - v).abs() < 1e-9 && v.abs() < 1e9 {
-        format!("{}", v.round() as i64)
-    } else if v.abs() >= 100.0 {
+        return format!("{}", v.round() as i64);
+    }
+    let s = if v.abs() >= 100.0 {
         format!("{v:.0}")
     } else if v.abs() >= 1.0 {
         format!("{v:.2}")
     } else {
         format!("{v:.3}")
+    };
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
     }
 }
 
@@ -401,6 +407,15 @@ pub fn panels_figure(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ticks_are_compact() {
+        assert_eq!(tick(&0.6), "0.6");
+        assert_eq!(tick(&4.5), "4.5");
+        assert_eq!(tick(&-0.25), "-0.25");
+        assert_eq!(tick(&3.0), "3");
+        assert_eq!(tick(&0.0001), "0");
+    }
 
     #[test]
     fn segments_break_at_nan() {

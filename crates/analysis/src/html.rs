@@ -29,7 +29,7 @@ table{border-collapse:collapse;font-size:13px;margin:8px 0}th,td{border:1px soli
 th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}\
 figure{margin:16px 0;display:block}figure svg{max-width:100%;height:auto;border:1px solid #eee}\
 figcaption{font-size:14px;color:#444;margin-top:4px}pre{background:#f6f6f6;padding:8px;overflow:auto;font-size:12px}\
-.bad{color:#b00}.scroll{max-height:420px;overflow:auto}";
+.wide{overflow-x:auto}.bad{color:#b00}.scroll{max-height:420px;overflow:auto}";
 
 /// Builds a page block by block.
 #[derive(Debug, Default)]
@@ -100,7 +100,7 @@ impl Page {
         let _ = write!(
             self.body,
             "<div class=\"{}\"><table id=\"{}\"><thead><tr>",
-            if scroll { "scroll" } else { "" },
+            if scroll { "wide scroll" } else { "wide" },
             escape(id)
         );
         for h in &t.header {
@@ -162,7 +162,10 @@ mod tests {
     fn ids_of_inlined_pictures_are_made_unique() {
         let svg = "<?xml version=\"1.0\"?><svg><clipPath id=\"world\"/><g clip-path=\"url(#world)\"/></svg>";
         let s = inline_svg(svg, "p1");
-        assert_eq!(s, "<svg><clipPath id=\"p1-world\"/><g clip-path=\"url(#p1-world)\"/></svg>");
+        assert_eq!(
+            s,
+            "<svg><clipPath id=\"p1-world\"/><g clip-path=\"url(#p1-world)\"/></svg>"
+        );
     }
 
     #[test]

@@ -56,7 +56,9 @@ fn panel(title: &str, y_desc: &str, from_zero: bool) -> Panel {
 }
 
 fn has_data(run: &RunData, column: &str) -> bool {
-    run.generations.column(column).is_some_and(|c| c.iter().any(|x| x.is_finite()))
+    run.generations
+        .column(column)
+        .is_some_and(|c| c.iter().any(|x| x.is_finite()))
 }
 
 /// The generations whose pictures to show: the first and last with a
@@ -70,7 +72,10 @@ fn chosen_pictures(dir: &Path, run: &RunData) -> Vec<u64> {
         .filter_map(Result::ok)
         .filter_map(|e| {
             let name = e.file_name().to_string_lossy().into_owned();
-            name.strip_prefix("gen_")?.strip_suffix(".svg")?.parse().ok()
+            name.strip_prefix("gen_")?
+                .strip_suffix(".svg")?
+                .parse()
+                .ok()
         })
         .collect();
     have.sort_unstable();
@@ -83,7 +88,10 @@ fn chosen_pictures(dir: &Path, run: &RunData) -> Vec<u64> {
     for i in 1..g.len() {
         let generation = g[i] as u64;
         let change = (pop[i] - pop[i - 1]).abs();
-        if have.binary_search(&generation).is_ok() && change.is_finite() && most.is_none_or(|(m, _)| change > m) {
+        if have.binary_search(&generation).is_ok()
+            && change.is_finite()
+            && most.is_none_or(|(m, _)| change > m)
+        {
             most = Some((change, generation));
         }
     }
@@ -100,43 +108,107 @@ fn chosen_pictures(dir: &Path, run: &RunData) -> Vec<u64> {
 /// Writes the report of the run in `dir` into `out`. A record that is cut
 /// or corrupt is an error naming the file and line. A run without
 /// `summary.json` (still running, or killed) is reported as unfinished.
-pub fn report_run(dir: &Path, out: &Path, diversity: Option<&DiversityConfig>) -> Result<RunReport, AnalysisError> {
+pub fn report_run(
+    dir: &Path,
+    out: &Path,
+    diversity: Option<&DiversityConfig>,
+) -> Result<RunReport, AnalysisError> {
     if !dir.join(GENERATIONS_FILE).exists() {
         return Err(if dir.join(crate::sweep::SWEEP_FILE).exists() {
-            AnalysisError::parse(dir, None, "this is a sweep folder, not a run: use `spatial-ee analyze`")
+            AnalysisError::parse(
+                dir,
+                None,
+                "this is a sweep folder, not a run: use `spatial-ee analyze`",
+            )
         } else {
-            AnalysisError::NotASweepOrRun { dir: dir.to_path_buf() }
+            AnalysisError::NotASweepOrRun {
+                dir: dir.to_path_buf(),
+            }
         });
     }
     let run = RunData::read(dir, diversity)?;
     std::fs::create_dir_all(out).map_err(AnalysisError::io(out))?;
     let mut figures: Vec<Figure> = Vec::new();
-    let label = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "run".to_owned());
+    let label = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "run".to_owned());
 
     let mut pop = panel("population", "population (robots)", true);
-    pop.lines.push(Line::new("population", series(&run, "population"), series_color(0)));
+    pop.lines.push(Line::new(
+        "population",
+        series(&run, "population"),
+        series_color(0),
+    ));
     let mut events = panel("births, deaths and matings", "per generation (count)", true);
     for (k, c) in ["births", "deaths", "matings"].into_iter().enumerate() {
-        events.lines.push(Line::new(c, series(&run, c), series_color(k + 1)));
+        events
+            .lines
+            .push(Line::new(c, series(&run, c), series_color(k + 1)));
     }
-    figures.push(panels_figure("population", "Population after each generation, and the births, deaths and matings of each generation.", &[pop, events], 360)?);
+    figures.push(panels_figure(
+        "population",
+        "Population after each generation, and the births, deaths and matings of each generation.",
+        &[pop, events],
+        360,
+    )?);
 
     let mut fit = panel("fitness of the population", "fitness (m)", false);
     fit.legend_left = true;
-    fit.bands.push(band(&run, "fitness_min", "fitness_max", "min to max", series_color(0)));
-    fit.lines.push(Line::new("mean", series(&run, "fitness_mean"), series_color(0)));
-    fit.lines.push(Line { label: Some("max".to_owned()), width: 1, ..Line::new("", series(&run, "fitness_max"), series_color(3)) });
-    fit.lines.push(Line { label: Some("min".to_owned()), width: 1, ..Line::new("", series(&run, "fitness_min"), series_color(7)) });
+    fit.bands.push(band(
+        &run,
+        "fitness_min",
+        "fitness_max",
+        "min to max",
+        series_color(0),
+    ));
+    fit.lines.push(Line::new(
+        "mean",
+        series(&run, "fitness_mean"),
+        series_color(0),
+    ));
+    fit.lines.push(Line {
+        label: Some("max".to_owned()),
+        width: 1,
+        ..Line::new("", series(&run, "fitness_max"), series_color(3))
+    });
+    fit.lines.push(Line {
+        label: Some("min".to_owned()),
+        width: 1,
+        ..Line::new("", series(&run, "fitness_min"), series_color(7))
+    });
     figures.push(panels_figure("fitness", "Fitness of the live population per generation: mean, min and max (net displacement in the isolated evaluation, m).", &[fit], 400)?);
 
-    let mut space = panel("spatial dispersion and mating distance", "distance (m)", true);
-    space.lines.push(Line::new("dispersion (mean pairwise periodic distance)", series(&run, "dispersion"), series_color(0)));
-    space.lines.push(Line::new("mean distance between mating partners", series(&run, "mean_pair_distance"), series_color(1)));
+    let mut space = panel(
+        "spatial dispersion and mating distance",
+        "distance (m)",
+        true,
+    );
+    space.lines.push(Line::new(
+        "dispersion (mean pairwise periodic distance)",
+        series(&run, "dispersion"),
+        series_color(0),
+    ));
+    space.lines.push(Line::new(
+        "mean distance between mating partners",
+        series(&run, "mean_pair_distance"),
+        series_color(1),
+    ));
     let mut panels = vec![space];
     if has_data(&run, "energy_mean") {
         let mut energy = panel("energy", "energy (units of the energy config)", true);
-        energy.bands.push(band(&run, "energy_min", "energy_max", "min to max", series_color(2)));
-        energy.lines.push(Line::new("mean", series(&run, "energy_mean"), series_color(2)));
+        energy.bands.push(band(
+            &run,
+            "energy_min",
+            "energy_max",
+            "min to max",
+            series_color(2),
+        ));
+        energy.lines.push(Line::new(
+            "mean",
+            series(&run, "energy_mean"),
+            series_color(2),
+        ));
         panels.push(energy);
     }
     let caption = if panels.len() > 1 {
@@ -163,11 +235,22 @@ pub fn report_run(dir: &Path, out: &Path, diversity: Option<&DiversityConfig>) -
     page.heading("Outcome");
     let summary = match &run.summary {
         Some(s) => Table {
-            header: vec!["outcome".into(), "last generation".into(), "generations planned".into(), "seed".into(), "best fitness (m)".into(), "best genome id".into(), "final population".into(), "wall time (s)".into()],
+            header: vec![
+                "outcome".into(),
+                "last generation".into(),
+                "generations planned".into(),
+                "seed".into(),
+                "best fitness (m)".into(),
+                "best genome id".into(),
+                "final population".into(),
+                "wall time (s)".into(),
+            ],
             rows: vec![vec![
                 outcome_name(s.outcome).to_owned(),
                 s.last_generation.to_string(),
-                s.generations_planned.map(|g| g.to_string()).unwrap_or_default(),
+                s.generations_planned
+                    .map(|g| g.to_string())
+                    .unwrap_or_default(),
                 s.seed.map(|g| g.to_string()).unwrap_or_default(),
                 fmt_float(s.best_fitness, 3),
                 s.best_genome_id.map(|g| g.to_string()).unwrap_or_default(),
@@ -204,7 +287,8 @@ pub fn report_run(dir: &Path, out: &Path, diversity: Option<&DiversityConfig>) -
         }
     }
     page.heading("Config");
-    let config = std::fs::read_to_string(dir.join(CONFIG_FILE)).unwrap_or_else(|e| format!("({CONFIG_FILE}: {e})"));
+    let config = std::fs::read_to_string(dir.join(CONFIG_FILE))
+        .unwrap_or_else(|e| format!("({CONFIG_FILE}: {e})"));
     page.pre("the run's resolved config (config.yaml)", &config);
     let index = out.join("index.html");
     write(&index, &page.finish())?;

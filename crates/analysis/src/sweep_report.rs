@@ -7,16 +7,18 @@ use std::path::{Path, PathBuf};
 
 use record::Outcome;
 
+use crate::DiversityConfig;
 use crate::charts::{Heatmap, heatmap, outcome_histogram, outcome_scatter, phi_chart};
 use crate::error::AnalysisError;
-use crate::figures::{Band, Figure, Line, Markers, Panel, Shape, outcome_color, panels_figure, series_color};
+use crate::figures::{
+    Band, Figure, Line, Markers, Panel, Shape, outcome_color, panels_figure, series_color,
+};
 use crate::html::Page;
 use crate::phi::{BOOTSTRAP_RESAMPLES, PhiSlice, critical_sentence, order_parameter, phi_table};
 use crate::records::RunData;
 use crate::stats;
 use crate::sweep::{RunStatus, Sweep};
 use crate::tables::{CellStats, Table, cell_stats, cell_table, outcome_name, run_table};
-use crate::DiversityConfig;
 
 /// Options of [`analyze_sweep`].
 #[derive(Debug, Clone)]
@@ -50,7 +52,12 @@ pub(crate) fn write(path: &Path, text: &str) -> Result<(), AnalysisError> {
     std::fs::write(path, text).map_err(AnalysisError::io(path))
 }
 
-pub(crate) fn write_table(out: &Path, stem: &str, csv: &Table, md: &Table) -> Result<(), AnalysisError> {
+pub(crate) fn write_table(
+    out: &Path,
+    stem: &str,
+    csv: &Table,
+    md: &Table,
+) -> Result<(), AnalysisError> {
     write(&out.join(format!("{stem}.csv")), &csv.to_csv())?;
     write(&out.join(format!("{stem}.md")), &md.to_markdown())
 }
@@ -77,7 +84,14 @@ pub(crate) fn spread(runs: &[&RunData], column: &str) -> Vec<(f64, f64, f64, f64
     }
     by_gen
         .into_iter()
-        .map(|(g, v)| (g as f64, stats::quantile(&v, 0.5), stats::quantile(&v, 0.25), stats::quantile(&v, 0.75)))
+        .map(|(g, v)| {
+            (
+                g as f64,
+                stats::quantile(&v, 0.5),
+                stats::quantile(&v, 0.25),
+                stats::quantile(&v, 0.75),
+            )
+        })
         .collect()
 }
 
@@ -124,7 +138,7 @@ fn cell_panel(title: &str, runs: &[&RunData], column: &str, y_desc: &str) -> Pan
             points,
             color: outcome_color(o),
             width: 1,
-            alpha: 0.35,
+            alpha: 0.55,
         });
     }
     let s = spread(runs, column);
@@ -140,7 +154,10 @@ fn cell_panel(title: &str, runs: &[&RunData], column: &str, y_desc: &str) -> Pan
         width: 3,
         alpha: 1.0,
     });
-    for (pts, (o, shape)) in ends.into_iter().zip([(Outcome::Extinct, Shape::Cross), (Outcome::Exploded, Shape::Triangle)]) {
+    for (pts, (o, shape)) in ends.into_iter().zip([
+        (Outcome::Extinct, Shape::Cross),
+        (Outcome::Exploded, Shape::Triangle),
+    ]) {
         if !pts.is_empty() {
             panel.markers.push(Markers {
                 label: Some(format!("end of an {} run", outcome_name(o))),
@@ -154,13 +171,30 @@ fn cell_panel(title: &str, runs: &[&RunData], column: &str, y_desc: &str) -> Pan
 }
 
 /// The population and fitness curves of a set of runs.
-pub(crate) fn curves_figure(name: &str, label: &str, runs: &[&RunData]) -> Result<Figure, AnalysisError> {
+pub(crate) fn curves_figure(
+    name: &str,
+    label: &str,
+    runs: &[&RunData],
+) -> Result<Figure, AnalysisError> {
     panels_figure(
         name,
-        &format!("{label}: population and mean fitness over generations, {} runs: each run thin (to its end), median bold, 25-75% band shaded.", runs.len()),
+        &format!(
+            "{label}: population and mean fitness over generations, {} runs: each run thin (to its end), median bold, 25-75% band shaded.",
+            runs.len()
+        ),
         &[
-            cell_panel(&format!("population - {label}"), runs, "population", "population (robots)"),
-            cell_panel(&format!("mean fitness - {label}"), runs, "fitness_mean", "mean fitness (m)"),
+            cell_panel(
+                &format!("population - {label}"),
+                runs,
+                "population",
+                "population (robots)",
+            ),
+            cell_panel(
+                &format!("mean fitness - {label}"),
+                runs,
+                "fitness_mean",
+                "mean fitness (m)",
+            ),
         ],
         380,
     )
@@ -171,15 +205,27 @@ fn diversity_median(runs: &[&RunData], clusters: bool) -> Vec<(f64, f64)> {
     let mut by_gen: std::collections::BTreeMap<u64, Vec<f64>> = std::collections::BTreeMap::new();
     for r in runs {
         for p in &r.diversity {
-            let v = if clusters { p.clusters as f64 } else { p.mean_distance };
+            let v = if clusters {
+                p.clusters as f64
+            } else {
+                p.mean_distance
+            };
             by_gen.entry(p.generation).or_default().push(v);
         }
     }
-    by_gen.into_iter().map(|(g, v)| (g as f64, stats::quantile(&v, 0.5))).collect()
+    by_gen
+        .into_iter()
+        .map(|(g, v)| (g as f64, stats::quantile(&v, 0.5)))
+        .collect()
 }
 
 /// Diversity figure: one line per group (median over its runs).
-pub(crate) fn diversity_figure(name: &str, caption: &str, groups: &[(String, Vec<&RunData>)], cfg: &DiversityConfig) -> Result<Figure, AnalysisError> {
+pub(crate) fn diversity_figure(
+    name: &str,
+    caption: &str,
+    groups: &[(String, Vec<&RunData>)],
+    cfg: &DiversityConfig,
+) -> Result<Figure, AnalysisError> {
     let mut dist = Panel {
         title: "genotype diversity".to_owned(),
         x_desc: "generation".to_owned(),
@@ -195,8 +241,16 @@ pub(crate) fn diversity_figure(name: &str, caption: &str, groups: &[(String, Vec
         ..Panel::default()
     };
     for (k, (label, runs)) in groups.iter().enumerate() {
-        dist.lines.push(Line::new(label.clone(), diversity_median(runs, false), series_color(k)));
-        clus.lines.push(Line::new(label.clone(), diversity_median(runs, true), series_color(k)));
+        dist.lines.push(Line::new(
+            label.clone(),
+            diversity_median(runs, false),
+            series_color(k),
+        ));
+        clus.lines.push(Line::new(
+            label.clone(),
+            diversity_median(runs, true),
+            series_color(k),
+        ));
     }
     panels_figure(name, caption, &[dist, clus], 380)
 }
@@ -207,9 +261,11 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
     let sweep = Sweep::read(dir, opts.diversity.as_ref())?;
     let axes = &sweep.spec.axes;
     let axis = match &opts.axis {
-        Some(key) => Some(axes.iter().position(|a| a.key == *key).ok_or_else(|| AnalysisError::UnknownAxis {
-            axis: key.clone(),
-            axes: axes.iter().map(|a| a.key.clone()).collect(),
+        Some(key) => Some(axes.iter().position(|a| a.key == *key).ok_or_else(|| {
+            AnalysisError::UnknownAxis {
+                axis: key.clone(),
+                axes: axes.iter().map(|a| a.key.clone()).collect(),
+            }
         })?),
         None => (!axes.is_empty()).then_some(0),
     };
@@ -217,24 +273,52 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
     std::fs::create_dir_all(out).map_err(AnalysisError::io(out))?;
 
     let cells = cell_stats(&sweep);
-    write_table(out, "cells", &cell_table(&sweep, &cells, false), &cell_table(&sweep, &cells, true))?;
-    write_table(out, "runs", &run_table(&sweep, false), &run_table(&sweep, true))?;
+    write_table(
+        out,
+        "cells",
+        &cell_table(&sweep, &cells, false),
+        &cell_table(&sweep, &cells, true),
+    )?;
+    write_table(
+        out,
+        "runs",
+        &run_table(&sweep, false),
+        &run_table(&sweep, true),
+    )?;
     let phi = axis.map(|a| order_parameter(&sweep, a)).unwrap_or_default();
     let axis_key = axis.map(|a| axes[a].key.clone());
     if let Some(key) = &axis_key {
-        write_table(out, "phi", &phi_table(key, &phi, false), &phi_table(key, &phi, true))?;
+        write_table(
+            out,
+            "phi",
+            &phi_table(key, &phi, false),
+            &phi_table(key, &phi, true),
+        )?;
     }
 
     let counts = [
         sweep.runs.len(),
-        sweep.runs.iter().filter(|r| r.status.data().is_some()).count(),
-        sweep.runs.iter().filter(|r| matches!(r.status, RunStatus::Unfinished(_))).count(),
-        sweep.runs.iter().filter(|r| matches!(r.status, RunStatus::Unreadable(_))).count(),
+        sweep
+            .runs
+            .iter()
+            .filter(|r| r.status.data().is_some())
+            .count(),
+        sweep
+            .runs
+            .iter()
+            .filter(|r| matches!(r.status, RunStatus::Unfinished(_)))
+            .count(),
+        sweep
+            .runs
+            .iter()
+            .filter(|r| matches!(r.status, RunStatus::Unreadable(_)))
+            .count(),
     ];
 
     let mut figures: Vec<Figure> = Vec::new();
     let all: Vec<&RunData> = sweep.runs.iter().filter_map(|r| r.status.data()).collect();
-    if let (Some(key), false) = (&axis_key, phi.is_empty()) {
+    let any_phi = phi.iter().any(|s| !s.points.is_empty());
+    if let (Some(key), true) = (&axis_key, any_phi) {
         figures.push(phi_chart(
             "phi",
             &format!("Order parameter phi = (explosions - extinctions) / runs against {key}, per combination of the other axes; bars: 95% bootstrap intervals ({BOOTSTRAP_RESAMPLES} resamples); dashed: the critical value, with its interval on phi = 0."),
@@ -245,12 +329,19 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
     // Heatmaps over every pair of axes, pooling any other axes.
     for i in 0..axes.len() {
         for j in (i + 1)..axes.len() {
+            if all.is_empty() {
+                break;
+            }
             figures.extend(pair_heatmaps(&sweep, i, j)?);
         }
     }
     let finals: Vec<(f64, Outcome)> = all
         .iter()
-        .filter_map(|r| r.summary.as_ref().map(|s| (s.final_population as f64, s.outcome)))
+        .filter_map(|r| {
+            r.summary
+                .as_ref()
+                .map(|s| (s.final_population as f64, s.outcome))
+        })
         .collect();
     if !finals.is_empty() {
         figures.push(outcome_histogram(
@@ -262,7 +353,11 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
         )?);
         let pts: Vec<(f64, f64, Outcome)> = all
             .iter()
-            .filter_map(|r| r.summary.as_ref().map(|s| (s.final_population as f64, s.best_fitness, s.outcome)))
+            .filter_map(|r| {
+                r.summary
+                    .as_ref()
+                    .map(|s| (s.final_population as f64, s.best_fitness, s.outcome))
+            })
             .collect();
         figures.push(outcome_scatter(
             "final_population_vs_best_fitness",
@@ -274,14 +369,41 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
         )?);
     }
     if let Some(cfg) = &opts.diversity {
-        let groups: Vec<(String, Vec<&RunData>)> = (0..sweep.cells.len())
-            .map(|c| (sweep.cells[c].label(axes), sweep.finished_of(c).collect::<Vec<_>>()))
+        // One line per value of the phi axis (pooling the other axes), so
+        // the figure stays readable for large grids.
+        let groups: Vec<(String, Vec<&RunData>)> = match axis {
+            Some(a) => axes[a]
+                .values
+                .iter()
+                .enumerate()
+                .map(|(p, v)| {
+                    let runs = (0..sweep.cells.len())
+                        .filter(|&c| sweep.cells[c].positions[a] == p)
+                        .flat_map(|c| sweep.finished_of(c))
+                        .collect::<Vec<_>>();
+                    (
+                        format!("{}={}", axes[a].key, crate::sweep::value_label(v)),
+                        runs,
+                    )
+                })
+                .collect(),
+            None => vec![("all runs".to_owned(), all.clone())],
+        };
+        let groups: Vec<_> = groups
+            .into_iter()
             .filter(|(_, r)| r.iter().any(|r| !r.diversity.is_empty()))
             .collect();
         if !groups.is_empty() {
+            let pooled = match axis {
+                Some(a) if axes.len() > 1 => {
+                    format!(" per value of {} (other axes pooled)", axes[a].key)
+                }
+                Some(a) => format!(" per value of {}", axes[a].key),
+                None => String::new(),
+            };
             figures.push(diversity_figure(
                 "diversity",
-                &format!("Genotype diversity of the live population per cell (median over runs): mean pairwise NEAT compatibility distance (subsample of at most {} genomes), and the number of clusters by greedy speciation at threshold {}.", cfg.subsample, cfg.threshold),
+                &format!("Genotype diversity of the live population{pooled}, median over runs: mean pairwise NEAT compatibility distance (subsample of at most {} genomes), and the number of clusters by greedy speciation at threshold {}.", cfg.subsample, cfg.threshold),
                 &groups,
                 cfg,
             )?);
@@ -290,7 +412,11 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
     for c in 0..sweep.cells.len() {
         let runs: Vec<&RunData> = sweep.finished_of(c).collect();
         if !runs.is_empty() {
-            figures.push(curves_figure(&format!("curves_cell{c:03}"), &sweep.cells[c].label(axes), &runs)?);
+            figures.push(curves_figure(
+                &format!("curves_cell{c:03}"),
+                &sweep.cells[c].label(axes),
+                &runs,
+            )?);
         }
     }
     write_figures(out, &figures)?;
@@ -311,8 +437,16 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
 /// Five heatmaps over axes `i` (x) and `j` (y).
 fn pair_heatmaps(sweep: &Sweep, i: usize, j: usize) -> Result<Vec<Figure>, AnalysisError> {
     let axes = &sweep.spec.axes;
-    let xl: Vec<String> = axes[i].values.iter().map(crate::sweep::value_label).collect();
-    let yl: Vec<String> = axes[j].values.iter().map(crate::sweep::value_label).collect();
+    let xl: Vec<String> = axes[i]
+        .values
+        .iter()
+        .map(crate::sweep::value_label)
+        .collect();
+    let yl: Vec<String> = axes[j]
+        .values
+        .iter()
+        .map(crate::sweep::value_label)
+        .collect();
     let runs_at = |x: usize, y: usize| -> Vec<&RunData> {
         (0..sweep.cells.len())
             .filter(|&c| sweep.cells[c].positions[i] == x && sweep.cells[c].positions[j] == y)
@@ -321,21 +455,76 @@ fn pair_heatmaps(sweep: &Sweep, i: usize, j: usize) -> Result<Vec<Figure>, Analy
     };
     let grid = |f: &dyn Fn(&[&RunData]) -> f64| -> Vec<Vec<f64>> {
         (0..yl.len())
-            .map(|y| (0..xl.len()).map(|x| {
-                let r = runs_at(x, y);
-                if r.is_empty() { f64::NAN } else { f(&r) }
-            }).collect())
+            .map(|y| {
+                (0..xl.len())
+                    .map(|x| {
+                        let r = runs_at(x, y);
+                        if r.is_empty() { f64::NAN } else { f(&r) }
+                    })
+                    .collect()
+            })
             .collect()
     };
-    let rate = |o: Outcome| move |r: &[&RunData]| r.iter().filter(|d| outcome_of(d) == o).count() as f64 / r.len() as f64;
-    let pooled = if axes.len() > 2 { ", pooling the other axes" } else { "" };
+    let rate = |o: Outcome| {
+        move |r: &[&RunData]| {
+            r.iter().filter(|d| outcome_of(d) == o).count() as f64 / r.len() as f64
+        }
+    };
+    let pooled = if axes.len() > 2 {
+        ", pooling the other axes"
+    } else {
+        ""
+    };
     let (kx, ky) = (&axes[i].key, &axes[j].key);
     let metrics: [(&str, String, Vec<Vec<f64>>, &str, Option<(f64, f64)>, usize); 5] = [
-        ("completion", format!("Fraction of finished runs that completed, over {kx} and {ky}{pooled}."), grid(&rate(Outcome::Completed)), "completion rate (fraction of runs)", Some((0.0, 1.0)), 2),
-        ("extinction", format!("Fraction of finished runs that went extinct, over {kx} and {ky}{pooled}."), grid(&rate(Outcome::Extinct)), "extinction rate (fraction of runs)", Some((0.0, 1.0)), 2),
-        ("explosion", format!("Fraction of finished runs that exploded, over {kx} and {ky}{pooled}."), grid(&rate(Outcome::Exploded)), "explosion rate (fraction of runs)", Some((0.0, 1.0)), 2),
-        ("final_fitness", format!("Final mean fitness (mean over runs), over {kx} and {ky}{pooled}."), grid(&|r: &[&RunData]| stats::mean(&r.iter().map(|d| d.final_mean_fitness()).collect::<Vec<_>>())), "final mean fitness (m)", None, 3),
-        ("final_population", format!("Final population (mean over runs), over {kx} and {ky}{pooled}."), grid(&|r: &[&RunData]| stats::mean(&r.iter().filter_map(|d| d.summary.as_ref().map(|s| s.final_population as f64)).collect::<Vec<_>>())), "final population (robots)", None, 1),
+        (
+            "completion",
+            format!("Fraction of finished runs that completed, over {kx} and {ky}{pooled}."),
+            grid(&rate(Outcome::Completed)),
+            "completion rate (fraction of runs)",
+            Some((0.0, 1.0)),
+            2,
+        ),
+        (
+            "extinction",
+            format!("Fraction of finished runs that went extinct, over {kx} and {ky}{pooled}."),
+            grid(&rate(Outcome::Extinct)),
+            "extinction rate (fraction of runs)",
+            Some((0.0, 1.0)),
+            2,
+        ),
+        (
+            "explosion",
+            format!("Fraction of finished runs that exploded, over {kx} and {ky}{pooled}."),
+            grid(&rate(Outcome::Exploded)),
+            "explosion rate (fraction of runs)",
+            Some((0.0, 1.0)),
+            2,
+        ),
+        (
+            "final_fitness",
+            format!("Final mean fitness (mean over runs), over {kx} and {ky}{pooled}."),
+            grid(&|r: &[&RunData]| {
+                stats::mean(&r.iter().map(|d| d.final_mean_fitness()).collect::<Vec<_>>())
+            }),
+            "final mean fitness (m)",
+            None,
+            3,
+        ),
+        (
+            "final_population",
+            format!("Final population (mean over runs), over {kx} and {ky}{pooled}."),
+            grid(&|r: &[&RunData]| {
+                stats::mean(
+                    &r.iter()
+                        .filter_map(|d| d.summary.as_ref().map(|s| s.final_population as f64))
+                        .collect::<Vec<_>>(),
+                )
+            }),
+            "final population (robots)",
+            None,
+            1,
+        ),
     ];
     metrics
         .iter()
@@ -357,8 +546,19 @@ fn pair_heatmaps(sweep: &Sweep, i: usize, j: usize) -> Result<Vec<Figure>, Analy
         .collect()
 }
 
-fn sweep_page(sweep: &Sweep, cells: &[CellStats], axis_key: Option<&str>, phi: &[PhiSlice], figures: &[Figure], counts: [usize; 4]) -> String {
-    let name = if sweep.spec.name.is_empty() { "sweep".to_owned() } else { sweep.spec.name.clone() };
+fn sweep_page(
+    sweep: &Sweep,
+    cells: &[CellStats],
+    axis_key: Option<&str>,
+    phi: &[PhiSlice],
+    figures: &[Figure],
+    counts: [usize; 4],
+) -> String {
+    let name = if sweep.spec.name.is_empty() {
+        "sweep".to_owned()
+    } else {
+        sweep.spec.name.clone()
+    };
     let mut page = Page::new(&format!("Sweep report: {name}"));
     page.para(&format!("Sweep folder: {}", sweep.dir.display()));
     page.heading("Grid");
@@ -366,12 +566,31 @@ fn sweep_page(sweep: &Sweep, cells: &[CellStats], axis_key: Option<&str>, phi: &
         .spec
         .axes
         .iter()
-        .map(|a| format!("{}: {}", a.key, a.values.iter().map(crate::sweep::value_label).collect::<Vec<_>>().join(", ")))
+        .map(|a| {
+            format!(
+                "{}: {}",
+                a.key,
+                a.values
+                    .iter()
+                    .map(crate::sweep::value_label)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })
         .collect();
     if items.is_empty() {
         items.push("no axes: one cell".to_owned());
     }
-    items.push(format!("seeds: {}", sweep.spec.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", ")));
+    items.push(format!(
+        "seeds: {}",
+        sweep
+            .spec
+            .seeds
+            .iter()
+            .map(u64::to_string)
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
     items.push(format!(
         "runs: {} listed, {} finished and counted, {} not finished (listed, not counted), {} unreadable (left out of every number)",
         counts[0], counts[1], counts[2], counts[3]
@@ -381,7 +600,10 @@ fn sweep_page(sweep: &Sweep, cells: &[CellStats], axis_key: Option<&str>, phi: &
         page.para(&format!("Base config: {base}"));
     }
     if !sweep.spec.base_config.is_null() {
-        page.pre("the resolved base config", &serde_yaml::to_string(&sweep.spec.base_config).unwrap_or_default());
+        page.pre(
+            "the resolved base config",
+            &serde_yaml::to_string(&sweep.spec.base_config).unwrap_or_default(),
+        );
     }
     let bad: Vec<String> = sweep
         .runs
@@ -403,14 +625,21 @@ fn sweep_page(sweep: &Sweep, cells: &[CellStats], axis_key: Option<&str>, phi: &
         page.para(&format!(
             "phi = (explosions - extinctions) / runs per value of {key}, the other axes held; 95% percentile bootstrap intervals over runs ({BOOTSTRAP_RESAMPLES} resamples, seeded); the critical value by linear interpolation where phi first changes sign."
         ));
-        page.list(&phi.iter().map(|s| format!("{}: {}", s.label(), critical_sentence(key, s))).collect::<Vec<_>>());
+        page.list(
+            &phi.iter()
+                .map(|s| format!("{}: {}", s.label(), critical_sentence(key, s)))
+                .collect::<Vec<_>>(),
+        );
         page.table("phi", &phi_table(key, phi, true), false);
     } else {
         let runs: usize = cells.iter().map(|c| c.runs).sum();
         let x: usize = cells.iter().map(|c| c.exploded).sum();
         let e: usize = cells.iter().map(|c| c.extinct).sum();
         if runs > 0 {
-            page.para(&format!("The grid has no axis: phi over all {runs} finished runs is {:.3}.", (x as f64 - e as f64) / runs as f64));
+            page.para(&format!(
+                "The grid has no axis: phi over all {runs} finished runs is {:.3}.",
+                (x as f64 - e as f64) / runs as f64
+            ));
         }
     }
     page.heading("Figures");

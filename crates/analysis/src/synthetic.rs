@@ -56,7 +56,10 @@ impl SyntheticSweep {
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> AnalysisError + '_ {
-    move |e| AnalysisError::Io { path: path.to_path_buf(), source: e }
+    move |e| AnalysisError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    }
 }
 
 fn genome_json(conns: &[(u64, f64)]) -> String {
@@ -66,7 +69,10 @@ fn genome_json(conns: &[(u64, f64)]) -> String {
             s.push(',');
         }
         let src = (inn % 5) as u32;
-        let _ = write!(s, "{{\"dst\":5,\"inn\":{inn},\"on\":true,\"src\":{src},\"w\":{w}}}");
+        let _ = write!(
+            s,
+            "{{\"dst\":5,\"inn\":{inn},\"on\":true,\"src\":{src},\"w\":{w}}}"
+        );
     }
     s.push_str("],\"nodes\":[");
     for id in 0..6 {
@@ -74,7 +80,10 @@ fn genome_json(conns: &[(u64, f64)]) -> String {
             s.push(',');
         }
         let layer = if id == 5 { "output" } else { "input" };
-        let _ = write!(s, "{{\"act\":\"identity\",\"id\":{id},\"layer\":\"{layer}\"}}");
+        let _ = write!(
+            s,
+            "{{\"act\":\"identity\",\"id\":{id},\"layer\":\"{layer}\"}}"
+        );
     }
     s.push_str("]}");
     s
@@ -84,7 +93,9 @@ fn genome_json(conns: &[(u64, f64)]) -> String {
 pub fn write_synthetic_sweep(dir: &Path, spec: &SyntheticSweep) -> Result<(), AnalysisError> {
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
-    let mut yaml = String::from("version: 1\nname: synthetic\ngrid_file: synthetic\nbase: synthetic\nbase_config:\n  name: synthetic\naxes:\n");
+    let mut yaml = String::from(
+        "version: 1\nname: synthetic\ngrid_file: synthetic\nbase: synthetic\nbase_config:\n  name: synthetic\naxes:\n",
+    );
     for (k, v) in &spec.axes {
         let vals: Vec<String> = v.iter().map(|x| x.to_string()).collect();
         let _ = writeln!(yaml, "  - key: {k}\n    values: [{}]", vals.join(", "));
@@ -101,19 +112,39 @@ pub fn write_synthetic_sweep(dir: &Path, spec: &SyntheticSweep) -> Result<(), An
     }
     let mut index = 0;
     for cell in &cells {
-        let sets: Vec<String> = spec.axes.iter().zip(cell).map(|((k, v), &i)| format!("{k}={}", v[i])).collect();
-        let values: Vec<String> = spec.axes.iter().zip(cell).map(|((_, v), &i)| v[i].to_string()).collect();
+        let sets: Vec<String> = spec
+            .axes
+            .iter()
+            .zip(cell)
+            .map(|((k, v), &i)| format!("{k}={}", v[i]))
+            .collect();
+        let values: Vec<String> = spec
+            .axes
+            .iter()
+            .zip(cell)
+            .map(|((_, v), &i)| v[i].to_string())
+            .collect();
         let t = match spec.axes.first() {
             Some((_, v)) if v.len() > 1 => cell[0] as f64 / (v.len() - 1) as f64,
             _ => 0.5,
         };
         for seed in 1..=spec.seeds as u64 {
-            let rel = format!("{}/seed-{seed:03}", if sets.is_empty() { "all".to_owned() } else { sets.join(",") });
+            let rel = format!(
+                "{}/seed-{seed:03}",
+                if sets.is_empty() {
+                    "all".to_owned()
+                } else {
+                    sets.join(",")
+                }
+            );
             let _ = writeln!(
                 yaml,
                 "  - index: {index}\n    dir: \"{rel}\"\n    seed: {seed}\n    values: [{}]\n    sets: [{}]",
                 values.join(", "),
-                sets.iter().map(|s| format!("\"{s}\"")).collect::<Vec<_>>().join(", ")
+                sets.iter()
+                    .map(|s| format!("\"{s}\""))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             );
             let u: f64 = rng.random();
             let outcome = if u < (1.0 - t) * 0.8 {
@@ -131,7 +162,13 @@ pub fn write_synthetic_sweep(dir: &Path, spec: &SyntheticSweep) -> Result<(), An
     std::fs::write(&path, yaml).map_err(io(&path))
 }
 
-fn write_run(dir: &Path, spec: &SyntheticSweep, seed: u64, outcome: Outcome, rng: &mut ChaCha8Rng) -> Result<(), AnalysisError> {
+fn write_run(
+    dir: &Path,
+    spec: &SyntheticSweep,
+    seed: u64,
+    outcome: Outcome,
+    rng: &mut ChaCha8Rng,
+) -> Result<(), AnalysisError> {
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let last = match outcome {
         Outcome::Completed => spec.generations,
@@ -151,11 +188,27 @@ fn write_run(dir: &Path, spec: &SyntheticSweep, seed: u64, outcome: Outcome, rng
         let frac = g as f64 / last.max(1) as f64;
         let pop = match outcome {
             Outcome::Completed => (p + rng.random_range(-2.0..2.0)).round().max(1.0),
-            Outcome::Extinct => if g == last { 0.0 } else { (p * (1.0 - frac)).round().max(1.0) },
-            Outcome::Exploded => if g == last { 100.0 } else { (p + (100.0 - p) * frac).round() },
+            Outcome::Extinct => {
+                if g == last {
+                    0.0
+                } else {
+                    (p * (1.0 - frac)).round().max(1.0)
+                }
+            }
+            Outcome::Exploded => {
+                if g == last {
+                    100.0
+                } else {
+                    (p + (100.0 - p) * frac).round()
+                }
+            }
         };
         final_pop = pop as usize;
-        let births = if g == 0 { spec.population } else { spec.population / 2 };
+        let births = if g == 0 {
+            spec.population
+        } else {
+            spec.population / 2
+        };
         let mut deaths = Vec::new();
         if g > 0 {
             for _ in 0..births {
@@ -179,7 +232,11 @@ fn write_run(dir: &Path, spec: &SyntheticSweep, seed: u64, outcome: Outcome, rng
                 next_inn += 1;
             }
             let fitness: f64 = rng.random_range(0.0..0.2) + 0.5 * frac;
-            best = if best.is_nan() { fitness } else { best.max(fitness) };
+            best = if best.is_nan() {
+                fitness
+            } else {
+                best.max(fitness)
+            };
             let _ = writeln!(
                 genomes,
                 "{{\"birth_generation\":{g},\"fitness\":{fitness},\"genome\":{},\"id\":{next_id},\"parents\":[]}}",
@@ -190,9 +247,17 @@ fn write_run(dir: &Path, spec: &SyntheticSweep, seed: u64, outcome: Outcome, rng
         }
         if g > 0 {
             let ids: Vec<String> = deaths.iter().map(u64::to_string).collect();
-            let _ = writeln!(events, "{{\"generation\":{g},\"ids\":[{}],\"kind\":\"deaths\"}}", ids.join(","));
+            let _ = writeln!(
+                events,
+                "{{\"generation\":{g},\"ids\":[{}],\"kind\":\"deaths\"}}",
+                ids.join(",")
+            );
         }
-        let mean = if pop > 0.0 { 0.1 + 0.5 * frac } else { f64::NAN };
+        let mean = if pop > 0.0 {
+            0.1 + 0.5 * frac
+        } else {
+            f64::NAN
+        };
         let row = GenerationRow {
             generation: g,
             population: pop as usize,
@@ -224,11 +289,20 @@ fn write_run(dir: &Path, spec: &SyntheticSweep, seed: u64, outcome: Outcome, rng
         final_population: final_pop,
     };
     for (name, text) in [
-        ("config.yaml", format!("name: synthetic\nseed: {seed}\ngenerations: {}\n", spec.generations)),
+        (
+            "config.yaml",
+            format!(
+                "name: synthetic\nseed: {seed}\ngenerations: {}\n",
+                spec.generations
+            ),
+        ),
         ("generations.csv", csv),
         ("genomes.jsonl", genomes),
         ("events.jsonl", events),
-        ("summary.json", serde_json::to_string_pretty(&summary).unwrap_or_default()),
+        (
+            "summary.json",
+            serde_json::to_string_pretty(&summary).unwrap_or_default(),
+        ),
     ] {
         let path = dir.join(name);
         let mut f = std::fs::File::create(&path).map_err(io(&path))?;

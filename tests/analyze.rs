@@ -1,0 +1,806 @@
+//! `spatial-ee analyze` and `spatial-ee report` end to end: synthetic sweep
+//! folders written here with outcomes chosen so every table cell, phi and
+//! the critical value are known exactly (a crossing between two values, no
+//! crossing, all runs unfinished, one corrupt run); bad input; the page in
+//! headless Chromium (no console error, every figure present with a
+//! non-zero size, a screenshot that is not blank); and the report of a real
+//! short quickstart run.
+
+mod support;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_spatial-ee"))
+}
+
+/// Runs `cmd` with a deadline: killed and the test failed past it. Its
+/// output is read while it runs (a full pipe would block it).
+fn run_with_deadline(mut cmd: Command, deadline: Duration) -> Output {
+    use std::io::Read;
+    let mut child = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let drain = |mut r: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut buf = Vec::new();
+            let _ = r.read_to_end(&mut buf);
+            buf
+        })
+    };
+    let out = drain(Box::new(child.stdout.take().expect("stdout")));
+    let err = drain(Box::new(child.stderr.take().expect("stderr")));
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("try_wait") {
+            break status;
+        }
+        if start.elapsed() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            let err = err.join().unwrap_or_default();
+            panic!(
+                "{cmd:?} did not finish within {deadline:?}; stderr: {}",
+                String::from_utf8_lossy(&err)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    Output {
+        status,
+        stdout: out.join().unwrap_or_default(),
+        stderr: err.join().unwrap_or_default(),
+    }
+}
+
+fn spatial_ee(args: &[&str]) -> Output {
+    let mut cmd = bin();
+    cmd.args(args);
+    run_with_deadline(cmd, Duration::from_secs(120))
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = spatial_ee(args);
+    assert!(
+        out.status.success(),
+        "spatial-ee {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("utf-8")
+}
+
+/// A header with the columns another branch adds (`diverged`,
+/// `arena_resets`) before `wall_s`: the analysis reads by name.
+const HEADER: &str = "generation,population,births,deaths,matings,mean_pair_distance,fitness_min,fitness_mean,fitness_max,fitness_std,energy_mean,energy_min,energy_max,dispersion,zone_occupancy,diverged,arena_resets,wall_s";
+
+#[derive(Clone, Copy)]
+struct RunSpec {
+    outcome: &'static str,
+    last: u64,
+    final_pop: usize,
+    best: f64,
+    /// fitness_mean of the last generation with a population.
+    fitness: f64,
+}
+
+const fn r(outcome: &'static str, last: u64, final_pop: usize, best: f64, fitness: f64) -> RunSpec {
+    RunSpec {
+        outcome,
+        last,
+        final_pop,
+        best,
+        fitness,
+    }
+}
+
+/// A minimal, valid finished run folder.
+fn write_run(dir: &Path, seed: u64, s: RunSpec) {
+    std::fs::create_dir_all(dir).expect("run dir");
+    std::fs::write(
+        dir.join("config.yaml"),
+        format!("name: synthetic\nseed: {seed}\ngenerations: 10\n"),
+    )
+    .expect("config");
+    let mut csv = format!("{HEADER}\n");
+    for g in 0..=s.last {
+        let extinct_end = s.outcome == "extinct" && g == s.last;
+        let pop = if g == s.last { s.final_pop } else { 10 };
+        let fit = if extinct_end {
+            String::new()
+        } else if g + 1 >= s.last {
+            s.fitness.to_string()
+        } else {
+            "0.1".to_owned()
+        };
+        csv.push_str(&format!(
+            "{g},{pop},2,2,1,1.5,0,{fit},1,0.1,,,,8,,0,0,0.5\n"
+        ));
+    }
+    std::fs::write(dir.join("generations.csv"), csv).expect("csv");
+    let genome = |w: f64| {
+        format!(
+            "{{\"conns\":[{{\"dst\":5,\"inn\":0,\"on\":true,\"src\":0,\"w\":{w}}}],\"nodes\":[]}}"
+        )
+    };
+    std::fs::write(
+        dir.join("genomes.jsonl"),
+        format!(
+            "{{\"id\":0,\"parents\":[],\"birth_generation\":0,\"fitness\":0.1,\"genome\":{}}}\n{{\"id\":1,\"parents\":[],\"birth_generation\":0,\"fitness\":null,\"genome\":{}}}\n",
+            genome(0.0),
+            genome(10.0)
+        ),
+    )
+    .expect("genomes");
+    std::fs::write(
+        dir.join("events.jsonl"),
+        format!(
+            "{{\"generation\":{},\"kind\":\"deaths\",\"ids\":[0]}}\n",
+            s.last
+        ),
+    )
+    .expect("events");
+    std::fs::write(
+        dir.join("summary.json"),
+        format!(
+            "{{\"outcome\":\"{}\",\"last_generation\":{},\"seed\":{seed},\"best_fitness\":{},\"best_genome_id\":0,\"wall_s\":1.0,\"generations_planned\":10,\"final_population\":{}}}",
+            s.outcome, s.last, s.best, s.final_pop
+        ),
+    )
+    .expect("summary");
+}
+
+/// Writes `sweep.yaml` for `axes` and `runs` (values, seed, folder).
+fn write_sweep(
+    dir: &Path,
+    axes: &[(&str, &[&str])],
+    seeds: &[u64],
+    runs: &[(Vec<&str>, u64)],
+) -> Vec<PathBuf> {
+    let mut y = String::from(
+        "version: 1\nname: test-grid\ngrid_file: grid.yaml\nbase: /x/base.yaml\nbase_config: {name: base, seed: 1}\nsomething_new: [1, 2]\naxes:\n",
+    );
+    if axes.is_empty() {
+        y = y.replace("axes:\n", "axes: []\n");
+    }
+    for (k, v) in axes {
+        y.push_str(&format!("  - key: {k}\n    values: [{}]\n", v.join(", ")));
+    }
+    y.push_str(&format!(
+        "seeds: [{}]\nruns:\n",
+        seeds
+            .iter()
+            .map(u64::to_string)
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    let mut dirs = Vec::new();
+    for (i, (values, seed)) in runs.iter().enumerate() {
+        let sets: Vec<String> = axes
+            .iter()
+            .zip(values)
+            .map(|((k, _), v)| format!("{k}={v}"))
+            .collect();
+        let rel = format!(
+            "{}/seed-{seed:03}",
+            if sets.is_empty() {
+                "base".to_owned()
+            } else {
+                sets.join(",")
+            }
+        );
+        y.push_str(&format!(
+            "  - index: {i}\n    dir: \"{rel}\"\n    seed: {seed}\n    values: [{}]\n    sets: [{}]\n",
+            values.join(", "),
+            sets.iter().map(|s| format!("\"{s}\"")).collect::<Vec<_>>().join(", ")
+        ));
+        dirs.push(dir.join(rel));
+    }
+    std::fs::create_dir_all(dir).expect("sweep dir");
+    std::fs::write(dir.join("sweep.yaml"), y).expect("sweep.yaml");
+    dirs
+}
+
+/// A CSV file as rows of header -> field.
+fn read_csv(path: &Path) -> Vec<BTreeMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    lines
+        .map(|l| {
+            // test data has no quoted commas except in the `held` column,
+            // which has none with a single other axis
+            header
+                .iter()
+                .map(|h| h.to_string())
+                .zip(l.split(',').map(str::to_owned))
+                .collect()
+        })
+        .collect()
+}
+
+fn num(row: &BTreeMap<String, String>, key: &str) -> f64 {
+    let v = row
+        .get(key)
+        .unwrap_or_else(|| panic!("no column {key} in {row:?}"));
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v.parse().unwrap_or_else(|e| panic!("{key}={v}: {e}"))
+    }
+}
+
+fn assert_close(a: f64, b: f64, what: &str) {
+    assert!(
+        (a - b).abs() < 1e-9 || (a.is_nan() && b.is_nan()),
+        "{what}: {a} != {b}"
+    );
+}
+
+/// zones.count {9, 11, 13} x energy.mating_cost {10, 25}, seeds {1, 2}:
+/// at cost 10, phi = -1, +1, +0.5 (crossing at exactly 10, every resample
+/// too); at cost 25 every run goes extinct (no crossing).
+fn crossing_sweep(dir: &Path) {
+    let cost10 = [
+        (
+            "9",
+            [r("extinct", 4, 0, 0.5, 0.2), r("extinct", 6, 0, 0.7, 0.4)],
+        ),
+        (
+            "11",
+            [
+                r("exploded", 8, 100, 1.0, 0.6),
+                r("exploded", 10, 100, 1.5, 0.8),
+            ],
+        ),
+        (
+            "13",
+            [
+                r("exploded", 5, 100, 2.0, 0.9),
+                r("completed", 10, 12, 1.2, 0.5),
+            ],
+        ),
+    ];
+    let mut runs = Vec::new();
+    let mut specs = Vec::new();
+    for (z, pair) in &cost10 {
+        for (k, s) in pair.iter().enumerate() {
+            runs.push((vec![*z, "10"], k as u64 + 1));
+            specs.push(*s);
+        }
+    }
+    for z in ["9", "11", "13"] {
+        for seed in [1, 2] {
+            runs.push((vec![z, "25"], seed));
+            specs.push(r("extinct", 3, 0, 0.3, 0.1));
+        }
+    }
+    let dirs = write_sweep(
+        dir,
+        &[
+            ("zones.count", &["9", "11", "13"]),
+            ("energy.mating_cost", &["10", "25"]),
+        ],
+        &[1, 2],
+        &runs,
+    );
+    for ((d, s), (_, seed)) in dirs.iter().zip(specs).zip(&runs) {
+        write_run(d, *seed, s);
+    }
+}
+
+#[test]
+fn a_crossing_between_two_values_and_every_table_cell_is_exact() {
+    let dir = support::tmp("analyze", "crossing");
+    crossing_sweep(&dir);
+    let out = ok(&["analyze", dir.to_str().expect("utf-8")]);
+    let report = dir.join("report");
+    assert_eq!(out.trim(), report.join("index.html").display().to_string());
+
+    let cells = read_csv(&report.join("cells.csv"));
+    assert_eq!(cells.len(), 6, "one row per cell");
+    let cell = |z: &str, c: &str| {
+        cells
+            .iter()
+            .find(|row| row["zones.count"] == z && row["energy.mating_cost"] == c)
+            .unwrap_or_else(|| panic!("cell {z},{c}"))
+    };
+    let a = cell("9", "10");
+    for (k, v) in [
+        ("listed", 2.0),
+        ("runs", 2.0),
+        ("unfinished", 0.0),
+        ("unreadable", 0.0),
+        ("completed", 0.0),
+        ("completed_pct", 0.0),
+        ("extinct", 2.0),
+        ("extinct_pct", 100.0),
+        ("exploded", 0.0),
+        ("exploded_pct", 0.0),
+        ("generations_mean", 5.0),
+        ("generations_max", 6.0),
+        ("best_fitness_max", 0.7),
+        ("final_fitness_mean", 0.3),
+        ("final_fitness_sd", 0.02f64.sqrt()),
+        ("final_population_mean", 0.0),
+        ("final_population_sd", 0.0),
+        ("final_population_min", 0.0),
+        ("final_population_max", 0.0),
+    ] {
+        assert_close(num(a, k), v, &format!("9,10 {k}"));
+    }
+    let b = cell("13", "10");
+    for (k, v) in [
+        ("runs", 2.0),
+        ("completed", 1.0),
+        ("completed_pct", 50.0),
+        ("extinct", 0.0),
+        ("exploded", 1.0),
+        ("exploded_pct", 50.0),
+        ("generations_mean", 7.5),
+        ("generations_max", 10.0),
+        ("best_fitness_max", 2.0),
+        ("final_fitness_mean", 0.7),
+        ("final_fitness_sd", 0.08f64.sqrt()),
+        ("final_population_mean", 56.0),
+        ("final_population_sd", (2.0 * 44.0f64 * 44.0).sqrt()),
+        ("final_population_min", 12.0),
+        ("final_population_max", 100.0),
+    ] {
+        assert_close(num(b, k), v, &format!("13,10 {k}"));
+    }
+    assert_close(num(cell("11", "25"), "extinct_pct"), 100.0, "11,25 extinct");
+
+    let phi = read_csv(&report.join("phi.csv"));
+    assert_eq!(phi.len(), 6);
+    let at = |held: &str, z: &str| {
+        phi.iter()
+            .find(|r| r["held"] == held && r["zones.count"] == z)
+            .unwrap_or_else(|| panic!("{held} {z}"))
+    };
+    for (z, p, lo, hi) in [
+        ("9", -1.0, -1.0, -1.0),
+        ("11", 1.0, 1.0, 1.0),
+        ("13", 0.5, 0.0, 1.0),
+    ] {
+        let row = at("energy.mating_cost=10", z);
+        assert_close(num(row, "phi"), p, "phi");
+        assert_close(num(row, "phi_lo95"), lo, "phi lo");
+        assert_close(num(row, "phi_hi95"), hi, "phi hi");
+        assert_close(num(row, "critical_value"), 10.0, "critical value");
+        assert_close(num(row, "critical_lo95"), 10.0, "critical lo");
+        assert_close(num(row, "critical_hi95"), 10.0, "critical hi");
+    }
+    for z in ["9", "11", "13"] {
+        let row = at("energy.mating_cost=25", z);
+        assert_close(num(row, "phi"), -1.0, "phi at cost 25");
+        assert_eq!(row["critical_value"], "no crossing");
+    }
+    let md = std::fs::read_to_string(report.join("phi.md")).expect("phi.md");
+    assert!(md.starts_with("| held | zones.count |"), "{md}");
+    let html = std::fs::read_to_string(report.join("index.html")).expect("index.html");
+    assert!(
+        html.contains("phi crosses 0 at zones.count = 10.00"),
+        "critical sentence"
+    );
+    assert!(
+        html.contains("phi does not cross 0 in the grid of zones.count"),
+        "no-crossing sentence"
+    );
+    for fig in [
+        "phi",
+        "heatmap_completion_0_1",
+        "heatmap_extinction_0_1",
+        "heatmap_explosion_0_1",
+        "heatmap_final_fitness_0_1",
+        "heatmap_final_population_0_1",
+        "final_population_histogram",
+        "final_population_vs_best_fitness",
+        "diversity",
+        "curves_cell000",
+    ] {
+        assert!(
+            html.contains(&format!("id=\"fig-{fig}\"")),
+            "figure {fig} on the page"
+        );
+        assert!(
+            report.join("figures").join(format!("{fig}.svg")).exists(),
+            "figures/{fig}.svg"
+        );
+    }
+    assert!(
+        !html.contains("<script")
+            && !html.contains("http://www.w3.org/1999/xlink\" href")
+            && !html.contains("src=\"http"),
+        "self-contained"
+    );
+
+    // Same result with the other axis for phi: mating cost at zones 9 is
+    // -1 at both costs.
+    let out2 = dir.join("report-cost");
+    ok(&[
+        "analyze",
+        dir.to_str().expect("utf-8"),
+        "--axis",
+        "energy.mating_cost",
+        "--out",
+        out2.to_str().expect("utf-8"),
+    ]);
+    let phi2 = read_csv(&out2.join("phi.csv"));
+    assert_eq!(phi2.len(), 6);
+    assert!(
+        phi2.iter()
+            .any(|r| r["held"] == "zones.count=11" && r["critical_value"] != "no crossing")
+    );
+    // An unknown axis is refused with the known ones named.
+    let bad = spatial_ee(&[
+        "analyze",
+        dir.to_str().expect("utf-8"),
+        "--axis",
+        "zones.cont",
+    ]);
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        !bad.status.success() && err.contains("zones.count, energy.mating_cost"),
+        "{err}"
+    );
+}
+
+#[test]
+fn no_crossing_in_a_one_axis_grid() {
+    let dir = support::tmp("analyze", "nocross");
+    let runs: Vec<(Vec<&str>, u64)> = ["1.5", "2.0"]
+        .iter()
+        .flat_map(|v| [(vec![*v], 1), (vec![*v], 2)])
+        .collect();
+    let dirs = write_sweep(&dir, &[("pairing.radius", &["1.5", "2.0"])], &[1, 2], &runs);
+    for (i, d) in dirs.iter().enumerate() {
+        let s = if i % 2 == 0 {
+            r("exploded", 7, 100, 1.0, 0.5)
+        } else {
+            r("completed", 10, 40, 1.0, 0.5)
+        };
+        write_run(d, runs[i].1, s);
+    }
+    ok(&["analyze", dir.to_str().expect("utf-8")]);
+    let phi = read_csv(&dir.join("report/phi.csv"));
+    assert_eq!(phi.len(), 2);
+    for row in &phi {
+        assert_eq!(row["held"], "all");
+        assert_close(num(row, "phi"), 0.5, "phi");
+        assert_eq!(row["critical_value"], "no crossing");
+    }
+    let html = std::fs::read_to_string(dir.join("report/index.html")).expect("html");
+    assert!(html.contains("phi does not cross 0 in the grid of pairing.radius"));
+    assert!(!html.contains("fig-heatmap"), "no heatmap with one axis");
+}
+
+#[test]
+fn all_runs_unfinished_are_listed_and_never_counted() {
+    let dir = support::tmp("analyze", "unfinished");
+    let runs = vec![(vec!["9"], 1), (vec!["9"], 2), (vec!["11"], 1)];
+    let dirs = write_sweep(&dir, &[("zones.count", &["9", "11"])], &[1, 2], &runs);
+    // running, with some generations; failed; never started (no folder).
+    std::fs::create_dir_all(&dirs[0]).expect("dir");
+    std::fs::write(dirs[0].join("sweep-running.json"), "{}").expect("marker");
+    std::fs::write(
+        dirs[0].join("generations.csv"),
+        format!("{HEADER}\n0,10,10,0,0,,0,0.1,1,0.1,,,,8,,0,0,0.5\n"),
+    )
+    .expect("csv");
+    std::fs::create_dir_all(&dirs[1]).expect("dir");
+    std::fs::write(dirs[1].join("sweep-failed.json"), "{\"error\":\"killed\"}").expect("marker");
+    ok(&["analyze", dir.to_str().expect("utf-8")]);
+    let cells = read_csv(&dir.join("report/cells.csv"));
+    assert_eq!(cells.len(), 2);
+    for row in &cells {
+        assert_eq!(row["runs"], "0");
+        assert_eq!(row["completed_pct"], "", "no percentage without runs");
+        assert_eq!(row["generations_mean"], "");
+    }
+    assert_eq!(cells[0]["listed"], "2");
+    assert_eq!(cells[0]["unfinished"], "2");
+    assert_eq!(cells[1]["unfinished"], "1");
+    let runs = read_csv(&dir.join("report/runs.csv"));
+    let status: Vec<&str> = runs.iter().map(|r| r["status"].as_str()).collect();
+    assert_eq!(status, ["running", "failed", "not started"]);
+    let phi = std::fs::read_to_string(dir.join("report/phi.csv")).expect("phi.csv");
+    assert_eq!(
+        phi.lines().count(),
+        1,
+        "header only: no value has a finished run"
+    );
+    let html = std::fs::read_to_string(dir.join("report/index.html")).expect("html");
+    assert!(html.contains("0 finished and counted, 3 not finished"));
+    assert!(html.contains("No finished run"));
+}
+
+#[test]
+fn one_corrupt_run_is_listed_as_unreadable_and_left_out() {
+    let dir = support::tmp("analyze", "corrupt");
+    let runs = vec![(vec!["9"], 1), (vec!["9"], 2), (vec!["9"], 3)];
+    let dirs = write_sweep(&dir, &[("zones.count", &["9"])], &[1, 2, 3], &runs);
+    write_run(&dirs[0], 1, r("extinct", 4, 0, 0.5, 0.2));
+    write_run(&dirs[1], 2, r("exploded", 4, 100, 0.9, 0.3));
+    write_run(&dirs[2], 3, r("exploded", 4, 100, 5.0, 9.0));
+    // seed 3: a corrupt line 3 (and a huge best fitness that must not show).
+    let csv = dirs[2].join("generations.csv");
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines[2] = "1,10,2,2,1,1.5,0,zzz,1,0.1,,,,8,,0,0,0.5";
+    std::fs::write(&csv, lines.join("\n") + "\n").expect("csv");
+    ok(&["analyze", dir.to_str().expect("utf-8")]);
+    let cells = read_csv(&dir.join("report/cells.csv"));
+    let c = &cells[0];
+    assert_eq!(
+        (
+            c["listed"].as_str(),
+            c["runs"].as_str(),
+            c["unreadable"].as_str()
+        ),
+        ("3", "2", "1")
+    );
+    assert_close(num(c, "exploded_pct"), 50.0, "exploded %");
+    assert_close(
+        num(c, "best_fitness_max"),
+        0.9,
+        "the corrupt run's fitness is left out",
+    );
+    let phi = read_csv(&dir.join("report/phi.csv"));
+    assert_close(num(&phi[0], "phi"), 0.0, "phi over the two readable runs");
+    let runs = std::fs::read_to_string(dir.join("report/runs.csv")).expect("runs.csv");
+    let bad = runs
+        .lines()
+        .find(|l| l.starts_with("2,"))
+        .expect("row of run 2");
+    assert!(
+        bad.contains("unreadable")
+            && bad.contains("generations.csv line 3")
+            && bad.contains("fitness_mean"),
+        "{bad}"
+    );
+    let html = std::fs::read_to_string(dir.join("report/index.html")).expect("html");
+    assert!(html.contains("Unreadable runs, left out of every number"));
+}
+
+#[test]
+fn a_grid_without_axes_is_one_cell() {
+    let dir = support::tmp("analyze", "noaxes");
+    let runs = vec![(vec![], 1), (vec![], 2)];
+    let dirs = write_sweep(&dir, &[], &[1, 2], &runs);
+    write_run(&dirs[0], 1, r("completed", 10, 20, 1.0, 0.5));
+    write_run(&dirs[1], 2, r("extinct", 5, 0, 1.0, 0.5));
+    ok(&["analyze", dir.to_str().expect("utf-8")]);
+    let cells = read_csv(&dir.join("report/cells.csv"));
+    assert_eq!(cells.len(), 1);
+    assert_eq!(cells[0]["cell"], "all runs");
+    assert_close(num(&cells[0], "completed_pct"), 50.0, "completed %");
+    let html = std::fs::read_to_string(dir.join("report/index.html")).expect("html");
+    assert!(html.contains("phi over all 2 finished runs is -0.500"));
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let empty = support::tmp("analyze", "empty");
+    for cmd in ["analyze", "report"] {
+        let out = spatial_ee(&[cmd, empty.to_str().expect("utf-8")]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains("holds no sweep (no sweep.yaml) and no run"),
+            "{cmd}: {err}"
+        );
+    }
+    // A corrupt genome line: report names the file and line.
+    let run = support::tmp("analyze", "badrun");
+    write_run(&run, 1, r("completed", 3, 10, 1.0, 0.5));
+    let g = run.join("genomes.jsonl");
+    let text = std::fs::read_to_string(&g).expect("genomes");
+    std::fs::write(&g, text.replace("\"id\":1,", "\"id\":\"one\",")).expect("genomes");
+    let out = spatial_ee(&["report", run.to_str().expect("utf-8")]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("genomes.jsonl line 2"),
+        "{err}"
+    );
+    // A cut summary.json.
+    std::fs::write(&g, text).expect("genomes");
+    std::fs::write(
+        run.join("summary.json"),
+        "{\"outcome\":\"completed\",\"last_gen",
+    )
+    .expect("summary");
+    let out = spatial_ee(&["report", run.to_str().expect("utf-8")]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("summary.json line 1"),
+        "{err}"
+    );
+    // A torn last CSV row (a killed run) is not an error: the run is
+    // reported as unfinished.
+    std::fs::remove_file(run.join("summary.json")).expect("rm");
+    let csv = run.join("generations.csv");
+    let mut text = std::fs::read_to_string(&csv).expect("csv");
+    text.push_str("4,10,2");
+    std::fs::write(&csv, text).expect("csv");
+    ok(&["report", run.to_str().expect("utf-8")]);
+    let html = std::fs::read_to_string(run.join("report/index.html")).expect("html");
+    assert!(html.contains("Unfinished: summary.json is missing"));
+}
+
+/// Headless Chromium on the sweep page: loads with no console error, every
+/// figure is there with a non-zero size, the screenshot is not blank.
+/// Skipped (with a note) where Debian's `chromium` is not installed, except
+/// under CI, where launch_scripts/setup.sh installs it.
+#[test]
+fn the_page_renders_in_headless_chromium() {
+    let Some(chromium) = ["chromium", "chromium-browser"].iter().find(|c| {
+        Command::new(c)
+            .arg("--version")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success())
+    }) else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "chromium is missing: launch_scripts/setup.sh installs it"
+        );
+        eprintln!("skipped: chromium is not installed (launch_scripts/setup.sh installs it)");
+        return;
+    };
+    let dir = support::tmp("analyze", "chromium");
+    crossing_sweep(&dir);
+    ok(&["analyze", dir.to_str().expect("utf-8")]);
+    let index = dir.join("report/index.html");
+    let html = std::fs::read_to_string(&index).expect("html");
+    let figures = html.matches("<figure ").count();
+    assert!(figures >= 10, "{figures} figures");
+
+    let browser = |args: &[String], profile: &str| {
+        let mut cmd = Command::new(chromium);
+        cmd.args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--window-size=1280,2000",
+        ]);
+        cmd.arg(format!("--user-data-dir={}", dir.join(profile).display()));
+        cmd.args(args);
+        run_with_deadline(cmd, Duration::from_secs(90))
+    };
+    // 1. The page as it is: screenshot, no console message.
+    let png_path = dir.join("page.png");
+    let out = browser(
+        &[
+            format!("--screenshot={}", png_path.display()),
+            format!("file://{}", index.display()),
+        ],
+        "profile-shot",
+    );
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "chromium: {log}");
+    let console: Vec<&str> = log.lines().filter(|l| l.contains("CONSOLE")).collect();
+    assert!(console.is_empty(), "console messages: {console:?}");
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(&png_path).expect("screenshot written"),
+    ));
+    let mut reader = decoder.read_info().expect("png header");
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).expect("png frame");
+    assert_eq!((info.width, info.height), (1280, 2000));
+    let px = &buf[..info.buffer_size()];
+    let channels = info.line_size / info.width as usize;
+    let mut distinct = std::collections::BTreeSet::new();
+    let mut dark = 0usize;
+    for p in px.chunks(channels) {
+        distinct.insert((p[0] / 16, p[1] / 16, p[2] / 16));
+        if p[0] < 128 && p[1] < 128 && p[2] < 128 {
+            dark += 1;
+        }
+    }
+    assert!(
+        distinct.len() > 20 && dark > 1000,
+        "blank screenshot: {} colours, {dark} dark pixels",
+        distinct.len()
+    );
+
+    // 2. A copy with a measuring script added (the page itself has none):
+    // the DOM after load says each figure's size.
+    let probe = "<script>window.addEventListener('load',()=>{const f=[...document.querySelectorAll('figure')];\
+        const bad=f.filter(e=>{const r=e.querySelector('svg').getBoundingClientRect();return !(r.width>0&&r.height>0)});\
+        const p=document.createElement('pre');p.id='probe';p.textContent='figures='+f.length+' zero='+bad.length;document.body.appendChild(p);});</script>";
+    let probed = dir.join("report/probe.html");
+    std::fs::write(&probed, html.replace("</body>", &format!("{probe}</body>")))
+        .expect("probe page");
+    let out = browser(
+        &[
+            "--dump-dom".to_owned(),
+            format!("file://{}", probed.display()),
+        ],
+        "profile-dom",
+    );
+    let dom = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        dom.contains(&format!("figures={figures} zero=0")),
+        "figure sizes: {}",
+        dom.lines()
+            .filter(|l| l.contains("probe"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !log.lines().any(|l| l.contains("CONSOLE")),
+        "console: {log}"
+    );
+}
+
+/// A real short quickstart run (2 generations, short windows, pictures),
+/// reported end to end.
+#[test]
+fn report_of_a_real_quickstart_run() {
+    let bins = support::bin_dir(&["spatial-ee"]);
+    let dir = support::tmp("analyze", "quickstart");
+    let run = dir.join("run");
+    let config = support::root().join("configs/quickstart.yaml");
+    let mut cmd = Command::new(bins.join("spatial-ee"));
+    cmd.args([
+        "run",
+        config.to_str().expect("utf-8"),
+        "--out",
+        run.to_str().expect("utf-8"),
+        "--pictures",
+    ])
+    .args([
+        "--set",
+        "generations=2",
+        "--set",
+        "window.duration_s=4",
+        "--set",
+        "evaluation.duration_s=2",
+    ]);
+    let out = run_with_deadline(cmd, Duration::from_secs(300));
+    assert!(
+        out.status.success(),
+        "run: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = ok(&["report", run.to_str().expect("utf-8")]);
+    let index = run.join("report/index.html");
+    assert_eq!(stdout.trim(), index.display().to_string());
+    let html = std::fs::read_to_string(&index).expect("html");
+    for fig in ["population", "fitness", "space_energy", "diversity"] {
+        assert!(html.contains(&format!("id=\"fig-{fig}\"")), "figure {fig}");
+    }
+    assert!(
+        html.contains("id=\"fig-arena_00001\""),
+        "the first pictured generation"
+    );
+    assert!(
+        html.contains("id=\"fig-arena_00002\""),
+        "the last pictured generation"
+    );
+    assert!(html.contains("<td>completed</td>"));
+    assert!(html.contains("name: quickstart"), "the config");
+    assert!(!html.contains("<script"));
+    // analyze on a run folder writes its run report too.
+    let out2 = dir.join("r2");
+    ok(&[
+        "analyze",
+        run.to_str().expect("utf-8"),
+        "--out",
+        out2.to_str().expect("utf-8"),
+    ]);
+    assert!(out2.join("index.html").exists());
+}
