@@ -8,6 +8,8 @@
 #   mujoco-rs' auto-download needs GitHub).
 #   .venv/: a Python virtual environment with the independent test peers of
 #   launch_scripts/requirements-test.txt (skipped with SETUP_SKIP_PYTHON=1).
+#   chromium: Debian's headless browser, for the test that opens the
+#   analysis report page (also skipped with SETUP_SKIP_PYTHON=1).
 set -euo pipefail
 
 MUJOCO_VERSION=3.17.0
@@ -60,7 +62,24 @@ install_python_peers() {
   echo "$want" > "$stamp"
 }
 
+# Headless Chromium (Debian's package) for the test that opens the
+# analysis report page; like the Python peers, only for the tests.
+install_chromium() {
+  if command -v chromium >/dev/null 2>&1; then
+    return 0
+  fi
+  log "installing Debian's chromium (headless report page test)"
+  if [ "$(id -u)" = 0 ]; then
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium >/dev/null
+  else
+    sudo apt-get update -qq
+    sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium >/dev/null
+  fi
+}
+
 install_mujoco
 if [ "${SETUP_SKIP_PYTHON:-0}" != 1 ]; then
   install_python_peers
+  install_chromium
 fi
