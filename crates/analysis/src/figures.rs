@@ -282,13 +282,22 @@ pub(crate) fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, panel: &Pane
         .x_label_area_size(48)
         .y_label_area_size(70)
         .build_cartesian_2d(x0..x1, y0..y1)?;
+    // Generations are whole numbers: no 0.5 ticks.
+    let whole = |v: &f64| {
+        if (v.round() - v).abs() < 1e-9 {
+            tick(v)
+        } else {
+            String::new()
+        }
+    };
+    let x_fmt: &dyn Fn(&f64) -> String = if panel.x_desc == "generation" { &whole } else { &tick };
     chart
         .configure_mesh()
         .x_desc(&panel.x_desc)
         .y_desc(&panel.y_desc)
         .axis_desc_style((FONT, LABEL_SIZE))
         .label_style((FONT, TICK_SIZE))
-        .x_label_formatter(&tick)
+        .x_label_formatter(x_fmt)
         .y_label_formatter(&tick)
         .light_line_style(RGBColor(235, 235, 235))
         .bold_line_style(RGBColor(215, 215, 215))
