@@ -290,7 +290,11 @@ pub(crate) fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, panel: &Pane
             String::new()
         }
     };
-    let x_fmt: &dyn Fn(&f64) -> String = if panel.x_desc == "generation" { &whole } else { &tick };
+    let x_fmt: &dyn Fn(&f64) -> String = if panel.x_desc == "generation" {
+        &whole
+    } else {
+        &tick
+    };
     chart
         .configure_mesh()
         .x_desc(&panel.x_desc)

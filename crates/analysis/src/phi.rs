@@ -317,6 +317,17 @@ pub fn phi_table(axis_key: &str, slices: &[PhiSlice], human: bool) -> crate::tab
     crate::tables::Table { header, rows }
 }
 
+/// How often phi changes sign along the axis (zeros skipped).
+pub fn sign_changes(phi: &[f64]) -> usize {
+    let signs: Vec<f64> = phi
+        .iter()
+        .copied()
+        .filter(|p| *p != 0.0 && !p.is_nan())
+        .map(f64::signum)
+        .collect();
+    signs.windows(2).filter(|w| w[0] != w[1]).count()
+}
+
 /// The critical value in words, e.g. `phi crosses 0 at zones.count = 10.00
 /// (95% bootstrap interval 9.50-10.50, 100% of resamples cross), rising`.
 pub fn critical_sentence(axis_key: &str, s: &PhiSlice) -> String {
@@ -357,6 +368,12 @@ mod tests {
         assert_eq!(crossing(&[1.0, 2.0, 3.0], &[-1.0, -1.0, 0.0]), None);
         assert_eq!(crossing(&[1.0, 2.0], &[1.0, 1.0]), None);
         assert_eq!(crossing(&[1.0], &[1.0]), None);
+    }
+
+    #[test]
+    fn sign_changes_skip_zeros() {
+        assert_eq!(sign_changes(&[-1.0, 0.0, 1.0, -0.5]), 2);
+        assert_eq!(sign_changes(&[0.0, 0.0]), 0);
     }
 
     #[test]

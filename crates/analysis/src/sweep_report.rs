@@ -434,6 +434,10 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
     })
 }
 
+/// One heatmap's metric: name, caption, values, colour scale label, fixed
+/// range, decimals.
+type HeatmapMetric<'a> = (&'a str, String, Vec<Vec<f64>>, &'a str, Option<(f64, f64)>, usize);
+
 /// Five heatmaps over axes `i` (x) and `j` (y).
 fn pair_heatmaps(sweep: &Sweep, i: usize, j: usize) -> Result<Vec<Figure>, AnalysisError> {
     let axes = &sweep.spec.axes;
@@ -476,7 +480,7 @@ fn pair_heatmaps(sweep: &Sweep, i: usize, j: usize) -> Result<Vec<Figure>, Analy
         ""
     };
     let (kx, ky) = (&axes[i].key, &axes[j].key);
-    let metrics: [(&str, String, Vec<Vec<f64>>, &str, Option<(f64, f64)>, usize); 5] = [
+    let metrics: [HeatmapMetric; 5] = [
         (
             "completion",
             format!("Fraction of finished runs that completed, over {kx} and {ky}{pooled}."),
