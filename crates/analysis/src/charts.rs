@@ -68,7 +68,8 @@ pub fn heatmap(h: &Heatmap<'_>) -> Result<Figure, AnalysisError> {
             .margin(12)
             .x_label_area_size(48)
             .y_label_area_size(90)
-            .build_cartesian_2d((0..nx).into_segmented(), (0..ny).into_segmented())?;
+            // A segmented 0..n range has n + 1 segments (its ends included).
+            .build_cartesian_2d((0..nx - 1).into_segmented(), (0..ny - 1).into_segmented())?;
         let xl = |v: &SegmentValue<usize>| match v {
             SegmentValue::CenterOf(i) => h.x_labels.get(*i).cloned().unwrap_or_default(),
             _ => String::new(),
@@ -84,8 +85,8 @@ pub fn heatmap(h: &Heatmap<'_>) -> Result<Figure, AnalysisError> {
             .y_desc(h.y_desc)
             .axis_desc_style((FONT, LABEL_SIZE))
             .label_style((FONT, TICK_SIZE))
-            .x_labels(nx + 1)
-            .y_labels(ny + 1)
+            .x_labels(nx)
+            .y_labels(ny)
             .x_label_formatter(&xl)
             .y_label_formatter(&yl)
             .draw()?;
@@ -212,7 +213,7 @@ pub fn outcome_histogram(
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(SeriesLabelPosition::UpperMiddle)
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(160, 160, 160))
             .label_font((FONT, TICK_SIZE))

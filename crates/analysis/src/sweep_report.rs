@@ -436,7 +436,14 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
 
 /// One heatmap's metric: name, caption, values, colour scale label, fixed
 /// range, decimals.
-type HeatmapMetric<'a> = (&'a str, String, Vec<Vec<f64>>, &'a str, Option<(f64, f64)>, usize);
+type HeatmapMetric<'a> = (
+    &'a str,
+    String,
+    Vec<Vec<f64>>,
+    &'a str,
+    Option<(f64, f64)>,
+    usize,
+);
 
 /// Five heatmaps over axes `i` (x) and `j` (y).
 fn pair_heatmaps(sweep: &Sweep, i: usize, j: usize) -> Result<Vec<Figure>, AnalysisError> {
