@@ -664,3 +664,34 @@ fn sweep_page(
     page.table("runs", &run_table(sweep, true), true);
     page.finish()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::records::Generations;
+
+    fn run(pops: &[f64]) -> RunData {
+        let mut text = String::from("generation,population\n");
+        for (g, p) in pops.iter().enumerate() {
+            text.push_str(&format!("{g},{p}\n"));
+        }
+        RunData {
+            dir: PathBuf::from("r"),
+            summary: None,
+            generations: Generations::parse(Path::new("g.csv"), &text).unwrap(),
+            diversity: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn curves_are_median_and_quartiles_over_the_runs_reaching_each_generation() {
+        // three runs; the third goes extinct after generation 1.
+        let runs = [run(&[10.0, 20.0, 30.0]), run(&[10.0, 40.0, 50.0]), run(&[10.0, 0.0])];
+        let refs: Vec<&RunData> = runs.iter().collect();
+        let s = spread(&refs, "population");
+        assert_eq!(s[0], (0.0, 10.0, 10.0, 10.0));
+        assert_eq!(s[1], (1.0, 20.0, 10.0, 30.0));
+        assert_eq!(s[2], (2.0, 40.0, 35.0, 45.0));
+        assert_eq!(s.len(), 3);
+    }
+}
