@@ -392,6 +392,7 @@ fn a_crossing_between_two_values_and_every_table_cell_is_exact() {
         "no-crossing sentence"
     );
     for fig in [
+        "outcomes",
         "phi",
         "heatmap_completion_0_1",
         "heatmap_extinction_0_1",

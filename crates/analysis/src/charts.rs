@@ -407,6 +407,87 @@ pub fn phi_chart(
     draw(name, caption, 480, draw_fn)
 }
 
+/// Outcome fractions per cell as stacked horizontal bars (completed,
+/// extinct, exploded), the cell's finished-run count at the bar's end.
+/// `cells`: (label, [completed, extinct, exploded] counts).
+pub fn outcome_bars(
+    name: &str,
+    caption: &str,
+    y_desc: &str,
+    cells: &[(String, [usize; 3])],
+) -> Result<Figure, AnalysisError> {
+    let n = cells.len().max(1);
+    let height = (110 + 30 * n as u32).max(380);
+    draw(name, caption, height, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption("outcomes per cell", (FONT, TITLE_SIZE))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(120)
+            .build_cartesian_2d(0.0..1.35, (0..n - 1).into_segmented())?;
+        let yl = |v: &SegmentValue<usize>| match v {
+            SegmentValue::CenterOf(i) => cells
+                .get(*i)
+                .map(|c| format!("{} (n={})", c.0, c.1.iter().sum::<usize>()))
+                .unwrap_or_default(),
+            _ => String::new(),
+        };
+        chart
+            .configure_mesh()
+            .disable_y_mesh()
+            .x_desc("fraction of finished runs")
+            .y_desc(y_desc)
+            .axis_desc_style((FONT, LABEL_SIZE))
+            .label_style((FONT, TICK_SIZE))
+            .x_label_formatter(&|v: &f64| {
+                if *v > 1.0 + 1e-9 {
+                    String::new()
+                } else {
+                    tick(v)
+                }
+            })
+            .y_labels(n)
+            .y_label_formatter(&yl)
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()?;
+        for (k, (o, label)) in OUTCOMES.iter().enumerate() {
+            let color = outcome_color(*o);
+            let bars: Vec<Rectangle<(f64, SegmentValue<usize>)>> = cells
+                .iter()
+                .enumerate()
+                .filter_map(|(i, (_, c))| {
+                    let total: usize = c.iter().sum();
+                    (total > 0 && c[k] > 0).then(|| {
+                        let below = c[..k].iter().sum::<usize>() as f64 / total as f64;
+                        let upto = below + c[k] as f64 / total as f64;
+                        Rectangle::new(
+                            [
+                                (below, SegmentValue::Exact(i)),
+                                (upto, SegmentValue::Exact(i + 1)),
+                            ],
+                            color.filled(),
+                        )
+                    })
+                })
+                .collect();
+            chart
+                .draw_series(bars)?
+                .label(*label)
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 20, y + 6)], color.filled())
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(RGBColor(160, 160, 160))
+            .label_font((FONT, TICK_SIZE))
+            .draw()?;
+        Ok(())
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -449,5 +530,13 @@ mod tests {
         )
         .unwrap();
         assert!(s.svg.contains("exploded (1)"));
+        let b = outcome_bars(
+            "b",
+            "c",
+            "zones.count",
+            &[("9".into(), [1, 2, 0]), ("11".into(), [0, 0, 0])],
+        )
+        .unwrap();
+        assert!(b.svg.contains("9 (n=3)") && b.svg.contains("11 (n=0)"));
     }
 }

@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use record::Outcome;
 
 use crate::DiversityConfig;
-use crate::charts::{Heatmap, heatmap, outcome_histogram, outcome_scatter, phi_chart};
+use crate::charts::{
+    Heatmap, heatmap, outcome_bars, outcome_histogram, outcome_scatter, phi_chart,
+};
 use crate::error::AnalysisError;
 use crate::figures::{
     Band, Figure, Line, Markers, Panel, Shape, outcome_color, panels_figure, series_color,
@@ -317,6 +319,35 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
 
     let mut figures: Vec<Figure> = Vec::new();
     let all: Vec<&RunData> = sweep.runs.iter().filter_map(|r| r.status.data()).collect();
+    if !all.is_empty() {
+        let bars: Vec<(String, [usize; 3])> = cells
+            .iter()
+            .map(|c| {
+                (
+                    if c.values.is_empty() {
+                        "all runs".to_owned()
+                    } else {
+                        c.values.join(", ")
+                    },
+                    [c.completed, c.extinct, c.exploded],
+                )
+            })
+            .collect();
+        let y_desc = if axes.is_empty() {
+            "cell".to_owned()
+        } else {
+            axes.iter()
+                .map(|a| a.key.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        figures.push(outcome_bars(
+            "outcomes",
+            "Fraction of each cell's finished runs that completed, went extinct or exploded (n: finished runs).",
+            &y_desc,
+            &bars,
+        )?);
+    }
     let any_phi = phi.iter().any(|s| !s.points.is_empty());
     if let (Some(key), true) = (&axis_key, any_phi) {
         figures.push(phi_chart(
@@ -686,7 +717,11 @@ mod tests {
     #[test]
     fn curves_are_median_and_quartiles_over_the_runs_reaching_each_generation() {
         // three runs; the third goes extinct after generation 1.
-        let runs = [run(&[10.0, 20.0, 30.0]), run(&[10.0, 40.0, 50.0]), run(&[10.0, 0.0])];
+        let runs = [
+            run(&[10.0, 20.0, 30.0]),
+            run(&[10.0, 40.0, 50.0]),
+            run(&[10.0, 0.0]),
+        ];
         let refs: Vec<&RunData> = runs.iter().collect();
         let s = spread(&refs, "population");
         assert_eq!(s[0], (0.0, 10.0, 10.0, 10.0));
