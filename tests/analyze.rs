@@ -748,35 +748,46 @@ fn the_page_renders_in_headless_chromium() {
 }
 
 /// A real short quickstart run (2 generations, short windows, pictures),
-/// reported end to end.
+/// reported end to end; then it and a second real run (another pairing
+/// radius) analyzed as a one-axis sweep.
 #[test]
 fn report_of_a_real_quickstart_run() {
     let bins = support::bin_dir(&["spatial-ee"]);
     let dir = support::tmp("analyze", "quickstart");
-    let run = dir.join("run");
     let config = support::root().join("configs/quickstart.yaml");
-    let mut cmd = Command::new(bins.join("spatial-ee"));
-    cmd.args([
-        "run",
-        config.to_str().expect("utf-8"),
-        "--out",
-        run.to_str().expect("utf-8"),
-        "--pictures",
-    ])
-    .args([
-        "--set",
-        "generations=2",
-        "--set",
-        "window.duration_s=4",
-        "--set",
-        "evaluation.duration_s=2",
-    ]);
-    let out = run_with_deadline(cmd, Duration::from_secs(300));
-    assert!(
-        out.status.success(),
-        "run: {}",
-        String::from_utf8_lossy(&out.stderr)
+    let real_run = |out: &Path, extra: &[&str]| {
+        let mut cmd = Command::new(bins.join("spatial-ee"));
+        cmd.args([
+            "run",
+            config.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+        ])
+        .args([
+            "--set",
+            "generations=2",
+            "--set",
+            "window.duration_s=4",
+            "--set",
+            "evaluation.duration_s=2",
+        ])
+        .args(extra);
+        let out = run_with_deadline(cmd, Duration::from_secs(300));
+        assert!(
+            out.status.success(),
+            "run: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    let dirs = write_sweep(
+        &dir,
+        &[("pairing.radius", &["5", "10"])],
+        &[1],
+        &[(vec!["5"], 1), (vec!["10"], 1)],
     );
+    let run = dirs[1].clone();
+    real_run(&run, &["--pictures"]);
+    real_run(&dirs[0], &["--set", "pairing.radius=5"]);
     let stdout = ok(&["report", run.to_str().expect("utf-8")]);
     let index = run.join("report/index.html");
     assert_eq!(stdout.trim(), index.display().to_string());
@@ -804,4 +815,27 @@ fn report_of_a_real_quickstart_run() {
         out2.to_str().expect("utf-8"),
     ]);
     assert!(out2.join("index.html").exists());
+    // The two real runs as a sweep.
+    ok(&["analyze", dir.to_str().expect("utf-8")]);
+    let cells = read_csv(&dir.join("report/cells.csv"));
+    assert_eq!(cells.len(), 2);
+    for c in &cells {
+        assert_eq!((c["runs"].as_str(), c["completed"].as_str()), ("1", "1"));
+        assert_close(num(c, "generations_max"), 2.0, "generations reached");
+        assert_close(
+            num(c, "final_population_mean"),
+            16.0,
+            "quickstart keeps 16 robots",
+        );
+    }
+    let html = std::fs::read_to_string(dir.join("report/index.html")).expect("html");
+    for fig in [
+        "outcomes",
+        "phi",
+        "diversity",
+        "curves_cell000",
+        "curves_cell001",
+    ] {
+        assert!(html.contains(&format!("id=\"fig-{fig}\"")), "figure {fig}");
+    }
 }

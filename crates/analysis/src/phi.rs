@@ -371,6 +371,22 @@ mod tests {
     }
 
     #[test]
+    fn non_numeric_axes_get_phi_but_no_critical_value() {
+        let s = slice(
+            1,
+            vec!["zones.count=9".into()],
+            vec!["random".into(), "proximity".into()],
+            vec![None, None],
+            &[vec![-1, 0], vec![1, 1]],
+        );
+        assert_eq!(s.points[0].phi, -0.5);
+        assert_eq!(s.critical, Critical::NotNumeric);
+        assert!(critical_sentence("pairing.method", &s).contains("non-numeric"));
+        let chart = crate::charts::phi_chart("p", "c", "pairing.method", &[s]).unwrap();
+        assert!(chart.svg.contains("proximity"), "categorical tick labels");
+    }
+
+    #[test]
     fn sign_changes_skip_zeros() {
         assert_eq!(sign_changes(&[-1.0, 0.0, 1.0, -0.5]), 2);
         assert_eq!(sign_changes(&[0.0, 0.0]), 0);
