@@ -839,3 +839,26 @@ fn report_of_a_real_quickstart_run() {
         assert!(html.contains(&format!("id=\"fig-{fig}\"")), "figure {fig}");
     }
 }
+
+/// `bench analyze` on a small synthetic sweep prints its numbers as JSON.
+#[test]
+fn bench_analyze_prints_its_numbers() {
+    let dir = support::tmp("analyze", "bench");
+    let sweep = dir.join("sweep");
+    let out = ok(&[
+        "bench",
+        "analyze",
+        "--seeds",
+        "2",
+        "--generations",
+        "6",
+        "--dir",
+        sweep.to_str().expect("utf-8"),
+    ]);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("json");
+    assert_eq!(v["runs"], 30);
+    assert!(v["analyze_s"].as_f64().is_some_and(|s| s > 0.0), "{v}");
+    assert!(sweep.join("report/index.html").exists());
+    let phi = read_csv(&sweep.join("report/phi.csv"));
+    assert_eq!(phi.len(), 15, "3 slices x 5 zone counts");
+}
