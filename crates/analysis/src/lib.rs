@@ -27,6 +27,7 @@ pub mod records;
 mod run_report;
 pub mod stats;
 pub mod sweep;
+mod sweep_figures;
 mod sweep_report;
 pub mod synthetic;
 pub mod tables;

@@ -8,7 +8,8 @@ use crate::error::AnalysisError;
 use crate::figures::{Band, Figure, Line, Panel, panels_figure, series_color};
 use crate::html::Page;
 use crate::records::{CONFIG_FILE, GENERATIONS_FILE, RunData, SUMMARY_FILE};
-use crate::sweep_report::{diversity_figure, write, write_figures};
+use crate::sweep_figures::diversity_figure;
+use crate::sweep_report::{write, write_figures};
 use crate::tables::{Table, fmt_float, outcome_name};
 
 /// What [`report_run`] made.
