@@ -274,6 +274,8 @@ fn write_run(
             energy_max: f64::NAN,
             dispersion: 9.0 - 2.0 * frac,
             zone_occupancy: f64::NAN,
+            diverged: 0,
+            arena_resets: 0,
             wall_s: 1.0,
         };
         csv.push_str(&row.to_csv_line());
