@@ -3,18 +3,59 @@
 //! `info` with RustDDS at `error` and ros2-client at `warn` (their info and
 //! warn lines are per endpoint, per large datagram and per full
 //! notification pipe: noise for a user).
+//!
+//! A healthy run prints no WARN or ERROR line (a test runs the main job and
+//! checks it). One warning of ros2-client is not about this run: at start it
+//! compares `ROS_DISTRO` with the distribution it was built for (Jazzy) and
+//! warns when the variable is unset, which is the normal case here, without
+//! a ROS installation sourced. With `ROS_DISTRO` unset that check is kept at
+//! `error` (a mismatch, e.g. `ROS_DISTRO=humble`, still shows: ros2-client
+//! logs it as an error); with it set the check logs as usual.
 
 /// The filter when `RUST_LOG` is not set.
 pub const DEFAULT_FILTER: &str = "info,rustdds=error,ros2_client=warn";
 
+/// Added to [`DEFAULT_FILTER`] when `ROS_DISTRO` is unset: ros2-client's
+/// "ROS_DISTRO is not set" warning says nothing wrong about a binary built
+/// for Jazzy and run without a ROS installation.
+pub const UNSET_DISTRO_FILTER: &str = "ros2_client::distributions=error";
+
+/// The default filter for an environment where `ROS_DISTRO` is `distro`.
+pub fn default_filter(distro: Option<&str>) -> String {
+    match distro {
+        Some(d) if !d.is_empty() => DEFAULT_FILTER.to_owned(),
+        _ => format!("{DEFAULT_FILTER},{UNSET_DISTRO_FILTER}"),
+    }
+}
+
 /// Installs the process's log subscriber. Call once, first thing in `main`.
 pub fn init_logging() {
+    let distro = std::env::var("ROS_DISTRO").ok();
     tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(DEFAULT_FILTER)),
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
+                tracing_subscriber::EnvFilter::new(default_filter(distro.as_deref()))
+            }),
         )
         .init();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unset_distro_keeps_only_the_mismatch_error() {
+        assert_eq!(
+            default_filter(None),
+            "info,rustdds=error,ros2_client=warn,ros2_client::distributions=error"
+        );
+        assert_eq!(default_filter(Some("")), default_filter(None));
+        assert_eq!(default_filter(Some("jazzy")), DEFAULT_FILTER);
+        for f in [default_filter(None), default_filter(Some("humble"))] {
+            tracing_subscriber::EnvFilter::try_new(&f).expect("a valid filter");
+        }
+    }
 }

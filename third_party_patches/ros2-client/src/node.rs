@@ -122,7 +122,6 @@ fn publish_parameter_changes(
 /// processing, but this would be extended to handle Parameters and other
 /// possible background tasks also.
 pub struct Spinner {
-  ros_context: Context,
   stop_spin_receiver: async_channel::Receiver<()>,
 
   readers_to_remote_writers: Arc<Mutex<BTreeMap<GUID, BTreeSet<GUID>>>>,
@@ -138,6 +137,13 @@ pub struct Spinner {
   parameter_events_writer: Arc<Publisher<raw::ParameterEvent>>,
   parameters: Arc<ParameterStore>,
   fully_qualified_node_name: String,
+
+  // spatial-ee patch: last, because fields drop in declaration order. This
+  // may be the last handle of the DDS participant (the node and its owner
+  // gone first); dropped before the parameter servers and writer above, it
+  // stopped the participant's event loop and each of their removals then
+  // logged "Cannot remove Reader/Writer ... Disconnected" at shutdown.
+  ros_context: Context,
 }
 
 async fn next_if_some<S>(s: &mut Option<S>) -> S::Item
@@ -514,8 +520,6 @@ pub struct Node {
   node_name: NodeName,
   options: NodeOptions,
 
-  pub(crate) ros_context: Context,
-
   // sets of Readers and Writers belonging to ( = created via) this Node
   // These indicate what has been created locally.
   readers: BTreeSet<Gid>,
@@ -550,6 +554,11 @@ pub struct Node {
 
   // simulated ROSTime, used when the `use_sim_time` parameter is true
   sim_time: Arc<Mutex<ROSTime>>,
+
+  // spatial-ee patch: last, so the rosout and parameter-event writers above
+  // go before the DDS participant when this holds its last handle (see the
+  // same field of Spinner).
+  pub(crate) ros_context: Context,
 }
 
 impl Node {
@@ -711,9 +720,15 @@ impl Node {
       None // No parameter services
     };
 
+    // spatial-ee patch: ROS 2 publishes /clock as rosgraph_msgs/msg/Clock
+    // (one builtin_interfaces/Time field, so the CDR bytes are those of a
+    // Time and the reader below decodes them as before). Upstream named the
+    // topic builtin_interfaces/msg/Time, which gave /clock two types in the
+    // ROS graph (`ros2 topic echo /clock` refuses such a topic) and made
+    // RustDDS log an "Inconsistent topic update" error.
     let clock_topic = self.create_topic(
       &Name::new("/", "clock").unwrap(),
-      MessageTypeName::new("builtin_interfaces", "Time"),
+      MessageTypeName::new("rosgraph_msgs", "Clock"),
       &DEFAULT_SUBSCRIPTION_QOS,
     )?;
 
@@ -939,11 +954,10 @@ impl Node {
       .lock()
       .unwrap()
       .get(&subscription_guid)
-      .map(BTreeSet::len)
-      .unwrap_or_else(|| {
-        error!("get_publisher_count: Subscriber {subscription_guid:?} not known to node.");
-        0
-      })
+      // spatial-ee patch: the Spinner adds a reader to this map at its first
+      // match, so a reader nobody has matched yet is absent: that is zero
+      // publishers, not an error (upstream logged an ERROR on every poll).
+      .map_or(0, BTreeSet::len)
   }
 
   pub(crate) fn get_subscription_count(&self, publisher_guid: GUID) -> usize {
@@ -952,11 +966,8 @@ impl Node {
       .lock()
       .unwrap()
       .get(&publisher_guid)
-      .map(BTreeSet::len)
-      .unwrap_or_else(|| {
-        error!("get_subscription_count: Publisher {publisher_guid:?} not known to node.");
-        0
-      })
+      // spatial-ee patch: as in get_publisher_count, absent = not matched yet.
+      .map_or(0, BTreeSet::len)
   }
 
   /// Number of publishers currently discovered on `topic` (a fully-qualified
