@@ -7,7 +7,11 @@
 #   from the PyPI wheel mujoco==3.17.0 (Debian's MuJoCo 2.2.2 is too old and
 #   mujoco-rs' auto-download needs GitHub).
 #   .venv/: a Python virtual environment with the independent test peers of
-#   launch_scripts/requirements-test.txt (skipped with SETUP_SKIP_PYTHON=1).
+#   launch_scripts/requirements-test.txt and the ROS 2 Jazzy client (rclpy on
+#   Fast DDS) with the rosidl/colcon tool chain of requirements-ros.txt
+#   (skipped with SETUP_SKIP_PYTHON=1).
+#   target/colcon-msgs/install/: msgs/ (spatial_ee_msgs) built with
+#   `colcon build` from those wheels, rebuilt when msgs/ changes.
 set -euo pipefail
 
 MUJOCO_VERSION=3.17.0
@@ -60,7 +64,64 @@ install_python_peers() {
   echo "$want" > "$stamp"
 }
 
+# rclpy and the rosidl tool chain from PyPI, into the same .venv. Their
+# cmake export files name the include folders of the Python the wheels were
+# built with (/opt/python/cp311-cp311/...); they are rewritten to this
+# venv's, or colcon builds of interface packages fail to find Python.h.
+install_ros_peers() {
+  local req="$root/launch_scripts/requirements-ros.txt"
+  local venv="$root/.venv"
+  local stamp="$venv/.requirements-ros.sha256"
+  local want
+  want="$(sha256sum "$req" | cut -d' ' -f1)"
+  if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
+    return 0
+  fi
+  log "installing rclpy (ROS 2 Jazzy) and the rosidl/colcon tool chain into .venv"
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$req"
+  "$venv/bin/python" - "$venv" <<'PY'
+import glob, os, sys, sysconfig
+import numpy
+venv = sys.argv[1]
+py_inc = sysconfig.get_paths()["include"]
+np_inc = numpy.get_include()
+for f in glob.glob(os.path.join(venv, "share", "*", "cmake", "*rosidl_generator_py*Export*.cmake")):
+    text = open(f).read()
+    new = text.replace("/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include", np_inc)
+    new = new.replace("/opt/python/cp311-cp311/include/python3.11", py_inc)
+    if new != text:
+        open(f, "w").write(new)
+PY
+  echo "$want" > "$stamp"
+}
+
+# `colcon build` of msgs/ as on a Jazzy install, into target/colcon-msgs/
+# (a cached workspace outside the venv): rebuilt only when the package's
+# files or the tool chain change.
+build_msgs() {
+  local venv="$root/.venv"
+  local ws="$root/target/colcon-msgs"
+  local stamp="$ws/.inputs.sha256"
+  local want
+  want="$(cd "$root/msgs" && cat package.xml CMakeLists.txt msg/*.msg "$venv/.requirements-ros.sha256" | sha256sum | cut -d' ' -f1)"
+  if [ -f "$ws/install/setup.bash" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
+    return 0
+  fi
+  log "colcon build of msgs/ (spatial_ee_msgs) into target/colcon-msgs"
+  rm -rf "$ws"
+  mkdir -p "$ws"
+  (
+    cd "$ws"
+    export PATH="$venv/bin:$PATH" VIRTUAL_ENV="$venv"
+    export AMENT_PREFIX_PATH="$venv" CMAKE_PREFIX_PATH="$venv" LD_LIBRARY_PATH="$venv/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+    colcon build --base-paths "$root/msgs" --cmake-args -DBUILD_TESTING=OFF -DPython3_EXECUTABLE="$venv/bin/python" >"$ws/colcon.log" 2>&1
+  ) || { log "colcon build failed; see $ws/colcon.log"; tail -n 30 "$ws/colcon.log" >&2; return 1; }
+  echo "$want" > "$stamp"
+}
+
 install_mujoco
 if [ "${SETUP_SKIP_PYTHON:-0}" != 1 ]; then
   install_python_peers
+  install_ros_peers
+  build_msgs
 fi

@@ -4,7 +4,7 @@
   <name>spatial_ee_msgs</name>
   <version>0.1.0</version>
   <description>Messages of the spatially embedded embodied evolution ecosystem (spatial-ee): rosters, genomes, evaluation requests and results, mating-window ends, matings, generation statistics and the batched lockstep states and commands.</description>
-  <maintainer email="spatial-ee@localhost">spatial-ee</maintainer>
+  <maintainer email="spatial-ee@example.org">spatial-ee</maintainer>
   <license>MIT OR Apache-2.0</license>
 
   <buildtool_depend>ament_cmake</buildtool_depend>

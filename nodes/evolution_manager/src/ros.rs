@@ -69,6 +69,16 @@ pub struct Bus {
     _context: Context,
 }
 
+/// The manager's parameters report the run's config, fixed at start: a set
+/// over the parameter services is refused with the reason (ros2-client
+/// checks the standard `use_sim_time` itself, before this).
+fn read_only(name: &str, _value: &ParameterValue) -> Result<(), String> {
+    Err(format!(
+        "parameter '{name}' is read-only: it reports the run's config, fixed when the run \
+         started (records in its output folder)"
+    ))
+}
+
 fn port(e: impl std::fmt::Display) -> EngineError {
     EngineError::Port(e.to_string())
 }
@@ -97,7 +107,8 @@ impl Bus {
                 "processes",
                 ParameterValue::Integer(settings.processes as i64),
             )
-            .declare_parameter("experiment", ParameterValue::String(config.name.clone()));
+            .declare_parameter("experiment", ParameterValue::String(config.name.clone()))
+            .parameter_validator(Box::new(read_only));
         let mut node = context
             .new_node(
                 NodeName::new("/", "evolution_manager").context("node name")?,

@@ -852,6 +852,17 @@ fn node_options(settings: &Settings) -> NodeOptions {
         .declare_parameter("demo_robots", int(demo.robots as u64))
         .declare_parameter("demo_seconds", ParameterValue::Double(demo.seconds))
         .declare_parameter("realtime", ParameterValue::Boolean(demo.realtime))
+        .parameter_validator(Box::new(read_only))
+}
+
+/// Every declared parameter reports how the node was started, read once at
+/// start: a set over the parameter services is refused with the reason
+/// (ros2-client checks the standard `use_sim_time` itself, before this).
+fn read_only(name: &str, _value: &ParameterValue) -> Result<(), String> {
+    Err(format!(
+        "parameter '{name}' is read-only: /physics reads it once at start from its config and \
+         arguments; restart the node to change it"
+    ))
 }
 
 /// Start DDS and the node, then serve the manager (or run the demo) until
