@@ -70,9 +70,16 @@ pub struct Bus {
 }
 
 /// The manager's parameters report the run's config, fixed at start: a set
-/// over the parameter services is refused with the reason (ros2-client
-/// checks the standard `use_sim_time` itself, before this).
-fn read_only(name: &str, _value: &ParameterValue) -> Result<(), String> {
+/// over the parameter services to another value is refused with the reason
+/// (ros2-client checks the standard `use_sim_time` itself).
+fn read_only(
+    fixed: &[(String, ParameterValue)],
+    name: &str,
+    value: &ParameterValue,
+) -> Result<(), String> {
+    if fixed.iter().any(|(n, v)| n == name && v == value) {
+        return Ok(());
+    }
     Err(format!(
         "parameter '{name}' is read-only: it reports the run's config, fixed when the run \
          started (records in its output folder)"
@@ -92,23 +99,32 @@ impl Bus {
         dds: DdsSettings,
     ) -> anyhow::Result<Self> {
         let context = msgs::make_context(dds)?;
-        let options = NodeOptions::new()
-            .enable_rosout(true)
-            .declare_parameter("seed", ParameterValue::Integer(config.seed as i64))
-            .declare_parameter(
+        let params = vec![
+            ("seed", ParameterValue::Integer(config.seed as i64)),
+            (
                 "generations",
                 ParameterValue::Integer(config.generations as i64),
-            )
-            .declare_parameter(
+            ),
+            (
                 "population",
                 ParameterValue::Integer(config.population.initial as i64),
-            )
-            .declare_parameter(
+            ),
+            (
                 "processes",
                 ParameterValue::Integer(settings.processes as i64),
-            )
-            .declare_parameter("experiment", ParameterValue::String(config.name.clone()))
-            .parameter_validator(Box::new(read_only));
+            ),
+            ("experiment", ParameterValue::String(config.name.clone())),
+        ];
+        let fixed: Vec<(String, ParameterValue)> = params
+            .iter()
+            .map(|(n, v)| ((*n).to_owned(), v.clone()))
+            .collect();
+        let options = params
+            .into_iter()
+            .fold(NodeOptions::new().enable_rosout(true), |o, (n, v)| {
+                o.declare_parameter(n, v)
+            })
+            .parameter_validator(Box::new(move |name, value| read_only(&fixed, name, value)));
         let mut node = context
             .new_node(
                 NodeName::new("/", "evolution_manager").context("node name")?,

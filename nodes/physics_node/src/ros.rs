@@ -821,44 +821,60 @@ fn node_options(settings: &Settings) -> NodeOptions {
         realtime: false,
     });
     let int = |v: u64| ParameterValue::Integer(i64::try_from(v).unwrap_or(i64::MAX));
-    NodeOptions::new()
-        .enable_rosout(true)
-        .declare_parameter(
+    let params = vec![
+        (
             "config",
             ParameterValue::String(settings.config_path.clone()),
-        )
-        .declare_parameter("seed", int(c.seed))
-        .declare_parameter(
+        ),
+        ("seed", int(c.seed)),
+        (
             "command_timeout_ms",
             int(settings.rules.timeout.as_millis() as u64),
-        )
-        .declare_parameter(
+        ),
+        (
             "timeout_policy",
             ParameterValue::String(settings.rules.policy.name().into()),
-        )
-        .declare_parameter(
+        ),
+        (
             "wait_limit_s",
             ParameterValue::Double(settings.rules.wait_limit.as_secs_f64()),
-        )
-        .declare_parameter(
+        ),
+        (
             "match_timeout_s",
             ParameterValue::Double(settings.match_timeout.as_secs_f64()),
-        )
-        .declare_parameter("decimation", int(u64::from(c.window.decimation)))
-        .declare_parameter(
+        ),
+        ("decimation", int(u64::from(c.window.decimation))),
+        (
             "window_duration_s",
             ParameterValue::Double(c.window.duration_s),
-        )
-        .declare_parameter("demo_robots", int(demo.robots as u64))
-        .declare_parameter("demo_seconds", ParameterValue::Double(demo.seconds))
-        .declare_parameter("realtime", ParameterValue::Boolean(demo.realtime))
-        .parameter_validator(Box::new(read_only))
+        ),
+        ("demo_robots", int(demo.robots as u64)),
+        ("demo_seconds", ParameterValue::Double(demo.seconds)),
+        ("realtime", ParameterValue::Boolean(demo.realtime)),
+    ];
+    let fixed: Vec<(String, ParameterValue)> = params
+        .iter()
+        .map(|(n, v)| ((*n).to_owned(), v.clone()))
+        .collect();
+    params
+        .into_iter()
+        .fold(NodeOptions::new().enable_rosout(true), |o, (n, v)| {
+            o.declare_parameter(n, v)
+        })
+        .parameter_validator(Box::new(move |name, value| read_only(&fixed, name, value)))
 }
 
 /// Every declared parameter reports how the node was started, read once at
-/// start: a set over the parameter services is refused with the reason
-/// (ros2-client checks the standard `use_sim_time` itself, before this).
-fn read_only(name: &str, _value: &ParameterValue) -> Result<(), String> {
+/// start: a set over the parameter services to another value is refused
+/// with the reason (ros2-client checks the standard `use_sim_time` itself).
+fn read_only(
+    fixed: &[(String, ParameterValue)],
+    name: &str,
+    value: &ParameterValue,
+) -> Result<(), String> {
+    if fixed.iter().any(|(n, v)| n == name && v == value) {
+        return Ok(());
+    }
     Err(format!(
         "parameter '{name}' is read-only: /physics reads it once at start from its config and \
          arguments; restart the node to change it"

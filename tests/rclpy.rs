@@ -1,0 +1,352 @@
+//! A real ROS 2 Jazzy client against the ecosystem: PyPI's rclpy (on
+//! rmw_fastrtps_cpp, the Fast DDS of a default Jazzy install; what the
+//! `ros2` command-line tools are built on) in `tests/interop/rclpy_peer.py`
+//! sees the graph with one documented type per topic and the documented QoS,
+//! echoes the arena and robot topics with the values of the run's records,
+//! follows `/clock` with `use_sim_time`, uses the parameter services, decodes
+//! `/evolution/*` and `/lockstep/*` with the types `colcon build` generates
+//! from `msgs/`, and drives the demo. Also: a healthy main job prints no
+//! ERROR or WARN line, and rosidl's type hashes equal the project's.
+//!
+//! Needs the release binaries, `.venv` with requirements-ros.txt and the
+//! colcon build of msgs/ (launch_scripts/setup.sh makes both) and runs
+//! inside the loopback-only namespace of launch_scripts/test.sh. Every child
+//! has a deadline; the tests run one at a time (they share 2 cores).
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+mod support;
+
+use support::root;
+
+/// One of these tests at a time: each starts a set of DDS processes.
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn python() -> PathBuf {
+    let p = root().join(".venv/bin/python");
+    assert!(
+        p.exists(),
+        "{} missing: run launch_scripts/setup.sh",
+        p.display()
+    );
+    p
+}
+
+/// The colcon install of spatial_ee_msgs (launch_scripts/setup.sh builds it).
+fn colcon_install() -> PathBuf {
+    let p = root().join("target/colcon-msgs/install/spatial_ee_msgs");
+    assert!(
+        p.join("share/spatial_ee_msgs/msg").exists(),
+        "{} missing: run launch_scripts/setup.sh (it runs `colcon build` of msgs/)",
+        p.display()
+    );
+    p
+}
+
+/// A child whose stdout and stderr go to files, killed when dropped.
+struct Proc {
+    child: Option<Child>,
+    log: PathBuf,
+    what: String,
+}
+
+impl Proc {
+    fn start(what: &str, cmd: &mut Command, log: &Path) -> Self {
+        let out = std::fs::File::create(log).expect("log file");
+        let err = out.try_clone().expect("log file");
+        let child = cmd
+            .stdin(Stdio::null())
+            .stdout(out)
+            .stderr(err)
+            .spawn()
+            .unwrap_or_else(|e| panic!("starting {what}: {e}"));
+        Self {
+            child: Some(child),
+            log: log.to_path_buf(),
+            what: what.into(),
+        }
+    }
+
+    fn log_text(&self) -> String {
+        std::fs::read_to_string(&self.log).unwrap_or_default()
+    }
+
+    fn tail(&self) -> String {
+        let text = self.log_text();
+        let lines: Vec<&str> = text.lines().collect();
+        lines[lines.len().saturating_sub(40)..].join("\n")
+    }
+
+    fn running(&mut self) -> bool {
+        self.child
+            .as_mut()
+            .is_some_and(|c| c.try_wait().expect("try_wait").is_none())
+    }
+
+    /// Wait for the exit within `limit`; on timeout kill it and fail with
+    /// the log's tail.
+    fn wait(&mut self, limit: Duration) -> std::process::ExitStatus {
+        let started = Instant::now();
+        let child = self.child.as_mut().expect("a child");
+        loop {
+            if let Some(status) = child.try_wait().expect("try_wait") {
+                self.child = None;
+                return status;
+            }
+            if started.elapsed() > limit {
+                let _ = child.kill();
+                let _ = child.wait();
+                self.child = None;
+                panic!(
+                    "{} still running after {limit:?}; killed. Log tail:\n{}",
+                    self.what,
+                    self.tail()
+                );
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    /// SIGTERM (ecosystem.sh then stops every node it started), then wait.
+    fn stop(&mut self, limit: Duration) -> std::process::ExitStatus {
+        if let Some(c) = &self.child {
+            let _ = Command::new("kill")
+                .args(["-TERM", &c.id().to_string()])
+                .status();
+        }
+        self.wait(limit)
+    }
+}
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        if let Some(c) = &mut self.child {
+            let _ = Command::new("kill")
+                .args(["-TERM", &c.id().to_string()])
+                .status();
+            std::thread::sleep(Duration::from_millis(1500));
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+fn domain(offset: u32) -> String {
+    (20 + (std::process::id() + offset) % 200).to_string()
+}
+
+/// Lines of `text` that a healthy run must not print.
+fn bad_lines(text: &str) -> Vec<String> {
+    text.lines()
+        .filter(|l| l.contains("ERROR") || l.contains("WARN"))
+        .map(str::to_owned)
+        .collect()
+}
+
+#[test]
+fn healthy_main_job_prints_no_error_or_warn_line() {
+    let _one = serial();
+    let dir = support::tmp("rclpy", "healthy");
+    let out = dir.join("run");
+    let mut run = Proc::start(
+        "launch_scripts/run.sh",
+        Command::new("bash")
+            .arg(root().join("launch_scripts/run.sh"))
+            .args(["--set", "generations=1", "--out"])
+            .arg(&out)
+            .env("ROS_DOMAIN_ID", domain(0))
+            .env_remove("RUST_LOG")
+            .env_remove("ROS_DISTRO"),
+        &dir.join("console.txt"),
+    );
+    let status = run.wait(Duration::from_secs(600));
+    let console = run.log_text();
+    assert!(status.success(), "run.sh failed:\n{}", run.tail());
+    assert!(
+        console.contains("\"outcome\": \"completed\""),
+        "no summary:\n{console}"
+    );
+    let bad = bad_lines(&console);
+    assert!(bad.is_empty(), "the console shows:\n{}", bad.join("\n"));
+    let logs: Vec<PathBuf> = std::fs::read_dir(out.join("logs"))
+        .expect("OUT/logs")
+        .map(|e| e.expect("entry").path())
+        .collect();
+    assert!(logs.len() >= 3, "node logs: {logs:?}");
+    for log in logs {
+        let text = std::fs::read_to_string(&log).expect("log");
+        let bad = bad_lines(&text);
+        assert!(
+            bad.is_empty(),
+            "{} shows:\n{}",
+            log.display(),
+            bad.join("\n")
+        );
+    }
+}
+
+/// The test config: short windows so that several pass during the echo;
+/// many generations so the run outlives the peer (it is stopped after).
+const SETS: &[&str] = &[
+    "generations=500",
+    "evaluation.duration_s=0.5",
+    "window.duration_s=2",
+    "window.trajectory_interval_s=0.5",
+];
+
+#[test]
+fn rclpy_sees_echoes_and_queries_the_ecosystem() {
+    let _one = serial();
+    let py = python();
+    let install = colcon_install();
+    let dir = support::tmp("rclpy", "eco");
+    let out = dir.join("run");
+    let dom = domain(1);
+    let mut eco_cmd = Command::new("bash");
+    eco_cmd
+        .arg(root().join("launch_scripts/ecosystem.sh"))
+        .arg(root().join("configs/quickstart.yaml"))
+        .arg("--out")
+        .arg(&out)
+        .args(["--controllers", "2", "--record"])
+        .arg(dir.join("bag"))
+        .env("SPATIAL_EE_BIN_DIR", support::bin_dir(&["physics_node"]))
+        .env("ROS_DOMAIN_ID", &dom);
+    for s in SETS {
+        eco_cmd.args(["--set", s]);
+    }
+    let mut eco = Proc::start("ecosystem.sh", &mut eco_cmd, &dir.join("ecosystem.txt"));
+    let started = Instant::now();
+    let site = install.join("lib/python3.11/site-packages");
+    let lib = install.join("lib");
+    let mut peer = Proc::start(
+        "rclpy_peer.py ecosystem",
+        Command::new(&py)
+            .arg(root().join("tests/interop/rclpy_peer.py"))
+            .args(["ecosystem", "--timeout", "240", "--slots", "8"])
+            .args(["--processes", "2", "--seed", "1", "--window-s", "2"])
+            .args(["--interval-s", "0.5", "--echo-s", "8", "--generated"])
+            .arg("--readme")
+            .arg(root().join("msgs/README.md"))
+            .arg("--run")
+            .arg(&out)
+            .current_dir(root())
+            .env("ROS_DOMAIN_ID", &dom)
+            .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+            .env_remove("ROS_LOCALHOST_ONLY")
+            .env("PYTHONPATH", &site)
+            .env("LD_LIBRARY_PATH", &lib),
+        &dir.join("peer.txt"),
+    );
+    let status = peer.wait(Duration::from_secs(300));
+    let report = peer.log_text();
+    let eco_alive = eco.running();
+    let eco_status = eco.stop(Duration::from_secs(30));
+    assert!(
+        status.success(),
+        "rclpy peer failed after {:?}:\n{report}\necosystem:\n{}\nphysics log:\n{}",
+        started.elapsed(),
+        eco.tail(),
+        std::fs::read_to_string(out.join("logs/physics.log")).unwrap_or_default()
+    );
+    assert!(eco_alive, "the ecosystem ended early:\n{}", eco.tail());
+    // 143: stopped by the SIGTERM above, as ecosystem.sh documents.
+    assert_eq!(eco_status.code(), Some(143), "{}", eco.tail());
+    for line in [
+        "nodes:",
+        "graph:",
+        "parameters /physics",
+        "parameters /evolution_manager",
+        "generated types:",
+        "clock:",
+        "poses:",
+        "markers:",
+        "robot_0:",
+        "sim time:",
+        "ok",
+    ] {
+        assert!(report.contains(line), "missing `{line}` in:\n{report}");
+    }
+    println!("{report}");
+}
+
+#[test]
+fn rclpy_drives_the_demo() {
+    let _one = serial();
+    let py = python();
+    let dir = support::tmp("rclpy", "drive");
+    let dom = domain(2);
+    let bins = support::bin_dir(&["physics_node"]);
+    let mut node = Proc::start(
+        "physics_node --demo-robots 2",
+        Command::new(bins.join("physics_node"))
+            .arg("--config")
+            .arg(root().join("configs/quickstart.yaml"))
+            .args(["--demo-robots", "2", "--demo-seconds", "120", "--realtime"])
+            .env("ROS_DOMAIN_ID", &dom)
+            .env("ROS_LOCALHOST_ONLY", "1"),
+        &dir.join("physics.txt"),
+    );
+    let mut peer = Proc::start(
+        "rclpy_peer.py drive",
+        Command::new(&py)
+            .arg(root().join("tests/interop/rclpy_peer.py"))
+            .args(["drive", "--timeout", "60"])
+            .env("ROS_DOMAIN_ID", &dom)
+            .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+            .env_remove("ROS_LOCALHOST_ONLY"),
+        &dir.join("peer.txt"),
+    );
+    let status = peer.wait(Duration::from_secs(90));
+    let report = peer.log_text();
+    std::thread::sleep(Duration::from_millis(300));
+    let alive = node.running();
+    let log = node.log_text();
+    node.stop(Duration::from_secs(10));
+    assert!(
+        status.success(),
+        "rclpy peer failed:\n{report}\nphysics_node:\n{log}"
+    );
+    assert!(
+        alive,
+        "physics_node died (a malformed command must not crash it):\n{log}"
+    );
+    assert!(report.contains("command applied:"), "{report}");
+    assert!(
+        log.contains("command dropped") && log.contains("dropped="),
+        "the wrong-length command was not refused and counted:\n{log}"
+    );
+    println!("{report}");
+}
+
+#[test]
+fn rosidl_type_hashes_equal_the_projects() {
+    let install = colcon_install();
+    let dir = install.join("share/spatial_ee_msgs/msg");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).expect("msg folder") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_none_or(|e| e != "json") {
+            continue;
+        }
+        let doc: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).expect("json")).expect("json");
+        let first = &doc["type_hashes"][0];
+        let name = first["type_name"].as_str().expect("type_name");
+        let hash = first["hash_string"].as_str().expect("hash_string");
+        assert_eq!(
+            msgs::type_hash(name).as_deref(),
+            Some(hash),
+            "{name}: rosidl's hash differs from msgs/src/type_hash.rs"
+        );
+        n += 1;
+    }
+    assert_eq!(n, 11, "one .json per message of msgs/msg/");
+}
