@@ -31,6 +31,83 @@ pub struct DdsArgs {
     /// binary).
     #[arg(long)]
     bin_dir: Option<PathBuf>,
+    /// Python with rclpy (launch_scripts/requirements-ros.txt) for the arm
+    /// with a stock ROS 2 observer; skipped when it is not there.
+    #[arg(long, default_value = ".venv/bin/python")]
+    rclpy_python: PathBuf,
+    /// The rclpy peer script of that arm.
+    #[arg(long, default_value = "tests/interop/rclpy_peer.py")]
+    rclpy_peer: PathBuf,
+}
+
+/// An rclpy node subscribed to every `/robot_<k>/joint_states` (what
+/// `ros2 topic echo` or RViz would be), started and ready.
+struct RclpyObserver {
+    child: Child,
+    lines: std::sync::mpsc::Receiver<String>,
+}
+
+impl RclpyObserver {
+    fn start(args: &DdsArgs, domain: u32) -> anyhow::Result<Self> {
+        let mut child = Command::new(&args.rclpy_python)
+            .arg(&args.rclpy_peer)
+            .args(["bench", "--slots", &args.robots.to_string()])
+            .args(["--seconds", "600", "--timeout", "120"])
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+            .env_remove("ROS_LOCALHOST_ONLY")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .context("starting the rclpy observer")?;
+        let out = child.stdout.take().context("observer stdout")?;
+        let (tx, lines) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            use std::io::BufRead as _;
+            for line in std::io::BufReader::new(out).lines().map_while(Result::ok) {
+                if tx.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        let observer = Self { child, lines };
+        observer.expect("ready", std::time::Duration::from_secs(60))?;
+        Ok(observer)
+    }
+
+    fn expect(&self, start: &str, limit: std::time::Duration) -> anyhow::Result<String> {
+        let deadline = Instant::now() + limit;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            let line = self
+                .lines
+                .recv_timeout(left)
+                .with_context(|| format!("the rclpy observer did not print `{start}` in time"))?;
+            if line.starts_with(start) {
+                return Ok(line);
+            }
+        }
+    }
+
+    /// The messages it has received so far (`command`: `mark`, or `stop`
+    /// to end it).
+    fn count(&mut self, command: &str) -> anyhow::Result<u64> {
+        use std::io::Write as _;
+        let stdin = self.child.stdin.as_mut().context("observer stdin")?;
+        stdin.write_all(format!("{command}\n").as_bytes())?;
+        stdin.flush()?;
+        let line = self.expect("{", std::time::Duration::from_secs(30))?;
+        let v: serde_json::Value = serde_json::from_str(&line)?;
+        v["received"].as_u64().context("observer report")
+    }
+}
+
+impl Drop for RclpyObserver {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
 }
 
 /// Child processes killed when dropped, whatever happens.
@@ -172,6 +249,32 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
             format!("ratio_decimation_{decimation}"),
             json!(dds_rate / local_rate),
         );
+        if args.rclpy_python.exists() && args.rclpy_peer.exists() {
+            let mut observer = RclpyObserver::start(args, domain)?;
+            // An untimed window matches the observer's subscriptions.
+            bus.window(&spec)?;
+            let before = observer.count("mark")?;
+            let t = Instant::now();
+            let observed_out = bus.window(&spec)?;
+            let wall = t.elapsed().as_secs_f64();
+            let received = observer.count("stop")? - before;
+            let observed_rate = robot_steps_per_s(&config, args.robots, wall);
+            let published = (config.window.duration_s / arena::TIMESTEP).round() as u64
+                / u64::from(decimation)
+                * args.robots as u64;
+            results.insert(
+                format!("rclpy_observer_decimation_{decimation}"),
+                json!({
+                    "dds_robot_steps_per_s": observed_rate,
+                    "ratio_vs_inprocess": observed_rate / local_rate,
+                    "ratio_vs_dds_unobserved": observed_rate / dds_rate,
+                    "joint_states_received": received,
+                    "joint_states_published": published,
+                    "joint_states_per_s": received as f64 / wall,
+                    "identical_end_poses": observed_out.positions == local_out.positions,
+                }),
+            );
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
     results.insert("bench".into(), json!("dds"));
@@ -183,6 +286,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
         json!({
             "dds": "one mating window run by physics_node in lockstep with controller_node processes over DDS (after a first, untimed window that matches every endpoint), timed from WindowStart to WindowEnd",
             "inprocess": "the same window (same genomes, poses and settings) run by LocalWindow in this process",
+            "rclpy_observer": "the dds arm again with an rclpy (ROS 2 Jazzy, rmw_fastrtps_cpp) node subscribed to every /robot_<k>/joint_states, as a stock ROS 2 tool would be (after an untimed window that matches it): lockstep rate, ratios and the joint states it received per wall second of the timed window (counted over the timed window only)",
         }),
     );
     crate::emit(&serde_json::to_string_pretty(&serde_json::Value::Object(

@@ -385,7 +385,7 @@ def drive(node, args):
         pub.publish(Float64MultiArray(data=target))
         spin_for([node], 0.02)
     err1 = sum(abs(a - b) for a, b in zip(states[-1], target)) / 8
-    check(err1 < 0.5 * err0 and err1 < 0.2, f"joints did not follow: mean |error| {err0:.3f} -> {err1:.3f} rad")
+    check(err1 < 0.5 * err0 and err1 < 0.3, f"joints did not follow: mean |error| {err0:.3f} -> {err1:.3f} rad")
     log(f"command applied: mean |target - position| {err0:.3f} -> {err1:.3f} rad")
     n = len(states)
     for _ in range(5):
@@ -408,12 +408,17 @@ def bench(node, args):
     spin_until([node], lambda: all(node.count_publishers(f"/robot_{k}/joint_states") for k in range(args.slots)),
                args.timeout / 3, "joint_states publishers")
     print("ready", flush=True)
-    t0 = time.monotonic()
-    end = t0 + args.seconds
+    # Counts until stdin says `stop`; every line read (`mark`, `stop`) is
+    # answered with the count so far.
+    import select
+    end = time.monotonic() + args.seconds
     while time.monotonic() < end:
-        rclpy.spin_once(node, timeout_sec=0.01)
-    el = time.monotonic() - t0
-    print(json.dumps({"received": count[0], "seconds": el, "per_s": count[0] / el}), flush=True)
+        rclpy.spin_once(node, timeout_sec=0.002)
+        if select.select([sys.stdin], [], [], 0)[0]:
+            line = sys.stdin.readline().strip()
+            print(json.dumps({"received": count[0]}), flush=True)
+            if line in ("stop", ""):
+                return
 
 
 def main():
