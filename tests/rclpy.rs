@@ -6,7 +6,8 @@
 //! follows `/clock` with `use_sim_time`, uses the parameter services, decodes
 //! `/evolution/*` and `/lockstep/*` with the types `colcon build` generates
 //! from `msgs/`, and drives the demo. Also: a healthy main job prints no
-//! ERROR or WARN line, and rosidl's type hashes equal the project's.
+//! ERROR or WARN line, rosidl's type hashes equal the project's, and
+//! `bench dds` measures the lockstep with an rclpy observer attached.
 //!
 //! Needs the release binaries, `.venv` with requirements-ros.txt and the
 //! colcon build of msgs/ (launch_scripts/setup.sh makes both) and runs
@@ -349,4 +350,47 @@ fn rosidl_type_hashes_equal_the_projects() {
         n += 1;
     }
     assert_eq!(n, 11, "one .json per message of msgs/msg/");
+}
+
+#[test]
+fn bench_dds_measures_an_rclpy_observer() {
+    let _one = serial();
+    let py = python();
+    let dir = support::tmp("rclpy", "bench");
+    let bins = support::bin_dir(&["spatial-ee", "physics_node", "controller_node"]);
+    let mut bench = Proc::start(
+        "spatial-ee bench dds",
+        Command::new(bins.join("spatial-ee"))
+            .args(["bench", "dds", "--robots", "4", "--window-s", "1"])
+            .arg("--rclpy-python")
+            .arg(&py)
+            .arg("--rclpy-peer")
+            .arg(root().join("tests/interop/rclpy_peer.py")),
+        &dir.join("bench.txt"),
+    );
+    let status = bench.wait(Duration::from_secs(300));
+    let text = bench.log_text();
+    assert!(status.success(), "bench dds failed:\n{}", bench.tail());
+    // The JSON object (pretty-printed, `{` and `}` alone on their lines)
+    // among the log lines on stderr.
+    let lines: Vec<&str> = text.lines().collect();
+    let open = lines.iter().position(|l| *l == "{").expect("a JSON object");
+    let close = open
+        + lines[open..]
+            .iter()
+            .position(|l| *l == "}")
+            .expect("its end");
+    let v: serde_json::Value =
+        serde_json::from_str(&lines[open..=close].join("\n")).expect("one JSON object");
+    for d in [1, 10] {
+        let arm = &v[format!("rclpy_observer_decimation_{d}")];
+        let received = arm["joint_states_received"].as_u64().expect("received");
+        let published = arm["joint_states_published"].as_u64().expect("published");
+        assert!(
+            received > 0 && received <= published,
+            "decimation {d}: {received} of {published} joint states:\n{text}"
+        );
+        assert!(arm["ratio_vs_dds_unobserved"].as_f64().expect("ratio") > 0.0);
+        assert_eq!(arm["identical_end_poses"], true, "{text}");
+    }
 }
