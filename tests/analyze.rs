@@ -691,7 +691,12 @@ fn the_page_renders_in_headless_chromium() {
     );
     let log = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "chromium: {log}");
-    let console: Vec<&str> = log.lines().filter(|l| l.contains("CONSOLE")).collect();
+    // Chromium's own pages (chrome://, e.g. a "slow network" notice of its
+    // start page on a loaded machine) may log too; only ours count.
+    let console: Vec<&str> = log
+        .lines()
+        .filter(|l| l.contains("CONSOLE") && !l.contains("source: chrome://"))
+        .collect();
     assert!(console.is_empty(), "console messages: {console:?}");
     let decoder = png::Decoder::new(std::io::BufReader::new(
         std::fs::File::open(&png_path).expect("screenshot written"),
