@@ -1,0 +1,105 @@
+//! What can go wrong with a sweep, naming the file, key or folder.
+
+use std::path::PathBuf;
+
+/// Errors of grid files, sweep folders and their runs.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// A file or folder could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The grid file is not valid YAML or has an unknown or mistyped key.
+    #[error("grid {}: {message}", path.display())]
+    Grid {
+        /// The grid file.
+        path: PathBuf,
+        /// What is wrong, with the key path.
+        message: String,
+    },
+    /// A cell's settings are refused by the experiment config.
+    #[error("grid {}: cell `{cell}`: {source}", path.display())]
+    Cell {
+        /// The grid file.
+        path: PathBuf,
+        /// The cell, as its folder name (`zones.count=9,energy.mating_cost=10`).
+        cell: String,
+        /// The config's own message (unknown key with a suggestion, value
+        /// not allowed, ...).
+        source: config::ConfigError,
+    },
+    /// The base config itself does not load.
+    #[error("grid {}: base config: {source}", path.display())]
+    Base {
+        /// The grid file.
+        path: PathBuf,
+        /// Why the base config was refused.
+        source: config::ConfigError,
+    },
+    /// The output folder holds another sweep or other files.
+    #[error("{}: {message}", dir.display())]
+    Folder {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// What is there.
+        message: String,
+    },
+    /// `DIR/sweep.yaml` is not a sweep this version reads.
+    #[error("{}: not a readable sweep.yaml: {message}", path.display())]
+    SweepFile {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message.
+        message: String,
+    },
+    /// Another live process owns the sweep.
+    #[error(
+        "{} is in use by the sweep of process {pid} (its lock {} exists); wait for it or stop it first",
+        dir.display(),
+        lock.display()
+    )]
+    Locked {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// The lock file.
+        lock: PathBuf,
+        /// The owner's pid.
+        pid: u32,
+    },
+    /// A run index outside the run table.
+    #[error("run index {index} is out of range: the sweep has {runs} runs (0..{runs})")]
+    NoSuchRun {
+        /// The index asked for.
+        index: usize,
+        /// Runs in the table.
+        runs: usize,
+    },
+    /// A child process could not be started.
+    #[error("starting `{program}`: {source}")]
+    Spawn {
+        /// The program.
+        program: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// A SLURM command failed.
+    #[error("{command}: {message}")]
+    Slurm {
+        /// The command line.
+        command: String,
+        /// Its stderr or what is wrong with its output.
+        message: String,
+    },
+}
+
+impl SweepError {
+    /// A closure mapping an I/O error on `path`.
+    pub(crate) fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> Self {
+        let path = path.into();
+        move |source| Self::Io { path, source }
+    }
+}

@@ -1,0 +1,305 @@
+//! The SLURM backend: a job array whose tasks each run
+//! `spatial-ee sweep task DIR INDEX...`, written to `DIR/slurm/sweep.sbatch`;
+//! submission records the job in `DIR/slurm/jobs.json`; job states from
+//! `squeue`/`sacct` when they exist. Nothing assumes a shared home: the
+//! script names the binary and the sweep folder by absolute path, and each
+//! task reads and writes only inside DIR.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SweepError;
+use crate::folder::{Sweep, unix_now, write_atomic};
+
+/// The backend's folder inside the sweep folder.
+pub const SLURM_DIR: &str = "slurm";
+/// The job array script.
+pub const SCRIPT_FILE: &str = "sweep.sbatch";
+/// The submitted jobs.
+pub const JOBS_FILE: &str = "jobs.json";
+
+/// Resources and layout of the job array.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlurmOptions {
+    /// The `spatial-ee` binary as the compute nodes see it (absolute).
+    pub binary: PathBuf,
+    /// Runs per array task (1: one task per run).
+    pub runs_per_task: usize,
+    /// `--partition`.
+    pub partition: Option<String>,
+    /// `--time` (e.g. `04:00:00`).
+    pub time: Option<String>,
+    /// `--cpus-per-task`; also each run's evaluation threads.
+    pub cpus_per_task: usize,
+    /// `--mem` (e.g. `2G`).
+    pub mem: Option<String>,
+}
+
+/// One submitted array, in `jobs.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobRecord {
+    /// The SLURM job id of the array.
+    pub job_id: String,
+    /// Unix seconds of the submission.
+    pub submitted: u64,
+    /// The run indices of each array task.
+    pub tasks: Vec<Vec<usize>>,
+    /// The script submitted.
+    pub script: PathBuf,
+}
+
+/// Quote `s` for bash.
+fn sh(s: &str) -> String {
+    if !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "/._-=+,:@%".contains(c))
+    {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', r"'\''"))
+    }
+}
+
+/// Group `indices` into tasks of `per_task` runs.
+pub fn tasks_of(indices: &[usize], per_task: usize) -> Vec<Vec<usize>> {
+    indices
+        .chunks(per_task.max(1))
+        .map(<[usize]>::to_vec)
+        .collect()
+}
+
+/// Write `DIR/slurm/sweep.sbatch` for the runs `indices`; returns its path
+/// and the task table.
+pub fn write_script(
+    sweep: &Sweep,
+    indices: &[usize],
+    opts: &SlurmOptions,
+) -> Result<(PathBuf, Vec<Vec<usize>>), SweepError> {
+    let dir = sweep.dir().join(SLURM_DIR);
+    let logs = dir.join("logs");
+    std::fs::create_dir_all(&logs).map_err(SweepError::io(&logs))?;
+    let tasks = tasks_of(indices, opts.runs_per_task);
+    if tasks.is_empty() {
+        return Err(SweepError::Folder {
+            dir: sweep.dir().to_path_buf(),
+            message: "no run is missing: nothing to submit".into(),
+        });
+    }
+    let mut s = String::new();
+    s.push_str("#!/bin/bash\n");
+    s.push_str(&format!(
+        "#SBATCH --job-name={}\n",
+        sh(&format!("sweep-{}", sweep.file().name))
+    ));
+    s.push_str(&format!("#SBATCH --array=0-{}\n", tasks.len() - 1));
+    s.push_str(&format!("#SBATCH --output={}/%A_%a.out\n", logs.display()));
+    s.push_str(&format!("#SBATCH --cpus-per-task={}\n", opts.cpus_per_task));
+    if let Some(p) = &opts.partition {
+        s.push_str(&format!("#SBATCH --partition={p}\n"));
+    }
+    if let Some(t) = &opts.time {
+        s.push_str(&format!("#SBATCH --time={t}\n"));
+    }
+    if let Some(m) = &opts.mem {
+        s.push_str(&format!("#SBATCH --mem={m}\n"));
+    }
+    s.push_str(&format!(
+        "# Written by `spatial-ee sweep` for {} runs of sweep `{}`: array task t runs\n# the run indices tasks[t] of {}/sweep.yaml, one after the other.\n",
+        indices.len(),
+        sweep.file().name,
+        sweep.dir().display()
+    ));
+    s.push_str("set -euo pipefail\ntasks=(\n");
+    for t in &tasks {
+        let list: Vec<String> = t.iter().map(ToString::to_string).collect();
+        s.push_str(&format!("  \"{}\"\n", list.join(" ")));
+    }
+    s.push_str(")\n");
+    s.push_str(&format!(
+        "exec {} sweep task {} ${{tasks[$SLURM_ARRAY_TASK_ID]}} --threads {}\n",
+        sh(&opts.binary.display().to_string()),
+        sh(&sweep.dir().display().to_string()),
+        opts.cpus_per_task
+    ));
+    let path = dir.join(SCRIPT_FILE);
+    write_atomic(&path, s.as_bytes())?;
+    Ok((path, tasks))
+}
+
+/// What a command printed, run with a deadline.
+struct Output {
+    success: bool,
+    stdout: String,
+    stderr: String,
+}
+
+fn run_with_deadline(mut cmd: Command, timeout: Duration) -> Result<Output, SweepError> {
+    let line = format!("{cmd:?}");
+    let mut child = cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|source| SweepError::Spawn {
+            program: line.clone(),
+            source,
+        })?;
+    let mut out = child.stdout.take();
+    let mut err = child.stderr.take();
+    let reader = |pipe: Option<std::process::ChildStdout>| {
+        std::thread::spawn(move || {
+            let mut s = String::new();
+            if let Some(mut p) = pipe {
+                let _ = p.read_to_string(&mut s);
+            }
+            s
+        })
+    };
+    let out_t = reader(out.take());
+    let err_t = std::thread::spawn(move || {
+        let mut s = String::new();
+        if let Some(p) = err.as_mut() {
+            let _ = p.read_to_string(&mut s);
+        }
+        s
+    });
+    let deadline = Instant::now() + timeout;
+    let status = loop {
+        match child.try_wait() {
+            Ok(Some(s)) => break s,
+            Ok(None) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(20)),
+            Ok(None) => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(SweepError::Slurm {
+                    command: line,
+                    message: format!("no answer within {} s", timeout.as_secs()),
+                });
+            }
+            Err(e) => {
+                return Err(SweepError::Slurm {
+                    command: line,
+                    message: e.to_string(),
+                });
+            }
+        }
+    };
+    Ok(Output {
+        success: status.success(),
+        stdout: out_t.join().unwrap_or_default(),
+        stderr: err_t.join().unwrap_or_default(),
+    })
+}
+
+/// Whether `program` is on PATH.
+pub fn on_path(program: &str) -> bool {
+    std::env::var_os("PATH").is_some_and(|paths| {
+        std::env::split_paths(&paths).any(|d| d.join(program).is_file())
+    })
+}
+
+/// Submit `script` with `sbatch --parsable`; record the job in `jobs.json`.
+pub fn submit(
+    sweep: &Sweep,
+    script: &Path,
+    tasks: Vec<Vec<usize>>,
+) -> Result<JobRecord, SweepError> {
+    let mut cmd = Command::new("sbatch");
+    cmd.arg("--parsable").arg(script);
+    let out = run_with_deadline(cmd, Duration::from_secs(60))?;
+    let command = format!("sbatch --parsable {}", script.display());
+    if !out.success {
+        return Err(SweepError::Slurm {
+            command,
+            message: out.stderr.trim().to_string(),
+        });
+    }
+    let job_id = out
+        .stdout
+        .trim()
+        .split(';')
+        .next()
+        .unwrap_or("")
+        .to_string();
+    if job_id.is_empty() || !job_id.chars().all(|c| c.is_ascii_digit()) {
+        return Err(SweepError::Slurm {
+            command,
+            message: format!("unexpected answer {:?}", out.stdout.trim()),
+        });
+    }
+    let record = JobRecord {
+        job_id,
+        submitted: unix_now(),
+        tasks,
+        script: script.to_path_buf(),
+    };
+    let mut jobs = read_jobs(sweep);
+    jobs.push(record.clone());
+    let path = sweep.dir().join(SLURM_DIR).join(JOBS_FILE);
+    let text = serde_json::to_string_pretty(&jobs).unwrap_or_default();
+    write_atomic(&path, text.as_bytes())?;
+    Ok(record)
+}
+
+/// The jobs recorded in `DIR/slurm/jobs.json` (none if absent).
+pub fn read_jobs(sweep: &Sweep) -> Vec<JobRecord> {
+    std::fs::read_to_string(sweep.dir().join(SLURM_DIR).join(JOBS_FILE))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_default()
+}
+
+/// The states of the array tasks of `job_id` (`(task id, state)`), from
+/// `squeue` while queued or running, else from `sacct`; empty when neither
+/// tool exists or knows the job.
+pub fn job_states(job_id: &str) -> Vec<(String, String)> {
+    let mut states = Vec::new();
+    if on_path("squeue") {
+        let mut cmd = Command::new("squeue");
+        cmd.args(["-h", "-r", "-j", job_id, "-o", "%i|%T"]);
+        if let Ok(out) = run_with_deadline(cmd, Duration::from_secs(20)) {
+            states.extend(parse_pairs(&out.stdout));
+        }
+    }
+    if on_path("sacct") {
+        let mut cmd = Command::new("sacct");
+        cmd.args(["-n", "-X", "-P", "-j", job_id, "-o", "JobID,State"]);
+        if let Ok(out) = run_with_deadline(cmd, Duration::from_secs(20)) {
+            for (id, state) in parse_pairs(&out.stdout) {
+                if !states.iter().any(|(i, _)| *i == id) {
+                    states.push((id, state));
+                }
+            }
+        }
+    }
+    states
+}
+
+fn parse_pairs(text: &str) -> Vec<(String, String)> {
+    text.lines()
+        .filter_map(|l| {
+            let (id, state) = l.trim().split_once('|')?;
+            Some((id.to_string(), state.split_whitespace().next()?.to_string()))
+        })
+        .collect()
+}
+
+/// Count `states` by state name: `RUNNING 2, PENDING 4`.
+pub fn summarize_states(states: &[(String, String)]) -> String {
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for (_, s) in states {
+        match counts.iter_mut().find(|(n, _)| n == s) {
+            Some((_, c)) => *c += 1,
+            None => counts.push((s.clone(), 1)),
+        }
+    }
+    counts
+        .iter()
+        .map(|(n, c)| format!("{n} {c}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
