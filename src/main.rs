@@ -10,6 +10,7 @@ mod bench_record;
 mod demo;
 mod model;
 mod run;
+mod sweep;
 
 /// Write `text` and a newline to stdout. A closed pipe (`| head`) ends the
 /// program quietly instead of panicking as `println!` would.
@@ -53,6 +54,9 @@ enum Command {
     /// Run an experiment in one process (MuJoCo, no DDS) and write its
     /// records; `--resume DIR` continues a killed run.
     Run(run::RunArgs),
+    /// Sweeps: a grid file's cells x seeds as a folder of runs, on a local
+    /// worker pool or a SLURM job array; `--resume DIR`, `status DIR`.
+    Sweep(sweep::SweepArgs),
     /// Bag tools: `reindex` a bag whose recorder was killed, `info`.
     Bag {
         #[command(subcommand)]
@@ -75,6 +79,7 @@ fn main() -> ExitCode {
         Command::Model { robots, save_xml } => model::run(robots, save_xml.as_deref()),
         Command::Demo(args) => demo::run(&args),
         Command::Run(args) => run::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
         Command::Bag { cmd } => bag_cmd::run(&cmd),
         Command::Replay(args) => bag_cmd::replay_cmd(&args),
         Command::Bench { which } => bench::run(&which),

@@ -30,7 +30,7 @@ pub enum SweepError {
         cell: String,
         /// The config's own message (unknown key with a suggestion, value
         /// not allowed, ...).
-        source: config::ConfigError,
+        source: Box<config::ConfigError>,
     },
     /// The base config itself does not load.
     #[error("grid {}: base config: {source}", path.display())]
@@ -38,7 +38,7 @@ pub enum SweepError {
         /// The grid file.
         path: PathBuf,
         /// Why the base config was refused.
-        source: config::ConfigError,
+        source: Box<config::ConfigError>,
     },
     /// The output folder holds another sweep or other files.
     #[error("{}: {message}", dir.display())]

@@ -190,6 +190,19 @@ pub fn pid_alive(pid: u32) -> bool {
     }
 }
 
+/// Whether process `pid` lives and is the run in `run_dir` (its command
+/// line names the folder), so a recycled pid is not taken for the run.
+fn runs_this(pid: u32, run_dir: &str) -> bool {
+    if !pid_alive(pid) {
+        return false;
+    }
+    match std::fs::read(format!("/proc/{pid}/cmdline")) {
+        Ok(bytes) => String::from_utf8_lossy(&bytes).contains(run_dir),
+        // No /proc: trust the pid.
+        Err(_) => true,
+    }
+}
+
 /// Write `bytes` to `path` atomically (temporary file, sync, rename).
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
     let tmp = path.with_extension("tmp");
@@ -218,25 +231,24 @@ impl Sweep {
                 ),
             });
         }
-        if let Ok(mut entries) = std::fs::read_dir(dir) {
-            if let Some(Ok(e)) = entries.next() {
-                return Err(SweepError::Folder {
-                    dir: dir.to_path_buf(),
-                    message: format!(
-                        "is not empty (it holds {}); a sweep starts in a new or empty folder",
-                        e.file_name().to_string_lossy()
-                    ),
-                });
-            }
+        if let Some(Ok(e)) = std::fs::read_dir(dir).ok().and_then(|mut d| d.next()) {
+            return Err(SweepError::Folder {
+                dir: dir.to_path_buf(),
+                message: format!(
+                    "is not empty (it holds {}); a sweep starts in a new or empty folder",
+                    e.file_name().to_string_lossy()
+                ),
+            });
         }
         std::fs::create_dir_all(dir).map_err(SweepError::io(dir))?;
         let dir = std::fs::canonicalize(dir).map_err(SweepError::io(dir))?;
 
         let base_yaml = config::to_yaml(&plan.base_config);
-        let base_config: Value = serde_yaml::from_str(&base_yaml).map_err(|e| SweepError::SweepFile {
-            path: dir.join(BASE_FILE),
-            message: e.to_string(),
-        })?;
+        let base_config: Value =
+            serde_yaml::from_str(&base_yaml).map_err(|e| SweepError::SweepFile {
+                path: dir.join(BASE_FILE),
+                message: e.to_string(),
+            })?;
         let mut runs = Vec::with_capacity(plan.run_count());
         for (c, cell) in plan.cells.iter().enumerate() {
             for &seed in &plan.seeds {
@@ -268,7 +280,10 @@ impl Sweep {
             plan.name,
             plan.base.display()
         );
-        write_atomic(&dir.join(BASE_FILE), format!("{header}{base_yaml}").as_bytes())?;
+        write_atomic(
+            &dir.join(BASE_FILE),
+            format!("{header}{base_yaml}").as_bytes(),
+        )?;
         let yaml = serde_yaml::to_string(&file).map_err(|e| SweepError::SweepFile {
             path: dir.join(SWEEP_FILE),
             message: e.to_string(),
@@ -366,7 +381,7 @@ impl Sweep {
         }
         if let Some(m) = read_json::<RunningMarker>(&dir.join(RUNNING_FILE)) {
             let here = m.host.is_empty() || m.host == host_name();
-            if !here || pid_alive(m.pid) {
+            if !here || runs_this(m.pid, &run.dir) {
                 return RunState::Running(m);
             }
         }
@@ -383,7 +398,8 @@ impl Sweep {
     /// The last finished generation and its population, from the run's
     /// `generations.csv` (None before generation 0 finished).
     pub fn progress(&self, run: &RunEntry) -> Option<(u64, u64)> {
-        let text = std::fs::read_to_string(self.run_dir(run).join(record::GENERATIONS_FILE)).ok()?;
+        let text =
+            std::fs::read_to_string(self.run_dir(run).join(record::GENERATIONS_FILE)).ok()?;
         // A row is complete once its newline is written.
         let complete = &text[..text.rfind('\n')?];
         let last = complete.rsplit('\n').next()?;

@@ -291,8 +291,7 @@ impl Plan {
                         axis_list(&axes)
                     )));
                 };
-                check_scalar(v)
-                    .map_err(|m| bad(format!("include entry {n}: `{key}`: {m}")))?;
+                check_scalar(v).map_err(|m| bad(format!("include entry {n}: `{key}`: {m}")))?;
                 let pos = match axes[a].values.iter().position(|x| same_value(x, v)) {
                     Some(p) => p,
                     None => {
@@ -319,7 +318,7 @@ impl Plan {
         let base_config =
             config::load_file(&base, &fixed_sets).map_err(|source| SweepError::Base {
                 path: path.to_path_buf(),
-                source,
+                source: Box::new(source),
             })?;
 
         let mut cells = Vec::with_capacity(index_sets.len());
@@ -353,7 +352,7 @@ impl Plan {
             let cfg = config::load_file(&base, &all).map_err(|source| SweepError::Cell {
                 path: path.to_path_buf(),
                 cell: dir.clone(),
-                source,
+                source: Box::new(source),
             })?;
             cells.push(Cell {
                 indices,
@@ -394,7 +393,9 @@ fn axis_list(axes: &[Axis]) -> String {
 
 fn check_key(key: &str, section: &str) -> Result<(), String> {
     if key.is_empty() || key.split('.').any(str::is_empty) {
-        return Err(format!("`{section}`: key {key:?} is not a dotted config key"));
+        return Err(format!(
+            "`{section}`: key {key:?} is not a dotted config key"
+        ));
     }
     if key == "seed" {
         return Err(format!(
@@ -423,9 +424,9 @@ fn parse_seeds(v: &Value) -> Result<Vec<u64>, String> {
         Value::Sequence(list) => {
             let mut seeds = Vec::with_capacity(list.len());
             for (i, s) in list.iter().enumerate() {
-                let seed = s
-                    .as_u64()
-                    .ok_or_else(|| format!("`seeds` entry {i}: {s:?} is not a seed (a whole number >= 0)"))?;
+                let seed = s.as_u64().ok_or_else(|| {
+                    format!("`seeds` entry {i}: {s:?} is not a seed (a whole number >= 0)")
+                })?;
                 if seeds.contains(&seed) {
                     return Err(format!("`seeds`: seed {seed} is given twice"));
                 }

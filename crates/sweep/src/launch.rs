@@ -155,7 +155,9 @@ impl Launcher {
                 cmd.env("SPATIAL_EE_BIN_DIR", bins);
             }
         }
-        cmd.process_group(0).stdin(Stdio::null()).stdout(Stdio::null());
+        cmd.process_group(0)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null());
         cmd
     }
 
@@ -188,7 +190,9 @@ impl Launcher {
             .append(true)
             .open(&log_path)
             .map_err(SweepError::io(&log_path))?;
-        let log_start = log.seek(SeekFrom::End(0)).map_err(SweepError::io(&log_path))?;
+        let log_start = log
+            .seek(SeekFrom::End(0))
+            .map_err(SweepError::io(&log_path))?;
         let mut cmd = self.command(sweep, run, resume, slot);
         writeln!(
             log,

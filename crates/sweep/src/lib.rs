@@ -26,9 +26,7 @@ pub mod slurm;
 pub mod status;
 
 pub use error::SweepError;
-pub use folder::{
-    FailedMarker, RunEntry, RunState, RunningMarker, Sweep, SweepFile, pid_alive,
-};
+pub use folder::{FailedMarker, RunEntry, RunState, RunningMarker, Sweep, SweepFile, pid_alive};
 pub use grid::{Axis, Cell, Plan};
 pub use launch::{Driver, Launcher, RunResult, stop_group};
 pub use local::{LocalReport, Observer, Quiet, Running, run_local};

@@ -99,6 +99,10 @@ pub fn run_local(
     for run in sweep.runs() {
         match sweep.state(run) {
             RunState::Done { .. } => report.already_done += 1,
+            RunState::Running(m) => {
+                tracing::warn!(run = %run.dir, pid = m.pid, host = %m.host, "run is being run by another process; left to it");
+                report.stopped += 1;
+            }
             _ => todo.push_back(run.index),
         }
     }

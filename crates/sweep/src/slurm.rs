@@ -197,9 +197,8 @@ fn run_with_deadline(mut cmd: Command, timeout: Duration) -> Result<Output, Swee
 
 /// Whether `program` is on PATH.
 pub fn on_path(program: &str) -> bool {
-    std::env::var_os("PATH").is_some_and(|paths| {
-        std::env::split_paths(&paths).any(|d| d.join(program).is_file())
-    })
+    std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| d.join(program).is_file()))
 }
 
 /// Submit `script` with `sbatch --parsable`; record the job in `jobs.json`.

@@ -96,11 +96,11 @@ impl SweepStatus {
                 let last = f.stderr_tail.lines().last().unwrap_or("").to_string();
                 failures.push((run.dir.clone(), last));
             }
-            if let RunState::Done { wall_s, .. } = &state {
-                if wall_s.is_finite() {
-                    wall_sum += wall_s;
-                    wall_n += 1;
-                }
+            if let RunState::Done { wall_s, .. } = &state
+                && wall_s.is_finite()
+            {
+                wall_sum += wall_s;
+                wall_n += 1;
             }
             if let Some(c) = cells.last_mut() {
                 c.add(&state);

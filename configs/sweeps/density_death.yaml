@@ -1,0 +1,8 @@
+# Density death (SPEC section 9): zones {13, 15} x rho_c {3, 5, 7}, 45
+# seeds each: 2 x 3 x 45 = 270 runs.
+name: density_death
+base: ../density_death.yaml
+axes:
+  zones.count: [13, 15]
+  death.density.rho_c: [3.0, 5.0, 7.0]
+seeds: 45
