@@ -56,7 +56,7 @@ enum Command {
     Run(run::RunArgs),
     /// Sweeps: a grid file's cells x seeds as a folder of runs, on a local
     /// worker pool or a SLURM job array; `--resume DIR`, `status DIR`.
-    Sweep(sweep::SweepArgs),
+    Sweep(Box<sweep::SweepArgs>),
     /// Bag tools: `reindex` a bag whose recorder was killed, `info`.
     Bag {
         #[command(subcommand)]

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
     /// A file or folder could not be read or written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Io {
         /// The file or folder.
         path: PathBuf,
@@ -22,7 +22,7 @@ pub enum SweepError {
         message: String,
     },
     /// A cell's settings are refused by the experiment config.
-    #[error("grid {}: cell `{cell}`: {source}", path.display())]
+    #[error("grid {}: cell `{cell}`", path.display())]
     Cell {
         /// The grid file.
         path: PathBuf,
@@ -33,7 +33,7 @@ pub enum SweepError {
         source: Box<config::ConfigError>,
     },
     /// The base config itself does not load.
-    #[error("grid {}: base config: {source}", path.display())]
+    #[error("grid {}: base config", path.display())]
     Base {
         /// The grid file.
         path: PathBuf,
@@ -79,7 +79,7 @@ pub enum SweepError {
         runs: usize,
     },
     /// A child process could not be started.
-    #[error("starting `{program}`: {source}")]
+    #[error("starting `{program}`")]
     Spawn {
         /// The program.
         program: String,
@@ -97,6 +97,18 @@ pub enum SweepError {
 }
 
 impl SweepError {
+    /// The message with every cause, `a: b: c` (as `{:#}` of anyhow).
+    pub fn chain(&self) -> String {
+        let mut text = self.to_string();
+        let mut cause = std::error::Error::source(self);
+        while let Some(c) = cause {
+            text.push_str(": ");
+            text.push_str(&c.to_string());
+            cause = c.source();
+        }
+        text
+    }
+
     /// A closure mapping an I/O error on `path`.
     pub(crate) fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> Self {
         let path = path.into();

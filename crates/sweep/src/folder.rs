@@ -409,3 +409,156 @@ impl Sweep {
         Some((generation, population))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testdir::TestDir;
+
+    pub(crate) fn sweep_in(d: &TestDir, grid: &str) -> Sweep {
+        let path = d.path().join("grid.yaml");
+        std::fs::write(&path, grid).unwrap();
+        let plan = Plan::load(&path).unwrap();
+        Sweep::create(&plan, &d.path().join("out")).unwrap()
+    }
+
+    #[test]
+    fn sweep_yaml_holds_the_contract_fields() {
+        let d = TestDir::with_base("contract");
+        let s = sweep_in(
+            &d,
+            "name: c\nbase: base.yaml\naxes:\n  zones.count: [9, 11]\n  energy.mating_cost: [10, 25]\nseeds: 2\n",
+        );
+        let v: Value =
+            serde_yaml::from_str(&std::fs::read_to_string(s.dir().join(SWEEP_FILE)).unwrap())
+                .unwrap();
+        assert_eq!(v["version"], Value::from(1));
+        assert_eq!(v["name"], Value::from("c"));
+        assert!(v["grid_file"].as_str().unwrap().ends_with("grid.yaml"));
+        assert!(Path::new(v["base"].as_str().unwrap()).is_absolute());
+        assert_eq!(v["base_config"]["generations"], Value::from(2));
+        assert_eq!(v["axes"][0]["key"], Value::from("zones.count"));
+        assert_eq!(v["axes"][1]["values"].as_sequence().unwrap().len(), 2);
+        assert_eq!(v["seeds"][1], Value::from(2));
+        let runs = v["runs"].as_sequence().unwrap();
+        assert_eq!(runs.len(), 8);
+        assert_eq!(runs[5]["index"], Value::from(5));
+        assert_eq!(
+            runs[5]["dir"],
+            Value::from("zones.count=11,energy.mating_cost=10/seed-002")
+        );
+        assert_eq!(runs[5]["seed"], Value::from(2));
+        assert_eq!(runs[5]["values"][0], Value::from(11));
+        assert_eq!(runs[5]["sets"][1], Value::from("energy.mating_cost=10"));
+        // base.yaml is a config the config crate loads as the base.
+        let base = config::load_file(&s.base_file(), &[]).unwrap();
+        assert_eq!(base.generations, 2);
+        // It round-trips.
+        let again = Sweep::open(s.dir()).unwrap();
+        assert_eq!(again.file(), s.file());
+    }
+
+    #[test]
+    fn a_folder_holding_a_sweep_or_other_files_is_refused() {
+        let d = TestDir::with_base("refuse");
+        let grid = "base: base.yaml\nseeds: 1\n";
+        let s = sweep_in(&d, grid);
+        let plan = Plan::load(&d.path().join("grid.yaml")).unwrap();
+        let e = Sweep::create(&plan, s.dir()).unwrap_err().chain();
+        assert!(e.contains("holds a sweep already"), "{e}");
+        assert!(e.contains("--resume"), "{e}");
+        let other = d.path().join("other");
+        std::fs::create_dir_all(&other).unwrap();
+        std::fs::write(other.join("notes.txt"), "x").unwrap();
+        let e = Sweep::create(&plan, &other).unwrap_err().chain();
+        assert!(e.contains("is not empty") && e.contains("notes.txt"), "{e}");
+        let e = Sweep::open(&other).unwrap_err().chain();
+        assert!(e.contains("holds no sweep"), "{e}");
+        // An empty folder is fine.
+        let empty = d.path().join("empty");
+        std::fs::create_dir_all(&empty).unwrap();
+        Sweep::create(&plan, &empty).unwrap();
+    }
+
+    #[test]
+    fn run_states_come_from_the_run_folder() {
+        let d = TestDir::with_base("states");
+        let s = sweep_in(&d, "base: base.yaml\nseeds: 5\n");
+        let runs = s.runs().to_vec();
+        let dir = |i: usize| {
+            let p = s.run_dir(&runs[i]);
+            std::fs::create_dir_all(&p).unwrap();
+            p
+        };
+        assert_eq!(s.state(&runs[0]), RunState::Pending);
+        std::fs::write(
+            dir(1).join(record::SUMMARY_FILE),
+            r#"{"outcome":"extinct","last_generation":7,"wall_s":3.5}"#,
+        )
+        .unwrap();
+        assert_eq!(
+            s.state(&runs[1]),
+            RunState::Done {
+                outcome: "extinct".into(),
+                last_generation: 7,
+                wall_s: 3.5
+            }
+        );
+        std::fs::write(dir(2).join(record::CHECKPOINT_FILE), "{}").unwrap();
+        assert_eq!(s.state(&runs[2]), RunState::Interrupted);
+        let failed = FailedMarker {
+            exit_code: Some(3),
+            signal: None,
+            stderr_tail: "boom".into(),
+            attempt: 2,
+        };
+        std::fs::write(
+            dir(3).join(FAILED_FILE),
+            serde_json::to_string(&failed).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(s.state(&runs[3]), RunState::Failed(failed));
+        // A running marker of a dead (or unrelated) process is ignored; one
+        // from another host is trusted.
+        let mut m = RunningMarker {
+            pid: std::process::id(),
+            started: 0,
+            host: host_name(),
+            attempt: 1,
+        };
+        std::fs::write(
+            dir(4).join(RUNNING_FILE),
+            serde_json::to_string(&m).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(
+            s.state(&runs[4]),
+            RunState::Pending,
+            "this test is not the run"
+        );
+        m.host = "some-other-node".into();
+        std::fs::write(
+            dir(4).join(RUNNING_FILE),
+            serde_json::to_string(&m).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(s.state(&runs[4]), RunState::Running(m));
+        // Progress: the last complete row.
+        std::fs::write(
+            dir(0).join(record::GENERATIONS_FILE),
+            "generation,population\n0,8\n1,10\n2,1",
+        )
+        .unwrap();
+        assert_eq!(s.progress(&runs[0]), Some((1, 10)));
+        let st = crate::SweepStatus::of(&s);
+        assert_eq!(st.total.runs, 5);
+        assert_eq!((st.total.done, st.total.extinct), (1, 1));
+        assert_eq!((st.total.failed, st.total.interrupted), (1, 1));
+        assert_eq!((st.total.running, st.total.pending), (1, 1));
+        assert!(
+            st.table().contains("failed: base/seed-004: boom"),
+            "{}",
+            st.table()
+        );
+    }
+}

@@ -166,7 +166,7 @@ impl Plan {
         let de = serde_yaml::Deserializer::from_str(text);
         let grid: GridFile = serde_path_to_error::deserialize(de).map_err(|e| {
             let at = e.path().to_string();
-            if at == "." {
+            if at == "." || e.inner().to_string().starts_with("unknown field") {
                 bad(e.inner().to_string())
             } else {
                 bad(format!("`{at}`: {}", e.inner()))
@@ -445,4 +445,223 @@ fn parse_seeds(v: &Value) -> Result<Vec<u64>, String> {
         return Err("`seeds`: no seeds: the grid would be empty".into());
     }
     Ok(seeds)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testdir::TestDir;
+
+    fn plan(dir: &TestDir, grid: &str) -> Result<Plan, SweepError> {
+        let path = dir.path().join("grid.yaml");
+        std::fs::write(&path, grid).unwrap();
+        Plan::load(&path)
+    }
+
+    fn err(dir: &TestDir, grid: &str) -> String {
+        plan(dir, grid).unwrap_err().chain()
+    }
+
+    #[test]
+    fn the_product_is_cell_major_first_axis_slowest() {
+        let d = TestDir::with_base("product");
+        let p = plan(
+            &d,
+            "base: base.yaml\naxes:\n  zones.count: [9, 11, 13]\n  energy.mating_cost: [10, 25]\nseeds: 3\n",
+        )
+        .unwrap();
+        assert_eq!(p.name, "grid");
+        assert_eq!(p.seeds, vec![1, 2, 3]);
+        assert_eq!(p.run_count(), 18);
+        let dirs: Vec<&str> = p.cells.iter().map(|c| c.dir.as_str()).collect();
+        assert_eq!(
+            dirs,
+            [
+                "zones.count=9,energy.mating_cost=10",
+                "zones.count=9,energy.mating_cost=25",
+                "zones.count=11,energy.mating_cost=10",
+                "zones.count=11,energy.mating_cost=25",
+                "zones.count=13,energy.mating_cost=10",
+                "zones.count=13,energy.mating_cost=25",
+            ]
+        );
+        assert_eq!(p.cells[3].indices, vec![1, 1]);
+        assert_eq!(
+            p.cells[3].sets,
+            vec!["zones.count=11", "energy.mating_cost=25"]
+        );
+        assert_eq!(p.cells[0].generations, 2);
+    }
+
+    #[test]
+    fn no_axes_is_one_base_cell_and_seed_lists_are_kept() {
+        let d = TestDir::with_base("noaxes");
+        let p = plan(&d, "name: b\nbase: base.yaml\nseeds: [7, 3]\n").unwrap();
+        assert_eq!(p.cells.len(), 1);
+        assert_eq!(p.cells[0].dir, "base");
+        assert!(p.cells[0].sets.is_empty());
+        assert_eq!(p.seeds, vec![7, 3]);
+        assert_eq!(seed_dir(7), "seed-007");
+        assert_eq!(seed_dir(1234), "seed-1234");
+    }
+
+    #[test]
+    fn exclude_and_include_shape_the_cells() {
+        let d = TestDir::with_base("exin");
+        let p = plan(
+            &d,
+            "base: base.yaml\naxes:\n  zones.count: [9, 11]\n  energy.mating_cost: [10, 25]\nseeds: 1\n\
+             exclude:\n  - {zones.count: 9, energy.mating_cost: 25}\n  - {energy.mating_cost: 10.0, zones.count: 11}\n\
+             include:\n  - {zones.count: 21, energy.mating_cost: 50}\n  - {zones.count: 9, energy.mating_cost: 10}\n",
+        )
+        .unwrap();
+        let dirs: Vec<&str> = p.cells.iter().map(|c| c.dir.as_str()).collect();
+        assert_eq!(
+            dirs,
+            [
+                "zones.count=9,energy.mating_cost=10",
+                "zones.count=11,energy.mating_cost=25",
+                "zones.count=21,energy.mating_cost=50",
+            ]
+        );
+        // Included values are appended to their axes.
+        assert_eq!(p.axes[0].values.len(), 3);
+        assert_eq!(p.axes[1].values.len(), 3);
+        assert_eq!(p.cells[2].indices, vec![2, 2]);
+        // A partial exclude removes every matching cell.
+        let p = plan(
+            &d,
+            "base: base.yaml\naxes:\n  zones.count: [9, 11]\n  energy.mating_cost: [10, 25]\nseeds: 1\nexclude: [{zones.count: 9}]\n",
+        )
+        .unwrap();
+        assert_eq!(p.cells.len(), 2);
+    }
+
+    #[test]
+    fn string_values_stay_strings_and_fixed_sets_apply() {
+        let d = TestDir::with_base("strings");
+        let p = plan(
+            &d,
+            "base: base.yaml\nset: {generations: 3, pairing.radius: 4.5}\naxes:\n  pairing.method: [random, proximity]\nseeds: 1\n",
+        )
+        .unwrap();
+        assert_eq!(p.cells[1].dir, "pairing.method=proximity");
+        assert_eq!(p.cells[1].sets, vec!["pairing.method=proximity"]);
+        assert_eq!(p.fixed_sets, vec!["generations=3", "pairing.radius=4.5"]);
+        assert_eq!(p.base_config.generations, 3);
+        assert_eq!(p.cells[0].generations, 3);
+        assert_eq!(set_arg("name", &Value::String("10".into())), "name='10'");
+    }
+
+    #[test]
+    fn an_unknown_axis_key_is_refused_naming_it_and_the_nearest_key() {
+        let d = TestDir::with_base("unknown");
+        let e = err(
+            &d,
+            "base: base.yaml\naxes:\n  zones.cont: [1, 2]\nseeds: 2\n",
+        );
+        assert!(e.contains("zones.cont"), "{e}");
+        assert!(e.contains("did you mean `zones.count`"), "{e}");
+    }
+
+    #[test]
+    fn a_value_the_config_rejects_is_refused_naming_the_cell() {
+        let d = TestDir::with_base("value");
+        let e = err(
+            &d,
+            "base: base.yaml\naxes:\n  zones.count: [3, 4]\n  pairing.method: [zones, teleport]\nseeds: 2\n",
+        );
+        assert!(
+            e.contains("cell `zones.count=3,pairing.method=teleport`"),
+            "{e}"
+        );
+        assert!(e.contains("pairing.method"), "{e}");
+        let e = err(
+            &d,
+            "base: base.yaml\naxes:\n  population.initial: [0]\nseeds: 1\n",
+        );
+        assert!(e.contains("population.initial"), "{e}");
+    }
+
+    #[test]
+    fn empty_grids_are_refused() {
+        let d = TestDir::with_base("empty");
+        let e = err(&d, "base: base.yaml\naxes:\n  zones.count: []\nseeds: 2\n");
+        assert!(e.contains("axis `zones.count` has no values"), "{e}");
+        let e = err(&d, "base: base.yaml\nseeds: []\n");
+        assert!(e.contains("no seeds"), "{e}");
+        let e = err(&d, "base: base.yaml\nseeds: 0\n");
+        assert!(e.contains("no seeds"), "{e}");
+        let e = err(
+            &d,
+            "base: base.yaml\naxes:\n  zones.count: [2]\nseeds: 1\nexclude: [{zones.count: 2}]\n",
+        );
+        assert!(e.contains("the grid is empty"), "{e}");
+    }
+
+    #[test]
+    fn malformed_grids_are_refused_with_the_key() {
+        let d = TestDir::with_base("malformed");
+        let cases = [
+            (
+                "base: base.yaml\naxis: {zones.count: [1]}\nseeds: 1\n",
+                "unknown field `axis`",
+            ),
+            (
+                "axes: {zones.count: [1]}\nseeds: 1\n",
+                "missing field `base`",
+            ),
+            (
+                "base: base.yaml\naxes: {zones.count: [1]}\n",
+                "missing field `seeds`",
+            ),
+            ("base: nothere.yaml\nseeds: 1\n", "nothere.yaml"),
+            (
+                "base: base.yaml\naxes: {zones.count: 3}\nseeds: 1\n",
+                "expected a list",
+            ),
+            (
+                "base: base.yaml\naxes: {zones.count: [3, 3]}\nseeds: 1\n",
+                "given twice",
+            ),
+            (
+                "base: base.yaml\naxes: {zones.count: [[3]]}\nseeds: 1\n",
+                "number, string or boolean",
+            ),
+            (
+                "base: base.yaml\naxes: {seed: [1, 2]}\nseeds: 1\n",
+                "`seed` is set per run",
+            ),
+            ("base: base.yaml\nseeds: [1, 1]\n", "seed 1 is given twice"),
+            ("base: base.yaml\nseeds: -3\n", "not a seed count"),
+            (
+                "base: base.yaml\naxes: {zones.count: [3]}\nseeds: 1\nexclude: [{zones.radius: 2}]\n",
+                "`zones.radius` is not an axis",
+            ),
+            (
+                "base: base.yaml\naxes: {zones.count: [3]}\nseeds: 1\nexclude: [{zones.count: 4}]\n",
+                "matches no cell",
+            ),
+            (
+                "base: base.yaml\naxes: {zones.count: [3], zones.radius: [1]}\nseeds: 1\ninclude: [{zones.count: 4}]\n",
+                "no value for axis `zones.radius`",
+            ),
+            (
+                "base: base.yaml\nset: {zones.count: 2}\naxes: {zones.count: [3]}\nseeds: 1\n",
+                "both an axis",
+            ),
+            (
+                "base: base.yaml\naxes: {name: [a/b]}\nseeds: 1\n",
+                "cannot be a folder name",
+            ),
+            (
+                "base: base.yaml\nset: {zones.countt: 2}\nseeds: 1\n",
+                "zones.countt",
+            ),
+        ];
+        for (grid, want) in cases {
+            let e = err(&d, grid);
+            assert!(e.contains(want), "grid {grid:?}: {e}");
+        }
+    }
 }

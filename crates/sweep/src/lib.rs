@@ -24,6 +24,8 @@ pub mod local;
 pub mod lock;
 pub mod slurm;
 pub mod status;
+#[cfg(test)]
+mod testdir;
 
 pub use error::SweepError;
 pub use folder::{FailedMarker, RunEntry, RunState, RunningMarker, Sweep, SweepFile, pid_alive};

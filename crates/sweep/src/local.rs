@@ -215,3 +215,148 @@ pub fn run_local(
         None => Ok(report),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::launch::Driver;
+    use crate::testdir::TestDir;
+    use std::path::Path;
+    use std::time::Instant;
+
+    /// A stand-in for `spatial-ee run`: seed 1 finishes, seed 2 fails,
+    /// seed 3 hangs with a grandchild in its process group.
+    const FAKE: &str = r#"#!/bin/bash
+out="" seed="" resume=""
+while [ "$#" -gt 0 ]; do
+  case "$1" in
+    --out) out="$2"; shift 2 ;;
+    --seed) seed="$2"; shift 2 ;;
+    --resume) resume="$2"; out="$2"; shift 2 ;;
+    *) shift ;;
+  esac
+done
+case "$seed" in
+  2) echo "thread main panicked: boom" >&2; exit 3 ;;
+  3) sleep 300 & echo $! > "$out/grandchild.pid"; echo "generation,population" > "$out/generations.csv"; wait ;;
+esac
+printf 'generation,population\n0,4\n' > "$out/generations.csv"
+printf '{"outcome":"completed","last_generation":0,"wall_s":0.1,"resumed":"%s"}' "$resume" > "$out/summary.json"
+"#;
+
+    fn fake_launcher(d: &TestDir) -> Launcher {
+        use std::os::unix::fs::PermissionsExt;
+        let bin = d.path().join("fake-spatial-ee");
+        std::fs::write(&bin, FAKE).unwrap();
+        std::fs::set_permissions(&bin, std::fs::Permissions::from_mode(0o755)).unwrap();
+        Launcher {
+            binary: bin,
+            driver: Driver::InProcess,
+            threads: Some(1),
+            grace: Duration::from_secs(2),
+        }
+    }
+
+    fn sweep(d: &TestDir, seeds: &str) -> Sweep {
+        let path = d.path().join("grid.yaml");
+        std::fs::write(
+            &path,
+            format!("base: base.yaml\naxes: {{zones.count: [2, 3]}}\nseeds: {seeds}\n"),
+        )
+        .unwrap();
+        Sweep::create(&crate::Plan::load(&path).unwrap(), &d.path().join("out")).unwrap()
+    }
+
+    fn read(p: &Path) -> String {
+        std::fs::read_to_string(p).unwrap_or_default()
+    }
+
+    #[test]
+    fn a_failed_run_is_marked_and_the_pool_goes_on() {
+        let d = TestDir::with_base("pool");
+        let s = sweep(&d, "[1, 2]");
+        let l = fake_launcher(&d);
+        let stop = AtomicBool::new(false);
+        let r = run_local(&s, &l, 2, &stop, &mut Quiet).unwrap();
+        assert_eq!((r.total, r.done, r.failed, r.stopped), (4, 2, 2, 0));
+        for run in s.runs() {
+            let dir = s.run_dir(run);
+            assert!(!dir.join(crate::folder::RUNNING_FILE).exists());
+            match run.seed {
+                1 => assert!(matches!(s.state(run), RunState::Done { .. })),
+                _ => {
+                    let RunState::Failed(f) = s.state(run) else {
+                        panic!("{:?}", s.state(run))
+                    };
+                    assert_eq!((f.exit_code, f.signal, f.attempt), (Some(3), None, 1));
+                    assert!(f.stderr_tail.contains("boom"), "{f:?}");
+                    assert!(
+                        read(&dir.join(crate::folder::STDERR_FILE)).contains("sweep attempt 1")
+                    );
+                }
+            }
+        }
+        // Again: finished runs are skipped, failed ones rerun (attempt 2).
+        let r = run_local(&s, &l, 2, &stop, &mut Quiet).unwrap();
+        assert_eq!((r.already_done, r.done, r.failed), (2, 0, 2));
+        let RunState::Failed(f) = s.state(&s.runs()[1]) else {
+            panic!()
+        };
+        assert_eq!(f.attempt, 2);
+    }
+
+    #[test]
+    fn a_stop_kills_the_whole_process_group_and_leaves_the_run_resumable() {
+        let d = TestDir::with_base("stop");
+        let s = sweep(&d, "[3]");
+        let l = fake_launcher(&d);
+        let stop = AtomicBool::new(false);
+        let t0 = Instant::now();
+        let r = std::thread::scope(|scope| {
+            scope.spawn(|| {
+                std::thread::sleep(Duration::from_millis(1500));
+                stop.store(true, Ordering::SeqCst);
+            });
+            run_local(&s, &l, 1, &stop, &mut Quiet).unwrap()
+        });
+        assert!(t0.elapsed() < Duration::from_secs(10), "{:?}", t0.elapsed());
+        assert_eq!((r.done, r.failed, r.stopped), (0, 0, 2), "{r:?}");
+        let dir = s.run_dir(&s.runs()[0]);
+        assert!(!dir.join(crate::folder::RUNNING_FILE).exists());
+        assert!(!dir.join(crate::folder::FAILED_FILE).exists());
+        let pid: u32 = read(&dir.join("grandchild.pid")).trim().parse().unwrap();
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while crate::pid_alive(pid) && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        assert!(
+            !crate::pid_alive(pid),
+            "the run's grandchild {pid} survived"
+        );
+        // The second run never started.
+        assert_eq!(s.state(&s.runs()[1]), RunState::Pending);
+    }
+
+    #[test]
+    fn a_checkpointed_run_resumes_and_a_half_started_one_starts_over() {
+        let d = TestDir::with_base("resume");
+        let s = sweep(&d, "[1]");
+        let l = fake_launcher(&d);
+        let (a, b) = (s.run_dir(&s.runs()[0]), s.run_dir(&s.runs()[1]));
+        std::fs::create_dir_all(&a).unwrap();
+        std::fs::write(a.join(record::CHECKPOINT_FILE), "{}").unwrap();
+        std::fs::create_dir_all(b.join("pictures")).unwrap();
+        std::fs::write(b.join(record::GENERATIONS_FILE), "partial").unwrap();
+        std::fs::write(b.join(crate::folder::STDERR_FILE), "old log\n").unwrap();
+        let stop = AtomicBool::new(false);
+        let r = run_local(&s, &l, 1, &stop, &mut Quiet).unwrap();
+        assert_eq!(r.done, 2);
+        assert!(
+            read(&a.join(record::SUMMARY_FILE))
+                .contains(&format!("\"resumed\":\"{}\"", a.display()))
+        );
+        assert!(read(&b.join(record::SUMMARY_FILE)).contains("\"resumed\":\"\""));
+        assert!(!b.join("pictures").exists(), "partial records are cleared");
+        assert!(read(&b.join(crate::folder::STDERR_FILE)).starts_with("old log\n"));
+    }
+}

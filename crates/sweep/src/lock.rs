@@ -70,3 +70,31 @@ impl Drop for SweepLock {
         let _ = std::fs::remove_file(&self.path);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testdir::TestDir;
+
+    #[test]
+    fn a_live_owner_refuses_a_second_sweep_and_a_stale_lock_is_cleared() {
+        let d = TestDir::new("lock");
+        let path = d.path().join(LOCK_FILE);
+        // pid 1 always lives.
+        std::fs::write(&path, "1\n").unwrap();
+        let e = SweepLock::acquire(d.path()).unwrap_err().chain();
+        assert!(e.contains("in use by the sweep of process 1"), "{e}");
+        // A pid that cannot exist (above pid_max) is stale.
+        std::fs::write(&path, "2147483647\n").unwrap();
+        let lock = SweepLock::acquire(d.path()).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap().trim(),
+            std::process::id().to_string()
+        );
+        drop(lock);
+        assert!(!path.exists(), "the lock goes with its owner");
+        // Garbage is stale too.
+        std::fs::write(&path, "not a pid").unwrap();
+        SweepLock::acquire(d.path()).unwrap();
+    }
+}

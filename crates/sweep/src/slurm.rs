@@ -148,9 +148,8 @@ fn run_with_deadline(mut cmd: Command, timeout: Duration) -> Result<Output, Swee
             program: line.clone(),
             source,
         })?;
-    let mut out = child.stdout.take();
-    let mut err = child.stderr.take();
-    let reader = |pipe: Option<std::process::ChildStdout>| {
+    // Read both pipes while waiting, so a long answer cannot block it.
+    fn drain(pipe: Option<impl Read + Send + 'static>) -> std::thread::JoinHandle<String> {
         std::thread::spawn(move || {
             let mut s = String::new();
             if let Some(mut p) = pipe {
@@ -158,15 +157,9 @@ fn run_with_deadline(mut cmd: Command, timeout: Duration) -> Result<Output, Swee
             }
             s
         })
-    };
-    let out_t = reader(out.take());
-    let err_t = std::thread::spawn(move || {
-        let mut s = String::new();
-        if let Some(p) = err.as_mut() {
-            let _ = p.read_to_string(&mut s);
-        }
-        s
-    });
+    }
+    let out_t = drain(child.stdout.take());
+    let err_t = drain(child.stderr.take());
     let deadline = Instant::now() + timeout;
     let status = loop {
         match child.try_wait() {
@@ -301,4 +294,67 @@ pub fn summarize_states(states: &[(String, String)]) -> String {
         .map(|(n, c)| format!("{n} {c}"))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testdir::TestDir;
+
+    #[test]
+    fn the_array_script_names_every_missing_run_by_absolute_path() {
+        let d = TestDir::with_base("slurm");
+        let path = d.path().join("grid.yaml");
+        std::fs::write(
+            &path,
+            "base: base.yaml\naxes: {zones.count: [2, 3]}\nseeds: 3\n",
+        )
+        .unwrap();
+        let s = Sweep::create(&crate::Plan::load(&path).unwrap(), &d.path().join("out")).unwrap();
+        assert_eq!(
+            tasks_of(&[0, 1, 2, 5, 9], 2),
+            vec![vec![0, 1], vec![2, 5], vec![9]]
+        );
+        let opts = SlurmOptions {
+            binary: PathBuf::from("/opt/spatial ee/bin/spatial-ee"),
+            runs_per_task: 2,
+            partition: Some("short".into()),
+            time: Some("01:00:00".into()),
+            cpus_per_task: 4,
+            mem: Some("2G".into()),
+        };
+        let (script, tasks) = write_script(&s, &[1, 2, 4], &opts).unwrap();
+        assert_eq!(script, s.dir().join("slurm/sweep.sbatch"));
+        assert_eq!(tasks, vec![vec![1, 2], vec![4]]);
+        let text = std::fs::read_to_string(&script).unwrap();
+        for want in [
+            "#SBATCH --array=0-1\n",
+            "#SBATCH --partition=short\n",
+            "#SBATCH --time=01:00:00\n",
+            "#SBATCH --cpus-per-task=4\n",
+            "#SBATCH --mem=2G\n",
+            "  \"1 2\"\n  \"4\"\n",
+            "exec '/opt/spatial ee/bin/spatial-ee' sweep task ",
+            "${tasks[$SLURM_ARRAY_TASK_ID]} --threads 4\n",
+        ] {
+            assert!(text.contains(want), "{want:?} not in\n{text}");
+        }
+        assert!(text.contains(&format!("sweep task {} ", s.dir().display())));
+        assert!(s.dir().join("slurm/logs").is_dir());
+        let e = write_script(&s, &[], &opts).unwrap_err().chain();
+        assert!(e.contains("nothing to submit"), "{e}");
+        assert!(read_jobs(&s).is_empty());
+        assert_eq!(
+            parse_pairs("12_0|RUNNING\n12_1|PENDING\n12_[2-3]|PENDING\n"),
+            vec![
+                ("12_0".to_string(), "RUNNING".to_string()),
+                ("12_1".into(), "PENDING".into()),
+                ("12_[2-3]".into(), "PENDING".into())
+            ]
+        );
+        assert_eq!(
+            summarize_states(&parse_pairs("1_0|COMPLETED\n1_1|FAILED\n1_2|COMPLETED\n")),
+            "COMPLETED 2, FAILED 1"
+        );
+    }
 }
