@@ -58,6 +58,9 @@ pub enum Bench {
     /// robot-second with and without zstd, and messages lost. Starts DDS:
     /// run it inside launch_scripts/loopback.sh.
     Record(crate::bench_record::RecordArgs),
+    /// The local sweep backend: runs per hour with 2 workers against 1 on
+    /// the same small grid (default the smoke grid), side by side.
+    Sweep(crate::bench_sweep::SweepBenchArgs),
 }
 
 /// The folder of the node binaries a DDS bench starts: `dir`, or the one
@@ -88,6 +91,7 @@ pub fn run(which: &Bench) -> anyhow::Result<()> {
         Bench::Generation(ref args) => crate::bench_generation::run(args),
         Bench::Dds(ref args) => crate::bench_dds::run(args),
         Bench::Record(ref args) => crate::bench_record::run(args),
+        Bench::Sweep(ref args) => crate::bench_sweep::run(args),
         Bench::Arena {
             robots,
             steps,

@@ -7,6 +7,7 @@ mod bench;
 mod bench_dds;
 mod bench_generation;
 mod bench_record;
+mod bench_sweep;
 mod demo;
 mod model;
 mod run;

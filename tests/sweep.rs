@@ -1,0 +1,406 @@
+//! End-to-end sweeps with the release binary: the smoke grid on 2 workers
+//! gives every run the records of a direct `spatial-ee run` with the same
+//! seed and sets; a sweep stopped by Ctrl-C and one killed outright leave
+//! no process behind and resume to the same records; bad input and a
+//! second sweep on a running sweep's folder are refused.
+//!
+//! Every child gets a deadline; on timeout it is killed and its log tail
+//! printed.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use support::{Kill, bin_dir, root, tmp};
+
+fn exe() -> PathBuf {
+    bin_dir(&["spatial-ee"]).join("spatial-ee")
+}
+
+fn tail(path: &Path) -> String {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let lines: Vec<&str> = text.lines().collect();
+    lines[lines.len().saturating_sub(40)..].join("\n")
+}
+
+/// Start `spatial-ee ARGS` with stdout and stderr into `log`.
+fn start(args: &[&str], log: &Path) -> Child {
+    let f = std::fs::File::create(log).expect("log file");
+    Command::new(exe())
+        .args(args)
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stdout(f.try_clone().expect("log clone"))
+        .stderr(f)
+        .spawn()
+        .expect("spawn spatial-ee")
+}
+
+/// Wait for `child` at most `limit`; kill it and fail with its log on
+/// timeout. Returns whether it succeeded.
+fn wait(child: &mut Child, limit: Duration, log: &Path) -> bool {
+    let deadline = Instant::now() + limit;
+    loop {
+        if let Some(status) = child.try_wait().expect("try_wait") {
+            return status.success();
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!(
+                "{} did not finish within {limit:?}; log:\n{}",
+                log.display(),
+                tail(log)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// Run `spatial-ee ARGS` to its end within `limit`: (success, log text).
+fn run(args: &[&str], log: &Path, limit: Duration) -> (bool, String) {
+    let mut child = Kill(vec![start(args, log)]);
+    let ok = wait(&mut child.0[0], limit, log);
+    (ok, std::fs::read_to_string(log).unwrap_or_default())
+}
+
+/// `DIR/sweep.yaml` as JSON values.
+fn sweep_yaml(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("sweep.yaml")).expect("sweep.yaml");
+    let yaml: serde_yaml::Value = serde_yaml::from_str(&text).expect("sweep.yaml is YAML");
+    serde_json::to_value(yaml).expect("as JSON")
+}
+
+/// generations.csv without its last column (wall_s).
+fn rows_without_wall(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("generations.csv"))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("summary.json")).expect("summary.json"),
+    )
+    .expect("summary json");
+    v.as_object_mut().expect("object").remove("wall_s");
+    v
+}
+
+fn assert_same_records(a: &Path, b: &Path) {
+    assert_eq!(
+        rows_without_wall(a),
+        rows_without_wall(b),
+        "generations.csv of {} and {}",
+        a.display(),
+        b.display()
+    );
+    for f in ["genomes.jsonl", "matings.jsonl", "events.jsonl"] {
+        let x = std::fs::read(a.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let y = std::fs::read(b.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert!(x == y, "{f} differs: {} vs {}", a.display(), b.display());
+    }
+    assert_eq!(summary(a), summary(b));
+}
+
+/// Every run of the sweep in `dir` equals a direct `spatial-ee run` of the
+/// family config with the same seed and sets (two at a time).
+fn assert_runs_equal_direct_runs(dir: &Path, work: &Path) {
+    let table = sweep_yaml(dir);
+    let runs = table["runs"].as_array().expect("runs").clone();
+    assert_eq!(runs.len(), 4, "the smoke grid has 4 runs");
+    let fixed: Vec<String> = table["set"]
+        .as_array()
+        .expect("set")
+        .iter()
+        .map(|s| s.as_str().expect("set str").to_string())
+        .collect();
+    assert!(!fixed.is_empty());
+    let base = root().join("configs/event_zones_assigned_energy.yaml");
+    for pair in runs.chunks(2) {
+        let mut children = Kill(Vec::new());
+        let mut logs = Vec::new();
+        for r in pair {
+            let index = r["index"].as_u64().expect("index");
+            let out = work.join(format!("direct-{index}"));
+            let log = work.join(format!("direct-{index}.log"));
+            let mut args: Vec<String> = vec![
+                "run".into(),
+                base.display().to_string(),
+                "--seed".into(),
+                r["seed"].as_u64().expect("seed").to_string(),
+                "--threads".into(),
+                "1".into(),
+            ];
+            let sets = r["sets"].as_array().expect("sets");
+            for s in fixed
+                .iter()
+                .cloned()
+                .chain(sets.iter().map(|v| v.as_str().expect("set").to_string()))
+            {
+                args.push("--set".into());
+                args.push(s);
+            }
+            args.push("--out".into());
+            args.push(out.display().to_string());
+            let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+            children.0.push(start(&refs, &log));
+            logs.push((out, log, r["dir"].as_str().expect("dir").to_string()));
+        }
+        for (c, (_, log, _)) in children.0.iter_mut().zip(&logs) {
+            assert!(wait(c, Duration::from_secs(300), log), "{}", tail(log));
+        }
+        for (out, _, rel) in &logs {
+            assert_same_records(&dir.join(rel), out);
+        }
+    }
+}
+
+/// Processes whose command line names `dir` (the sweep's children).
+fn processes_naming(dir: &Path) -> Vec<String> {
+    let needle = dir.display().to_string();
+    let mut found = Vec::new();
+    for e in std::fs::read_dir("/proc").expect("/proc").flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if !name.chars().all(|c| c.is_ascii_digit()) {
+            continue;
+        }
+        if let Ok(cmd) = std::fs::read(e.path().join("cmdline")) {
+            let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+            if cmd.contains(&needle) {
+                found.push(format!("{name}: {cmd}"));
+            }
+        }
+    }
+    found
+}
+
+fn wait_until(limit: Duration, what: &str, mut ok: impl FnMut() -> bool) {
+    let deadline = Instant::now() + limit;
+    while !ok() {
+        assert!(Instant::now() < deadline, "timed out waiting for {what}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+fn checkpoints(dir: &Path) -> usize {
+    let mut n = 0;
+    for cell in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        for run in std::fs::read_dir(cell.path())
+            .into_iter()
+            .flatten()
+            .flatten()
+        {
+            if run.path().join("checkpoint.json").exists() {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+fn no_warnings(log: &str) {
+    for l in log.lines() {
+        assert!(
+            !l.contains(" WARN ") && !l.contains(" ERROR ") && !l.starts_with("error"),
+            "a healthy sweep printed: {l}\n{log}"
+        );
+    }
+}
+
+#[test]
+fn the_smoke_sweep_on_two_workers_equals_direct_runs() {
+    let work = tmp("sweep", "smoke");
+    let dir = work.join("sweep");
+    let log = work.join("sweep.log");
+    let d = dir.display().to_string();
+    let t0 = Instant::now();
+    let (ok, text) = run(
+        &[
+            "sweep",
+            "configs/sweeps/smoke.yaml",
+            "--out",
+            &d,
+            "--workers",
+            "2",
+        ],
+        &log,
+        Duration::from_secs(600),
+    );
+    assert!(ok, "{text}");
+    eprintln!("smoke sweep: {:.1} s", t0.elapsed().as_secs_f64());
+    no_warnings(&text);
+    assert!(text.contains("sweep `smoke` done: 4 runs"), "{text}");
+    assert!(!dir.join("sweep.lock").exists());
+    assert!(dir.join("base.yaml").exists());
+
+    let (ok, status) = run(
+        &["sweep", "status", &d],
+        &work.join("status.log"),
+        Duration::from_secs(60),
+    );
+    assert!(ok, "{status}");
+    assert!(status.contains("4 of 4 runs done"), "{status}");
+    assert!(status.contains("zones.count=2"), "{status}");
+
+    assert_runs_equal_direct_runs(&dir, &work);
+
+    // A second sweep into the same folder is refused, naming it.
+    let (ok, text) = run(
+        &["sweep", "configs/sweeps/smoke.yaml", "--out", &d],
+        &work.join("again.log"),
+        Duration::from_secs(60),
+    );
+    assert!(!ok && text.contains("holds a sweep already"), "{text}");
+    // Resuming a finished sweep does nothing and succeeds.
+    let (ok, text) = run(
+        &["sweep", "--resume", &d],
+        &work.join("resume.log"),
+        Duration::from_secs(60),
+    );
+    assert!(ok && text.contains("done: 4 runs"), "{text}");
+    let _ = std::fs::remove_dir_all(&work);
+}
+
+#[test]
+fn a_stopped_and_a_killed_sweep_leave_nothing_running_and_resume_to_the_same_records() {
+    let work = tmp("sweep", "resume");
+    let dir = work.join("sweep");
+    let d = dir.display().to_string();
+
+    // 1. Ctrl-C (SIGINT) in the middle of the first runs.
+    let log = work.join("first.log");
+    let mut sweep = Kill(vec![start(
+        &[
+            "sweep",
+            "configs/sweeps/smoke.yaml",
+            "--out",
+            &d,
+            "--workers",
+            "2",
+        ],
+        &log,
+    )]);
+    wait_until(Duration::from_secs(120), "a first checkpoint", || {
+        checkpoints(&dir) >= 1
+    });
+    // A second sweep on the running sweep's folder is refused.
+    let (ok, text) = run(
+        &["sweep", "--resume", &d],
+        &work.join("second.log"),
+        Duration::from_secs(60),
+    );
+    assert!(
+        !ok && text.contains("in use by the sweep of process"),
+        "{text}"
+    );
+    let (ok, status) = run(
+        &["sweep", "status", &d],
+        &work.join("status1.log"),
+        Duration::from_secs(60),
+    );
+    assert!(ok && status.contains("running"), "{status}");
+
+    let pid = sweep.0[0].id().to_string();
+    let killed = Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .expect("kill");
+    assert!(killed.success());
+    let ok = wait(&mut sweep.0[0], Duration::from_secs(60), &log);
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(!ok, "a stopped sweep exits non-zero:\n{text}");
+    assert!(text.contains("sweep --resume"), "{text}");
+    wait_until(Duration::from_secs(10), "the children to go", || {
+        processes_naming(&dir).is_empty()
+    });
+    assert!(
+        !dir.join("sweep.lock").exists(),
+        "the lock goes with the sweep"
+    );
+    let (_, status) = run(
+        &["sweep", "status", &d],
+        &work.join("status2.log"),
+        Duration::from_secs(60),
+    );
+    assert!(
+        !status.contains("4 of 4 runs done"),
+        "stopped too late to prove anything:\n{status}"
+    );
+
+    // 2. SIGKILL: no handler runs; the children still go (parent-death
+    // signal), and the stale lock and markers do not block the resume.
+    let log = work.join("killed.log");
+    let mut sweep = Kill(vec![start(
+        &["sweep", "--resume", &d, "--workers", "2"],
+        &log,
+    )]);
+    let before = checkpoints(&dir);
+    wait_until(Duration::from_secs(120), "progress after resuming", || {
+        checkpoints(&dir) > before || sweep.0[0].try_wait().ok().flatten().is_some()
+    });
+    let _ = sweep.0[0].kill();
+    let _ = sweep.0[0].wait();
+    wait_until(
+        Duration::from_secs(15),
+        "the orphaned children to die",
+        || processes_naming(&dir).is_empty(),
+    );
+
+    // 3. Resume to the end.
+    let log = work.join("resumed.log");
+    let (ok, text) = run(
+        &["sweep", "--resume", &d, "--workers", "2"],
+        &log,
+        Duration::from_secs(600),
+    );
+    assert!(ok, "{text}");
+    no_warnings(&text);
+    assert!(text.contains("done: 4 runs"), "{text}");
+    assert_runs_equal_direct_runs(&dir, &work);
+    let _ = std::fs::remove_dir_all(&work);
+}
+
+#[test]
+fn bad_grids_are_refused_before_anything_starts() {
+    let work = tmp("sweep", "bad");
+    let base = root().join("configs/quickstart.yaml");
+    let cases = [
+        (
+            "axes:\n  zones.cont: [1, 2]\nseeds: 2\n",
+            "did you mean `zones.count`",
+        ),
+        (
+            "axes:\n  pairing.method: [random, teleport]\nseeds: 2\n",
+            "cell `pairing.method=teleport`",
+        ),
+        ("axes:\n  zones.count: []\nseeds: 2\n", "has no values"),
+        (
+            "axes:\n  zones.count: [1]\nseed: 2\n",
+            "unknown field `seed`",
+        ),
+    ];
+    for (i, (body, want)) in cases.iter().enumerate() {
+        let grid = work.join(format!("grid{i}.yaml"));
+        std::fs::write(&grid, format!("base: {}\n{body}", base.display())).expect("grid");
+        let out = work.join(format!("out{i}"));
+        let (ok, text) = run(
+            &[
+                "sweep",
+                &grid.display().to_string(),
+                "--out",
+                &out.display().to_string(),
+            ],
+            &work.join(format!("bad{i}.log")),
+            Duration::from_secs(60),
+        );
+        assert!(!ok && text.contains(want), "{body}: {text}");
+        assert!(!out.exists(), "nothing is written for a bad grid");
+    }
+    let _ = std::fs::remove_dir_all(&work);
+}
