@@ -8,6 +8,8 @@
 #   mujoco-rs' auto-download needs GitHub).
 #   .venv/: a Python virtual environment with the independent test peers of
 #   launch_scripts/requirements-test.txt (skipped with SETUP_SKIP_PYTHON=1).
+#   With SETUP_SLURM=1 (the SLURM sweep test): Debian's slurmctld, slurmd,
+#   slurm-client and munge, for the one-node cluster of launch_scripts/slurm.sh.
 set -euo pipefail
 
 MUJOCO_VERSION=3.17.0
@@ -60,7 +62,21 @@ install_python_peers() {
   echo "$want" > "$stamp"
 }
 
+install_slurm() {
+  if command -v slurmctld >/dev/null && command -v slurmd >/dev/null && command -v sbatch >/dev/null && command -v munged >/dev/null; then
+    return 0
+  fi
+  log "installing Debian's slurmctld slurmd slurm-client munge"
+  local sudo=()
+  [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends \
+    slurmctld slurmd slurm-client munge >/dev/null
+}
+
 install_mujoco
+if [ "${SETUP_SLURM:-0}" = 1 ]; then
+  install_slurm
+fi
 if [ "${SETUP_SKIP_PYTHON:-0}" != 1 ]; then
   install_python_peers
 fi

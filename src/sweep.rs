@@ -482,7 +482,8 @@ struct Progress {
     workers: usize,
     multi: Option<indicatif::MultiProgress>,
     overall: Option<indicatif::ProgressBar>,
-    lines: Vec<Option<indicatif::ProgressBar>>,
+    /// Per worker slot: the run index and its line.
+    lines: Vec<Option<(usize, indicatif::ProgressBar)>>,
     total: usize,
     done: usize,
     failed: usize,
@@ -537,7 +538,7 @@ impl Progress {
     }
 
     fn finish(&mut self) {
-        for l in self.lines.iter_mut().flatten() {
+        for (_, l) in self.lines.iter_mut().flatten() {
             l.finish_and_clear();
         }
         if let Some(o) = &self.overall {
@@ -573,11 +574,11 @@ impl Observer for Progress {
                 line.set_style(style("  {prefix} gen {pos}/{len} {msg}"));
                 line.set_prefix(run.dir.clone());
                 line.set_message(if resumed { "resumed" } else { "starting" });
-                if let Some(old) = self.lines.get_mut(slot).and_then(Option::take) {
+                if let Some((_, old)) = self.lines.get_mut(slot).and_then(Option::take) {
                     old.finish_and_clear();
                 }
                 if let Some(s) = self.lines.get_mut(slot) {
-                    *s = Some(line);
+                    *s = Some((run.index, line));
                 }
             }
             None => tracing::info!(run = %run.dir, worker = slot, resumed, "run started"),
@@ -585,6 +586,13 @@ impl Observer for Progress {
     }
 
     fn run_ended(&mut self, run: &RunEntry, result: &RunResult) {
+        for slot in &mut self.lines {
+            if slot.as_ref().is_some_and(|(i, _)| *i == run.index)
+                && let Some((_, line)) = slot.take()
+            {
+                line.finish_and_clear();
+            }
+        }
         match result {
             RunResult::Done { wall_s } => {
                 self.done += 1;
@@ -619,7 +627,7 @@ impl Observer for Progress {
     fn tick(&mut self, running: &[Running]) {
         if self.multi.is_some() {
             for r in running {
-                if let Some(Some(line)) = self.lines.get(r.slot) {
+                if let Some(Some((_, line))) = self.lines.get(r.slot) {
                     if let Some(g) = r.generation {
                         line.set_position(g);
                     }

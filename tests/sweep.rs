@@ -404,3 +404,181 @@ fn bad_grids_are_refused_before_anything_starts() {
     }
     let _ = std::fs::remove_dir_all(&work);
 }
+
+/// A one-node SLURM cluster (launch_scripts/slurm.sh), stopped on drop.
+struct Cluster {
+    state: PathBuf,
+    conf: String,
+}
+
+impl Cluster {
+    /// None (the test is skipped, saying why) without Debian's SLURM
+    /// packages or outside a loopback-only network namespace.
+    fn start(work: &Path) -> Option<Self> {
+        for b in ["slurmctld", "slurmd", "sbatch", "munged"] {
+            let found = std::env::var_os("PATH")
+                .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(b).is_file()));
+            if !found {
+                eprintln!(
+                    "skipped: {b} not found (SETUP_SLURM=1 bash launch_scripts/setup.sh installs SLURM)"
+                );
+                return None;
+            }
+        }
+        let ifaces: Vec<String> = std::fs::read_dir("/sys/class/net")
+            .map(|d| {
+                d.flatten()
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .collect()
+            })
+            .unwrap_or_default();
+        if ifaces != ["lo"] {
+            eprintln!(
+                "skipped: not in a loopback-only network namespace (run inside launch_scripts/loopback.sh); interfaces {ifaces:?}"
+            );
+            return None;
+        }
+        let state = work.join("slurm-state");
+        let script = root().join("launch_scripts/slurm.sh");
+        let log = work.join("slurm-start.log");
+        let f = std::fs::File::create(&log).expect("log");
+        let mut child = Command::new("bash")
+            .arg(&script)
+            .arg("start")
+            .arg(&state)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(f)
+            .spawn()
+            .expect("slurm.sh");
+        let mut out = child.stdout.take().expect("stdout");
+        let ok = wait(&mut child, Duration::from_secs(60), &log);
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut out, &mut text).expect("read");
+        let cluster = Self {
+            state,
+            conf: text
+                .trim()
+                .strip_prefix("export SLURM_CONF=")
+                .unwrap_or("")
+                .to_string(),
+        };
+        assert!(
+            ok && !cluster.conf.is_empty(),
+            "slurm.sh start: {text}\n{}",
+            tail(&log)
+        );
+        Some(cluster)
+    }
+}
+
+impl Drop for Cluster {
+    fn drop(&mut self) {
+        let _ = Command::new("bash")
+            .arg(root().join("launch_scripts/slurm.sh"))
+            .arg("stop")
+            .arg(&self.state)
+            .status();
+    }
+}
+
+fn summaries(dir: &Path) -> usize {
+    let mut n = 0;
+    for cell in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        for run in std::fs::read_dir(cell.path())
+            .into_iter()
+            .flatten()
+            .flatten()
+        {
+            if run.path().join("summary.json").exists() {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+#[test]
+fn the_smoke_sweep_as_a_slurm_job_array_equals_direct_runs() {
+    let work = tmp("sweep", "slurm");
+    let Some(cluster) = Cluster::start(&work) else {
+        return;
+    };
+    // SLURM_CONF goes to this test's children only.
+    let with_conf = |args: &[&str], log: &Path, limit: Duration| -> (bool, String) {
+        let f = std::fs::File::create(log).expect("log");
+        let mut child = Kill(vec![
+            Command::new(exe())
+                .args(args)
+                .current_dir(root())
+                .env("SLURM_CONF", &cluster.conf)
+                .stdin(Stdio::null())
+                .stdout(f.try_clone().expect("clone"))
+                .stderr(f)
+                .spawn()
+                .expect("spawn"),
+        ]);
+        let ok = wait(&mut child.0[0], limit, log);
+        (ok, std::fs::read_to_string(log).unwrap_or_default())
+    };
+    let dir = work.join("sweep");
+    let d = dir.display().to_string();
+    let (ok, text) = with_conf(
+        &[
+            "sweep",
+            "configs/sweeps/smoke.yaml",
+            "--out",
+            &d,
+            "--backend",
+            "slurm",
+            "--submit",
+            "--cpus-per-task",
+            "1",
+        ],
+        &work.join("submit.log"),
+        Duration::from_secs(120),
+    );
+    assert!(ok && text.contains("submitted job array"), "{text}");
+    let script = std::fs::read_to_string(dir.join("slurm/sweep.sbatch")).expect("script");
+    assert!(script.contains("#SBATCH --array=0-3"), "{script}");
+    wait_until(Duration::from_secs(600), "the array's 4 runs", || {
+        summaries(&dir) == 4
+    });
+    let (ok, status) = with_conf(
+        &["sweep", "status", &d],
+        &work.join("status.log"),
+        Duration::from_secs(60),
+    );
+    assert!(
+        ok && status.contains("4 of 4 runs done") && status.contains("slurm job"),
+        "{status}"
+    );
+    assert_runs_equal_direct_runs(&dir, &work);
+
+    // A missing run: --resume on the SLURM sweep submits an array of it alone.
+    let table = sweep_yaml(&dir);
+    let lost = table["runs"][2]["dir"].as_str().expect("dir").to_string();
+    std::fs::remove_dir_all(dir.join(&lost)).expect("remove a run");
+    let (ok, text) = with_conf(
+        &["sweep", "--resume", &d, "--submit"],
+        &work.join("resubmit.log"),
+        Duration::from_secs(120),
+    );
+    assert!(ok && text.contains("(1 tasks, 1 runs)"), "{text}");
+    let script = std::fs::read_to_string(dir.join("slurm/sweep.sbatch")).expect("script");
+    assert!(
+        script.contains("#SBATCH --array=0-0") && script.contains("  \"2\"\n"),
+        "{script}"
+    );
+    wait_until(Duration::from_secs(300), "the resubmitted run", || {
+        summaries(&dir) == 4
+    });
+    let jobs: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("slurm/jobs.json")).expect("jobs.json"),
+    )
+    .expect("json");
+    assert_eq!(jobs.as_array().expect("jobs").len(), 2);
+    assert_same_records(&dir.join(&lost), &work.join("direct-2"));
+    drop(cluster);
+    let _ = std::fs::remove_dir_all(&work);
+}
