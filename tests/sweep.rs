@@ -425,13 +425,14 @@ impl Cluster {
                 return None;
             }
         }
-        let ifaces: Vec<String> = std::fs::read_dir("/sys/class/net")
-            .map(|d| {
-                d.flatten()
-                    .map(|e| e.file_name().to_string_lossy().into_owned())
-                    .collect()
-            })
-            .unwrap_or_default();
+        // /proc/self/net is this process's network namespace (/sys may
+        // show the host's).
+        let ifaces: Vec<String> = std::fs::read_to_string("/proc/self/net/dev")
+            .unwrap_or_default()
+            .lines()
+            .skip(2)
+            .filter_map(|l| l.split(':').next().map(|n| n.trim().to_string()))
+            .collect();
         if ifaces != ["lo"] {
             eprintln!(
                 "skipped: not in a loopback-only network namespace (run inside launch_scripts/loopback.sh); interfaces {ifaces:?}"
