@@ -24,6 +24,35 @@ pub struct SweepBenchArgs {
     keep: bool,
 }
 
+/// CPU seconds of this process's reaped children (user + system), from
+/// /proc/self/stat; the runs are those children.
+fn children_cpu_s() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return f64::NAN;
+    };
+    // Fields after the command name (which may hold spaces) in parentheses.
+    let Some((_, rest)) = stat.rsplit_once(')') else {
+        return f64::NAN;
+    };
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    // cutime and cstime are fields 16 and 17 of the whole line.
+    let ticks = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|f| f.parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    };
+    (ticks(13) + ticks(14)) / 100.0
+}
+
+/// The 1-minute load average: how busy the machine was besides this.
+fn loadavg() -> f64 {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|t| t.split_whitespace().next().and_then(|f| f.parse().ok()))
+        .unwrap_or(f64::NAN)
+}
+
 pub fn run(args: &SweepBenchArgs) -> anyhow::Result<()> {
     let plan = Plan::load(&args.grid)?;
     let runs = plan.run_count();
@@ -37,11 +66,14 @@ pub fn run(args: &SweepBenchArgs) -> anyhow::Result<()> {
         std::env::temp_dir().join(format!("spatial-ee-bench-sweep-{}", std::process::id()));
     let stop = AtomicBool::new(false);
     let mut walls = [Vec::new(), Vec::new()];
+    let mut busy = [Vec::new(), Vec::new()];
+    let load_start = loadavg();
     for round in 0..args.rounds.max(1) {
         let order: [usize; 2] = if round % 2 == 0 { [1, 2] } else { [2, 1] };
         for workers in order {
             let dir = scratch.join(format!("round{round}-w{workers}"));
             let sweep = Sweep::create(&plan, &dir)?;
+            let cpu0 = children_cpu_s();
             let t0 = Instant::now();
             let report = sweep::run_local(&sweep, &launcher, workers, &stop, &mut Quiet)?;
             let wall = t0.elapsed().as_secs_f64();
@@ -59,6 +91,7 @@ pub fn run(args: &SweepBenchArgs) -> anyhow::Result<()> {
                 "bench sweep arm done"
             );
             walls[workers - 1].push(wall);
+            busy[workers - 1].push((children_cpu_s() - cpu0) / wall);
         }
     }
     if !args.keep {
@@ -78,6 +111,12 @@ pub fn run(args: &SweepBenchArgs) -> anyhow::Result<()> {
         "runs_per_hour_2_workers": rph(w2),
         "speedup_2_workers": w1 / w2,
         "mean_run_wall_s_1_worker": w1 / runs as f64,
+        // Cores the runs kept busy (CPU s / wall s): 1 and 2 when the
+        // machine had two free cores; less means others used them.
+        "cores_busy_1_worker": mean(&busy[0]),
+        "cores_busy_2_workers": mean(&busy[1]),
+        "loadavg_1min_start": load_start,
+        "loadavg_1min_end": loadavg(),
     });
     crate::emit(&serde_json::to_string_pretty(&out)?)
 }

@@ -583,3 +583,100 @@ fn the_smoke_sweep_as_a_slurm_job_array_equals_direct_runs() {
     drop(cluster);
     let _ = std::fs::remove_dir_all(&work);
 }
+
+/// A short config with zones, a bias and energy, quick over DDS.
+const ECO_BASE: &str = "name: eco\ngenerations: 2\npopulation: {initial: 6, min: 2, max: 60}\n\
+    evaluation: {duration_s: 0.5}\nwindow: {duration_s: 0.6, bias: nearest_neighbor, decimation: 2}\n\
+    pairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
+    energy: {enabled: true}\ndeath: {method: fitness}\n";
+
+fn in_loopback_namespace() -> bool {
+    let ifaces: Vec<String> = std::fs::read_to_string("/proc/self/net/dev")
+        .unwrap_or_default()
+        .lines()
+        .skip(2)
+        .filter_map(|l| l.split(':').next().map(|n| n.trim().to_string()))
+        .collect();
+    ifaces == ["lo"]
+}
+
+#[test]
+fn two_concurrent_ecosystems_on_their_own_domains_equal_their_in_process_twins() {
+    if !in_loopback_namespace() {
+        eprintln!("skipped: starts DDS; run inside launch_scripts/loopback.sh");
+        return;
+    }
+    bin_dir(&[
+        "spatial-ee",
+        "physics_node",
+        "controller_node",
+        "evolution_manager",
+    ]);
+    let work = tmp("sweep", "eco");
+    std::fs::write(work.join("base.yaml"), ECO_BASE).expect("base");
+    std::fs::write(
+        work.join("grid.yaml"),
+        "name: eco\nbase: base.yaml\naxes:\n  energy.mating_cost: [10]\nseeds: [11, 12]\n",
+    )
+    .expect("grid");
+    let grid = work.join("grid.yaml").display().to_string();
+    let (eco, local) = (work.join("eco"), work.join("local"));
+    let (ok, text) = run(
+        &[
+            "sweep",
+            &grid,
+            "--out",
+            &eco.display().to_string(),
+            "--workers",
+            "2",
+            "--driver",
+            "ecosystem",
+            "--controllers",
+            "1",
+            "--domain-base",
+            "40",
+        ],
+        &work.join("eco.log"),
+        Duration::from_secs(600),
+    );
+    assert!(ok, "{text}");
+    no_warnings(&text);
+    let (ok, text) = run(
+        &[
+            "sweep",
+            &grid,
+            "--out",
+            &local.display().to_string(),
+            "--workers",
+            "2",
+        ],
+        &work.join("local.log"),
+        Duration::from_secs(600),
+    );
+    assert!(ok, "{text}");
+    // Both ran at once, each on its own domain.
+    let logs: Vec<String> = ["seed-011", "seed-012"]
+        .iter()
+        .map(|s| {
+            std::fs::read_to_string(
+                eco.join("energy.mating_cost=10")
+                    .join(s)
+                    .join("sweep-stderr.log"),
+            )
+            .expect("stderr log")
+        })
+        .collect();
+    assert!(
+        logs[0].contains("(domain 40)") ^ logs[1].contains("(domain 40)"),
+        "{logs:?}"
+    );
+    assert!(
+        logs[0].contains("(domain 41)") ^ logs[1].contains("(domain 41)"),
+        "{logs:?}"
+    );
+    for s in ["seed-011", "seed-012"] {
+        let rel = Path::new("energy.mating_cost=10").join(s);
+        assert_same_records(&eco.join(&rel), &local.join(&rel));
+    }
+    let _ = std::fs::remove_dir_all(&work);
+}
