@@ -22,6 +22,100 @@ pub struct SweepBenchArgs {
     /// Keep the sweep folders (under the temp dir) instead of removing them.
     #[arg(long)]
     keep: bool,
+    /// Also submit the grid as a SLURM job array (sbatch must reach a
+    /// cluster, e.g. launch_scripts/slurm.sh's) and compare it with the
+    /// local backend on 2 workers: `slurm_overhead_s`.
+    #[arg(long)]
+    slurm: bool,
+}
+
+/// Seconds from `t0` until each run of `sweep` finished its generation 0,
+/// and until every run finished; polled every 50 ms for at most `limit`.
+fn watch(sweep: &Sweep, t0: Instant, limit: Duration) -> anyhow::Result<(Vec<f64>, f64)> {
+    let runs = sweep.runs();
+    let mut first: Vec<Option<f64>> = vec![None; runs.len()];
+    loop {
+        let now = t0.elapsed().as_secs_f64();
+        for (slot, run) in first.iter_mut().zip(runs) {
+            if slot.is_none() && sweep.progress(run).is_some() {
+                *slot = Some(now);
+            }
+        }
+        let done = runs
+            .iter()
+            .all(|r| sweep.run_dir(r).join(record::SUMMARY_FILE).exists());
+        if done {
+            let first = first.iter().map(|f| f.unwrap_or(now)).collect();
+            return Ok((first, now));
+        }
+        anyhow::ensure!(
+            t0.elapsed() < limit,
+            "the sweep in {} did not finish within {} s",
+            sweep.dir().display(),
+            limit.as_secs()
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => (v[n / 2 - 1] + v[n / 2]) / 2.0,
+    }
+}
+
+/// The SLURM arm against a local 2-worker arm, both watched the same way.
+fn slurm_arm(
+    plan: &Plan,
+    launcher: &Launcher,
+    scratch: &std::path::Path,
+) -> anyhow::Result<serde_json::Value> {
+    anyhow::ensure!(
+        sweep::slurm::on_path("sbatch"),
+        "--slurm: sbatch not found (SETUP_SLURM=1 bash launch_scripts/setup.sh; launch_scripts/slurm.sh starts a cluster)"
+    );
+    let limit = Duration::from_secs(1800);
+    let local = Sweep::create(plan, &scratch.join("slurm-local"))?;
+    let stop = AtomicBool::new(false);
+    let t0 = Instant::now();
+    let (local_first, local_total) = std::thread::scope(|scope| {
+        let watcher = scope.spawn(|| watch(&local, t0, limit));
+        let r = sweep::run_local(&local, launcher, 2, &stop, &mut Quiet);
+        let w = watcher
+            .join()
+            .map_err(|_| anyhow::anyhow!("the watcher thread panicked"))?;
+        r?;
+        w
+    })?;
+    let remote = Sweep::create(plan, &scratch.join("slurm-array"))?;
+    let indices: Vec<usize> = (0..remote.runs().len()).collect();
+    let opts = sweep::slurm::SlurmOptions {
+        binary: launcher.binary.clone(),
+        runs_per_task: 1,
+        partition: None,
+        time: None,
+        cpus_per_task: 1,
+        mem: None,
+    };
+    let (script, tasks) = sweep::slurm::write_script(&remote, &indices, &opts)?;
+    let t0 = Instant::now();
+    let job = sweep::slurm::submit(&remote, &script, tasks)?;
+    let (slurm_first, slurm_total) = watch(&remote, t0, limit)?;
+    Ok(json!({
+        "job_id": job.job_id,
+        // Median seconds from submission to a task's first generation
+        // (queueing, task start, generation 0), and the same from the start
+        // of the local sweep on 2 workers.
+        "slurm_overhead_s": median(&slurm_first),
+        "local_first_generation_median_s": median(&local_first),
+        "slurm_total_wall_s": slurm_total,
+        "local_2_workers_total_wall_s": local_total,
+        "slurm_vs_local_wall": slurm_total / local_total,
+    }))
 }
 
 /// CPU seconds of this process's reaped children (user + system), from
@@ -94,6 +188,11 @@ pub fn run(args: &SweepBenchArgs) -> anyhow::Result<()> {
             busy[workers - 1].push((children_cpu_s() - cpu0) / wall);
         }
     }
+    let slurm = if args.slurm {
+        Some(slurm_arm(&plan, &launcher, &scratch)?)
+    } else {
+        None
+    };
     if !args.keep {
         let _ = std::fs::remove_dir_all(&scratch);
     }
@@ -118,5 +217,10 @@ pub fn run(args: &SweepBenchArgs) -> anyhow::Result<()> {
         "loadavg_1min_start": load_start,
         "loadavg_1min_end": loadavg(),
     });
+    let mut out = out;
+    if let (Some(s), Some(o)) = (slurm, out.as_object_mut()) {
+        o.insert("slurm_overhead_s".into(), s["slurm_overhead_s"].clone());
+        o.insert("slurm".into(), s);
+    }
     crate::emit(&serde_json::to_string_pretty(&out)?)
 }
