@@ -12,6 +12,7 @@ mod demo;
 mod model;
 mod run;
 mod sweep;
+mod sweep_progress;
 
 /// Write `text` and a newline to stdout. A closed pipe (`| head`) ends the
 /// program quietly instead of panicking as `println!` would.
