@@ -10,6 +10,8 @@
 #   launch_scripts/requirements-test.txt (skipped with SETUP_SKIP_PYTHON=1).
 #   With SETUP_SLURM=1 (the SLURM sweep test): Debian's slurmctld, slurmd,
 #   slurm-client and munge, for the one-node cluster of launch_scripts/slurm.sh.
+#   chromium: Debian's headless browser, for the test that opens the
+#   analysis report page (also skipped with SETUP_SKIP_PYTHON=1).
 set -euo pipefail
 
 MUJOCO_VERSION=3.17.0
@@ -69,8 +71,25 @@ install_slurm() {
   log "installing Debian's slurmctld slurmd slurm-client munge"
   local sudo=()
   [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+  "${sudo[@]}" apt-get update -qq
   DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends \
     slurmctld slurmd slurm-client munge >/dev/null
+}
+
+# Headless Chromium (Debian's package) for the test that opens the
+# analysis report page; like the Python peers, only for the tests.
+install_chromium() {
+  if command -v chromium >/dev/null 2>&1; then
+    return 0
+  fi
+  log "installing Debian's chromium (headless report page test)"
+  if [ "$(id -u)" = 0 ]; then
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium >/dev/null
+  else
+    sudo apt-get update -qq
+    sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium >/dev/null
+  fi
 }
 
 install_mujoco
@@ -79,4 +98,5 @@ if [ "${SETUP_SLURM:-0}" = 1 ]; then
 fi
 if [ "${SETUP_SKIP_PYTHON:-0}" != 1 ]; then
   install_python_peers
+  install_chromium
 fi

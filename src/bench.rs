@@ -61,6 +61,10 @@ pub enum Bench {
     /// The local sweep backend: runs per hour with 2 workers against 1 on
     /// the same small grid (default the smoke grid), side by side.
     Sweep(crate::bench_sweep::SweepBenchArgs),
+    /// `analyze` over a synthetic sweep (by default 720 runs x 100
+    /// generations, with genomes): seconds to analyze, with and without
+    /// genotype diversity.
+    Analyze(crate::analyze::BenchAnalyzeArgs),
 }
 
 /// The folder of the node binaries a DDS bench starts: `dir`, or the one
@@ -92,6 +96,7 @@ pub fn run(which: &Bench) -> anyhow::Result<()> {
         Bench::Dds(ref args) => crate::bench_dds::run(args),
         Bench::Record(ref args) => crate::bench_record::run(args),
         Bench::Sweep(ref args) => crate::bench_sweep::run(args),
+        Bench::Analyze(ref args) => crate::analyze::bench(args),
         Bench::Arena {
             robots,
             steps,

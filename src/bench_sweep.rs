@@ -19,9 +19,14 @@ pub struct SweepBenchArgs {
     /// Interleaved rounds (1 worker, 2 workers; then the other order).
     #[arg(long, default_value_t = 2)]
     rounds: usize,
-    /// Keep the sweep folders (under the temp dir) instead of removing them.
+    /// Keep the sweep folders instead of removing them.
     #[arg(long)]
     keep: bool,
+    /// Where the sweep folders go (default the temp dir). Every run syncs
+    /// its records each generation, so on a slow disk a grid of short
+    /// generations measures the disk's sync rate; /dev/shm takes it out.
+    #[arg(long, value_name = "DIR")]
+    scratch: Option<PathBuf>,
     /// Also submit the grid as a SLURM job array (sbatch must reach a
     /// cluster, e.g. launch_scripts/slurm.sh's) and compare it with the
     /// local backend on 2 workers: `slurm_overhead_s`.
@@ -201,6 +206,7 @@ pub fn run(args: &SweepBenchArgs) -> anyhow::Result<()> {
     let rph = |w: f64| runs as f64 * 3600.0 / w;
     let out = json!({
         "grid": args.grid.display().to_string(),
+        "scratch": scratch.display().to_string(),
         "runs_per_sweep": runs,
         "rounds": args.rounds.max(1),
         "cores": std::thread::available_parallelism().map_or(1, usize::from),

@@ -10,10 +10,10 @@
 mod support;
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
-use support::{Kill, bin_dir, root, tmp};
+use support::{Proc, bin_dir, require_loopback_only, root, tmp};
 
 fn exe() -> PathBuf {
     bin_dir(&["spatial-ee"]).join("spatial-ee")
@@ -25,44 +25,30 @@ fn tail(path: &Path) -> String {
     lines[lines.len().saturating_sub(40)..].join("\n")
 }
 
-/// Start `spatial-ee ARGS` with stdout and stderr into `log`.
-fn start(args: &[&str], log: &Path) -> Child {
+/// Start `spatial-ee ARGS` with stdout and stderr into `log`; it and its
+/// children are killed when the handle drops.
+fn start(args: &[&str], log: &Path) -> Proc {
     let f = std::fs::File::create(log).expect("log file");
-    Command::new(exe())
-        .args(args)
-        .current_dir(root())
-        .stdin(Stdio::null())
-        .stdout(f.try_clone().expect("log clone"))
-        .stderr(f)
-        .spawn()
-        .expect("spawn spatial-ee")
+    Proc::spawn(
+        Command::new(exe())
+            .args(args)
+            .current_dir(root())
+            .stdout(f.try_clone().expect("log clone"))
+            .stderr(f),
+        &[log],
+    )
 }
 
-/// Wait for `child` at most `limit`; kill it and fail with its log on
-/// timeout. Returns whether it succeeded.
-fn wait(child: &mut Child, limit: Duration, log: &Path) -> bool {
-    let deadline = Instant::now() + limit;
-    loop {
-        if let Some(status) = child.try_wait().expect("try_wait") {
-            return status.success();
-        }
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!(
-                "{} did not finish within {limit:?}; log:\n{}",
-                log.display(),
-                tail(log)
-            );
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
+/// Wait for `child` at most `limit` (on timeout it is killed and the test
+/// fails with its log tail); whether it succeeded.
+fn wait(child: &mut Proc, limit: Duration) -> bool {
+    child.wait(limit).success()
 }
 
 /// Run `spatial-ee ARGS` to its end within `limit`: (success, log text).
 fn run(args: &[&str], log: &Path, limit: Duration) -> (bool, String) {
-    let mut child = Kill(vec![start(args, log)]);
-    let ok = wait(&mut child.0[0], limit, log);
+    let mut child = start(args, log);
+    let ok = wait(&mut child, limit);
     (ok, std::fs::read_to_string(log).unwrap_or_default())
 }
 
@@ -123,7 +109,7 @@ fn assert_runs_equal_direct_runs(dir: &Path, work: &Path) {
     assert!(!fixed.is_empty());
     let base = root().join("configs/event_zones_assigned_energy.yaml");
     for pair in runs.chunks(2) {
-        let mut children = Kill(Vec::new());
+        let mut children = Vec::new();
         let mut logs = Vec::new();
         for r in pair {
             let index = r["index"].as_u64().expect("index");
@@ -149,11 +135,11 @@ fn assert_runs_equal_direct_runs(dir: &Path, work: &Path) {
             args.push("--out".into());
             args.push(out.display().to_string());
             let refs: Vec<&str> = args.iter().map(String::as_str).collect();
-            children.0.push(start(&refs, &log));
+            children.push(start(&refs, &log));
             logs.push((out, log, r["dir"].as_str().expect("dir").to_string()));
         }
-        for (c, (_, log, _)) in children.0.iter_mut().zip(&logs) {
-            assert!(wait(c, Duration::from_secs(300), log), "{}", tail(log));
+        for (c, (_, log, _)) in children.iter_mut().zip(&logs) {
+            assert!(wait(c, Duration::from_secs(300)), "{}", tail(log));
         }
         for (out, _, rel) in &logs {
             assert_same_records(&dir.join(rel), out);
@@ -275,7 +261,7 @@ fn a_stopped_and_a_killed_sweep_leave_nothing_running_and_resume_to_the_same_rec
 
     // 1. Ctrl-C (SIGINT) in the middle of the first runs.
     let log = work.join("first.log");
-    let mut sweep = Kill(vec![start(
+    let mut sweep = start(
         &[
             "sweep",
             "configs/sweeps/smoke.yaml",
@@ -285,7 +271,7 @@ fn a_stopped_and_a_killed_sweep_leave_nothing_running_and_resume_to_the_same_rec
             "2",
         ],
         &log,
-    )]);
+    );
     wait_until(Duration::from_secs(120), "a first checkpoint", || {
         checkpoints(&dir) >= 1
     });
@@ -306,13 +292,8 @@ fn a_stopped_and_a_killed_sweep_leave_nothing_running_and_resume_to_the_same_rec
     );
     assert!(ok && status.contains("running"), "{status}");
 
-    let pid = sweep.0[0].id().to_string();
-    let killed = Command::new("kill")
-        .args(["-INT", &pid])
-        .status()
-        .expect("kill");
-    assert!(killed.success());
-    let ok = wait(&mut sweep.0[0], Duration::from_secs(60), &log);
+    sweep.signal("INT");
+    let ok = wait(&mut sweep, Duration::from_secs(60));
     let text = std::fs::read_to_string(&log).unwrap_or_default();
     assert!(!ok, "a stopped sweep exits non-zero:\n{text}");
     assert!(text.contains("sweep --resume"), "{text}");
@@ -336,16 +317,14 @@ fn a_stopped_and_a_killed_sweep_leave_nothing_running_and_resume_to_the_same_rec
     // 2. SIGKILL: no handler runs; the children still go (parent-death
     // signal), and the stale lock and markers do not block the resume.
     let log = work.join("killed.log");
-    let mut sweep = Kill(vec![start(
-        &["sweep", "--resume", &d, "--workers", "2"],
-        &log,
-    )]);
+    let mut sweep = start(&["sweep", "--resume", &d, "--workers", "2"], &log);
     let before = checkpoints(&dir);
     wait_until(Duration::from_secs(120), "progress after resuming", || {
-        checkpoints(&dir) > before || sweep.0[0].try_wait().ok().flatten().is_some()
+        checkpoints(&dir) > before || sweep.exited().is_some()
     });
-    let _ = sweep.0[0].kill();
-    let _ = sweep.0[0].wait();
+    // SIGKILL to the sweep alone (Proc::kill would take its children too).
+    sweep.signal("KILL");
+    wait(&mut sweep, Duration::from_secs(10));
     wait_until(
         Duration::from_secs(15),
         "the orphaned children to die",
@@ -425,37 +404,19 @@ impl Cluster {
                 return None;
             }
         }
-        // /proc/self/net is this process's network namespace (/sys may
-        // show the host's).
-        let ifaces: Vec<String> = std::fs::read_to_string("/proc/self/net/dev")
-            .unwrap_or_default()
-            .lines()
-            .skip(2)
-            .filter_map(|l| l.split(':').next().map(|n| n.trim().to_string()))
-            .collect();
-        if ifaces != ["lo"] {
-            eprintln!(
-                "skipped: not in a loopback-only network namespace (run inside launch_scripts/loopback.sh); interfaces {ifaces:?}"
-            );
-            return None;
-        }
+        // slurm.sh adds an address to lo: only in a namespace of our own.
+        require_loopback_only();
         let state = work.join("slurm-state");
         let script = root().join("launch_scripts/slurm.sh");
         let log = work.join("slurm-start.log");
-        let f = std::fs::File::create(&log).expect("log");
-        let mut child = Command::new("bash")
-            .arg(&script)
-            .arg("start")
-            .arg(&state)
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(f)
-            .spawn()
-            .expect("slurm.sh");
-        let mut out = child.stdout.take().expect("stdout");
-        let ok = wait(&mut child, Duration::from_secs(60), &log);
-        let mut text = String::new();
-        std::io::Read::read_to_string(&mut out, &mut text).expect("read");
+        let out = support::output(
+            Command::new("bash").arg(&script).arg("start").arg(&state),
+            Duration::from_secs(60),
+            &[&log, &state],
+        );
+        let ok = out.status.success();
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        std::fs::write(&log, &out.stderr).expect("log");
         let cluster = Self {
             state,
             conf: text
@@ -508,18 +469,16 @@ fn the_smoke_sweep_as_a_slurm_job_array_equals_direct_runs() {
     // SLURM_CONF goes to this test's children only.
     let with_conf = |args: &[&str], log: &Path, limit: Duration| -> (bool, String) {
         let f = std::fs::File::create(log).expect("log");
-        let mut child = Kill(vec![
+        let mut child = Proc::spawn(
             Command::new(exe())
                 .args(args)
                 .current_dir(root())
                 .env("SLURM_CONF", &cluster.conf)
-                .stdin(Stdio::null())
                 .stdout(f.try_clone().expect("clone"))
-                .stderr(f)
-                .spawn()
-                .expect("spawn"),
-        ]);
-        let ok = wait(&mut child.0[0], limit, log);
+                .stderr(f),
+            &[log],
+        );
+        let ok = wait(&mut child, limit);
         (ok, std::fs::read_to_string(log).unwrap_or_default())
     };
     let dir = work.join("sweep");
@@ -590,22 +549,9 @@ const ECO_BASE: &str = "name: eco\ngenerations: 2\npopulation: {initial: 6, min:
     pairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
     energy: {enabled: true}\ndeath: {method: fitness}\n";
 
-fn in_loopback_namespace() -> bool {
-    let ifaces: Vec<String> = std::fs::read_to_string("/proc/self/net/dev")
-        .unwrap_or_default()
-        .lines()
-        .skip(2)
-        .filter_map(|l| l.split(':').next().map(|n| n.trim().to_string()))
-        .collect();
-    ifaces == ["lo"]
-}
-
 #[test]
 fn two_concurrent_ecosystems_on_their_own_domains_equal_their_in_process_twins() {
-    if !in_loopback_namespace() {
-        eprintln!("skipped: starts DDS; run inside launch_scripts/loopback.sh");
-        return;
-    }
+    require_loopback_only();
     bin_dir(&[
         "spatial-ee",
         "physics_node",

@@ -99,6 +99,9 @@ pub struct WindowEnd {
     pub timeouts: u64,
     /// Malformed or unknown commands dropped.
     pub dropped: u64,
+    /// Times the arena's physics went unstable in the window (each undone:
+    /// every robot kept its pose from before).
+    pub arena_resets: u32,
     /// Empty when the window ran.
     pub error: String,
 }
@@ -191,6 +194,10 @@ pub struct GenerationStatsMsg {
     pub dispersion: f64,
     /// Share of robots in a zone.
     pub zone_occupancy: f64,
+    /// Newborns' isolated evaluations that diverged (scored 0).
+    pub diverged: u32,
+    /// Unstable arena steps in the window (each undone).
+    pub arena_resets: u32,
     /// "", "completed", "extinct" or "exploded".
     pub outcome: String,
 }

@@ -1,0 +1,386 @@
+//! `analyze`: the report of a sweep folder. Writes into the report folder
+//! `index.html` (everything, self-contained), `cells.csv|md` (the outcome
+//! table per cell), `phi.csv|md` (the order parameter), `runs.csv|md` (every
+//! run and its status) and `figures/*.svg`.
+
+use std::path::{Path, PathBuf};
+
+use record::Outcome;
+
+use crate::DiversityConfig;
+use crate::charts::{outcome_bars, outcome_histogram, outcome_scatter, phi_chart};
+use crate::error::AnalysisError;
+use crate::figures::Figure;
+use crate::html::Page;
+use crate::phi::{BOOTSTRAP_RESAMPLES, PhiSlice, critical_sentence, order_parameter, phi_table};
+use crate::records::RunData;
+use crate::sweep::{RunStatus, Sweep};
+use crate::sweep_figures::{curves_figure, diversity_figure, pair_heatmaps};
+use crate::tables::{CellStats, Table, cell_stats, cell_table, run_table};
+
+/// Options of [`analyze_sweep`].
+#[derive(Debug, Clone)]
+pub struct AnalyzeOptions {
+    /// The report folder (created).
+    pub out: PathBuf,
+    /// The axis of phi (default: the first).
+    pub axis: Option<String>,
+    /// How genotype diversity is measured (None: skipped).
+    pub diversity: Option<DiversityConfig>,
+}
+
+/// What [`analyze_sweep`] made.
+#[derive(Debug, Clone)]
+pub struct SweepReport {
+    /// `index.html`.
+    pub index: PathBuf,
+    /// The cell table.
+    pub cells: Vec<CellStats>,
+    /// The axis of phi, if the grid has one.
+    pub axis: Option<String>,
+    /// phi per slice.
+    pub phi: Vec<PhiSlice>,
+    /// The figures' names.
+    pub figures: Vec<String>,
+    /// Runs listed, finished (counted), unfinished, unreadable.
+    pub counts: [usize; 4],
+}
+
+pub(crate) fn write(path: &Path, text: &str) -> Result<(), AnalysisError> {
+    std::fs::write(path, text).map_err(AnalysisError::io(path))
+}
+
+pub(crate) fn write_table(
+    out: &Path,
+    stem: &str,
+    csv: &Table,
+    md: &Table,
+) -> Result<(), AnalysisError> {
+    write(&out.join(format!("{stem}.csv")), &csv.to_csv())?;
+    write(&out.join(format!("{stem}.md")), &md.to_markdown())
+}
+
+pub(crate) fn write_figures(out: &Path, figures: &[Figure]) -> Result<(), AnalysisError> {
+    let dir = out.join("figures");
+    std::fs::create_dir_all(&dir).map_err(AnalysisError::io(&dir))?;
+    for f in figures {
+        write(&dir.join(format!("{}.svg", f.name)), &f.svg)?;
+    }
+    Ok(())
+}
+
+/// Analyzes the sweep in `dir` and writes its report (see the module
+/// docs).
+pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, AnalysisError> {
+    let sweep = Sweep::read(dir, opts.diversity.as_ref())?;
+    let axes = &sweep.spec.axes;
+    let axis = match &opts.axis {
+        Some(key) => Some(axes.iter().position(|a| a.key == *key).ok_or_else(|| {
+            AnalysisError::UnknownAxis {
+                axis: key.clone(),
+                axes: axes.iter().map(|a| a.key.clone()).collect(),
+            }
+        })?),
+        None => (!axes.is_empty()).then_some(0),
+    };
+    let out = &opts.out;
+    std::fs::create_dir_all(out).map_err(AnalysisError::io(out))?;
+
+    let cells = cell_stats(&sweep);
+    write_table(
+        out,
+        "cells",
+        &cell_table(&sweep, &cells, false),
+        &cell_table(&sweep, &cells, true),
+    )?;
+    write_table(
+        out,
+        "runs",
+        &run_table(&sweep, false),
+        &run_table(&sweep, true),
+    )?;
+    let phi = axis.map(|a| order_parameter(&sweep, a)).unwrap_or_default();
+    let axis_key = axis.map(|a| axes[a].key.clone());
+    if let Some(key) = &axis_key {
+        write_table(
+            out,
+            "phi",
+            &phi_table(key, &phi, false),
+            &phi_table(key, &phi, true),
+        )?;
+    }
+
+    let counts = [
+        sweep.runs.len(),
+        sweep
+            .runs
+            .iter()
+            .filter(|r| r.status.data().is_some())
+            .count(),
+        sweep
+            .runs
+            .iter()
+            .filter(|r| matches!(r.status, RunStatus::Unfinished(_)))
+            .count(),
+        sweep
+            .runs
+            .iter()
+            .filter(|r| matches!(r.status, RunStatus::Unreadable(_)))
+            .count(),
+    ];
+
+    let mut figures: Vec<Figure> = Vec::new();
+    let all: Vec<&RunData> = sweep.runs.iter().filter_map(|r| r.status.data()).collect();
+    if !all.is_empty() {
+        let bars: Vec<(String, [usize; 3])> = cells
+            .iter()
+            .map(|c| {
+                (
+                    if c.values.is_empty() {
+                        "all runs".to_owned()
+                    } else {
+                        c.values.join(", ")
+                    },
+                    [c.completed, c.extinct, c.exploded],
+                )
+            })
+            .collect();
+        let y_desc = if axes.is_empty() {
+            "cell".to_owned()
+        } else {
+            axes.iter()
+                .map(|a| a.key.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        figures.push(outcome_bars(
+            "outcomes",
+            "Fraction of each cell's finished runs that completed, went extinct or exploded (n: finished runs).",
+            &y_desc,
+            &bars,
+        )?);
+    }
+    let any_phi = phi.iter().any(|s| !s.points.is_empty());
+    if let (Some(key), true) = (&axis_key, any_phi) {
+        figures.push(phi_chart(
+            "phi",
+            &format!("Order parameter phi = (explosions - extinctions) / runs against {key}, per combination of the other axes; bars: 95% bootstrap intervals ({BOOTSTRAP_RESAMPLES} resamples); dashed: the critical value, with its interval on phi = 0."),
+            key,
+            &phi,
+        )?);
+    }
+    // Heatmaps over every pair of axes, pooling any other axes.
+    for i in 0..axes.len() {
+        for j in (i + 1)..axes.len() {
+            if all.is_empty() {
+                break;
+            }
+            figures.extend(pair_heatmaps(&sweep, i, j)?);
+        }
+    }
+    let finals: Vec<(f64, Outcome)> = all
+        .iter()
+        .filter_map(|r| {
+            r.summary
+                .as_ref()
+                .map(|s| (s.final_population as f64, s.outcome))
+        })
+        .collect();
+    if !finals.is_empty() {
+        figures.push(outcome_histogram(
+            "final_population_histogram",
+            "Distribution of the final population over all finished runs, stacked by outcome (extinct runs end at 0, exploded ones at the cap).",
+            "final population, all finished runs",
+            "final population (robots)",
+            &finals,
+        )?);
+        let pts: Vec<(f64, f64, Outcome)> = all
+            .iter()
+            .filter_map(|r| {
+                r.summary
+                    .as_ref()
+                    .map(|s| (s.final_population as f64, s.best_fitness, s.outcome))
+            })
+            .collect();
+        figures.push(outcome_scatter(
+            "final_population_vs_best_fitness",
+            "Each finished run: final population against the best fitness it reached, coloured by outcome.",
+            "final population vs best fitness",
+            "final population (robots)",
+            "best fitness (m)",
+            &pts,
+        )?);
+    }
+    if let Some(cfg) = &opts.diversity {
+        // One line per value of the phi axis (pooling the other axes), so
+        // the figure stays readable for large grids.
+        let groups: Vec<(String, Vec<&RunData>)> = match axis {
+            Some(a) => axes[a]
+                .values
+                .iter()
+                .enumerate()
+                .map(|(p, v)| {
+                    let runs = (0..sweep.cells.len())
+                        .filter(|&c| sweep.cells[c].positions[a] == p)
+                        .flat_map(|c| sweep.finished_of(c))
+                        .collect::<Vec<_>>();
+                    (
+                        format!("{}={}", axes[a].key, crate::sweep::value_label(v)),
+                        runs,
+                    )
+                })
+                .collect(),
+            None => vec![("all runs".to_owned(), all.clone())],
+        };
+        let groups: Vec<_> = groups
+            .into_iter()
+            .filter(|(_, r)| r.iter().any(|r| !r.diversity.is_empty()))
+            .collect();
+        if !groups.is_empty() {
+            let pooled = match axis {
+                Some(a) if axes.len() > 1 => {
+                    format!(" per value of {} (other axes pooled)", axes[a].key)
+                }
+                Some(a) => format!(" per value of {}", axes[a].key),
+                None => String::new(),
+            };
+            figures.push(diversity_figure(
+                "diversity",
+                &format!("Genotype diversity of the live population{pooled}, median over runs: mean pairwise NEAT compatibility distance (subsample of at most {} genomes), and the number of clusters by greedy speciation at threshold {}.", cfg.subsample, cfg.threshold),
+                &groups,
+                cfg,
+            )?);
+        }
+    }
+    for c in 0..sweep.cells.len() {
+        let runs: Vec<&RunData> = sweep.finished_of(c).collect();
+        if !runs.is_empty() {
+            figures.push(curves_figure(
+                &format!("curves_cell{c:03}"),
+                &sweep.cells[c].label(axes),
+                &runs,
+            )?);
+        }
+    }
+    write_figures(out, &figures)?;
+
+    let page = sweep_page(&sweep, &cells, axis_key.as_deref(), &phi, &figures, counts);
+    let index = out.join("index.html");
+    write(&index, &page)?;
+    Ok(SweepReport {
+        index,
+        cells,
+        axis: axis_key,
+        phi,
+        figures: figures.iter().map(|f| f.name.clone()).collect(),
+        counts,
+    })
+}
+
+fn sweep_page(
+    sweep: &Sweep,
+    cells: &[CellStats],
+    axis_key: Option<&str>,
+    phi: &[PhiSlice],
+    figures: &[Figure],
+    counts: [usize; 4],
+) -> String {
+    let name = if sweep.spec.name.is_empty() {
+        "sweep".to_owned()
+    } else {
+        sweep.spec.name.clone()
+    };
+    let mut page = Page::new(&format!("Sweep report: {name}"));
+    page.para(&format!("Sweep folder: {}", sweep.dir.display()));
+    page.heading("Grid");
+    let mut items: Vec<String> = sweep
+        .spec
+        .axes
+        .iter()
+        .map(|a| {
+            format!(
+                "{}: {}",
+                a.key,
+                a.values
+                    .iter()
+                    .map(crate::sweep::value_label)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })
+        .collect();
+    if items.is_empty() {
+        items.push("no axes: one cell".to_owned());
+    }
+    items.push(format!(
+        "seeds: {}",
+        sweep
+            .spec
+            .seeds
+            .iter()
+            .map(u64::to_string)
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    items.push(format!(
+        "runs: {} listed, {} finished and counted, {} not finished (listed, not counted), {} unreadable (left out of every number)",
+        counts[0], counts[1], counts[2], counts[3]
+    ));
+    page.list(&items);
+    if let Some(base) = &sweep.spec.base {
+        page.para(&format!("Base config: {base}"));
+    }
+    if !sweep.spec.base_config.is_null() {
+        page.pre(
+            "the resolved base config",
+            &serde_yaml::to_string(&sweep.spec.base_config).unwrap_or_default(),
+        );
+    }
+    let bad: Vec<String> = sweep
+        .runs
+        .iter()
+        .filter_map(|r| match &r.status {
+            RunStatus::Unreadable(why) => Some(format!("{}: {why}", r.spec.dir)),
+            _ => None,
+        })
+        .collect();
+    if !bad.is_empty() {
+        page.warning("Unreadable runs, left out of every number:");
+        page.list(&bad);
+    }
+    page.heading("Outcomes per cell");
+    page.para("Counts and percentages are over the cell's finished, readable runs; unfinished and unreadable runs only appear in their own columns. Generations reached: last_generation; final fitness: fitness_mean of the last generation with a population; sd: sample standard deviation over runs.");
+    page.table("cells", &cell_table(sweep, cells, true), false);
+    if let Some(key) = axis_key {
+        page.heading(&format!("Order parameter phi over {key}"));
+        page.para(&format!(
+            "phi = (explosions - extinctions) / runs per value of {key}, the other axes held; 95% percentile bootstrap intervals over runs ({BOOTSTRAP_RESAMPLES} resamples, seeded); the critical value by linear interpolation where phi first changes sign."
+        ));
+        page.list(
+            &phi.iter()
+                .map(|s| format!("{}: {}", s.label(), critical_sentence(key, s)))
+                .collect::<Vec<_>>(),
+        );
+        page.table("phi", &phi_table(key, phi, true), false);
+    } else {
+        let runs: usize = cells.iter().map(|c| c.runs).sum();
+        let x: usize = cells.iter().map(|c| c.exploded).sum();
+        let e: usize = cells.iter().map(|c| c.extinct).sum();
+        if runs > 0 {
+            page.para(&format!(
+                "The grid has no axis: phi over all {runs} finished runs is {:.3}.",
+                (x as f64 - e as f64) / runs as f64
+            ));
+        }
+    }
+    page.heading("Figures");
+    if figures.is_empty() {
+        page.para("No finished run: nothing to draw yet.");
+    }
+    for f in figures {
+        page.figure(f);
+    }
+    page.heading("Runs");
+    page.table("runs", &run_table(sweep, true), true);
+    page.finish()
+}
