@@ -236,6 +236,19 @@ fn the_smoke_sweep_on_two_workers_equals_direct_runs() {
 
     assert_runs_equal_direct_runs(&dir, &work);
 
+    // The folder is what `spatial-ee analyze` reads (the contract between
+    // the two): every run counts, one row per cell.
+    let (ok, text) = run(
+        &["analyze", &d],
+        &work.join("analyze.log"),
+        Duration::from_secs(300),
+    );
+    assert!(ok, "{text}");
+    assert!(text.contains("finished=4"), "{text}");
+    let cells = std::fs::read_to_string(dir.join("report/cells.csv")).expect("cells.csv");
+    assert_eq!(cells.lines().count(), 1 + 2, "{cells}");
+    assert!(dir.join("report/index.html").exists());
+
     // A second sweep into the same folder is refused, naming it.
     let (ok, text) = run(
         &["sweep", "configs/sweeps/smoke.yaml", "--out", &d],
