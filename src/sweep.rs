@@ -67,9 +67,10 @@ pub struct SweepArgs {
 /// How each run is started (shared by the sweep and `sweep task`).
 #[derive(Debug, Clone, clap::Args)]
 struct ExecArgs {
-    /// Run each run in one process or as the ROS 2 ecosystem.
-    #[arg(long, value_enum, default_value = "inprocess")]
-    driver: DriverArg,
+    /// Run each run in one process or as the ROS 2 ecosystem (default
+    /// inprocess; on --resume, the driver the sweep was started with).
+    #[arg(long, value_enum)]
+    driver: Option<DriverArg>,
     /// Evaluation threads of each run (default: cores / workers, at least 1).
     #[arg(long)]
     threads: Option<usize>,
@@ -176,12 +177,29 @@ fn ecosystem_script(given: Option<&Path>, binary: &Path) -> anyhow::Result<PathB
     )
 }
 
-fn launcher(exec: &ExecArgs, workers: usize) -> anyhow::Result<Launcher> {
+impl DriverArg {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Inprocess => "inprocess",
+            Self::Ecosystem => "ecosystem",
+        }
+    }
+
+    /// The driver given, else the one the sweep recorded, else in process.
+    fn resolve(given: Option<Self>, sweep: &Sweep) -> Self {
+        given.unwrap_or(match sweep.file().driver.as_deref() {
+            Some("ecosystem") => Self::Ecosystem,
+            _ => Self::Inprocess,
+        })
+    }
+}
+
+fn launcher(exec: &ExecArgs, driver: DriverArg, workers: usize) -> anyhow::Result<Launcher> {
     let binary = match &exec.binary {
         Some(b) => std::fs::canonicalize(b).with_context(|| format!("--binary {}", b.display()))?,
         None => std::env::current_exe().context("the path of this binary")?,
     };
-    let driver = match exec.driver {
+    let driver = match driver {
         DriverArg::Inprocess => Driver::InProcess,
         DriverArg::Ecosystem => {
             anyhow::ensure!(exec.controllers >= 1, "--controllers must be at least 1");
@@ -245,7 +263,7 @@ fn status(dir: &Path) -> anyhow::Result<()> {
 
 fn task(dir: &Path, indices: &[usize], exec: &ExecArgs) -> anyhow::Result<()> {
     let sweep = Sweep::open(dir)?;
-    let launcher = launcher(exec, 1)?;
+    let launcher = launcher(exec, DriverArg::resolve(exec.driver, &sweep), 1)?;
     let stop = stop_flag()?;
     let mut failed = 0;
     for &index in indices {
@@ -294,8 +312,9 @@ fn start(args: &SweepArgs) -> anyhow::Result<()> {
         if args.dry_run {
             return print_dry_run(&plan, &out);
         }
-        let sweep = Sweep::create(&plan, &out)?;
+        let mut sweep = Sweep::create(&plan, &out)?;
         let lock = SweepLock::acquire(sweep.dir())?;
+        sweep.set_driver(args.exec.driver.unwrap_or(DriverArg::Inprocess).name())?;
         tracing::info!(
             sweep = %plan.name,
             dir = %sweep.dir().display(),
@@ -382,7 +401,8 @@ fn print_dry_run_resume(sweep: &Sweep) -> anyhow::Result<()> {
 
 fn local(sweep: &Sweep, args: &SweepArgs) -> anyhow::Result<()> {
     let workers = args.workers.unwrap_or_else(cores).max(1);
-    let launcher = launcher(&args.exec, workers)?;
+    let driver = DriverArg::resolve(args.exec.driver, sweep);
+    let launcher = launcher(&args.exec, driver, workers)?;
     let stop = stop_flag()?;
     let mut progress = crate::sweep_progress::Progress::new(workers);
     let t0 = Instant::now();
@@ -424,7 +444,7 @@ fn local(sweep: &Sweep, args: &SweepArgs) -> anyhow::Result<()> {
 
 fn slurm_backend(sweep: &Sweep, args: &SweepArgs) -> anyhow::Result<()> {
     anyhow::ensure!(
-        args.exec.driver == DriverArg::Inprocess,
+        DriverArg::resolve(args.exec.driver, sweep) == DriverArg::Inprocess,
         "the SLURM backend runs each run in process (--driver inprocess)"
     );
     let binary = match &args.exec.binary {

@@ -88,6 +88,10 @@ pub struct SweepFile {
     /// Unix seconds the folder was created.
     #[serde(default)]
     pub created: u64,
+    /// How the sweep runs its runs (`inprocess`, `ecosystem`), so that
+    /// `--resume` goes on the same way; absent: in process.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub driver: Option<String>,
     /// The run table.
     pub runs: Vec<RunEntry>,
 }
@@ -273,6 +277,7 @@ impl Sweep {
             axes: plan.axes.clone(),
             seeds: plan.seeds.clone(),
             created: unix_now(),
+            driver: None,
             runs,
         };
         let header = format!(
@@ -291,6 +296,17 @@ impl Sweep {
         // Written last: its existence makes the folder a sweep.
         write_atomic(&dir.join(SWEEP_FILE), yaml.as_bytes())?;
         Ok(Self { dir, file })
+    }
+
+    /// Record how the sweep runs its runs (rewrites `sweep.yaml`).
+    pub fn set_driver(&mut self, driver: &str) -> Result<(), SweepError> {
+        self.file.driver = Some(driver.to_string());
+        let path = self.dir.join(SWEEP_FILE);
+        let yaml = serde_yaml::to_string(&self.file).map_err(|e| SweepError::SweepFile {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        write_atomic(&path, yaml.as_bytes())
     }
 
     /// Open the sweep folder `dir`.
