@@ -12,6 +12,8 @@
 #   (skipped with SETUP_SKIP_PYTHON=1).
 #   target/colcon-msgs/install/: msgs/ (spatial_ee_msgs) built with
 #   `colcon build` from those wheels, rebuilt when msgs/ changes.
+#   With SETUP_SLURM=1 (the SLURM sweep test): Debian's slurmctld, slurmd,
+#   slurm-client and munge, for the one-node cluster of launch_scripts/slurm.sh.
 #   chromium: Debian's headless browser, for the test that opens the
 #   analysis report page (also skipped with SETUP_SKIP_PYTHON=1).
 set -euo pipefail
@@ -64,6 +66,18 @@ install_python_peers() {
   python3 -m venv "$venv"
   "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$req"
   echo "$want" > "$stamp"
+}
+
+install_slurm() {
+  if command -v slurmctld >/dev/null && command -v slurmd >/dev/null && command -v sbatch >/dev/null && command -v munged >/dev/null; then
+    return 0
+  fi
+  log "installing Debian's slurmctld slurmd slurm-client munge"
+  local sudo=()
+  [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends \
+    slurmctld slurmd slurm-client munge >/dev/null
 }
 
 # Headless Chromium (Debian's package) for the test that opens the
@@ -138,6 +152,9 @@ build_msgs() {
 }
 
 install_mujoco
+if [ "${SETUP_SLURM:-0}" = 1 ]; then
+  install_slurm
+fi
 if [ "${SETUP_SKIP_PYTHON:-0}" != 1 ]; then
   install_python_peers
   install_chromium

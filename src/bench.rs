@@ -58,6 +58,9 @@ pub enum Bench {
     /// robot-second with and without zstd, and messages lost. Starts DDS:
     /// run it inside launch_scripts/loopback.sh.
     Record(crate::bench_record::RecordArgs),
+    /// The local sweep backend: runs per hour with 2 workers against 1 on
+    /// the same small grid (default the smoke grid), side by side.
+    Sweep(crate::bench_sweep::SweepBenchArgs),
     /// `analyze` over a synthetic sweep (by default 720 runs x 100
     /// generations, with genomes): seconds to analyze, with and without
     /// genotype diversity.
@@ -92,6 +95,7 @@ pub fn run(which: &Bench) -> anyhow::Result<()> {
         Bench::Generation(ref args) => crate::bench_generation::run(args),
         Bench::Dds(ref args) => crate::bench_dds::run(args),
         Bench::Record(ref args) => crate::bench_record::run(args),
+        Bench::Sweep(ref args) => crate::bench_sweep::run(args),
         Bench::Analyze(ref args) => crate::analyze::bench(args),
         Bench::Arena {
             robots,

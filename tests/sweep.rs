@@ -1,0 +1,641 @@
+//! End-to-end sweeps with the release binary: the smoke grid on 2 workers
+//! gives every run the records of a direct `spatial-ee run` with the same
+//! seed and sets; a sweep stopped by Ctrl-C and one killed outright leave
+//! no process behind and resume to the same records; bad input and a
+//! second sweep on a running sweep's folder are refused.
+//!
+//! Every child gets a deadline; on timeout it is killed and its log tail
+//! printed.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use support::{Proc, bin_dir, require_loopback_only, root, tmp};
+
+fn exe() -> PathBuf {
+    bin_dir(&["spatial-ee"]).join("spatial-ee")
+}
+
+fn tail(path: &Path) -> String {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let lines: Vec<&str> = text.lines().collect();
+    lines[lines.len().saturating_sub(40)..].join("\n")
+}
+
+/// Start `spatial-ee ARGS` with stdout and stderr into `log`; it and its
+/// children are killed when the handle drops.
+fn start(args: &[&str], log: &Path) -> Proc {
+    let f = std::fs::File::create(log).expect("log file");
+    Proc::spawn(
+        Command::new(exe())
+            .args(args)
+            .current_dir(root())
+            .stdout(f.try_clone().expect("log clone"))
+            .stderr(f),
+        &[log],
+    )
+}
+
+/// Wait for `child` at most `limit` (on timeout it is killed and the test
+/// fails with its log tail); whether it succeeded.
+fn wait(child: &mut Proc, limit: Duration) -> bool {
+    child.wait(limit).success()
+}
+
+/// Run `spatial-ee ARGS` to its end within `limit`: (success, log text).
+fn run(args: &[&str], log: &Path, limit: Duration) -> (bool, String) {
+    let mut child = start(args, log);
+    let ok = wait(&mut child, limit);
+    (ok, std::fs::read_to_string(log).unwrap_or_default())
+}
+
+/// `DIR/sweep.yaml` as JSON values.
+fn sweep_yaml(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("sweep.yaml")).expect("sweep.yaml");
+    let yaml: serde_yaml::Value = serde_yaml::from_str(&text).expect("sweep.yaml is YAML");
+    serde_json::to_value(yaml).expect("as JSON")
+}
+
+/// generations.csv without its last column (wall_s).
+fn rows_without_wall(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("generations.csv"))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("summary.json")).expect("summary.json"),
+    )
+    .expect("summary json");
+    v.as_object_mut().expect("object").remove("wall_s");
+    v
+}
+
+fn assert_same_records(a: &Path, b: &Path) {
+    assert_eq!(
+        rows_without_wall(a),
+        rows_without_wall(b),
+        "generations.csv of {} and {}",
+        a.display(),
+        b.display()
+    );
+    for f in ["genomes.jsonl", "matings.jsonl", "events.jsonl"] {
+        let x = std::fs::read(a.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let y = std::fs::read(b.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert!(x == y, "{f} differs: {} vs {}", a.display(), b.display());
+    }
+    assert_eq!(summary(a), summary(b));
+}
+
+/// Every run of the sweep in `dir` equals a direct `spatial-ee run` of the
+/// family config with the same seed and sets (two at a time).
+fn assert_runs_equal_direct_runs(dir: &Path, work: &Path) {
+    let table = sweep_yaml(dir);
+    let runs = table["runs"].as_array().expect("runs").clone();
+    assert_eq!(runs.len(), 4, "the smoke grid has 4 runs");
+    let fixed: Vec<String> = table["set"]
+        .as_array()
+        .expect("set")
+        .iter()
+        .map(|s| s.as_str().expect("set str").to_string())
+        .collect();
+    assert!(!fixed.is_empty());
+    let base = root().join("configs/event_zones_assigned_energy.yaml");
+    for pair in runs.chunks(2) {
+        let mut children = Vec::new();
+        let mut logs = Vec::new();
+        for r in pair {
+            let index = r["index"].as_u64().expect("index");
+            let out = work.join(format!("direct-{index}"));
+            let log = work.join(format!("direct-{index}.log"));
+            let mut args: Vec<String> = vec![
+                "run".into(),
+                base.display().to_string(),
+                "--seed".into(),
+                r["seed"].as_u64().expect("seed").to_string(),
+                "--threads".into(),
+                "1".into(),
+            ];
+            let sets = r["sets"].as_array().expect("sets");
+            for s in fixed
+                .iter()
+                .cloned()
+                .chain(sets.iter().map(|v| v.as_str().expect("set").to_string()))
+            {
+                args.push("--set".into());
+                args.push(s);
+            }
+            args.push("--out".into());
+            args.push(out.display().to_string());
+            let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+            children.push(start(&refs, &log));
+            logs.push((out, log, r["dir"].as_str().expect("dir").to_string()));
+        }
+        for (c, (_, log, _)) in children.iter_mut().zip(&logs) {
+            assert!(wait(c, Duration::from_secs(300)), "{}", tail(log));
+        }
+        for (out, _, rel) in &logs {
+            assert_same_records(&dir.join(rel), out);
+        }
+    }
+}
+
+/// Processes whose command line names `dir` (the sweep's children).
+fn processes_naming(dir: &Path) -> Vec<String> {
+    let needle = dir.display().to_string();
+    let mut found = Vec::new();
+    for e in std::fs::read_dir("/proc").expect("/proc").flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if !name.chars().all(|c| c.is_ascii_digit()) {
+            continue;
+        }
+        if let Ok(cmd) = std::fs::read(e.path().join("cmdline")) {
+            let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+            if cmd.contains(&needle) {
+                found.push(format!("{name}: {cmd}"));
+            }
+        }
+    }
+    found
+}
+
+fn wait_until(limit: Duration, what: &str, mut ok: impl FnMut() -> bool) {
+    let deadline = Instant::now() + limit;
+    while !ok() {
+        assert!(Instant::now() < deadline, "timed out waiting for {what}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+fn checkpoints(dir: &Path) -> usize {
+    let mut n = 0;
+    for cell in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        for run in std::fs::read_dir(cell.path())
+            .into_iter()
+            .flatten()
+            .flatten()
+        {
+            if run.path().join("checkpoint.json").exists() {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+fn no_warnings(log: &str) {
+    for l in log.lines() {
+        assert!(
+            !l.contains(" WARN ") && !l.contains(" ERROR ") && !l.starts_with("error"),
+            "a healthy sweep printed: {l}\n{log}"
+        );
+    }
+}
+
+#[test]
+fn the_smoke_sweep_on_two_workers_equals_direct_runs() {
+    let work = tmp("sweep", "smoke");
+    let dir = work.join("sweep");
+    let log = work.join("sweep.log");
+    let d = dir.display().to_string();
+    let t0 = Instant::now();
+    let (ok, text) = run(
+        &[
+            "sweep",
+            "configs/sweeps/smoke.yaml",
+            "--out",
+            &d,
+            "--workers",
+            "2",
+        ],
+        &log,
+        Duration::from_secs(600),
+    );
+    assert!(ok, "{text}");
+    eprintln!("smoke sweep: {:.1} s", t0.elapsed().as_secs_f64());
+    no_warnings(&text);
+    assert!(text.contains("sweep `smoke` done: 4 runs"), "{text}");
+    assert!(!dir.join("sweep.lock").exists());
+    assert!(dir.join("base.yaml").exists());
+
+    let (ok, status) = run(
+        &["sweep", "status", &d],
+        &work.join("status.log"),
+        Duration::from_secs(60),
+    );
+    assert!(ok, "{status}");
+    assert!(status.contains("4 of 4 runs done"), "{status}");
+    assert!(status.contains("zones.count=2"), "{status}");
+
+    assert_runs_equal_direct_runs(&dir, &work);
+
+    // The folder is what `spatial-ee analyze` reads (the contract between
+    // the two): every run counts, one row per cell.
+    let (ok, text) = run(
+        &["analyze", &d],
+        &work.join("analyze.log"),
+        Duration::from_secs(300),
+    );
+    assert!(ok, "{text}");
+    assert!(text.contains("finished=4"), "{text}");
+    let cells = std::fs::read_to_string(dir.join("report/cells.csv")).expect("cells.csv");
+    assert_eq!(cells.lines().count(), 1 + 2, "{cells}");
+    assert!(dir.join("report/index.html").exists());
+
+    // A second sweep into the same folder is refused, naming it.
+    let (ok, text) = run(
+        &["sweep", "configs/sweeps/smoke.yaml", "--out", &d],
+        &work.join("again.log"),
+        Duration::from_secs(60),
+    );
+    assert!(!ok && text.contains("holds a sweep already"), "{text}");
+    // Resuming a finished sweep does nothing and succeeds.
+    let (ok, text) = run(
+        &["sweep", "--resume", &d],
+        &work.join("resume.log"),
+        Duration::from_secs(60),
+    );
+    assert!(ok && text.contains("done: 4 runs"), "{text}");
+    let _ = std::fs::remove_dir_all(&work);
+}
+
+#[test]
+fn a_stopped_and_a_killed_sweep_leave_nothing_running_and_resume_to_the_same_records() {
+    let work = tmp("sweep", "resume");
+    let dir = work.join("sweep");
+    let d = dir.display().to_string();
+
+    // 1. Ctrl-C (SIGINT) in the middle of the first runs.
+    let log = work.join("first.log");
+    let mut sweep = start(
+        &[
+            "sweep",
+            "configs/sweeps/smoke.yaml",
+            "--out",
+            &d,
+            "--workers",
+            "2",
+        ],
+        &log,
+    );
+    wait_until(Duration::from_secs(120), "a first checkpoint", || {
+        checkpoints(&dir) >= 1
+    });
+    // A second sweep on the running sweep's folder is refused.
+    let (ok, text) = run(
+        &["sweep", "--resume", &d],
+        &work.join("second.log"),
+        Duration::from_secs(60),
+    );
+    assert!(
+        !ok && text.contains("in use by the sweep of process"),
+        "{text}"
+    );
+    let (ok, status) = run(
+        &["sweep", "status", &d],
+        &work.join("status1.log"),
+        Duration::from_secs(60),
+    );
+    assert!(ok && status.contains("running"), "{status}");
+
+    sweep.signal("INT");
+    let ok = wait(&mut sweep, Duration::from_secs(60));
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(!ok, "a stopped sweep exits non-zero:\n{text}");
+    assert!(text.contains("sweep --resume"), "{text}");
+    wait_until(Duration::from_secs(10), "the children to go", || {
+        processes_naming(&dir).is_empty()
+    });
+    assert!(
+        !dir.join("sweep.lock").exists(),
+        "the lock goes with the sweep"
+    );
+    let (_, status) = run(
+        &["sweep", "status", &d],
+        &work.join("status2.log"),
+        Duration::from_secs(60),
+    );
+    assert!(
+        !status.contains("4 of 4 runs done"),
+        "stopped too late to prove anything:\n{status}"
+    );
+
+    // 2. SIGKILL: no handler runs; the children still go (parent-death
+    // signal), and the stale lock and markers do not block the resume.
+    let log = work.join("killed.log");
+    let mut sweep = start(&["sweep", "--resume", &d, "--workers", "2"], &log);
+    let before = checkpoints(&dir);
+    wait_until(Duration::from_secs(120), "progress after resuming", || {
+        checkpoints(&dir) > before || sweep.exited().is_some()
+    });
+    // SIGKILL to the sweep alone (Proc::kill would take its children too).
+    sweep.signal("KILL");
+    wait(&mut sweep, Duration::from_secs(10));
+    wait_until(
+        Duration::from_secs(15),
+        "the orphaned children to die",
+        || processes_naming(&dir).is_empty(),
+    );
+
+    // 3. Resume to the end.
+    let log = work.join("resumed.log");
+    let (ok, text) = run(
+        &["sweep", "--resume", &d, "--workers", "2"],
+        &log,
+        Duration::from_secs(600),
+    );
+    assert!(ok, "{text}");
+    no_warnings(&text);
+    assert!(text.contains("done: 4 runs"), "{text}");
+    assert_runs_equal_direct_runs(&dir, &work);
+    let _ = std::fs::remove_dir_all(&work);
+}
+
+#[test]
+fn bad_grids_are_refused_before_anything_starts() {
+    let work = tmp("sweep", "bad");
+    let base = root().join("configs/quickstart.yaml");
+    let cases = [
+        (
+            "axes:\n  zones.cont: [1, 2]\nseeds: 2\n",
+            "did you mean `zones.count`",
+        ),
+        (
+            "axes:\n  pairing.method: [random, teleport]\nseeds: 2\n",
+            "cell `pairing.method=teleport`",
+        ),
+        ("axes:\n  zones.count: []\nseeds: 2\n", "has no values"),
+        (
+            "axes:\n  zones.count: [1]\nseed: 2\n",
+            "unknown field `seed`",
+        ),
+    ];
+    for (i, (body, want)) in cases.iter().enumerate() {
+        let grid = work.join(format!("grid{i}.yaml"));
+        std::fs::write(&grid, format!("base: {}\n{body}", base.display())).expect("grid");
+        let out = work.join(format!("out{i}"));
+        let (ok, text) = run(
+            &[
+                "sweep",
+                &grid.display().to_string(),
+                "--out",
+                &out.display().to_string(),
+            ],
+            &work.join(format!("bad{i}.log")),
+            Duration::from_secs(60),
+        );
+        assert!(!ok && text.contains(want), "{body}: {text}");
+        assert!(!out.exists(), "nothing is written for a bad grid");
+    }
+    let _ = std::fs::remove_dir_all(&work);
+}
+
+/// A one-node SLURM cluster (launch_scripts/slurm.sh), stopped on drop.
+struct Cluster {
+    state: PathBuf,
+    conf: String,
+}
+
+impl Cluster {
+    /// None (the test is skipped, saying why) without Debian's SLURM
+    /// packages or outside a loopback-only network namespace.
+    fn start(work: &Path) -> Option<Self> {
+        for b in ["slurmctld", "slurmd", "sbatch", "munged"] {
+            let found = std::env::var_os("PATH")
+                .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(b).is_file()));
+            if !found {
+                eprintln!(
+                    "skipped: {b} not found (SETUP_SLURM=1 bash launch_scripts/setup.sh installs SLURM)"
+                );
+                return None;
+            }
+        }
+        // slurm.sh adds an address to lo: only in a namespace of our own.
+        require_loopback_only();
+        let state = work.join("slurm-state");
+        let script = root().join("launch_scripts/slurm.sh");
+        let log = work.join("slurm-start.log");
+        let out = support::output(
+            Command::new("bash").arg(&script).arg("start").arg(&state),
+            Duration::from_secs(60),
+            &[&log, &state],
+        );
+        let ok = out.status.success();
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        std::fs::write(&log, &out.stderr).expect("log");
+        let cluster = Self {
+            state,
+            conf: text
+                .trim()
+                .strip_prefix("export SLURM_CONF=")
+                .unwrap_or("")
+                .to_string(),
+        };
+        assert!(
+            ok && !cluster.conf.is_empty(),
+            "slurm.sh start: {text}\n{}",
+            tail(&log)
+        );
+        Some(cluster)
+    }
+}
+
+impl Drop for Cluster {
+    fn drop(&mut self) {
+        let _ = Command::new("bash")
+            .arg(root().join("launch_scripts/slurm.sh"))
+            .arg("stop")
+            .arg(&self.state)
+            .status();
+    }
+}
+
+fn summaries(dir: &Path) -> usize {
+    let mut n = 0;
+    for cell in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        for run in std::fs::read_dir(cell.path())
+            .into_iter()
+            .flatten()
+            .flatten()
+        {
+            if run.path().join("summary.json").exists() {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+#[test]
+fn the_smoke_sweep_as_a_slurm_job_array_equals_direct_runs() {
+    let work = tmp("sweep", "slurm");
+    let Some(cluster) = Cluster::start(&work) else {
+        return;
+    };
+    // SLURM_CONF goes to this test's children only.
+    let with_conf = |args: &[&str], log: &Path, limit: Duration| -> (bool, String) {
+        let f = std::fs::File::create(log).expect("log");
+        let mut child = Proc::spawn(
+            Command::new(exe())
+                .args(args)
+                .current_dir(root())
+                .env("SLURM_CONF", &cluster.conf)
+                .stdout(f.try_clone().expect("clone"))
+                .stderr(f),
+            &[log],
+        );
+        let ok = wait(&mut child, limit);
+        (ok, std::fs::read_to_string(log).unwrap_or_default())
+    };
+    let dir = work.join("sweep");
+    let d = dir.display().to_string();
+    let (ok, text) = with_conf(
+        &[
+            "sweep",
+            "configs/sweeps/smoke.yaml",
+            "--out",
+            &d,
+            "--backend",
+            "slurm",
+            "--submit",
+            "--cpus-per-task",
+            "1",
+        ],
+        &work.join("submit.log"),
+        Duration::from_secs(120),
+    );
+    assert!(ok && text.contains("submitted job array"), "{text}");
+    let script = std::fs::read_to_string(dir.join("slurm/sweep.sbatch")).expect("script");
+    assert!(script.contains("#SBATCH --array=0-3"), "{script}");
+    wait_until(Duration::from_secs(600), "the array's 4 runs", || {
+        summaries(&dir) == 4
+    });
+    let (ok, status) = with_conf(
+        &["sweep", "status", &d],
+        &work.join("status.log"),
+        Duration::from_secs(60),
+    );
+    assert!(
+        ok && status.contains("4 of 4 runs done") && status.contains("slurm job"),
+        "{status}"
+    );
+    assert_runs_equal_direct_runs(&dir, &work);
+
+    // A missing run: --resume on the SLURM sweep submits an array of it alone.
+    let table = sweep_yaml(&dir);
+    let lost = table["runs"][2]["dir"].as_str().expect("dir").to_string();
+    std::fs::remove_dir_all(dir.join(&lost)).expect("remove a run");
+    let (ok, text) = with_conf(
+        &["sweep", "--resume", &d, "--submit"],
+        &work.join("resubmit.log"),
+        Duration::from_secs(120),
+    );
+    assert!(ok && text.contains("(1 tasks, 1 runs)"), "{text}");
+    let script = std::fs::read_to_string(dir.join("slurm/sweep.sbatch")).expect("script");
+    assert!(
+        script.contains("#SBATCH --array=0-0") && script.contains("  \"2\"\n"),
+        "{script}"
+    );
+    wait_until(Duration::from_secs(300), "the resubmitted run", || {
+        summaries(&dir) == 4
+    });
+    let jobs: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("slurm/jobs.json")).expect("jobs.json"),
+    )
+    .expect("json");
+    assert_eq!(jobs.as_array().expect("jobs").len(), 2);
+    assert_same_records(&dir.join(&lost), &work.join("direct-2"));
+    drop(cluster);
+    let _ = std::fs::remove_dir_all(&work);
+}
+
+/// A short config with zones, a bias and energy, quick over DDS.
+const ECO_BASE: &str = "name: eco\ngenerations: 2\npopulation: {initial: 6, min: 2, max: 60}\n\
+    evaluation: {duration_s: 0.5}\nwindow: {duration_s: 0.6, bias: nearest_neighbor, decimation: 2}\n\
+    pairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
+    energy: {enabled: true}\ndeath: {method: fitness}\n";
+
+#[test]
+fn two_concurrent_ecosystems_on_their_own_domains_equal_their_in_process_twins() {
+    require_loopback_only();
+    bin_dir(&[
+        "spatial-ee",
+        "physics_node",
+        "controller_node",
+        "evolution_manager",
+    ]);
+    let work = tmp("sweep", "eco");
+    std::fs::write(work.join("base.yaml"), ECO_BASE).expect("base");
+    std::fs::write(
+        work.join("grid.yaml"),
+        "name: eco\nbase: base.yaml\naxes:\n  energy.mating_cost: [10]\nseeds: [11, 12]\n",
+    )
+    .expect("grid");
+    let grid = work.join("grid.yaml").display().to_string();
+    let (eco, local) = (work.join("eco"), work.join("local"));
+    let (ok, text) = run(
+        &[
+            "sweep",
+            &grid,
+            "--out",
+            &eco.display().to_string(),
+            "--workers",
+            "2",
+            "--driver",
+            "ecosystem",
+            "--controllers",
+            "1",
+            "--domain-base",
+            "40",
+        ],
+        &work.join("eco.log"),
+        Duration::from_secs(600),
+    );
+    assert!(ok, "{text}");
+    no_warnings(&text);
+    let (ok, text) = run(
+        &[
+            "sweep",
+            &grid,
+            "--out",
+            &local.display().to_string(),
+            "--workers",
+            "2",
+        ],
+        &work.join("local.log"),
+        Duration::from_secs(600),
+    );
+    assert!(ok, "{text}");
+    // Both ran at once, each on its own domain.
+    let logs: Vec<String> = ["seed-011", "seed-012"]
+        .iter()
+        .map(|s| {
+            std::fs::read_to_string(
+                eco.join("energy.mating_cost=10")
+                    .join(s)
+                    .join("sweep-stderr.log"),
+            )
+            .expect("stderr log")
+        })
+        .collect();
+    assert!(
+        logs[0].contains("(domain 40)") ^ logs[1].contains("(domain 40)"),
+        "{logs:?}"
+    );
+    assert!(
+        logs[0].contains("(domain 41)") ^ logs[1].contains("(domain 41)"),
+        "{logs:?}"
+    );
+    for s in ["seed-011", "seed-012"] {
+        let rel = Path::new("energy.mating_cost=10").join(s);
+        assert_same_records(&eco.join(&rel), &local.join(&rel));
+    }
+    let _ = std::fs::remove_dir_all(&work);
+}
