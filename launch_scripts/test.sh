@@ -5,7 +5,10 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-bash launch_scripts/setup.sh
+# SETUP_SLURM=1: the one-node SLURM cluster of the sweep test (Debian's
+# packages, seconds); the test then requires it instead of skipping.
+SETUP_SLURM=1 bash launch_scripts/setup.sh
+export SPATIAL_EE_REQUIRE_SLURM=1
 # Fetch and build with the network (crates.io); then run with none. The
 # ecosystem tests start the release binaries of the nodes.
 cargo build --release --workspace --bins --quiet

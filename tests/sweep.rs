@@ -405,12 +405,18 @@ struct Cluster {
 
 impl Cluster {
     /// None (the test is skipped, saying why) without Debian's SLURM
-    /// packages or outside a loopback-only network namespace.
+    /// packages, unless SPATIAL_EE_REQUIRE_SLURM is set (test.sh sets it).
     fn start(work: &Path) -> Option<Self> {
         for b in ["slurmctld", "slurmd", "sbatch", "munged"] {
             let found = std::env::var_os("PATH")
                 .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(b).is_file()));
             if !found {
+                // launch_scripts/test.sh installs SLURM and requires it: in
+                // CI the cluster path is never skipped.
+                assert!(
+                    std::env::var_os("SPATIAL_EE_REQUIRE_SLURM").is_none(),
+                    "{b} not found, and SPATIAL_EE_REQUIRE_SLURM is set: run SETUP_SLURM=1 bash launch_scripts/setup.sh"
+                );
                 eprintln!(
                     "skipped: {b} not found (SETUP_SLURM=1 bash launch_scripts/setup.sh installs SLURM)"
                 );
