@@ -3,6 +3,7 @@
 # controller_node processes and the evolution_manager, talking only over DDS.
 #   usage: bash launch_scripts/ecosystem.sh CONFIG [--seed N] [--out DIR] [--set KEY=VALUE]...
 #                 [--controllers M] [--pictures] [--reply-timeout-s S] [--controller-restarts N]
+#                 [--command-timeout-ms MS] [--timeout-policy wait|hold]
 #                 [--record BAG [--record-robots all|none|0,3] [--record-compression none|zstd]]
 #          bash launch_scripts/ecosystem.sh --resume DIR [--controllers M] [--record BAG ...]
 # Builds the node binaries if needed (set SPATIAL_EE_BIN_DIR to use
@@ -19,16 +20,24 @@
 # leaves the run going (`spatial-ee bag reindex BAG` recovers its bag).
 # --reply-timeout-s S: the manager's limit on one physics reply (default:
 # 60 s plus 0.1 s per simulated robot-second of the request).
+# --command-timeout-ms, --timeout-policy: passed to physics_node (how long
+# a control step waits for a slot's command, and what then: keep waiting
+# up to 30 s, or hold the slot's last targets).
+# The physics node starts first and refuses to run when another physics
+# node is on the same ROS_DOMAIN_ID; only once it is up do the
+# controllers and the manager start, so they never join another run.
+# Every node exits when this script dies, even by kill -9 (each watches
+# its parent pid and stops itself when it changes).
 # --record BAG runs bag_recorder alongside: a rosbag2 (MCAP) bag of /clock,
 # /arena/*, /evolution/* and the joint states and commands of the chosen
 # robots (default all), finished when the run ends.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,8p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
 config="" out="" resume="" controllers=2 record="" record_robots=all record_compression=none
 controller_restarts=3
-sets=() manager_extra=()
+sets=() manager_extra=() physics_extra=()
 while [ "$#" -gt 0 ]; do
   case "$1" in
     --seed) [ "$#" -ge 2 ] || usage; sets+=(--set "seed=$2"); shift 2 ;;
@@ -42,6 +51,8 @@ while [ "$#" -gt 0 ]; do
     --pictures) manager_extra+=(--pictures); shift ;;
     --reply-timeout-s) [ "$#" -ge 2 ] || usage; manager_extra+=(--reply-timeout-s "$2"); shift 2 ;;
     --controller-restarts) [ "$#" -ge 2 ] || usage; controller_restarts="$2"; shift 2 ;;
+    --command-timeout-ms) [ "$#" -ge 2 ] || usage; physics_extra+=(--command-timeout-ms "$2"); shift 2 ;;
+    --timeout-policy) [ "$#" -ge 2 ] || usage; physics_extra+=(--timeout-policy "$2"); shift 2 ;;
     --record) [ "$#" -ge 2 ] || usage; record="$2"; shift 2 ;;
     --record=*) record="${1#--record=}"; shift ;;
     --record-robots) [ "$#" -ge 2 ] || usage; record_robots="$2"; shift 2 ;;
@@ -121,9 +132,26 @@ if [ -n "$record" ]; then
 fi
 
 node_args=(--config "$node_config" "${sets[@]}")
-"$bin/physics_node" "${node_args[@]}" >>"$logs/physics.log" 2>&1 &
+physics_log_from=$(( $(stat -c %s "$logs/physics.log" 2>/dev/null || echo 0) + 1 ))
+"$bin/physics_node" "${node_args[@]}" "${physics_extra[@]}" >>"$logs/physics.log" 2>&1 &
 physics=$!
 started physics_node "$logs/physics.log"
+# Nothing else joins the domain before the physics node is up: it refuses
+# to start beside another one, and the others would join that other run.
+for ((i = 0; ; i++)); do
+  tail -c "+$physics_log_from" "$logs/physics.log" 2>/dev/null | grep -q "serving evaluations and windows" && break
+  if ! kill -0 "$physics" 2>/dev/null; then
+    code=0; wait "$physics" || code=$?
+    echo "ecosystem.sh: physics_node (pid $physics) exited with status $code before it was up; its log: $logs/physics.log:" >&2
+    tail -c "+$physics_log_from" "$logs/physics.log" | tail -n 5 >&2
+    exit $((code == 0 ? 1 : code))
+  fi
+  if [ "$i" -ge 1200 ]; then
+    echo "ecosystem.sh: physics_node (pid $physics) not up after 120 s; its log: $logs/physics.log; stopping it" >&2
+    exit 1
+  fi
+  sleep 0.1
+done
 declare -A controller_of=()
 start_controller() {
   "$bin/controller_node" "${node_args[@]}" --process "$1" --processes "$controllers" >>"$logs/controller_$1.log" 2>&1 &

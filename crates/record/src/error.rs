@@ -70,6 +70,26 @@ pub enum RecordError {
         /// Its length now, bytes.
         actual: u64,
     },
+    /// A checkpoint's sha256 checksum does not match its content (a bit
+    /// flipped on disk, a partial copy, an edit).
+    #[error(
+        "{}: corrupted (its sha256 checksum does not match its content): refused",
+        path.display()
+    )]
+    Corrupt {
+        /// The checkpoint file.
+        path: PathBuf,
+    },
+    /// Resume found neither the checkpoint nor the previous one usable.
+    #[error("{latest}; the previous generation's checkpoint {} is not usable either: {prev}", prev_path.display())]
+    NoUsableCheckpoint {
+        /// Why `checkpoint.json` was refused.
+        latest: Box<RecordError>,
+        /// `checkpoint.prev.json`.
+        prev_path: PathBuf,
+        /// Why it was refused (or that it is missing).
+        prev: Box<RecordError>,
+    },
 }
 
 impl RecordError {

@@ -28,6 +28,7 @@
 //! as the string it is given). The recorder node and the in-process runner
 //! both call it directly.
 
+mod checkpoint;
 mod error;
 mod generations;
 mod jsonl;
@@ -40,10 +41,11 @@ mod testdir;
 pub use error::RecordError;
 pub use generations::{GENERATIONS_HEADER, GenerationRow, read_generations};
 pub use jsonl::read_jsonl;
-pub use recorder::{
-    CHECKPOINT_FILE, CONFIG_FILE, FileOffsets, GENERATIONS_FILE, RunRecorder, Stream,
+pub use checkpoint::{
+    CHECKPOINT_CORRUPT_FILE, CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, decode_checkpoint,
     read_checkpoint,
 };
+pub use recorder::{CONFIG_FILE, FileOffsets, GENERATIONS_FILE, RunRecorder, Stream};
 pub use summary::{Outcome, SUMMARY_FILE, Summary, read_summary};
 pub use svg::{
     ArenaScene, PICTURES_DIR, PX_PER_METRE, RobotTrace, ZoneMark, picture_path, render_arena_svg,

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+use crate::checkpoint::{CHECKPOINT_FILE, CHECKPOINT_PREV_FILE};
 use crate::error::RecordError;
 use crate::generations::{GENERATIONS_HEADER, GenerationRow};
 use crate::summary::{SUMMARY_FILE, Summary};
@@ -16,8 +17,6 @@ use crate::summary::{SUMMARY_FILE, Summary};
 pub const CONFIG_FILE: &str = "config.yaml";
 /// The file name of the per-generation statistics.
 pub const GENERATIONS_FILE: &str = "generations.csv";
-/// The file name of the checkpoint.
-pub const CHECKPOINT_FILE: &str = "checkpoint.json";
 
 /// A JSON Lines stream of the run: each value appended is one line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -101,21 +100,6 @@ impl FileOffsets {
     }
 }
 
-/// What `checkpoint.json` holds, as written.
-#[derive(Serialize)]
-struct CheckpointOut<'a, T: ?Sized> {
-    offsets: FileOffsets,
-    state: &'a T,
-}
-
-/// What `checkpoint.json` holds, as read.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CheckpointIn<T> {
-    offsets: FileOffsets,
-    state: T,
-}
-
 /// The writer of one run directory (see the crate docs for its files).
 ///
 /// Streams are buffered; [`RunRecorder::write_generation`],
@@ -149,7 +133,7 @@ impl RunRecorder {
         if csv_path.exists() {
             return Err(RecordError::RunExists { dir });
         }
-        for stale in [CHECKPOINT_FILE, SUMMARY_FILE] {
+        for stale in [CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, SUMMARY_FILE] {
             remove_if_present(&dir.join(stale))?;
         }
 
@@ -207,7 +191,10 @@ impl RunRecorder {
 
     /// Resumes the run in `dir` from its `checkpoint.json`: returns the
     /// recorder, with every file cut back to its checkpointed length, and
-    /// the checkpointed state. See [`RunRecorder::resume_at`].
+    /// the checkpointed state. See [`RunRecorder::resume_at`]. A corrupted
+    /// `checkpoint.json` (checksum) is refused, naming it, and the
+    /// previous generation's `checkpoint.prev.json` used instead when it
+    /// is whole (the run then redoes one generation, to the same records).
     pub fn resume<T: DeserializeOwned>(dir: impl AsRef<Path>) -> Result<(Self, T), RecordError> {
         let dir = dir.as_ref();
         for required in [GENERATIONS_FILE, CHECKPOINT_FILE] {
@@ -218,7 +205,7 @@ impl RunRecorder {
                 });
             }
         }
-        let (state, offsets) = read_checkpoint(dir)?;
+        let (state, offsets, _) = crate::checkpoint::read_for_resume(dir)?;
         Ok((Self::resume_at(dir, &offsets)?, state))
     }
 
@@ -250,6 +237,7 @@ impl RunRecorder {
         }
         remove_if_present(&dir.join(SUMMARY_FILE))?;
         remove_if_present(&tmp_path(&dir, CHECKPOINT_FILE))?;
+        remove_if_present(&tmp_path(&dir, CHECKPOINT_PREV_FILE))?;
         remove_if_present(&tmp_path(&dir, SUMMARY_FILE))?;
         sync_dir(&dir)?;
         tracing::info!(dir = %dir.display(), ?offsets, "resumed run records");
@@ -338,18 +326,18 @@ impl RunRecorder {
     }
 
     /// Writes `checkpoint.json` atomically (to `checkpoint.json.tmp`,
-    /// synced, then renamed over the old one): `state` together with the
-    /// current [`FileOffsets`], after syncing every record file. Returns the
-    /// offsets.
+    /// synced, then renamed over the old one, which is kept as
+    /// `checkpoint.prev.json`): `state` together with the current
+    /// [`FileOffsets`] and a sha256 checksum, after syncing every record
+    /// file. Returns the offsets.
     pub fn checkpoint<T: Serialize + ?Sized>(
         &mut self,
         state: &T,
     ) -> Result<FileOffsets, RecordError> {
         self.sync()?;
         let offsets = self.offsets()?;
-        let bytes = serde_json::to_vec(&CheckpointOut { offsets, state })
-            .map_err(RecordError::json(self.dir.join(CHECKPOINT_FILE)))?;
-        write_atomic(&self.dir, CHECKPOINT_FILE, &bytes)?;
+        let bytes = crate::checkpoint::encode(offsets, state, &self.dir.join(CHECKPOINT_FILE))?;
+        crate::checkpoint::write_with_prev(&self.dir, &bytes)?;
         tracing::debug!(dir = %self.dir.display(), ?offsets, "checkpoint written");
         Ok(offsets)
     }
@@ -371,18 +359,6 @@ impl RunRecorder {
     }
 }
 
-/// Reads `checkpoint.json` of the run in `dir`: the state it holds and the
-/// file lengths at that moment. A truncated or malformed file is an error.
-pub fn read_checkpoint<T: DeserializeOwned>(
-    dir: impl AsRef<Path>,
-) -> Result<(T, FileOffsets), RecordError> {
-    let path = dir.as_ref().join(CHECKPOINT_FILE);
-    let bytes = std::fs::read(&path).map_err(RecordError::io(&path))?;
-    let checkpoint: CheckpointIn<T> =
-        serde_json::from_slice(&bytes).map_err(RecordError::json(&path))?;
-    Ok((checkpoint.state, checkpoint.offsets))
-}
-
 fn tmp_path(dir: &Path, name: &str) -> PathBuf {
     dir.join(format!("{name}.tmp"))
 }
@@ -390,7 +366,7 @@ fn tmp_path(dir: &Path, name: &str) -> PathBuf {
 /// Writes `dir/name` so that a crash leaves either the old or the new
 /// contents, never a mix: write a temporary file, sync it, rename it over
 /// the target, sync the directory.
-fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), RecordError> {
+pub(crate) fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), RecordError> {
     let tmp = tmp_path(dir, name);
     let mut file = File::create(&tmp).map_err(RecordError::io(&tmp))?;
     file.write_all(bytes)
@@ -441,7 +417,7 @@ fn remove_if_present(path: &Path) -> Result<(), RecordError> {
 }
 
 /// Makes a create, rename or remove inside `dir` durable.
-fn sync_dir(dir: &Path) -> Result<(), RecordError> {
+pub(crate) fn sync_dir(dir: &Path) -> Result<(), RecordError> {
     #[cfg(unix)]
     File::open(dir)
         .and_then(|d| d.sync_all())
@@ -457,6 +433,7 @@ mod tests {
     use crate::generations::tests::row;
     use crate::jsonl::read_jsonl;
     use crate::summary::{Outcome, read_summary};
+    use crate::checkpoint::read_checkpoint;
     use crate::{read_generations, testdir::TestDir};
 
     #[derive(Debug, PartialEq, Serialize, Deserialize)]
@@ -620,10 +597,45 @@ mod tests {
         ] {
             std::fs::write(t.path().join(CHECKPOINT_FILE), bad).unwrap();
             let err = read_checkpoint::<u32>(t.path()).unwrap_err();
-            assert!(matches!(err, RecordError::Json { .. }), "{err:?}");
+            assert!(
+                matches!(err, RecordError::Json { .. } | RecordError::Corrupt { .. }),
+                "{err:?}"
+            );
             assert!(err.to_string().contains(CHECKPOINT_FILE), "{err}");
             assert!(RunRecorder::resume::<u32>(t.path()).is_err());
         }
+    }
+
+    #[test]
+    fn a_corrupted_checkpoint_is_refused_and_the_previous_one_used() {
+        let t = TestDir::new("prevcheckpoint");
+        let mut rec = write_run(t.path(), 0..2);
+        let first = rec.checkpoint(&1u32).unwrap();
+        rec.write_generation(&row(2)).unwrap();
+        rec.checkpoint(&2u32).unwrap();
+        drop(rec);
+        let path = t.path().join(CHECKPOINT_FILE);
+        let mut bytes = std::fs::read(&path).unwrap();
+        let at = bytes.len() - 3;
+        bytes[at] ^= 0x04;
+        std::fs::write(&path, &bytes).unwrap();
+        let err = read_checkpoint::<u32>(t.path()).unwrap_err();
+        assert!(matches!(err, RecordError::Corrupt { .. }), "{err:?}");
+        assert!(err.to_string().contains("checkpoint.json: corrupted"), "{err}");
+        // Resume uses the previous generation's state and offsets.
+        let (mut rec, state) = RunRecorder::resume::<u32>(t.path()).unwrap();
+        assert_eq!(state, 1);
+        assert_eq!(rec.offsets().unwrap(), first);
+        assert_eq!(std::fs::read(t.path().join(crate::CHECKPOINT_CORRUPT_FILE)).unwrap(), bytes);
+        assert_eq!(read_checkpoint::<u32>(t.path()).unwrap().0, 1);
+        // Both broken: refused, naming both.
+        std::fs::write(&path, b"{}").unwrap();
+        std::fs::write(t.path().join(CHECKPOINT_PREV_FILE), b"").unwrap();
+        let msg = RunRecorder::resume::<u32>(t.path()).unwrap_err().to_string();
+        assert!(
+            msg.contains(CHECKPOINT_FILE) && msg.contains(CHECKPOINT_PREV_FILE),
+            "{msg}"
+        );
     }
 
     #[test]

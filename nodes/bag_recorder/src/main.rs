@@ -106,6 +106,7 @@ fn run(args: Args) -> anyhow::Result<()> {
 
 fn main() -> ExitCode {
     msgs::init_logging();
+    msgs::exit_when_orphaned("bag_recorder");
     match run(Args::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

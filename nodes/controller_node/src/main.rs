@@ -50,6 +50,7 @@ struct Args {
 
 fn main() -> std::process::ExitCode {
     msgs::init_logging();
+    msgs::exit_when_orphaned("controller_node");
     match run(Args::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

@@ -52,6 +52,7 @@ struct Args {
 
 fn main() -> ExitCode {
     msgs::init_logging();
+    msgs::exit_when_orphaned("evolution_manager");
     match run(&Args::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

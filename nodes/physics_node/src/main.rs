@@ -59,6 +59,11 @@ struct Args {
     /// slot's controller endpoints to match, s.
     #[arg(long, value_name = "S", default_value_t = 10.0)]
     match_timeout_s: f64,
+    /// Before joining, look this long for another physics node on the
+    /// same ROS_DOMAIN_ID and refuse to start if one is there, s (0: do
+    /// not look).
+    #[arg(long, value_name = "S", default_value_t = 1.5)]
+    clash_wait_s: f64,
     /// Demo: run one window of N robots on a grid, no manager; every slot
     /// holds its last command when none comes.
     #[arg(long, value_name = "N", requires = "demo_seconds")]
@@ -96,6 +101,8 @@ pub struct Settings {
     pub rules: WaitRules,
     /// Longest wait for endpoint matching before a window.
     pub match_timeout: Duration,
+    /// How long to look for another physics node on the domain at start.
+    pub clash_wait: Duration,
     /// Demo mode.
     pub demo: Option<Demo>,
 }
@@ -166,6 +173,11 @@ fn settings(args: &Args) -> anyhow::Result<Settings> {
             wait_limit,
         },
         match_timeout: Duration::from_secs_f64(positive("match-timeout-s", args.match_timeout_s)?),
+        clash_wait: if args.clash_wait_s == 0.0 {
+            Duration::ZERO
+        } else {
+            Duration::from_secs_f64(positive("clash-wait-s", args.clash_wait_s)?)
+        },
         demo,
     })
 }
@@ -199,6 +211,7 @@ fn trap_signals(runtime: &tokio::runtime::Runtime, stop: Arc<AtomicBool>) {
 
 fn main() -> std::process::ExitCode {
     msgs::init_logging();
+    msgs::exit_when_orphaned("physics_node");
     let args = Args::parse();
     match run(&args) {
         Ok(()) => std::process::ExitCode::SUCCESS,

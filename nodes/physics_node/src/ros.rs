@@ -859,6 +859,7 @@ fn node_options(settings: &Settings) -> NodeOptions {
 pub fn run(settings: &Settings, stop: &AtomicBool) -> anyhow::Result<()> {
     let dds = msgs::DdsSettings::from_env()?;
     let context = msgs::make_context(dds)?;
+    refuse_a_second_physics(&context, settings.clash_wait, dds.domain_id)?;
     let mut node = context
         .new_node(
             NodeName::new("/", "physics").context("node name")?,
@@ -876,6 +877,41 @@ pub fn run(settings: &Settings, stop: &AtomicBool) -> anyhow::Result<()> {
     match settings.demo {
         Some(demo) => run_demo(&mut physics, &mut runner, settings, demo, stop),
         None => serve(&mut physics, &mut runner, settings, stop),
+    }
+}
+
+/// Fails when another physics node runs on this DDS domain: one that
+/// publishes `/lockstep/states` (only a physics node does) is looked for
+/// during `wait`, before this node creates any endpoint. Two arenas on one
+/// domain would take each other's rosters, commands and evaluation
+/// requests and corrupt both runs; refusing is the only safe answer.
+/// (Two started within `wait` of each other can both miss the other.)
+fn refuse_a_second_physics(
+    context: &ros2_client::Context,
+    wait: Duration,
+    domain: u16,
+) -> anyhow::Result<()> {
+    let states = format!("rt{}", topics::lockstep_states().ros_name());
+    let t0 = Instant::now();
+    loop {
+        if let Some(w) = context
+            .domain_participant()
+            .discovered_writers()
+            .into_iter()
+            .find(|w| w.publication_topic_data.topic_name == states)
+        {
+            anyhow::bail!(
+                "another physics node already runs on ROS_DOMAIN_ID={domain} (a publisher of \
+                 {} was discovered, participant {:?}): refusing to start a second one, which \
+                 would corrupt both runs; stop the other ecosystem or choose another ROS_DOMAIN_ID",
+                topics::lockstep_states().ros_name(),
+                w.writer_proxy.remote_writer_guid.prefix
+            );
+        }
+        if t0.elapsed() >= wait {
+            return Ok(());
+        }
+        std::thread::sleep(Duration::from_millis(50));
     }
 }
 

@@ -1,0 +1,540 @@
+//! The fault matrix of the ecosystem (issue 15), a test per row, with
+//! real processes over DDS inside the loopback-only namespace of
+//! launch_scripts/test.sh, each bounded in time:
+//! - kill -9 `physics_node` or `evolution_manager` at a random moment:
+//!   `ecosystem.sh` stops the others, exits non-zero and names the dead
+//!   process and its log; `ecosystem.sh --resume` then ends with the
+//!   records of an uninterrupted run;
+//! - kill -9 `ecosystem.sh` itself: no node stays behind;
+//! - SIGSTOP a controller process past the command timeout, then SIGCONT:
+//!   its slots time out and hold, it rejoins, the run completes;
+//! - a second ecosystem on the same ROS_DOMAIN_ID refuses to start and the
+//!   first one's records are those of an undisturbed run;
+//! - the disk fills (a small tmpfs): a clear error naming the file, every
+//!   finished generation readable, and resumable to the same records once
+//!   there is space again;
+//! - kill -9 the bag recorder: the run goes on, the death is named, the
+//!   bag is reindexed up to its last chunk.
+//!
+//! Each test prints a `fault-matrix:` line (what was injected, what came
+//! out) for the table in the README.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+mod support;
+
+use support::Proc;
+
+/// Programs ecosystem.sh starts for a run without a recorder.
+const NODES: [&str; 3] = ["physics_node", "controller_node", "evolution_manager"];
+
+/// The experiment of every test: 6 robots, short evaluations and windows.
+fn config(generations: u32) -> String {
+    format!(
+        "name: matrix\nseed: 21\ngenerations: {generations}\npopulation: {{initial: 6, min: 2, max: 60}}\n\
+         evaluation: {{duration_s: 0.3}}\nwindow: {{duration_s: 1.5, decimation: 5}}\ndeath: {{method: fitness}}\n"
+    )
+}
+
+/// Generations of the runs compared with the reference.
+const GENERATIONS: u32 = 5;
+
+fn bins() -> PathBuf {
+    support::bin_dir(&[
+        "spatial-ee",
+        "physics_node",
+        "controller_node",
+        "evolution_manager",
+        "bag_recorder",
+    ])
+}
+
+/// A domain of its own per test (`slot` 0..8) and test process.
+fn domain(slot: u32) -> String {
+    (150 + slot * 10 + std::process::id() % 10).to_string()
+}
+
+/// A pseudo-random number in [0, n) from the clock (printed by the tests
+/// that use it, so a failure names the moment).
+fn random_below(n: u64) -> u64 {
+    let t = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos() as u64);
+    (t ^ u64::from(std::process::id()).wrapping_mul(0x9e37_79b9)) % n.max(1)
+}
+
+fn write_config(dir: &Path, generations: u32) -> PathBuf {
+    let cfg = dir.join("matrix.yaml");
+    std::fs::write(&cfg, config(generations)).expect("config");
+    cfg
+}
+
+/// The records of the uninterrupted in-process run of [`config`]
+/// (`spatial-ee run`, whose records equal the ecosystem's), made once.
+fn reference() -> &'static Path {
+    static REF: OnceLock<PathBuf> = OnceLock::new();
+    REF.get_or_init(|| {
+        let dir = support::tmp("matrix", "reference");
+        let cfg = write_config(&dir, GENERATIONS);
+        let out = dir.join("run");
+        let o = support::output(
+            Command::new(bins().join("spatial-ee"))
+                .arg("run")
+                .arg(&cfg)
+                .arg("--out")
+                .arg(&out),
+            Duration::from_secs(180),
+            &[],
+        );
+        support::ok(&o, "spatial-ee run (reference)");
+        out
+    })
+}
+
+fn rows(dir: &Path) -> usize {
+    std::fs::read_to_string(dir.join("generations.csv"))
+        .map_or(0, |s| s.lines().count().saturating_sub(1))
+}
+
+/// generations.csv without its last column (wall_s).
+fn rows_without_wall(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("generations.csv"))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Panics unless the records of `run` equal those of `reference`:
+/// generations.csv without wall_s, every JSON Lines stream, the summary
+/// without wall_s.
+fn assert_same_records(reference: &Path, run: &Path, logs: &str) {
+    assert_eq!(
+        rows_without_wall(reference),
+        rows_without_wall(run),
+        "generations.csv differs\n{logs}"
+    );
+    for f in [
+        "genomes.jsonl",
+        "matings.jsonl",
+        "trajectories.jsonl",
+        "events.jsonl",
+    ] {
+        let a = std::fs::read(reference.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let b = std::fs::read(run.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert!(a == b, "{f} differs from the uninterrupted run\n{logs}");
+    }
+    let summary = |d: &Path| -> serde_json::Value {
+        let mut v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(d.join("summary.json"))
+                .unwrap_or_else(|e| panic!("{}: {e}\n{logs}", d.display())),
+        )
+        .expect("summary JSON");
+        v.as_object_mut().expect("object").remove("wall_s");
+        v
+    };
+    assert_eq!(summary(reference), summary(run), "summary.json differs");
+}
+
+/// `ecosystem.sh ARGS` with 2 controller processes on `domain`, output
+/// captured.
+fn ecosystem(args: &[&std::ffi::OsStr], domain: &str, logs: &Path) -> Proc {
+    Proc::spawn_captured(
+        Command::new("bash")
+            .arg(support::root().join("launch_scripts/ecosystem.sh"))
+            .args(args)
+            .args(["--controllers", "2"])
+            .env("SPATIAL_EE_BIN_DIR", bins())
+            .env("ROS_DOMAIN_ID", domain),
+        &[logs],
+    )
+}
+
+/// A new ecosystem run of `cfg` into `out`.
+fn start(cfg: &Path, out: &Path, domain: &str, extra: &[&str]) -> Proc {
+    let mut args: Vec<&std::ffi::OsStr> = vec![cfg.as_os_str(), "--out".as_ref(), out.as_os_str()];
+    args.extend(extra.iter().map(std::ffi::OsStr::new));
+    ecosystem(&args, domain, &out.join("logs"))
+}
+
+/// Waits (bounded) until `out` holds `n` generations' rows.
+fn wait_rows(out: &Path, n: usize, eco: &mut Proc) {
+    let t0 = Instant::now();
+    while rows(out) < n {
+        assert!(
+            t0.elapsed() < Duration::from_secs(150),
+            "stuck before generation {n}\n{}",
+            eco.report()
+        );
+        eco.assert_running();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Every node process ecosystem.sh runs now: (pid, arguments).
+fn nodes(eco: &Proc) -> Vec<(u32, Vec<String>)> {
+    NODES
+        .iter()
+        .flat_map(|n| support::descendants_named(eco.id(), n))
+        .collect()
+}
+
+/// Waits (bounded) until none of `pids` is alive; returns those left
+/// (killed here, so nothing outlives the test).
+fn all_gone(pids: &[u32], limit: Duration) -> Vec<u32> {
+    let t0 = Instant::now();
+    loop {
+        let left: Vec<u32> = pids
+            .iter()
+            .copied()
+            .filter(|&p| support::alive(p))
+            .collect();
+        if left.is_empty() {
+            return left;
+        }
+        if t0.elapsed() > limit {
+            support::signal(&left, "KILL");
+            return left;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Kill -9 `program` (one of ecosystem.sh's nodes) once generation 1 is
+/// recorded plus a random part of a generation, check that ecosystem.sh
+/// stops everything and names it, then resume and compare with the
+/// reference.
+fn kill_and_resume(program: &str, slot: u32) {
+    support::require_loopback_only();
+    let reference = reference();
+    let dir = support::tmp("matrix", program);
+    let cfg = write_config(&dir, GENERATIONS);
+    let out = dir.join("run");
+    let d = domain(slot);
+    let mut eco = start(&cfg, &out, &d, &[]);
+    wait_rows(&out, 2, &mut eco);
+    let delay = random_below(2500);
+    std::thread::sleep(Duration::from_millis(delay));
+    let at = rows(&out);
+    let running = nodes(&eco);
+    let (victim, _) = support::descendants_named(eco.id(), program)
+        .first()
+        .cloned()
+        .unwrap_or_else(|| panic!("no {program} running\n{}", eco.report()));
+    let killed = Instant::now();
+    support::signal(&[victim], "KILL");
+    let result = eco.output(Duration::from_secs(60));
+    let took = killed.elapsed();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(!result.status.success(), "exit status {}: {stderr}", result.status);
+    let log = if program == "physics_node" {
+        "logs/physics.log"
+    } else {
+        "logs/evolution_manager.log"
+    };
+    assert!(
+        stderr.contains(&format!("{program} (pid {victim})"))
+            && stderr.contains(log)
+            && stderr.contains("stopping the others"),
+        "the dead node and its log are named:\n{stderr}"
+    );
+    let pids: Vec<u32> = running.iter().map(|(p, _)| *p).collect();
+    assert_eq!(all_gone(&pids, Duration::from_secs(10)), Vec::<u32>::new(), "left running");
+    assert!(took < Duration::from_secs(20), "ecosystem.sh took {took:?} to stop");
+    let lost = rows(&out);
+    assert!(lost <= GENERATIONS as usize, "the run ended before the kill");
+
+    let resumed = ecosystem(
+        &["--resume".as_ref(), out.as_os_str()],
+        &d,
+        &out.join("logs"),
+    )
+    .output(Duration::from_secs(240));
+    let logs = support::log_tails(&[out.join("logs")]);
+    support::ok(&resumed, &format!("ecosystem.sh --resume\n{logs}"));
+    assert_same_records(reference, &out, &logs);
+    eprintln!(
+        "fault-matrix: kill -9 {program} {delay} ms after generation 1 (at row {at}): \
+         stopped in {:.1} s, {lost} rows kept, resumed to the uninterrupted records, 0 generations lost",
+        took.as_secs_f64()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn kill_9_physics_node_then_resume_gives_the_uninterrupted_records() {
+    kill_and_resume("physics_node", 0);
+}
+
+#[test]
+fn kill_9_evolution_manager_then_resume_gives_the_uninterrupted_records() {
+    kill_and_resume("evolution_manager", 1);
+}
+
+#[test]
+fn kill_9_ecosystem_sh_leaves_no_orphan() {
+    support::require_loopback_only();
+    let dir = support::tmp("matrix", "orphans");
+    let cfg = write_config(&dir, 30);
+    let out = dir.join("run");
+    let mut eco = start(&cfg, &out, &domain(2), &[]);
+    wait_rows(&out, 1, &mut eco);
+    let running = nodes(&eco);
+    assert_eq!(running.len(), 4, "physics, 2 controllers, manager: {running:?}");
+    let pids: Vec<u32> = running.iter().map(|(p, _)| *p).collect();
+    let killed = Instant::now();
+    eco.signal("KILL");
+    let left = all_gone(&pids, Duration::from_secs(8));
+    assert_eq!(left, Vec::<u32>::new(), "nodes outlived ecosystem.sh (killed now)");
+    let took = killed.elapsed();
+    eprintln!(
+        "fault-matrix: kill -9 ecosystem.sh: its {} nodes gone {:.1} s later, 0 orphans",
+        pids.len(),
+        took.as_secs_f64()
+    );
+    let log = std::fs::read_to_string(out.join("logs/physics.log")).unwrap_or_default();
+    assert!(log.contains("is gone: stopping"), "the node says why it stops:\n{log}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_stopped_controller_times_out_holds_and_rejoins() {
+    support::require_loopback_only();
+    let dir = support::tmp("matrix", "sigstop");
+    let cfg = write_config(&dir, GENERATIONS);
+    let out = dir.join("run");
+    let mut eco = start(
+        &cfg,
+        &out,
+        &domain(3),
+        &["--timeout-policy", "hold", "--command-timeout-ms", "300"],
+    );
+    wait_rows(&out, 2, &mut eco);
+    let (victim, _) = support::descendants_named(eco.id(), "controller_node")
+        .into_iter()
+        .find(|(_, args)| args.windows(2).any(|w| w[0] == "--process" && w[1] == "1"))
+        .expect("controller process 1");
+    let at = rows(&out);
+    support::signal(&[victim], "STOP");
+    std::thread::sleep(Duration::from_millis(3000));
+    support::signal(&[victim], "CONT");
+    let back = rows(&out);
+    let result = eco.output(Duration::from_secs(240));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(result.status.success(), "exit status {}: {stderr}", result.status);
+    assert!(!stderr.contains("died"), "no node died:\n{stderr}");
+    assert!(support::alive(victim) || !stderr.contains("restarting"), "not restarted");
+    assert_eq!(rows(&out), GENERATIONS as usize + 1, "every generation recorded");
+    let log = std::fs::read_to_string(out.join("logs/evolution_manager.log")).unwrap_or_default();
+    let late: Vec<(usize, u64)> = log
+        .lines()
+        .filter(|l| l.contains("late or malformed commands"))
+        .filter_map(|l| {
+            let field = |k: &str| l.split(k).nth(1)?.split_whitespace().next()?.parse().ok();
+            Some((field("generation=")?, field("timeouts=")?))
+        })
+        .collect();
+    assert!(
+        late.iter().any(|&(g, t)| g + 1 >= at && g <= back + 1 && t > 0),
+        "timeouts logged while process 1 was stopped (rows {at}..{back}): {late:?}\n{log}"
+    );
+    assert!(
+        !late.iter().any(|&(g, _)| g == GENERATIONS as usize),
+        "the stopped process did not rejoin: {late:?}\n{log}"
+    );
+    let physics = std::fs::read_to_string(out.join("logs/physics.log")).unwrap_or_default();
+    assert!(physics.contains("holding the last targets"), "holds logged:\n{physics}");
+    eprintln!(
+        "fault-matrix: SIGSTOP controller 1 for 3 s at row {at}: timeouts {late:?} (generation, timeouts), \
+         rejoined, run completed"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_second_ecosystem_on_the_same_domain_refuses_to_start() {
+    support::require_loopback_only();
+    let reference = reference();
+    let dir = support::tmp("matrix", "clash");
+    let cfg = write_config(&dir, GENERATIONS);
+    let first_out = dir.join("first");
+    let second_out = dir.join("second");
+    let d = domain(4);
+    let mut first = start(&cfg, &first_out, &d, &[]);
+    wait_rows(&first_out, 1, &mut first);
+    let t0 = Instant::now();
+    let second = start(&cfg, &second_out, &d, &[]).output(Duration::from_secs(60));
+    let took = t0.elapsed();
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert!(!second.status.success(), "the second ran: {stderr}");
+    assert!(
+        stderr.contains("another physics node already runs on ROS_DOMAIN_ID=")
+            && stderr.contains("logs/physics.log"),
+        "a clear message:\n{stderr}"
+    );
+    assert_eq!(rows(&second_out), 0, "the second wrote no records");
+    let status = first.wait(Duration::from_secs(240));
+    let logs = support::log_tails(&[first_out.join("logs")]);
+    assert!(status.success(), "the first run failed\n{logs}");
+    assert_same_records(reference, &first_out, &logs);
+    eprintln!(
+        "fault-matrix: second ecosystem on domain {d}: refused in {:.1} s, the first's records undisturbed",
+        took.as_secs_f64()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A tmpfs mounted on a folder, unmounted on drop.
+struct Tmpfs(PathBuf);
+
+impl Tmpfs {
+    fn mount(dir: &Path, bytes: u64) -> Option<Self> {
+        let o = support::output(
+            Command::new("mount")
+                .args(["-t", "tmpfs", "-o"])
+                .arg(format!("size={bytes}"))
+                .arg("tmpfs")
+                .arg(dir),
+            Duration::from_secs(10),
+            &[],
+        );
+        o.status.success().then(|| Self(dir.to_path_buf()))
+    }
+
+    fn resize(&self, bytes: u64) {
+        let o = support::output(
+            Command::new("mount")
+                .arg("-o")
+                .arg(format!("remount,size={bytes}"))
+                .arg(&self.0),
+            Duration::from_secs(10),
+            &[],
+        );
+        support::ok(&o, "mount -o remount");
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = support::output(Command::new("umount").arg(&self.0), Duration::from_secs(10), &[]);
+    }
+}
+
+fn dir_bytes(dir: &Path) -> u64 {
+    std::fs::read_dir(dir)
+        .map(|r| {
+            r.flatten()
+                .filter_map(|e| e.metadata().ok())
+                .filter(|m| m.is_file())
+                .map(|m| m.len())
+                .sum()
+        })
+        .unwrap_or(0)
+}
+
+#[test]
+fn a_full_disk_stops_the_run_naming_the_file_and_it_resumes_once_there_is_space() {
+    let reference = reference();
+    let dir = support::tmp("matrix", "diskfull");
+    let cfg = write_config(&dir, GENERATIONS);
+    let mnt = dir.join("mnt");
+    std::fs::create_dir_all(&mnt).expect("mount point");
+    // About half of what the whole run writes.
+    let full = dir_bytes(reference);
+    let size = (full / 2).div_ceil(4096) * 4096;
+    let Some(fs) = Tmpfs::mount(&mnt, size) else {
+        eprintln!("skipped: cannot mount a tmpfs here (needs root)");
+        return;
+    };
+    let out = mnt.join("run");
+    let run = |args: &[&std::ffi::OsStr]| {
+        support::output(
+            Command::new(bins().join("spatial-ee")).args(args),
+            Duration::from_secs(180),
+            &[],
+        )
+    };
+    let o = run(&["run".as_ref(), cfg.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "the run fit in {size} bytes of {full}: {stderr}");
+    assert!(
+        stderr.contains("No space left on device") && stderr.contains(&out.display().to_string()),
+        "the error names the file and the cause:\n{stderr}"
+    );
+    let kept = record::read_generations(&out)
+        .unwrap_or_else(|e| panic!("finished generations unreadable: {e}"));
+    assert!(
+        !kept.is_empty() && kept.len() <= GENERATIONS as usize,
+        "{} rows",
+        kept.len()
+    );
+    fs.resize(64 << 20);
+    let o = run(&["run".as_ref(), "--resume".as_ref(), out.as_os_str()]);
+    support::ok(&o, "spatial-ee run --resume after the disk was full");
+    assert_same_records(reference, &out, "");
+    let first_line = stderr.lines().find(|l| l.contains("No space")).unwrap_or("");
+    eprintln!(
+        "fault-matrix: disk full ({size} of {full} bytes): `{}`; {} generations kept, resumed to the uninterrupted records",
+        first_line.trim(),
+        kept.len()
+    );
+    drop(fs);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn kill_9_the_bag_recorder_the_run_goes_on_and_the_bag_is_reindexed() {
+    support::require_loopback_only();
+    let dir = support::tmp("matrix", "recorder");
+    let cfg = write_config(&dir, GENERATIONS);
+    let out = dir.join("run");
+    let bag = dir.join("bag");
+    let mut eco = start(
+        &cfg,
+        &out,
+        &domain(5),
+        &["--record", bag.to_str().expect("utf-8"), "--record-robots", "0"],
+    );
+    wait_rows(&out, 2, &mut eco);
+    let (victim, _) = support::descendants_named(eco.id(), "bag_recorder")
+        .first()
+        .cloned()
+        .expect("bag_recorder running");
+    // Let a chunk boundary (every 1 s) pass after generation 1.
+    std::thread::sleep(Duration::from_millis(1200));
+    support::signal(&[victim], "KILL");
+    let result = eco.output(Duration::from_secs(240));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(result.status.success(), "the run stopped: {stderr}");
+    assert!(
+        stderr.contains(&format!("bag_recorder (pid {victim}) died"))
+            && stderr.contains("the run goes on unrecorded"),
+        "the recorder's death is named:\n{stderr}"
+    );
+    assert_eq!(rows(&out), GENERATIONS as usize + 1);
+    let o = support::output(
+        Command::new(bins().join("spatial-ee")).arg("bag").arg("reindex").arg(&bag),
+        Duration::from_secs(60),
+        &[],
+    );
+    support::ok(&o, "spatial-ee bag reindex");
+    let b = bag::Bag::open(&bag).unwrap_or_else(|e| panic!("{}: {e}", bag.display()));
+    let generation = b.topic("/evolution/generation").expect("generation topic");
+    let n = b
+        .messages()
+        .map(|m| m.expect("a readable message"))
+        .filter(|m| m.topic == generation)
+        .count();
+    assert!(
+        (2..=GENERATIONS as usize).contains(&n),
+        "{n} generations in the recovered bag"
+    );
+    eprintln!(
+        "fault-matrix: kill -9 bag_recorder after generation 1: run completed, bag reindexed with {n} generations"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
