@@ -330,7 +330,7 @@ fn a_stopped_controller_times_out_holds_and_rejoins() {
     assert!(support::alive(victim) || !stderr.contains("restarting"), "not restarted");
     assert_eq!(rows(&out), GENERATIONS as usize + 1, "every generation recorded");
     let log = std::fs::read_to_string(out.join("logs/evolution_manager.log")).unwrap_or_default();
-    let late: Vec<(usize, u64)> = log
+    let late: Vec<(usize, usize)> = log
         .lines()
         .filter(|l| l.contains("late or malformed commands"))
         .filter_map(|l| {

@@ -30,6 +30,8 @@ const ROSTER_POLL: Duration = Duration::from_millis(5);
 /// How often the loop looks again who subscribes to the slots'
 /// `joint_commands`.
 const OBSERVERS_EVERY: Duration = Duration::from_millis(200);
+/// Depth of the `/lockstep/states` reader (see where it is created).
+const STATES_DEPTH: usize = 64;
 /// One log line per problem kind per this period.
 const LOG_PERIOD: Duration = Duration::from_secs(1);
 
@@ -201,10 +203,16 @@ pub fn run(
         &topics::controllers_ready(),
         &topics::evolution_qos(),
     )?;
+    // The reader keeps more than the writer's last sample: on a topic any
+    // peer can publish to, a burst of junk (dropped on take) must not
+    // push the physics node's states of the step out of a depth-1 cache,
+    // which would stall the lockstep until the command timeout.
     let mut states: Subscription<LockstepStates> = subscription(
         &mut process_node,
         &topics::lockstep_states(),
-        &topics::control_qos(),
+        &topics::control_qos().history(ros2_client::qos::History::KeepLast {
+            depth: STATES_DEPTH,
+        }),
     )?;
     let commands: Publisher<LockstepCommands> = publisher(
         &mut process_node,

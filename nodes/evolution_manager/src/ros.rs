@@ -85,6 +85,40 @@ impl ReplyLimit {
     }
 }
 
+/// Samples the manager dropped because they did not deserialize, per
+/// topic (well-formed ones of other requests or windows are ignored, as
+/// transient local redelivers old ones); logged at most once a second, the
+/// totals with every generation.
+#[derive(Debug)]
+struct BadSamples {
+    counts: std::collections::BTreeMap<&'static str, u64>,
+    log: msgs::RateLimit,
+}
+
+impl Default for BadSamples {
+    fn default() -> Self {
+        Self {
+            counts: Default::default(),
+            log: msgs::RateLimit::new(Duration::from_secs(1)),
+        }
+    }
+}
+
+impl BadSamples {
+    fn count(&mut self, topic: &'static str, why: &dyn std::fmt::Debug) {
+        let n = self.counts.entry(topic).or_default();
+        *n += 1;
+        let n = *n;
+        if let Some(held_back) = self.log.allow(Instant::now()) {
+            tracing::warn!(topic, dropped = n, held_back, error = ?why, "bad sample dropped");
+        }
+    }
+
+    fn total(&self) -> u64 {
+        self.counts.values().sum()
+    }
+}
+
 /// Poll interval of the reply loops.
 const POLL: Duration = Duration::from_micros(200);
 /// How often a reply loop checks that the physics node is still matched.
@@ -111,6 +145,8 @@ pub struct Bus {
     nonce: u64,
     next_request: u64,
     next_window: u64,
+    /// Samples dropped because they did not deserialize, per topic.
+    bad: BadSamples,
     /// Last: fields drop in order, and the endpoints must go before the
     /// DDS participant they live in.
     _context: Context,
@@ -174,6 +210,7 @@ impl Bus {
                     .map_or(0, |d| d.as_secs() & 0xffff_ffff),
             next_request: 0,
             next_window: 0,
+            bad: BadSamples::default(),
             _context: context,
             node,
         };
@@ -233,7 +270,7 @@ impl Bus {
                 }
                 Ok(Some(_)) => {}
                 Ok(None) => std::thread::sleep(POLL),
-                Err(e) => tracing::warn!(error = ?e, "dropped a malformed EvalResult"),
+                Err(e) => self.bad.count("/evolution/eval_result", &e),
             }
             self.check_reply_wait(
                 t0,
@@ -281,7 +318,7 @@ impl Bus {
                 }
                 Ok(Some(_)) => {}
                 Ok(None) => std::thread::sleep(POLL),
-                Err(e) => tracing::warn!(error = ?e, "dropped a malformed ControllersReady"),
+                Err(e) => self.bad.count("/evolution/controllers_ready", &e),
             }
             if Instant::now() > deadline {
                 let missing: Vec<usize> =
@@ -305,7 +342,7 @@ impl Bus {
                 Ok(Some((e, _))) if e.window_seq == window_seq => break e,
                 Ok(Some(_)) => {}
                 Ok(None) => std::thread::sleep(POLL),
-                Err(e) => tracing::warn!(error = ?e, "dropped a malformed WindowEnd"),
+                Err(e) => self.bad.count("/evolution/window_end", &e),
             }
             self.check_reply_wait(
                 t0,
@@ -476,9 +513,11 @@ fn drive(mut run: Run<DdsEval, DdsWindow>, bus: &Rc<RefCell<Bus>>) -> anyhow::Re
         let report = run.step()?;
         bus.borrow().publish_report(&report);
         let s = &report.stats;
+        let bad_samples = bus.borrow().bad.total();
         tracing::info!(
             generation = s.generation,
             planned,
+            bad_samples,
             population = s.population,
             births = s.births,
             deaths = s.deaths,

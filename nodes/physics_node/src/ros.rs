@@ -1016,21 +1016,52 @@ impl EvolutionTopics {
     }
 }
 
-/// Every message waiting on `sub` (read errors are logged and end the
-/// batch).
+/// Samples of the evolution topics that were dropped, per topic: those
+/// that do not deserialize and well-formed ones refused (malformed
+/// rosters, stale windows); logged at most once a second, totals with each
+/// window end and at stop.
+struct BadSamples {
+    counts: std::collections::BTreeMap<&'static str, u64>,
+    log: RateLimit,
+}
+
+impl BadSamples {
+    fn new() -> Self {
+        Self {
+            counts: Default::default(),
+            log: RateLimit::new(Duration::from_secs(1)),
+        }
+    }
+
+    fn count(&mut self, topic: &'static str, why: &dyn std::fmt::Display) {
+        let n = self.counts.entry(topic).or_default();
+        *n += 1;
+        let n = *n;
+        if let Some(held_back) = self.log.allow(Instant::now()) {
+            warn!(topic, dropped = n, held_back, "bad sample dropped: {why}");
+        }
+    }
+
+    fn total(&self) -> u64 {
+        self.counts.values().sum()
+    }
+}
+
+/// Every message waiting on `sub`; samples that do not deserialize are
+/// counted in `bad` and skipped (each one is consumed by the take that
+/// fails, so the next take goes on with the next sample).
 fn take_all<M: 'static + serde::de::DeserializeOwned>(
     sub: &Subscription<M>,
-    topic: &str,
+    topic: &'static str,
+    bad: &mut BadSamples,
 ) -> Vec<M> {
     let mut out = Vec::new();
-    loop {
+    // Bounded: a flood cannot hold the serving loop here for ever.
+    for _ in 0..4096 {
         match sub.take() {
             Ok(Some((m, _))) => out.push(m),
             Ok(None) => break,
-            Err(e) => {
-                warn!(topic, error = %e, "unreadable message dropped");
-                break;
-            }
+            Err(e) => bad.count(topic, &e),
         }
     }
     out
@@ -1049,7 +1080,7 @@ fn serve(
     let evo = EvolutionTopics::new(&mut physics.node)?;
     let mut answered: HashSet<u64> = HashSet::new();
     let mut gate = WindowGate::default();
-    let mut rosters_dropped = 0u64;
+    let mut bad = BadSamples::new();
     let lockstep = Lockstep {
         rules: settings.rules,
         match_timeout: settings.match_timeout,
@@ -1064,21 +1095,24 @@ fn serve(
     );
     while !stop.load(Ordering::Relaxed) {
         let mut busy = false;
-        for r in take_all(&evo.eval_seen, "/evolution/eval_result") {
+        for r in take_all(&evo.eval_seen, "/evolution/eval_result", &mut bad) {
             answered.insert(r.request_id);
         }
-        for req in take_all(&evo.eval_request, "/evolution/eval_request") {
+        for req in take_all(&evo.eval_request, "/evolution/eval_request", &mut bad) {
             busy = true;
             if !answered.insert(req.request_id) {
                 debug!(request = req.request_id, "request answered already");
                 continue;
             }
             let result = evaluate(&mut evaluator, &req);
+            if !result.error.is_empty() {
+                bad.count("/evolution/eval_request", &result.error);
+            }
             if let Err(e) = evo.eval_result.publish(result) {
                 error!(request = req.request_id, error = %e, "publishing the eval result");
             }
         }
-        for roster in take_all(&evo.roster, "/evolution/roster") {
+        for roster in take_all(&evo.roster, "/evolution/roster", &mut bad) {
             busy = true;
             let seq = roster.window_seq;
             if (roster.duration_s - config.window.duration_s).abs() > 1e-9 {
@@ -1099,29 +1133,32 @@ fn serve(
                         error!(window = seq, "creating slot endpoints: {e:#}");
                     }
                     if gate.roster(parsed) == Gate::Stale {
-                        debug!(window = seq, "stale roster ignored");
+                        bad.count("/evolution/roster", &format!("stale window {seq}"));
                     } else {
                         info!(window = seq, robots = n, "roster stored");
                     }
                 }
-                Err(e) => {
-                    rosters_dropped += 1;
-                    warn!(
-                        window = seq,
-                        rosters_dropped, "malformed roster dropped: {e}"
-                    );
-                }
+                Err(e) => bad.count("/evolution/roster", &format!("window {seq}: {e}")),
             }
         }
-        for start in take_all(&evo.window_start, "/evolution/window_start") {
+        for start in take_all(&evo.window_start, "/evolution/window_start", &mut bad) {
             busy = true;
             if gate.start(start.window_seq) == Gate::Stale {
-                debug!(window = start.window_seq, "stale window start ignored");
+                bad.count(
+                    "/evolution/window_start",
+                    &format!("stale window {}", start.window_seq),
+                );
             }
         }
         if let Some(parsed) = gate.take_ready() {
             busy = true;
             let end = run_window(physics, runner, settings, lockstep, parsed, stop);
+            info!(
+                window = end.window_seq,
+                bad_samples = bad.total(),
+                per_topic = ?bad.counts,
+                "bad samples on the evolution topics so far"
+            );
             if let Err(e) = evo.window_end.publish(end) {
                 error!(error = %e, "publishing the window end");
             }
@@ -1130,7 +1167,11 @@ fn serve(
             std::thread::sleep(IDLE);
         }
     }
-    info!("stopped");
+    info!(
+        bad_samples = bad.total(),
+        per_topic = ?bad.counts,
+        "stopped"
+    );
     Ok(())
 }
 
