@@ -109,12 +109,16 @@ impl ParsedRoster {
 
 /// Which window may run: the newest roster, once its `WindowStart` has
 /// come, once. Starts for older windows (redelivered by transient local)
-/// are ignored; a start that overtakes its roster waits for it.
+/// are ignored; a start that overtakes its roster waits for it. A start
+/// for a window nobody announced (a stray or forged sample with any
+/// sequence number) waits among the last [`PENDING_STARTS`] and blocks
+/// nothing: the starts are a set, not a high-water mark.
 #[derive(Debug, Default)]
 pub struct WindowGate {
     roster: Option<ParsedRoster>,
-    /// Highest window_seq started (by a WindowStart) so far.
-    started: Option<u64>,
+    /// Window_seqs started (by a WindowStart) whose window has not run,
+    /// newest last, at most [`PENDING_STARTS`].
+    started: std::collections::VecDeque<u64>,
     /// Highest window_seq run so far.
     ran: Option<u64>,
 }
@@ -128,6 +132,9 @@ pub enum Gate {
     Stale,
 }
 
+/// How many starts without their window [`WindowGate`] keeps.
+pub const PENDING_STARTS: usize = 64;
+
 impl WindowGate {
     /// Store `roster` unless a newer one (or a run of a newer window) is
     /// known.
@@ -137,13 +144,14 @@ impl WindowGate {
         if newest.is_some_and(|n| seq < n) || self.ran.is_some_and(|r| seq <= r) {
             return Gate::Stale;
         }
+        self.started.retain(|&s| s >= seq);
         self.roster = Some(roster);
         Gate::Accepted
     }
 
     /// Note `WindowStart{window_seq: seq}`.
     pub fn start(&mut self, seq: u64) -> Gate {
-        if self.ran.is_some_and(|r| seq <= r) || self.started.is_some_and(|s| seq < s) {
+        if self.ran.is_some_and(|r| seq <= r) {
             return Gate::Stale;
         }
         if let Some(r) = &self.roster
@@ -151,7 +159,12 @@ impl WindowGate {
         {
             return Gate::Stale;
         }
-        self.started = Some(seq);
+        if !self.started.contains(&seq) {
+            if self.started.len() == PENDING_STARTS {
+                self.started.pop_front();
+            }
+            self.started.push_back(seq);
+        }
         Gate::Accepted
     }
 
@@ -159,8 +172,9 @@ impl WindowGate {
     pub fn take_ready(&mut self) -> Option<&ParsedRoster> {
         let roster = self.roster.as_ref()?;
         let seq = roster.roster.window_seq;
-        if self.started == Some(seq) && self.ran.is_none_or(|r| r < seq) {
+        if self.started.contains(&seq) && self.ran.is_none_or(|r| r < seq) {
             self.ran = Some(seq);
+            self.started.retain(|&s| s > seq);
             return self.roster.as_ref();
         }
         None
@@ -361,6 +375,27 @@ mod tests {
         assert!(g.take_ready().is_none());
         assert_eq!(g.roster(parsed(2)), Gate::Accepted);
         assert_eq!(g.take_ready().map(|r| r.roster.window_seq), Some(2));
+    }
+
+    #[test]
+    fn a_stray_start_of_an_unknown_window_blocks_nothing() {
+        let mut g = WindowGate::default();
+        // Forged or random starts, far ahead of the real windows.
+        for s in [u64::MAX, 1 << 60, 12345] {
+            assert_eq!(g.start(s), Gate::Accepted);
+        }
+        assert_eq!(g.roster(parsed(7)), Gate::Accepted);
+        assert!(g.take_ready().is_none());
+        assert_eq!(g.start(7), Gate::Accepted);
+        assert_eq!(g.take_ready().map(|r| r.roster.window_seq), Some(7));
+        // A flood of them neither grows the gate nor blocks window 8.
+        for s in 0..10_000u64 {
+            g.start(u64::MAX - s);
+        }
+        assert!(g.started.len() <= PENDING_STARTS);
+        g.roster(parsed(8));
+        g.start(8);
+        assert_eq!(g.take_ready().map(|r| r.roster.window_seq), Some(8));
     }
 
     #[test]
