@@ -40,7 +40,7 @@ fn config(generations: u32) -> String {
 }
 
 /// Generations of the runs compared with the reference.
-const GENERATIONS: u32 = 5;
+const GENERATIONS: u32 = 12;
 
 fn bins() -> PathBuf {
     support::bin_dir(&[
@@ -217,7 +217,8 @@ fn kill_and_resume(program: &str, slot: u32) {
     let d = domain(slot);
     let mut eco = start(&cfg, &out, &d, &[]);
     wait_rows(&out, 2, &mut eco);
-    let delay = random_below(2500);
+    // A generation takes about 0.2 s here.
+    let delay = random_below(300);
     std::thread::sleep(Duration::from_millis(delay));
     let at = rows(&out);
     let running = nodes(&eco);
@@ -230,7 +231,11 @@ fn kill_and_resume(program: &str, slot: u32) {
     let result = eco.output(Duration::from_secs(60));
     let took = killed.elapsed();
     let stderr = String::from_utf8_lossy(&result.stderr);
-    assert!(!result.status.success(), "exit status {}: {stderr}", result.status);
+    assert!(
+        !result.status.success(),
+        "exit status {}: {stderr}",
+        result.status
+    );
     let log = if program == "physics_node" {
         "logs/physics.log"
     } else {
@@ -243,10 +248,20 @@ fn kill_and_resume(program: &str, slot: u32) {
         "the dead node and its log are named:\n{stderr}"
     );
     let pids: Vec<u32> = running.iter().map(|(p, _)| *p).collect();
-    assert_eq!(all_gone(&pids, Duration::from_secs(10)), Vec::<u32>::new(), "left running");
-    assert!(took < Duration::from_secs(20), "ecosystem.sh took {took:?} to stop");
+    assert_eq!(
+        all_gone(&pids, Duration::from_secs(10)),
+        Vec::<u32>::new(),
+        "left running"
+    );
+    assert!(
+        took < Duration::from_secs(20),
+        "ecosystem.sh took {took:?} to stop"
+    );
     let lost = rows(&out);
-    assert!(lost <= GENERATIONS as usize, "the run ended before the kill");
+    assert!(
+        lost <= GENERATIONS as usize,
+        "the run ended before the kill"
+    );
 
     let resumed = ecosystem(
         &["--resume".as_ref(), out.as_os_str()],
@@ -284,12 +299,20 @@ fn kill_9_ecosystem_sh_leaves_no_orphan() {
     let mut eco = start(&cfg, &out, &domain(2), &[]);
     wait_rows(&out, 1, &mut eco);
     let running = nodes(&eco);
-    assert_eq!(running.len(), 4, "physics, 2 controllers, manager: {running:?}");
+    assert_eq!(
+        running.len(),
+        4,
+        "physics, 2 controllers, manager: {running:?}"
+    );
     let pids: Vec<u32> = running.iter().map(|(p, _)| *p).collect();
     let killed = Instant::now();
     eco.signal("KILL");
     let left = all_gone(&pids, Duration::from_secs(8));
-    assert_eq!(left, Vec::<u32>::new(), "nodes outlived ecosystem.sh (killed now)");
+    assert_eq!(
+        left,
+        Vec::<u32>::new(),
+        "nodes outlived ecosystem.sh (killed now)"
+    );
     let took = killed.elapsed();
     eprintln!(
         "fault-matrix: kill -9 ecosystem.sh: its {} nodes gone {:.1} s later, 0 orphans",
@@ -297,7 +320,10 @@ fn kill_9_ecosystem_sh_leaves_no_orphan() {
         took.as_secs_f64()
     );
     let log = std::fs::read_to_string(out.join("logs/physics.log")).unwrap_or_default();
-    assert!(log.contains("is gone: stopping"), "the node says why it stops:\n{log}");
+    assert!(
+        log.contains("is gone: stopping"),
+        "the node says why it stops:\n{log}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -319,16 +345,47 @@ fn a_stopped_controller_times_out_holds_and_rejoins() {
         .find(|(_, args)| args.windows(2).any(|w| w[0] == "--process" && w[1] == "1"))
         .expect("controller process 1");
     let at = rows(&out);
+    let stopped = Instant::now();
     support::signal(&[victim], "STOP");
-    std::thread::sleep(Duration::from_millis(3000));
+    // Stopped until the manager has seen a window with its slots timed
+    // out (the 300 ms command timeout passed), and at least a second.
+    let manager_log = out.join("logs/evolution_manager.log");
+    let seen = support::poll(Duration::from_secs(60), Duration::from_millis(20), || {
+        std::fs::read_to_string(&manager_log)
+            .unwrap_or_default()
+            .contains("late or malformed commands")
+            .then_some(())
+    });
+    std::thread::sleep(Duration::from_secs(1).saturating_sub(stopped.elapsed()));
+    let held_s = stopped.elapsed().as_secs_f64();
     support::signal(&[victim], "CONT");
+    assert!(
+        seen.is_some(),
+        "no timeouts while stopped\n{}",
+        eco.report()
+    );
     let back = rows(&out);
+    assert!(
+        back < GENERATIONS as usize,
+        "the run ended while the controller was stopped"
+    );
     let result = eco.output(Duration::from_secs(240));
     let stderr = String::from_utf8_lossy(&result.stderr);
-    assert!(result.status.success(), "exit status {}: {stderr}", result.status);
+    assert!(
+        result.status.success(),
+        "exit status {}: {stderr}",
+        result.status
+    );
     assert!(!stderr.contains("died"), "no node died:\n{stderr}");
-    assert!(support::alive(victim) || !stderr.contains("restarting"), "not restarted");
-    assert_eq!(rows(&out), GENERATIONS as usize + 1, "every generation recorded");
+    assert!(
+        support::alive(victim) || !stderr.contains("restarting"),
+        "not restarted"
+    );
+    assert_eq!(
+        rows(&out),
+        GENERATIONS as usize + 1,
+        "every generation recorded"
+    );
     let log = std::fs::read_to_string(out.join("logs/evolution_manager.log")).unwrap_or_default();
     let late: Vec<(usize, usize)> = log
         .lines()
@@ -339,7 +396,8 @@ fn a_stopped_controller_times_out_holds_and_rejoins() {
         })
         .collect();
     assert!(
-        late.iter().any(|&(g, t)| g + 1 >= at && g <= back + 1 && t > 0),
+        late.iter()
+            .any(|&(g, t)| g + 1 >= at && g <= back + 1 && t > 0),
         "timeouts logged while process 1 was stopped (rows {at}..{back}): {late:?}\n{log}"
     );
     assert!(
@@ -347,10 +405,13 @@ fn a_stopped_controller_times_out_holds_and_rejoins() {
         "the stopped process did not rejoin: {late:?}\n{log}"
     );
     let physics = std::fs::read_to_string(out.join("logs/physics.log")).unwrap_or_default();
-    assert!(physics.contains("holding the last targets"), "holds logged:\n{physics}");
+    assert!(
+        physics.contains("holding the last targets"),
+        "holds logged:\n{physics}"
+    );
     eprintln!(
-        "fault-matrix: SIGSTOP controller 1 for 3 s at row {at}: timeouts {late:?} (generation, timeouts), \
-         rejoined, run completed"
+        "fault-matrix: SIGSTOP controller 1 for {held_s:.1} s at row {at} (SIGCONT at row {back}): \
+         timeouts {late:?} (generation, timeouts), rejoined, run completed"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -420,7 +481,11 @@ impl Tmpfs {
 
 impl Drop for Tmpfs {
     fn drop(&mut self) {
-        let _ = support::output(Command::new("umount").arg(&self.0), Duration::from_secs(10), &[]);
+        let _ = support::output(
+            Command::new("umount").arg(&self.0),
+            Duration::from_secs(10),
+            &[],
+        );
     }
 }
 
@@ -458,9 +523,17 @@ fn a_full_disk_stops_the_run_naming_the_file_and_it_resumes_once_there_is_space(
             &[],
         )
     };
-    let o = run(&["run".as_ref(), cfg.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    let o = run(&[
+        "run".as_ref(),
+        cfg.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
     let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "the run fit in {size} bytes of {full}: {stderr}");
+    assert!(
+        !o.status.success(),
+        "the run fit in {size} bytes of {full}: {stderr}"
+    );
     assert!(
         stderr.contains("No space left on device") && stderr.contains(&out.display().to_string()),
         "the error names the file and the cause:\n{stderr}"
@@ -476,7 +549,10 @@ fn a_full_disk_stops_the_run_naming_the_file_and_it_resumes_once_there_is_space(
     let o = run(&["run".as_ref(), "--resume".as_ref(), out.as_os_str()]);
     support::ok(&o, "spatial-ee run --resume after the disk was full");
     assert_same_records(reference, &out, "");
-    let first_line = stderr.lines().find(|l| l.contains("No space")).unwrap_or("");
+    let first_line = stderr
+        .lines()
+        .find(|l| l.contains("No space"))
+        .unwrap_or("");
     eprintln!(
         "fault-matrix: disk full ({size} of {full} bytes): `{}`; {} generations kept, resumed to the uninterrupted records",
         first_line.trim(),
@@ -490,22 +566,44 @@ fn a_full_disk_stops_the_run_naming_the_file_and_it_resumes_once_there_is_space(
 fn kill_9_the_bag_recorder_the_run_goes_on_and_the_bag_is_reindexed() {
     support::require_loopback_only();
     let dir = support::tmp("matrix", "recorder");
-    let cfg = write_config(&dir, GENERATIONS);
     let out = dir.join("run");
     let bag = dir.join("bag");
+    let cfg = write_config(&dir, 40);
     let mut eco = start(
         &cfg,
         &out,
         &domain(5),
-        &["--record", bag.to_str().expect("utf-8"), "--record-robots", "0"],
+        &[
+            "--record",
+            bag.to_str().expect("utf-8"),
+            "--record-robots",
+            "0",
+        ],
     );
     wait_rows(&out, 2, &mut eco);
     let (victim, _) = support::descendants_named(eco.id(), "bag_recorder")
         .first()
         .cloned()
         .expect("bag_recorder running");
-    // Let a chunk boundary (every 1 s) pass after generation 1.
-    std::thread::sleep(Duration::from_millis(1200));
+    // Once the bag's metadata.yaml (rewritten at every chunk boundary,
+    // each second) counts two generations.
+    let in_bag = || {
+        let text = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap_or_default();
+        let mut lines = text
+            .lines()
+            .skip_while(|l| !l.contains("name: /evolution/generation"));
+        lines
+            .find_map(|l| l.trim().strip_prefix("message_count: "))
+            .and_then(|n| n.parse::<u64>().ok())
+            .filter(|&n| n >= 2)
+    };
+    let chunked = support::poll(Duration::from_secs(60), Duration::from_millis(20), in_bag);
+    assert!(
+        chunked.is_some(),
+        "no chunk with two generations\n{}",
+        eco.report()
+    );
+    let at = rows(&out);
     support::signal(&[victim], "KILL");
     let result = eco.output(Duration::from_secs(240));
     let stderr = String::from_utf8_lossy(&result.stderr);
@@ -515,9 +613,12 @@ fn kill_9_the_bag_recorder_the_run_goes_on_and_the_bag_is_reindexed() {
             && stderr.contains("the run goes on unrecorded"),
         "the recorder's death is named:\n{stderr}"
     );
-    assert_eq!(rows(&out), GENERATIONS as usize + 1);
+    assert_eq!(rows(&out), 41);
     let o = support::output(
-        Command::new(bins().join("spatial-ee")).arg("bag").arg("reindex").arg(&bag),
+        Command::new(bins().join("spatial-ee"))
+            .arg("bag")
+            .arg("reindex")
+            .arg(&bag),
         Duration::from_secs(60),
         &[],
     );
@@ -529,12 +630,9 @@ fn kill_9_the_bag_recorder_the_run_goes_on_and_the_bag_is_reindexed() {
         .map(|m| m.expect("a readable message"))
         .filter(|m| m.topic == generation)
         .count();
-    assert!(
-        (2..=GENERATIONS as usize).contains(&n),
-        "{n} generations in the recovered bag"
-    );
+    assert!((2..41).contains(&n), "{n} generations in the recovered bag");
     eprintln!(
-        "fault-matrix: kill -9 bag_recorder after generation 1: run completed, bag reindexed with {n} generations"
+        "fault-matrix: kill -9 bag_recorder at row {at}: run completed, bag reindexed with {n} generations"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

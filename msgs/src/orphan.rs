@@ -50,7 +50,10 @@ pub fn exit_when_orphaned(node: &'static str) -> bool {
                 .stderr(std::process::Stdio::null())
                 .status();
             std::thread::sleep(GRACE);
-            tracing::error!(node, "still running {GRACE:?} after the parent died: exiting");
+            tracing::error!(
+                node,
+                "still running {GRACE:?} after the parent died: exiting"
+            );
             std::process::exit(1);
         })
         .is_ok()

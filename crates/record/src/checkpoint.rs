@@ -58,8 +58,8 @@ pub(crate) fn encode<T: Serialize + ?Sized>(
     state: &T,
     path: &Path,
 ) -> Result<Vec<u8>, RecordError> {
-    let body = serde_json::to_vec(&CheckpointOut { offsets, state })
-        .map_err(RecordError::json(path))?;
+    let body =
+        serde_json::to_vec(&CheckpointOut { offsets, state }).map_err(RecordError::json(path))?;
     let mut out = Vec::with_capacity(body.len() + PREFIX.len() + HEX_LEN + 2);
     out.extend_from_slice(PREFIX);
     out.extend_from_slice(sha256_hex(&body).as_bytes());

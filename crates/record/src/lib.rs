@@ -38,13 +38,13 @@ mod svg;
 #[cfg(test)]
 mod testdir;
 
-pub use error::RecordError;
-pub use generations::{GENERATIONS_HEADER, GenerationRow, read_generations};
-pub use jsonl::read_jsonl;
 pub use checkpoint::{
     CHECKPOINT_CORRUPT_FILE, CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, decode_checkpoint,
     read_checkpoint,
 };
+pub use error::RecordError;
+pub use generations::{GENERATIONS_HEADER, GenerationRow, read_generations};
+pub use jsonl::read_jsonl;
 pub use recorder::{CONFIG_FILE, FileOffsets, GENERATIONS_FILE, RunRecorder, Stream};
 pub use summary::{Outcome, SUMMARY_FILE, Summary, read_summary};
 pub use svg::{

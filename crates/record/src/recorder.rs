@@ -430,10 +430,10 @@ pub(crate) fn sync_dir(dir: &Path) -> Result<(), RecordError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::checkpoint::read_checkpoint;
     use crate::generations::tests::row;
     use crate::jsonl::read_jsonl;
     use crate::summary::{Outcome, read_summary};
-    use crate::checkpoint::read_checkpoint;
     use crate::{read_generations, testdir::TestDir};
 
     #[derive(Debug, PartialEq, Serialize, Deserialize)]
@@ -621,17 +621,25 @@ mod tests {
         std::fs::write(&path, &bytes).unwrap();
         let err = read_checkpoint::<u32>(t.path()).unwrap_err();
         assert!(matches!(err, RecordError::Corrupt { .. }), "{err:?}");
-        assert!(err.to_string().contains("checkpoint.json: corrupted"), "{err}");
+        assert!(
+            err.to_string().contains("checkpoint.json: corrupted"),
+            "{err}"
+        );
         // Resume uses the previous generation's state and offsets.
         let (mut rec, state) = RunRecorder::resume::<u32>(t.path()).unwrap();
         assert_eq!(state, 1);
         assert_eq!(rec.offsets().unwrap(), first);
-        assert_eq!(std::fs::read(t.path().join(crate::CHECKPOINT_CORRUPT_FILE)).unwrap(), bytes);
+        assert_eq!(
+            std::fs::read(t.path().join(crate::CHECKPOINT_CORRUPT_FILE)).unwrap(),
+            bytes
+        );
         assert_eq!(read_checkpoint::<u32>(t.path()).unwrap().0, 1);
         // Both broken: refused, naming both.
         std::fs::write(&path, b"{}").unwrap();
         std::fs::write(t.path().join(CHECKPOINT_PREV_FILE), b"").unwrap();
-        let msg = RunRecorder::resume::<u32>(t.path()).unwrap_err().to_string();
+        let msg = RunRecorder::resume::<u32>(t.path())
+            .unwrap_err()
+            .to_string();
         assert!(
             msg.contains(CHECKPOINT_FILE) && msg.contains(CHECKPOINT_PREV_FILE),
             "{msg}"

@@ -1,0 +1,605 @@
+//! Fuzzing the nodes over DDS: during a short ecosystem run, a test peer
+//! (ros2-client in this process) sends every topic any node subscribes to
+//! random bytes, truncated CDR and well-formed CDR with absurd values (NaN,
+//! huge arrays, wrong slot and value counts, negative stamps, stale window
+//! and request ids), at a high rate on the lockstep topics and 20 Hz on
+//! each evolution topic, for a few seconds. No node may crash, every node
+//! must count what it dropped in its log, and the run's records must equal
+//! those of the undisturbed in-process run. Real processes, inside the
+//! loopback-only namespace of launch_scripts/test.sh, bounded in time.
+//!
+//! What the peer does not send: samples that are valid for the current
+//! step or window (the right stamp, a future window id with valid
+//! genomes). ROS 2 topics carry no sender authentication; a peer that
+//! forges those drives the robots, as any ROS 2 node may.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use msgs::topics::{self, TopicSpec};
+use msgs::{
+    ControllersReady, EvalRequest, EvalResult, Float64MultiArray, LockstepCommands, LockstepStates,
+    Roster, Time, WindowEnd, WindowStart,
+};
+use rand::{Rng, SeedableRng};
+use ros2_client::{NodeName, NodeOptions, Publisher, QosProfile};
+use serde::Serialize;
+use serde::ser::SerializeTuple;
+
+mod support;
+
+const CONFIG: &str = "name: fuzz\nseed: 17\ngenerations: 3\npopulation: {initial: 6, min: 2, max: 60}\n\
+    evaluation: {duration_s: 0.3}\nwindow: {duration_s: 1.5, decimation: 5}\ndeath: {method: fitness}\n";
+
+/// Bytes that go on the wire as they are (after the encapsulation header
+/// the writer adds): a tuple of u8 is written by CDR without a length.
+struct Raw(Vec<u8>);
+
+impl Serialize for Raw {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut t = s.serialize_tuple(self.0.len())?;
+        for b in &self.0 {
+            t.serialize_element(b)?;
+        }
+        t.end()
+    }
+}
+
+/// What the peer sent: per kind of junk.
+#[derive(Debug, Default, Clone)]
+struct Sent {
+    random: u64,
+    truncated: u64,
+    absurd: u64,
+}
+
+impl Sent {
+    fn total(&self) -> u64 {
+        self.random + self.truncated + self.absurd
+    }
+}
+
+/// CDR body (no header) of `m`.
+fn cdr<M: Serialize>(m: &M) -> Vec<u8> {
+    bag_recorder::types::encode(m).expect("encodes")[4..].to_vec()
+}
+
+/// The junk publishers of one topic: raw bytes, and the topic's own type
+/// for well-formed absurd samples.
+struct Target<M: Serialize> {
+    raw: Publisher<Raw>,
+    typed: Publisher<M>,
+    /// A well-formed sample to truncate.
+    valid: Vec<u8>,
+    absurd: Box<dyn Fn(&mut rand_chacha::ChaCha8Rng) -> M + Send>,
+}
+
+impl<M: Serialize> Target<M> {
+    fn new(
+        node: &mut ros2_client::Node,
+        spec: &TopicSpec,
+        qos: &QosProfile,
+        valid: &M,
+        absurd: impl Fn(&mut rand_chacha::ChaCha8Rng) -> M + Send + 'static,
+    ) -> Self {
+        Self {
+            raw: msgs::node::publisher(node, spec, qos).expect("raw publisher"),
+            typed: msgs::node::publisher(node, spec, qos).expect("typed publisher"),
+            valid: cdr(valid),
+            absurd: Box::new(absurd),
+        }
+    }
+
+    /// One sample of the kind `i` picks.
+    fn send(&self, i: u64, rng: &mut rand_chacha::ChaCha8Rng, sent: &mut Sent) {
+        match i % 3 {
+            0 => {
+                let n = rng.random_range(0..96);
+                let bytes: Vec<u8> = (0..n).map(|_| rng.random()).collect();
+                if self.raw.publish(Raw(bytes)).is_ok() {
+                    sent.random += 1;
+                }
+            }
+            1 => {
+                let n = rng.random_range(0..self.valid.len().max(1));
+                if self.raw.publish(Raw(self.valid[..n].to_vec())).is_ok() {
+                    sent.truncated += 1;
+                }
+            }
+            _ => {
+                if self.typed.publish((self.absurd)(rng)).is_ok() {
+                    sent.absurd += 1;
+                }
+            }
+        }
+    }
+}
+
+/// A stamp no step has: negative seconds.
+fn bad_stamp(rng: &mut rand_chacha::ChaCha8Rng) -> Time {
+    Time {
+        sec: -rng.random_range(1..1000),
+        nanosec: rng.random(),
+    }
+}
+
+/// A window or request id far below any real one (those start from the
+/// manager's pid << 32).
+fn stale_id(rng: &mut rand_chacha::ChaCha8Rng) -> u64 {
+    rng.random_range(0..1000)
+}
+
+fn weird_f64(rng: &mut rand_chacha::ChaCha8Rng) -> f64 {
+    match rng.random_range(0..5) {
+        0 => f64::NAN,
+        1 => f64::INFINITY,
+        2 => -1e308,
+        3 => f64::MIN_POSITIVE,
+        _ => rng.random_range(-1e6..1e6),
+    }
+}
+
+/// Mostly short, one in ten huge.
+fn huge_sometimes(rng: &mut rand_chacha::ChaCha8Rng) -> Vec<f64> {
+    let huge = rng.random_range(0..10) == 0;
+    vec_of(rng, huge)
+}
+
+fn vec_of(rng: &mut rand_chacha::ChaCha8Rng, huge: bool) -> Vec<f64> {
+    let n = if huge {
+        rng.random_range(10_000..40_000)
+    } else {
+        rng.random_range(0..20)
+    };
+    (0..n).map(|_| weird_f64(rng)).collect()
+}
+
+/// Sends junk to every subscribed topic of every node until `stop`.
+fn fuzz(domain: u16, stop: &AtomicBool, seed: u64) -> BTreeMap<String, Sent> {
+    let context = msgs::make_context(msgs::DdsSettings {
+        domain_id: domain,
+        localhost_only: true,
+    })
+    .expect("DDS context");
+    let mut node = context
+        .new_node(
+            NodeName::new("/", "fuzz_peer").expect("name"),
+            NodeOptions::new().enable_rosout(false),
+        )
+        .expect("node");
+    let control = topics::control_qos();
+    let batch = topics::lockstep_commands_qos();
+    let evo = topics::evolution_qos();
+    let commands = Target::new(
+        &mut node,
+        &topics::lockstep_commands(),
+        &batch,
+        &LockstepCommands {
+            stamp: Time {
+                sec: -1,
+                nanosec: 0,
+            },
+            process: 0,
+            slots: vec![0],
+            data: vec![0.1; 8],
+        },
+        |rng| {
+            let slots: Vec<u32> = match rng.random_range(0..4) {
+                0 => vec![0, 1, 2],
+                1 => vec![1000, u32::MAX],
+                2 => (0..rng.random_range(0..200)).collect(),
+                _ => vec![0],
+            };
+            let huge = rng.random_range(0..10) == 0;
+            LockstepCommands {
+                stamp: bad_stamp(rng),
+                process: rng.random(),
+                data: if rng.random() {
+                    vec_of(rng, huge)
+                } else {
+                    vec![f64::NAN; slots.len() * 8]
+                },
+                slots,
+            }
+        },
+    );
+    let states = Target::new(
+        &mut node,
+        &topics::lockstep_states(),
+        &control,
+        &LockstepStates {
+            stamp: Time {
+                sec: -1,
+                nanosec: 0,
+            },
+            joints: 8,
+            position: vec![0.0; 48],
+            direction_x: vec![0.0; 6],
+            direction_y: vec![0.0; 6],
+        },
+        |rng| {
+            let huge = rng.random_range(0..10) == 0;
+            LockstepStates {
+                stamp: bad_stamp(rng),
+                joints: [0, 8, 7, u32::MAX][rng.random_range(0..4)],
+                position: vec_of(rng, huge),
+                direction_x: vec_of(rng, false),
+                direction_y: vec_of(rng, false),
+            }
+        },
+    );
+    let joint_commands: Vec<Target<Float64MultiArray>> = (0..6)
+        .map(|k| {
+            Target::new(
+                &mut node,
+                &topics::joint_commands(k),
+                &control,
+                &Float64MultiArray::joints(vec![0.0; 8]),
+                |rng| {
+                    let mut v = huge_sometimes(rng);
+                    if v.len() == 8 {
+                        v[3] = f64::NAN;
+                    }
+                    Float64MultiArray::joints(v)
+                },
+            )
+        })
+        .collect();
+    let roster = Target::new(
+        &mut node,
+        &topics::roster(),
+        &evo,
+        &Roster {
+            window_seq: 3,
+            ids: vec![1],
+            genomes: vec!["{}".into()],
+            x: vec![0.0],
+            y: vec![0.0],
+            yaw: vec![0.0],
+            zone: vec![-1],
+            ..Roster::default()
+        },
+        |rng| {
+            let n = rng.random_range(0..8);
+            Roster {
+                generation: rng.random(),
+                window_seq: stale_id(rng),
+                duration_s: weird_f64(rng),
+                ids: (0..n).map(|_| rng.random()).collect(),
+                genomes: (0..n).map(|_| "{\"nodes\": [".to_string()).collect(),
+                x: vec_of(rng, false),
+                y: vec_of(rng, false),
+                yaw: vec_of(rng, false),
+                zone: vec![i32::MIN; n as usize],
+                zones_x: vec_of(rng, false),
+                zones_y: vec![],
+            }
+        },
+    );
+    let window_start = Target::new(
+        &mut node,
+        &topics::window_start(),
+        &evo,
+        &WindowStart { window_seq: 3 },
+        |rng| WindowStart {
+            window_seq: stale_id(rng),
+        },
+    );
+    let eval_request = Target::new(
+        &mut node,
+        &topics::eval_request(),
+        &evo,
+        &EvalRequest {
+            request_id: 3,
+            purpose: 0,
+            genomes: vec!["{}".into()],
+        },
+        |rng| EvalRequest {
+            request_id: stale_id(rng),
+            purpose: rng.random_range(2..=255),
+            genomes: (0..rng.random_range(0..4))
+                .map(|_| "not a genome".to_string())
+                .collect(),
+        },
+    );
+    let eval_result = Target::new(
+        &mut node,
+        &topics::eval_result(),
+        &evo,
+        &EvalResult {
+            request_id: 3,
+            fitness: vec![1.0],
+            error: String::new(),
+        },
+        |rng| EvalResult {
+            request_id: stale_id(rng),
+            fitness: huge_sometimes(rng),
+            error: String::new(),
+        },
+    );
+    let ready = Target::new(
+        &mut node,
+        &topics::controllers_ready(),
+        &evo,
+        &ControllersReady {
+            window_seq: 3,
+            process: 0,
+            slots: vec![0, 2, 4],
+        },
+        |rng| ControllersReady {
+            window_seq: stale_id(rng),
+            process: rng.random(),
+            slots: (0..rng.random_range(0..100))
+                .map(|_| rng.random())
+                .collect(),
+        },
+    );
+    let window_end = Target::new(
+        &mut node,
+        &topics::window_end(),
+        &evo,
+        &WindowEnd {
+            window_seq: 3,
+            x: vec![0.0],
+            y: vec![0.0],
+            yaw: vec![0.0],
+            ..WindowEnd::default()
+        },
+        |rng| WindowEnd {
+            window_seq: stale_id(rng),
+            x: vec_of(rng, false),
+            y: huge_sometimes(rng),
+            trajectory_lengths: vec![u32::MAX, 3],
+            ..WindowEnd::default()
+        },
+    );
+
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut sent: BTreeMap<String, Sent> = BTreeMap::new();
+    let mut tick = |name: &str,
+                    i: u64,
+                    f: &dyn Fn(u64, &mut rand_chacha::ChaCha8Rng, &mut Sent),
+                    rng: &mut rand_chacha::ChaCha8Rng| {
+        f(i, rng, sent.entry(name.to_string()).or_default());
+    };
+    let mut i = 0u64;
+    while !stop.load(Ordering::Relaxed) {
+        // Lockstep topics: every 2 ms; evolution topics: every 50 ms.
+        tick(
+            "/lockstep/commands",
+            i,
+            &|i, r, s| commands.send(i, r, s),
+            &mut rng,
+        );
+        tick(
+            "/lockstep/states",
+            i,
+            &|i, r, s| states.send(i, r, s),
+            &mut rng,
+        );
+        let k = (i % 6) as usize;
+        tick(
+            "/robot_k/joint_commands",
+            i,
+            &|i, r, s| joint_commands[k].send(i / 6, r, s),
+            &mut rng,
+        );
+        if i.is_multiple_of(25) {
+            let j = i / 25;
+            tick(
+                "/evolution/roster",
+                j,
+                &|i, r, s| roster.send(i, r, s),
+                &mut rng,
+            );
+            tick(
+                "/evolution/window_start",
+                j,
+                &|i, r, s| window_start.send(i, r, s),
+                &mut rng,
+            );
+            tick(
+                "/evolution/eval_request",
+                j,
+                &|i, r, s| eval_request.send(i, r, s),
+                &mut rng,
+            );
+            tick(
+                "/evolution/eval_result",
+                j,
+                &|i, r, s| eval_result.send(i, r, s),
+                &mut rng,
+            );
+            tick(
+                "/evolution/controllers_ready",
+                j,
+                &|i, r, s| ready.send(i, r, s),
+                &mut rng,
+            );
+            tick(
+                "/evolution/window_end",
+                j,
+                &|i, r, s| window_end.send(i, r, s),
+                &mut rng,
+            );
+        }
+        i += 1;
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    sent
+}
+
+/// The value of `key=` in `line` (a tracing field), if a number.
+fn field(line: &str, key: &str) -> Option<u64> {
+    let rest = line.split(&format!(" {key}=")).nth(1)?;
+    rest.split(|c: char| !c.is_ascii_digit())
+        .next()?
+        .parse()
+        .ok()
+}
+
+/// The last value of `key` on the log lines holding `marker`.
+fn last(log: &str, marker: &str, key: &str) -> u64 {
+    log.lines()
+        .filter(|l| l.contains(marker))
+        .filter_map(|l| field(l, key))
+        .last()
+        .unwrap_or(0)
+}
+
+/// The sum of `key` over the log lines holding `marker`.
+fn sum(log: &str, marker: &str, key: &str) -> u64 {
+    log.lines()
+        .filter(|l| l.contains(marker))
+        .filter_map(|l| field(l, key))
+        .sum()
+}
+
+fn rows_without_wall(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("generations.csv"))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
+    support::require_loopback_only();
+    let bins = support::bin_dir(&[
+        "spatial-ee",
+        "physics_node",
+        "controller_node",
+        "evolution_manager",
+    ]);
+    let dir = support::tmp("fuzz", "run");
+    let cfg = dir.join("fuzz.yaml");
+    std::fs::write(&cfg, CONFIG).expect("config");
+    let reference = dir.join("reference");
+    let o = support::output(
+        Command::new(bins.join("spatial-ee"))
+            .arg("run")
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&reference),
+        Duration::from_secs(180),
+        &[],
+    );
+    support::ok(&o, "spatial-ee run (reference)");
+
+    let out: PathBuf = dir.join("fuzzed");
+    let domain = 100 + (std::process::id() % 20) as u16;
+    let mut eco = support::Proc::spawn_captured(
+        Command::new("bash")
+            .arg(support::root().join("launch_scripts/ecosystem.sh"))
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&out)
+            .args(["--controllers", "2"])
+            .env("SPATIAL_EE_BIN_DIR", &bins)
+            .env("ROS_DOMAIN_ID", domain.to_string()),
+        &[&out.join("logs")],
+    );
+    // Start once generation 0 is in (every real window id is known).
+    let t0 = Instant::now();
+    while std::fs::read_to_string(out.join("generations.csv")).map_or(0, |s| s.lines().count()) < 2
+    {
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "no generation 0\n{}",
+            eco.report()
+        );
+        eco.assert_running();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    let seed = support::now_s().to_bits();
+    let peer = {
+        let stop = Arc::clone(&stop);
+        std::thread::spawn(move || fuzz(domain, &stop, seed))
+    };
+    let fuzz_s = 6.0;
+    let t0 = Instant::now();
+    while t0.elapsed() < Duration::from_secs_f64(fuzz_s) && eco.exited().is_none() {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    stop.store(true, Ordering::Relaxed);
+    let sent = peer.join().expect("the fuzz peer");
+    let result = eco.output(Duration::from_secs(240));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    let logs = support::log_tails(&[out.join("logs")]);
+    assert!(
+        result.status.success() && !stderr.contains("died"),
+        "a node crashed or the run failed ({}):\n{stderr}\n{logs}",
+        result.status
+    );
+
+    // Records as if nothing happened.
+    assert_eq!(
+        rows_without_wall(&reference),
+        rows_without_wall(&out),
+        "generations.csv differs\n{logs}"
+    );
+    for f in [
+        "genomes.jsonl",
+        "matings.jsonl",
+        "trajectories.jsonl",
+        "events.jsonl",
+    ] {
+        let a = std::fs::read(reference.join(f)).expect("reference record");
+        let b = std::fs::read(out.join(f)).expect("fuzzed record");
+        assert!(a == b, "{f} differs from the undisturbed run\n{logs}");
+    }
+
+    // Every node counted what it dropped.
+    let read = |f: &str| std::fs::read_to_string(out.join("logs").join(f)).unwrap_or_default();
+    let physics = read("physics.log");
+    let manager = read("evolution_manager.log");
+    let physics_lockstep =
+        sum(&physics, "window end", "dropped") + sum(&physics, "window end", "stale");
+    let physics_evo = last(
+        &physics,
+        "bad samples on the evolution topics",
+        "bad_samples",
+    )
+    .max(last(&physics, "stopped", "bad_samples"));
+    let manager_bad = last(&manager, "generation done", "bad_samples");
+    let mut controllers = 0;
+    for p in 0..2 {
+        let c = read(&format!("controller_{p}.log"));
+        let dropped = [
+            "read_errors",
+            "malformed_states",
+            "malformed_rosters",
+            "non_finite_states",
+        ]
+        .iter()
+        .map(|k| last(&c, "stopping", k).max(last(&c, "roster applied", k)))
+        .sum::<u64>();
+        assert!(dropped > 0, "controller {p} counted no junk:\n{c}");
+        controllers += dropped;
+    }
+    assert!(
+        physics_lockstep > 0,
+        "physics counted no junk commands:\n{physics}"
+    );
+    assert!(
+        physics_evo > 0,
+        "physics counted no junk evolution samples:\n{physics}"
+    );
+    assert!(manager_bad > 0, "the manager counted no junk:\n{manager}");
+    let total: u64 = sent.values().map(Sent::total).sum();
+    let counted = physics_lockstep + physics_evo + manager_bad + controllers;
+    eprintln!(
+        "fuzz: {total} junk samples sent in {fuzz_s} s ({:?}); counted dropped: physics lockstep {physics_lockstep}, \
+         physics evolution topics {physics_evo}, manager {manager_bad}, controllers {controllers} \
+         (total {counted}; keep-last readers may overwrite junk before it is read); 0 crashes, records equal",
+        sent
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
