@@ -213,3 +213,65 @@ proptest! {
         }
     }
 }
+
+/// Reads everything `dir` gives, whatever it holds: open, every message,
+/// and (on a copy) reindex; errors are fine, a panic is not.
+fn read_whatever(dir: &Path) -> (usize, usize) {
+    let (mut ok, mut bad) = (0, 0);
+    if let Ok(bag) = Bag::open(dir) {
+        for m in bag.messages().take(100_000) {
+            match m {
+                Ok(m) => {
+                    assert!(m.topic < bag.topics().len(), "topic index in range");
+                    ok += 1;
+                }
+                Err(_) => bad += 1,
+            }
+        }
+    }
+    let _ = reindex(dir);
+    (ok, bad)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    /// A bag whose storage file or metadata had bytes overwritten (a bad
+    /// disk, a partial copy) is read as far as it can be or refused with
+    /// an error: never a panic, in the reader or in reindex.
+    #[test]
+    fn damaged_bags_are_errors_not_panics(
+        edits in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..16),
+        zstd in any::<bool>(),
+        metadata in any::<bool>(),
+    ) {
+        let compression = if zstd { Compression::Zstd } else { Compression::None };
+        let src = tempdir("damage").join("b");
+        let (w, _) = write_bag(&src, 120, 40, WriterOptions { compression, chunk_size: 512 });
+        w.finish().expect("finish");
+        let file = src.join(if metadata { "metadata.yaml" } else { "b_0.mcap" });
+        let mut bytes = std::fs::read(&file).expect("read");
+        for (at, v) in edits {
+            let i = at.index(bytes.len());
+            bytes[i] = v;
+        }
+        std::fs::write(&file, &bytes).expect("write");
+        read_whatever(&src);
+        let _ = std::fs::remove_dir_all(src.parent().expect("parent"));
+    }
+
+    /// Random bytes as the storage file.
+    #[test]
+    fn random_storage_files_are_errors_not_panics(
+        bytes in prop::collection::vec(any::<u8>(), 0..2048),
+        magic in any::<bool>(),
+    ) {
+        let src = tempdir("random").join("b");
+        let (w, _) = write_bag(&src, 5, 5, WriterOptions { compression: Compression::None, chunk_size: 512 });
+        w.finish().expect("finish");
+        let mut data = if magic { b"\x89MCAP0\r\n".to_vec() } else { Vec::new() };
+        data.extend_from_slice(&bytes);
+        std::fs::write(src.join("b_0.mcap"), &data).expect("write");
+        read_whatever(&src);
+        let _ = std::fs::remove_dir_all(src.parent().expect("parent"));
+    }
+}
