@@ -3,7 +3,7 @@
 # controller_node processes and the evolution_manager, talking only over DDS.
 #   usage: bash launch_scripts/ecosystem.sh CONFIG [--seed N] [--out DIR] [--set KEY=VALUE]...
 #                 [--controllers M] [--pictures] [--reply-timeout-s S] [--controller-restarts N]
-#                 [--command-timeout-ms MS] [--timeout-policy wait|hold]
+#                 [--command-timeout-ms MS] [--timeout-policy wait|hold] [--ready-timeout-s S]
 #                 [--record BAG [--record-robots all|none|0,3] [--record-compression none|zstd]]
 #          bash launch_scripts/ecosystem.sh --resume DIR [--controllers M] [--record BAG ...]
 # Builds the node binaries if needed (set SPATIAL_EE_BIN_DIR to use
@@ -22,7 +22,9 @@
 # 60 s plus 0.1 s per simulated robot-second of the request).
 # --command-timeout-ms, --timeout-policy: passed to physics_node (how long
 # a control step waits for a slot's command, and what then: keep waiting
-# up to 30 s, or hold the slot's last targets).
+# up to 30 s, or hold the slot's last targets). --ready-timeout-s: passed
+# to the manager (how long a window waits for every slot's controller to
+# be ready, default 30 s).
 # The physics node starts first and refuses to run when another physics
 # node is on the same ROS_DOMAIN_ID; only once it is up do the
 # controllers and the manager start, so they never join another run.
@@ -53,6 +55,7 @@ while [ "$#" -gt 0 ]; do
     --controller-restarts) [ "$#" -ge 2 ] || usage; controller_restarts="$2"; shift 2 ;;
     --command-timeout-ms) [ "$#" -ge 2 ] || usage; physics_extra+=(--command-timeout-ms "$2"); shift 2 ;;
     --timeout-policy) [ "$#" -ge 2 ] || usage; physics_extra+=(--timeout-policy "$2"); shift 2 ;;
+    --ready-timeout-s) [ "$#" -ge 2 ] || usage; manager_extra+=(--ready-timeout-s "$2"); shift 2 ;;
     --record) [ "$#" -ge 2 ] || usage; record="$2"; shift 2 ;;
     --record=*) record="${1#--record=}"; shift ;;
     --record-robots) [ "$#" -ge 2 ] || usage; record_robots="$2"; shift 2 ;;

@@ -337,7 +337,14 @@ fn a_stopped_controller_times_out_holds_and_rejoins() {
         &cfg,
         &out,
         &domain(3),
-        &["--timeout-policy", "hold", "--command-timeout-ms", "300"],
+        &[
+            "--timeout-policy",
+            "hold",
+            "--command-timeout-ms",
+            "300",
+            "--ready-timeout-s",
+            "1",
+        ],
     );
     wait_rows(&out, 2, &mut eco);
     let (victim, _) = support::descendants_named(eco.id(), "controller_node")

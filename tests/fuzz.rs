@@ -32,7 +32,7 @@ use serde::ser::SerializeTuple;
 
 mod support;
 
-const CONFIG: &str = "name: fuzz\nseed: 17\ngenerations: 3\npopulation: {initial: 6, min: 2, max: 60}\n\
+const CONFIG: &str = "name: fuzz\nseed: 17\ngenerations: 20\npopulation: {initial: 6, min: 2, max: 60}\n\
     evaluation: {duration_s: 0.3}\nwindow: {duration_s: 1.5, decimation: 5}\ndeath: {method: fitness}\n";
 
 /// Bytes that go on the wire as they are (after the encapsulation header
@@ -368,7 +368,9 @@ fn fuzz(domain: u16, stop: &AtomicBool, seed: u64) -> BTreeMap<String, Sent> {
     };
     let mut i = 0u64;
     while !stop.load(Ordering::Relaxed) {
-        // Lockstep topics: every 2 ms; evolution topics: every 50 ms.
+        // Lockstep topics: every millisecond or so; evolution topics: one
+        // sample each every 25 loops (20-40 Hz, below their keep-last 64
+        // per window: see msgs/README.md).
         tick(
             "/lockstep/commands",
             i,
@@ -428,7 +430,7 @@ fn fuzz(domain: u16, stop: &AtomicBool, seed: u64) -> BTreeMap<String, Sent> {
             );
         }
         i += 1;
-        std::thread::sleep(Duration::from_millis(2));
+        std::thread::sleep(Duration::from_millis(1));
     }
     sent
 }
