@@ -416,6 +416,18 @@ fn a_stopped_controller_times_out_holds_and_rejoins() {
         physics.contains("holding the last targets"),
         "holds logged:\n{physics}"
     );
+    // The counts are also in the run's folder, one line per window.
+    let faults: Vec<serde_json::Value> = std::fs::read_to_string(out.join("faults.jsonl"))
+        .unwrap_or_default()
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("a JSON line"))
+        .collect();
+    let counted: u64 = faults.iter().filter_map(|f| f["timeouts"].as_u64()).sum();
+    assert_eq!(
+        counted,
+        late.iter().map(|&(_, t)| t as u64).sum::<u64>(),
+        "faults.jsonl holds the logged timeouts: {faults:?}"
+    );
     eprintln!(
         "fault-matrix: SIGSTOP controller 1 for {held_s:.1} s at row {at} (SIGCONT at row {back}): \
          timeouts {late:?} (generation, timeouts), rejoined, run completed"

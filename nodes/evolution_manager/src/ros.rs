@@ -119,6 +119,11 @@ impl BadSamples {
     }
 }
 
+/// Per window with late or malformed commands, one JSON line in the run's
+/// folder: generation, window_seq, timeouts, dropped, bad_samples (the
+/// manager's so far).
+pub const FAULTS_FILE: &str = "faults.jsonl";
+
 /// Poll interval of the reply loops.
 const POLL: Duration = Duration::from_micros(200);
 /// How often a reply loop checks that the physics node is still matched.
@@ -147,6 +152,8 @@ pub struct Bus {
     next_window: u64,
     /// Samples dropped because they did not deserialize, per topic.
     bad: BadSamples,
+    /// `OUT/faults.jsonl`, once the run's folder is known.
+    faults: Option<std::path::PathBuf>,
     /// Last: fields drop in order, and the endpoints must go before the
     /// DDS participant they live in.
     _context: Context,
@@ -238,6 +245,7 @@ impl Bus {
             next_request: 0,
             next_window: 0,
             bad: BadSamples::default(),
+            faults: None,
             _context: context,
             node,
         };
@@ -392,8 +400,35 @@ impl Bus {
                 dropped = end.dropped,
                 "window had late or malformed commands"
             );
+            self.record_faults(spec.generation, &end);
         }
         outcome(&end, n)
+    }
+
+    /// Appends a window's fault counts to `OUT/faults.jsonl` (beside the
+    /// run records, not one of them: the records of a run with faults
+    /// equal those of one without wherever the faults changed nothing, as
+    /// dropped junk does). A write failure is logged, not fatal.
+    fn record_faults(&self, generation: u32, end: &WindowEnd) {
+        let Some(path) = &self.faults else { return };
+        let line = serde_json::json!({
+            "generation": generation,
+            "window_seq": end.window_seq,
+            "timeouts": end.timeouts,
+            "dropped": end.dropped,
+            "bad_samples": self.bad.total(),
+        });
+        let written = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .and_then(|mut f| {
+                use std::io::Write as _;
+                writeln!(f, "{line}")
+            });
+        if let Err(e) = written {
+            tracing::warn!(file = %path.display(), error = %e, "could not append the fault counts");
+        }
     }
 
     /// Fails a reply wait that began at `t0` once `limit` has passed, or
@@ -580,6 +615,7 @@ fn connect(config: &ExperimentConfig, settings: &Settings) -> anyhow::Result<Rc<
 /// A new run into `out`.
 pub fn start(config: ExperimentConfig, out: &Path, settings: &Settings) -> anyhow::Result<Summary> {
     let bus = connect(&config, settings)?;
+    bus.borrow_mut().faults = Some(out.join(FAULTS_FILE));
     tracing::info!(out = %out.display(), seed = config.seed, "physics_node found; starting the run");
     let options = RunOptions {
         pictures: settings.pictures,
@@ -601,6 +637,7 @@ pub fn start(config: ExperimentConfig, out: &Path, settings: &Settings) -> anyho
 pub fn resume(dir: &Path, settings: &Settings) -> anyhow::Result<Summary> {
     let config = config::load_file(&dir.join(record::CONFIG_FILE), &[])?;
     let bus = connect(&config, settings)?;
+    bus.borrow_mut().faults = Some(dir.join(FAULTS_FILE));
     let options = RunOptions {
         pictures: settings.pictures,
     };
