@@ -1044,11 +1044,13 @@ impl EvolutionTopics {
 }
 
 /// Samples of the evolution topics that were dropped, per topic: those
-/// that do not deserialize and well-formed ones refused (malformed
-/// rosters, stale windows); logged at most once a second, totals with each
-/// window end and at stop.
+/// that do not deserialize and malformed ones (a warning at most once a
+/// second), and apart from them well-formed ones of old windows (stale:
+/// transient local redelivers them, so only at debug level); totals with
+/// each window end and at stop.
 struct BadSamples {
     counts: std::collections::BTreeMap<&'static str, u64>,
+    stale: std::collections::BTreeMap<&'static str, u64>,
     log: RateLimit,
 }
 
@@ -1056,8 +1058,14 @@ impl BadSamples {
     fn new() -> Self {
         Self {
             counts: Default::default(),
+            stale: Default::default(),
             log: RateLimit::new(Duration::from_secs(1)),
         }
+    }
+
+    fn stale(&mut self, topic: &'static str, window: u64) {
+        *self.stale.entry(topic).or_default() += 1;
+        debug!(topic, window, "sample of an old window ignored");
     }
 
     fn count(&mut self, topic: &'static str, why: &dyn std::fmt::Display) {
@@ -1160,7 +1168,7 @@ fn serve(
                         error!(window = seq, "creating slot endpoints: {e:#}");
                     }
                     if gate.roster(parsed) == Gate::Stale {
-                        bad.count("/evolution/roster", &format!("stale window {seq}"));
+                        bad.stale("/evolution/roster", seq);
                     } else {
                         info!(window = seq, robots = n, "roster stored");
                     }
@@ -1171,10 +1179,7 @@ fn serve(
         for start in take_all(&evo.window_start, "/evolution/window_start", &mut bad) {
             busy = true;
             if gate.start(start.window_seq) == Gate::Stale {
-                bad.count(
-                    "/evolution/window_start",
-                    &format!("stale window {}", start.window_seq),
-                );
+                bad.stale("/evolution/window_start", start.window_seq);
             }
         }
         if let Some(parsed) = gate.take_ready() {
@@ -1184,6 +1189,7 @@ fn serve(
                 window = end.window_seq,
                 bad_samples = bad.total(),
                 per_topic = ?bad.counts,
+                stale = ?bad.stale,
                 "bad samples on the evolution topics so far"
             );
             if let Err(e) = evo.window_end.publish(end) {
@@ -1197,6 +1203,7 @@ fn serve(
     info!(
         bad_samples = bad.total(),
         per_topic = ?bad.counts,
+        stale = ?bad.stale,
         "stopped"
     );
     Ok(())
