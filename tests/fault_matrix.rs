@@ -17,7 +17,9 @@
 //!   bag is reindexed up to its last chunk.
 //!
 //! Each test prints a `fault-matrix:` line (what was injected, what came
-//! out) for the table in the README.
+//! out) for the table in the README. One file past 600 lines on purpose:
+//! it is the one table of issue 15, its rows share the run, kill and
+//! compare helpers.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

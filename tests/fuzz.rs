@@ -8,6 +8,8 @@
 //! those of the undisturbed in-process run. Real processes, inside the
 //! loopback-only namespace of launch_scripts/test.sh, bounded in time.
 //!
+//! One file: the peer's junk per topic is what the test asserts on.
+//!
 //! What the peer does not send: samples that are valid for the current
 //! step or window (the right stamp, a future window id with valid
 //! genomes). ROS 2 topics carry no sender authentication; a peer that
@@ -447,9 +449,9 @@ fn field(line: &str, key: &str) -> Option<u64> {
 /// The last value of `key` on the log lines holding `marker`.
 fn last(log: &str, marker: &str, key: &str) -> u64 {
     log.lines()
+        .rev()
         .filter(|l| l.contains(marker))
-        .filter_map(|l| field(l, key))
-        .last()
+        .find_map(|l| field(l, key))
         .unwrap_or(0)
 }
 
@@ -531,6 +533,7 @@ fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
         std::thread::sleep(Duration::from_millis(50));
     }
     stop.store(true, Ordering::Relaxed);
+    let fuzzed_s = t0.elapsed().as_secs_f64();
     let sent = peer.join().expect("the fuzz peer");
     let result = eco.output(Duration::from_secs(240));
     let stderr = String::from_utf8_lossy(&result.stderr);
@@ -598,7 +601,7 @@ fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
     let total: u64 = sent.values().map(Sent::total).sum();
     let counted = physics_lockstep + physics_evo + manager_bad + controllers;
     eprintln!(
-        "fuzz: {total} junk samples sent in {fuzz_s} s ({:?}); counted dropped: physics lockstep {physics_lockstep}, \
+        "fuzz: {total} junk samples sent in {fuzzed_s:.1} s ({:?}); counted dropped: physics lockstep {physics_lockstep}, \
          physics evolution topics {physics_evo}, manager {manager_bad}, controllers {controllers} \
          (total {counted}; keep-last readers may overwrite junk before it is read); 0 crashes, records equal",
         sent
