@@ -58,6 +58,11 @@ pub enum Bench {
     /// robot-second with and without zstd, and messages lost. Starts DDS:
     /// run it inside launch_scripts/loopback.sh.
     Record(crate::bench_record::RecordArgs),
+    /// The kill rows of the fault matrix at random moments (kill -9
+    /// physics_node and evolution_manager, then --resume, compared with an
+    /// uninterrupted run; kill -9 ecosystem.sh, orphans counted). Starts
+    /// DDS: run it inside launch_scripts/loopback.sh.
+    Faults(crate::bench_faults::FaultsArgs),
     /// `analyze` over a synthetic sweep (by default 720 runs x 100
     /// generations, with genomes): seconds to analyze, with and without
     /// genotype diversity.
@@ -92,6 +97,7 @@ pub fn run(which: &Bench) -> anyhow::Result<()> {
         Bench::Generation(ref args) => crate::bench_generation::run(args),
         Bench::Dds(ref args) => crate::bench_dds::run(args),
         Bench::Record(ref args) => crate::bench_record::run(args),
+        Bench::Faults(ref args) => crate::bench_faults::run(args),
         Bench::Analyze(ref args) => crate::analyze::bench(args),
         Bench::Arena {
             robots,

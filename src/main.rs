@@ -6,6 +6,7 @@ mod analyze;
 mod bag_cmd;
 mod bench;
 mod bench_dds;
+mod bench_faults;
 mod bench_generation;
 mod bench_record;
 mod demo;
