@@ -678,3 +678,98 @@ fn bench_faults_prints_the_kill_rows_as_json() {
     assert_eq!(v["orphans"], 0, "{v}");
     eprintln!("fault-matrix: bench faults: {v}");
 }
+
+/// Copies the files of `from` (no subfolders) into a new folder `to`.
+fn copy_run(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("copy folder");
+    for e in std::fs::read_dir(from).expect("run folder").flatten() {
+        if e.path().is_file() {
+            std::fs::copy(e.path(), to.join(e.file_name())).expect("copy");
+        }
+    }
+}
+
+#[test]
+fn a_corrupted_checkpoint_is_refused_and_the_previous_generation_resumes() {
+    let reference = reference();
+    let dir = support::tmp("matrix", "corrupt");
+    let run = dir.join("run");
+    copy_run(reference, &run);
+    // One bit flipped inside the state: still JSON, but not what was written.
+    let path = run.join("checkpoint.json");
+    let mut bytes = std::fs::read(&path).expect("checkpoint");
+    let at = bytes.len() / 2;
+    bytes[at] ^= 0x01;
+    std::fs::write(&path, &bytes).expect("corrupt it");
+    std::fs::remove_file(run.join("summary.json")).expect("summary");
+    let resume = |d: &Path| {
+        support::output(
+            Command::new(bins().join("spatial-ee"))
+                .args(["run", "--resume"])
+                .arg(d),
+            Duration::from_secs(120),
+            &[],
+        )
+    };
+    let o = resume(&run);
+    support::ok(&o, "spatial-ee run --resume with a corrupted checkpoint");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("checkpoint.json: corrupted") && stderr.contains("checkpoint.prev.json"),
+        "the refused checkpoint and the one used are named:\n{stderr}"
+    );
+    assert!(
+        run.join("checkpoint.json.corrupt").exists(),
+        "kept for inspection"
+    );
+    assert_same_records(reference, &run, &stderr);
+    // Both broken: refused, naming both.
+    let both = dir.join("both");
+    copy_run(reference, &both);
+    std::fs::write(both.join("checkpoint.json"), &bytes).expect("corrupt");
+    std::fs::write(both.join("checkpoint.prev.json"), b"{\"sha256\":\"00\"").expect("corrupt");
+    let o = resume(&both);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "resumed from nothing: {stderr}");
+    assert!(
+        stderr.contains("checkpoint.json: corrupted")
+            && stderr.contains("checkpoint.prev.json")
+            && stderr.contains("not usable either"),
+        "{stderr}"
+    );
+    eprintln!(
+        "fault-matrix: bit-flipped checkpoint.json: refused, resumed from checkpoint.prev.json to the same records"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_second_evolution_manager_on_the_same_domain_refuses_to_start() {
+    support::require_loopback_only();
+    let dir = support::tmp("matrix", "manager-clash");
+    let cfg = write_config(&dir, 60);
+    let out = dir.join("run");
+    let d = domain(6);
+    let mut eco = start(&cfg, &out, &d, &[]);
+    wait_rows(&out, 1, &mut eco);
+    let o = support::output(
+        Command::new(bins().join("evolution_manager"))
+            .arg(&cfg)
+            .arg("--out")
+            .arg(dir.join("second"))
+            .env("ROS_DOMAIN_ID", &d)
+            .env("ROS_LOCALHOST_ONLY", "1"),
+        Duration::from_secs(60),
+        &[],
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "a second manager ran: {stderr}");
+    assert!(
+        stderr.contains("another evolution manager already runs on ROS_DOMAIN_ID="),
+        "a clear message:\n{stderr}"
+    );
+    eco.assert_running();
+    eco.kill();
+    eprintln!("fault-matrix: a second evolution_manager on domain {d}: refused");
+    let _ = std::fs::remove_dir_all(&dir);
+}

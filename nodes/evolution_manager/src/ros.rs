@@ -119,6 +119,38 @@ impl BadSamples {
     }
 }
 
+/// How long a starting manager looks for another one on its domain.
+const CLASH_WAIT: Duration = Duration::from_millis(1000);
+
+/// Fails when another evolution manager runs on this DDS domain (a
+/// publisher of `/evolution/roster` is discovered within `wait`, before
+/// this one creates any endpoint): two managers would drive one physics
+/// node with two runs' windows. (`spatial-ee replay` of a bag publishes
+/// rosters too: replay into another domain.)
+fn refuse_a_second_manager(context: &Context, wait: Duration, domain: u16) -> anyhow::Result<()> {
+    let rosters = format!("rt{}", topics::roster().ros_name());
+    let t0 = Instant::now();
+    loop {
+        if context
+            .domain_participant()
+            .discovered_writers()
+            .iter()
+            .any(|w| w.publication_topic_data.topic_name == rosters)
+        {
+            anyhow::bail!(
+                "another evolution manager already runs on ROS_DOMAIN_ID={domain} (a publisher of \
+                 {} was discovered): refusing to start a second one, which would drive its physics \
+                 node too; stop it or choose another ROS_DOMAIN_ID",
+                topics::roster().ros_name()
+            );
+        }
+        if t0.elapsed() >= wait {
+            return Ok(());
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
 /// Per window with late or malformed commands, one JSON line in the run's
 /// folder: generation, window_seq, timeouts, dropped, bad_samples (the
 /// manager's so far).
@@ -189,6 +221,7 @@ impl Bus {
         dds: DdsSettings,
     ) -> anyhow::Result<Self> {
         let context = msgs::make_context(dds)?;
+        refuse_a_second_manager(&context, CLASH_WAIT, dds.domain_id)?;
         let params = vec![
             ("seed", ParameterValue::Integer(config.seed as i64)),
             (
