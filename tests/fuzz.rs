@@ -160,7 +160,10 @@ fn vec_of(rng: &mut rand_chacha::ChaCha8Rng, huge: bool) -> Vec<f64> {
     (0..n).map(|_| weird_f64(rng)).collect()
 }
 
-/// Sends junk to every subscribed topic of every node until `stop`.
+/// Sends junk to every subscribed topic of every node until `stop`. The
+/// samples truncated are themselves invalid (stale ids, negative stamps,
+/// a NaN), since the writer pads a payload to 4 bytes with zeros and a
+/// cut inside the last field can come back whole.
 fn fuzz(domain: u16, stop: &AtomicBool, seed: u64) -> BTreeMap<String, Sent> {
     let context = msgs::make_context(msgs::DdsSettings {
         domain_id: domain,
@@ -240,7 +243,11 @@ fn fuzz(domain: u16, stop: &AtomicBool, seed: u64) -> BTreeMap<String, Sent> {
                 &mut node,
                 &topics::joint_commands(k),
                 &control,
-                &Float64MultiArray::joints(vec![0.0; 8]),
+                // A NaN in it: a truncation that the writer's zero
+                // padding completes (a cut inside the last value) must
+                // still not be a valid command, which the physics node
+                // takes from any peer on a slot's own topic.
+                &Float64MultiArray::joints(vec![0.0, 0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0]),
                 |rng| {
                     let mut v = huge_sometimes(rng);
                     if v.len() == 8 {
