@@ -85,6 +85,77 @@ impl ReplyLimit {
     }
 }
 
+/// Samples the manager dropped because they did not deserialize, per
+/// topic (well-formed ones of other requests or windows are ignored, as
+/// transient local redelivers old ones); logged at most once a second, the
+/// totals with every generation.
+#[derive(Debug)]
+struct BadSamples {
+    counts: std::collections::BTreeMap<&'static str, u64>,
+    log: msgs::RateLimit,
+}
+
+impl Default for BadSamples {
+    fn default() -> Self {
+        Self {
+            counts: Default::default(),
+            log: msgs::RateLimit::new(Duration::from_secs(1)),
+        }
+    }
+}
+
+impl BadSamples {
+    fn count(&mut self, topic: &'static str, why: &dyn std::fmt::Debug) {
+        let n = self.counts.entry(topic).or_default();
+        *n += 1;
+        let n = *n;
+        if let Some(held_back) = self.log.allow(Instant::now()) {
+            tracing::warn!(topic, dropped = n, held_back, error = ?why, "bad sample dropped");
+        }
+    }
+
+    fn total(&self) -> u64 {
+        self.counts.values().sum()
+    }
+}
+
+/// How long a starting manager looks for another one on its domain.
+const CLASH_WAIT: Duration = Duration::from_millis(1000);
+
+/// Fails when another evolution manager runs on this DDS domain (a
+/// publisher of `/evolution/roster` is discovered within `wait`, before
+/// this one creates any endpoint): two managers would drive one physics
+/// node with two runs' windows. (`spatial-ee replay` of a bag publishes
+/// rosters too: replay into another domain.)
+fn refuse_a_second_manager(context: &Context, wait: Duration, domain: u16) -> anyhow::Result<()> {
+    let rosters = format!("rt{}", topics::roster().ros_name());
+    let t0 = Instant::now();
+    loop {
+        if context
+            .domain_participant()
+            .discovered_writers()
+            .iter()
+            .any(|w| w.publication_topic_data.topic_name == rosters)
+        {
+            anyhow::bail!(
+                "another evolution manager already runs on ROS_DOMAIN_ID={domain} (a publisher of \
+                 {} was discovered): refusing to start a second one, which would drive its physics \
+                 node too; stop it or choose another ROS_DOMAIN_ID",
+                topics::roster().ros_name()
+            );
+        }
+        if t0.elapsed() >= wait {
+            return Ok(());
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Per window with late or malformed commands, one JSON line in the run's
+/// folder: generation, window_seq, timeouts, dropped, bad_samples (the
+/// manager's so far).
+pub const FAULTS_FILE: &str = "faults.jsonl";
+
 /// Poll interval of the reply loops.
 const POLL: Duration = Duration::from_micros(200);
 /// How often a reply loop checks that the physics node is still matched.
@@ -111,6 +182,10 @@ pub struct Bus {
     nonce: u64,
     next_request: u64,
     next_window: u64,
+    /// Samples dropped because they did not deserialize, per topic.
+    bad: BadSamples,
+    /// `OUT/faults.jsonl`, once the run's folder is known.
+    faults: Option<std::path::PathBuf>,
     /// Last: fields drop in order, and the endpoints must go before the
     /// DDS participant they live in.
     _context: Context,
@@ -146,6 +221,7 @@ impl Bus {
         dds: DdsSettings,
     ) -> anyhow::Result<Self> {
         let context = msgs::make_context(dds)?;
+        refuse_a_second_manager(&context, CLASH_WAIT, dds.domain_id)?;
         let params = vec![
             ("seed", ParameterValue::Integer(config.seed as i64)),
             (
@@ -201,6 +277,8 @@ impl Bus {
                     .map_or(0, |d| d.as_secs() & 0xffff_ffff),
             next_request: 0,
             next_window: 0,
+            bad: BadSamples::default(),
+            faults: None,
             _context: context,
             node,
         };
@@ -260,7 +338,7 @@ impl Bus {
                 }
                 Ok(Some(_)) => {}
                 Ok(None) => std::thread::sleep(POLL),
-                Err(e) => tracing::warn!(error = ?e, "dropped a malformed EvalResult"),
+                Err(e) => self.bad.count("/evolution/eval_result", &e),
             }
             self.check_reply_wait(
                 t0,
@@ -308,7 +386,7 @@ impl Bus {
                 }
                 Ok(Some(_)) => {}
                 Ok(None) => std::thread::sleep(POLL),
-                Err(e) => tracing::warn!(error = ?e, "dropped a malformed ControllersReady"),
+                Err(e) => self.bad.count("/evolution/controllers_ready", &e),
             }
             if Instant::now() > deadline {
                 let missing: Vec<usize> =
@@ -332,7 +410,7 @@ impl Bus {
                 Ok(Some((e, _))) if e.window_seq == window_seq => break e,
                 Ok(Some(_)) => {}
                 Ok(None) => std::thread::sleep(POLL),
-                Err(e) => tracing::warn!(error = ?e, "dropped a malformed WindowEnd"),
+                Err(e) => self.bad.count("/evolution/window_end", &e),
             }
             self.check_reply_wait(
                 t0,
@@ -355,8 +433,35 @@ impl Bus {
                 dropped = end.dropped,
                 "window had late or malformed commands"
             );
+            self.record_faults(spec.generation, &end);
         }
         outcome(&end, n)
+    }
+
+    /// Appends a window's fault counts to `OUT/faults.jsonl` (beside the
+    /// run records, not one of them: the records of a run with faults
+    /// equal those of one without wherever the faults changed nothing, as
+    /// dropped junk does). A write failure is logged, not fatal.
+    fn record_faults(&self, generation: u32, end: &WindowEnd) {
+        let Some(path) = &self.faults else { return };
+        let line = serde_json::json!({
+            "generation": generation,
+            "window_seq": end.window_seq,
+            "timeouts": end.timeouts,
+            "dropped": end.dropped,
+            "bad_samples": self.bad.total(),
+        });
+        let written = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .and_then(|mut f| {
+                use std::io::Write as _;
+                writeln!(f, "{line}")
+            });
+        if let Err(e) = written {
+            tracing::warn!(file = %path.display(), error = %e, "could not append the fault counts");
+        }
     }
 
     /// Fails a reply wait that began at `t0` once `limit` has passed, or
@@ -503,9 +608,11 @@ fn drive(mut run: Run<DdsEval, DdsWindow>, bus: &Rc<RefCell<Bus>>) -> anyhow::Re
         let report = run.step()?;
         bus.borrow().publish_report(&report);
         let s = &report.stats;
+        let bad_samples = bus.borrow().bad.total();
         tracing::info!(
             generation = s.generation,
             planned,
+            bad_samples,
             population = s.population,
             births = s.births,
             deaths = s.deaths,
@@ -541,6 +648,7 @@ fn connect(config: &ExperimentConfig, settings: &Settings) -> anyhow::Result<Rc<
 /// A new run into `out`.
 pub fn start(config: ExperimentConfig, out: &Path, settings: &Settings) -> anyhow::Result<Summary> {
     let bus = connect(&config, settings)?;
+    bus.borrow_mut().faults = Some(out.join(FAULTS_FILE));
     tracing::info!(out = %out.display(), seed = config.seed, "physics_node found; starting the run");
     let options = RunOptions {
         pictures: settings.pictures,
@@ -562,6 +670,7 @@ pub fn start(config: ExperimentConfig, out: &Path, settings: &Settings) -> anyho
 pub fn resume(dir: &Path, settings: &Settings) -> anyhow::Result<Summary> {
     let config = config::load_file(&dir.join(record::CONFIG_FILE), &[])?;
     let bus = connect(&config, settings)?;
+    bus.borrow_mut().faults = Some(dir.join(FAULTS_FILE));
     let options = RunOptions {
         pictures: settings.pictures,
     };
