@@ -13,6 +13,7 @@
 //!
 //! Transport-free: the bytes are CDR already; DDS lives in the nodes.
 
+mod bounded;
 mod error;
 mod metadata;
 pub mod qos;

@@ -72,6 +72,7 @@ impl Bag {
         for rel in &metadata.relative_file_paths {
             let path = dir.join(rel);
             let bytes = std::fs::read(&path).map_err(BagError::io(&path))?;
+            crate::bounded::check(&bytes, false).map_err(BagError::mcap(&path))?;
             let summary = match mcap::Summary::read(&bytes) {
                 Ok(Some(s)) => s,
                 Ok(None) | Err(_) => {

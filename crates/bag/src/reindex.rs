@@ -71,7 +71,10 @@ fn recover(bytes: &[u8]) -> Recovered {
     } else {
         Some("no summary or footer".to_owned())
     };
-    match mcap::MessageStream::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into()) {
+    let stream = crate::bounded::check(bytes, true).and_then(|()| {
+        mcap::MessageStream::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())
+    });
+    match stream {
         Ok(stream) => {
             for m in stream {
                 match m {
