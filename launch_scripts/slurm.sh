@@ -29,6 +29,19 @@ stop() {
     [ -f "$state/$f.pid" ] && kill -KILL "$(cat "$state/$f.pid")" 2>/dev/null || true
     rm -f "$state/$f.pid"
   done
+  # Job step daemons (slurmstepd) outlive slurmd: stop this cluster's (their
+  # working folder is STATE) and whatever they still run.
+  local dir p cwd
+  dir="$(cd "$state" 2>/dev/null && pwd || echo "$state")"
+  for p in /proc/[0-9]*; do
+    cwd="$(readlink "$p/cwd" 2>/dev/null || true)"
+    case "$cwd" in
+      "$dir" | "$dir"/* | "$dir (deleted)")
+        pkill -KILL -P "${p#/proc/}" 2>/dev/null || true
+        kill -KILL "${p#/proc/}" 2>/dev/null || true
+        ;;
+    esac
+  done
 }
 
 case "$cmd" in
