@@ -6,7 +6,7 @@
 //! (launch_scripts/test.sh builds them) and runs inside the loopback-only
 //! namespace that test.sh sets up.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
@@ -33,15 +33,6 @@ const SHORT: &str = "name: eco\nseed: 11\ngenerations: 2\npopulation: {initial: 
     evaluation: {duration_s: 0.5}\nwindow: {duration_s: 0.6, bias: nearest_neighbor, decimation: 2}\n\
     pairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
     energy: {enabled: true}\ndeath: {method: fitness}\n";
-
-fn rows_without_wall(dir: &Path) -> String {
-    std::fs::read_to_string(dir.join("generations.csv"))
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .lines()
-        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
-        .collect::<Vec<_>>()
-        .join("\n")
-}
 
 #[test]
 fn dds_run_equals_the_in_process_run() {
@@ -101,8 +92,8 @@ fn dds_run_equals_the_in_process_run() {
     let logs = log_text;
 
     assert_eq!(
-        rows_without_wall(&local),
-        rows_without_wall(&dds),
+        support::rows_without_wall(&local),
+        support::rows_without_wall(&dds),
         "generations.csv differs\n{logs}"
     );
     for f in [

@@ -101,23 +101,13 @@ fn rows(dir: &Path) -> usize {
         .map_or(0, |s| s.lines().count().saturating_sub(1))
 }
 
-/// generations.csv without its last column (wall_s).
-fn rows_without_wall(dir: &Path) -> String {
-    std::fs::read_to_string(dir.join("generations.csv"))
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .lines()
-        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
 /// Panics unless the records of `run` equal those of `reference`:
 /// generations.csv without wall_s, every JSON Lines stream, the summary
 /// without wall_s.
 fn assert_same_records(reference: &Path, run: &Path, logs: &str) {
     assert_eq!(
-        rows_without_wall(reference),
-        rows_without_wall(run),
+        support::rows_without_wall(reference),
+        support::rows_without_wall(run),
         "generations.csv differs\n{logs}"
     );
     for f in [

@@ -16,7 +16,7 @@
 //! forges those drives the robots, as any ROS 2 node may.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -470,15 +470,6 @@ fn sum(log: &str, marker: &str, key: &str) -> u64 {
         .sum()
 }
 
-fn rows_without_wall(dir: &Path) -> String {
-    std::fs::read_to_string(dir.join("generations.csv"))
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .lines()
-        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
 #[test]
 fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
     support::require_loopback_only();
@@ -553,8 +544,8 @@ fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
 
     // Records as if nothing happened.
     assert_eq!(
-        rows_without_wall(&reference),
-        rows_without_wall(&out),
+        support::rows_without_wall(&reference),
+        support::rows_without_wall(&out),
         "generations.csv differs\n{logs}"
     );
     for f in [

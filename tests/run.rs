@@ -55,21 +55,10 @@ fn run_ok(args: &[&str]) -> String {
     String::from_utf8(out.stdout).expect("utf-8")
 }
 
-/// generations.csv without its last column (wall_s, the one
-/// non-deterministic number).
-fn rows_without_wall(dir: &Path) -> String {
-    std::fs::read_to_string(dir.join("generations.csv"))
-        .expect("generations.csv")
-        .lines()
-        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
 fn assert_same_records(a: &Path, b: &Path) {
     assert_eq!(
-        rows_without_wall(a),
-        rows_without_wall(b),
+        support::rows_without_wall(a),
+        support::rows_without_wall(b),
         "generations.csv differs"
     );
     for f in [

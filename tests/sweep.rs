@@ -59,16 +59,6 @@ fn sweep_yaml(dir: &Path) -> serde_json::Value {
     serde_json::to_value(yaml).expect("as JSON")
 }
 
-/// generations.csv without its last column (wall_s).
-fn rows_without_wall(dir: &Path) -> String {
-    std::fs::read_to_string(dir.join("generations.csv"))
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .lines()
-        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
 fn summary(dir: &Path) -> serde_json::Value {
     let mut v: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(dir.join("summary.json")).expect("summary.json"),
@@ -80,8 +70,8 @@ fn summary(dir: &Path) -> serde_json::Value {
 
 fn assert_same_records(a: &Path, b: &Path) {
     assert_eq!(
-        rows_without_wall(a),
-        rows_without_wall(b),
+        support::rows_without_wall(a),
+        support::rows_without_wall(b),
         "generations.csv of {} and {}",
         a.display(),
         b.display()

@@ -567,3 +567,14 @@ pub fn now_s() -> f64 {
         .duration_since(SystemTime::UNIX_EPOCH)
         .map_or(0.0, |d| d.as_secs_f64())
 }
+
+/// `generations.csv` of the run in `dir` without its last column (`wall_s`,
+/// the one non-deterministic number), for comparing two runs' records.
+pub fn rows_without_wall(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("generations.csv"))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
