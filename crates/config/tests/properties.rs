@@ -92,7 +92,10 @@ fn check_loaded(r: Result<ExperimentConfig, config::ConfigError>) -> Result<(), 
         Ok(c) => {
             let again = from_yaml("round trip", &to_yaml(&c), &[]);
             prop_assert!(again.is_ok(), "{:?}", again.err());
-            prop_assert_eq!(again.ok(), Some(c));
+            // Compared as YAML text: a key the config only checks when it
+            // is used (say `death.age_max` under fitness death) may hold
+            // NaN, which `PartialEq` never finds equal to itself.
+            prop_assert_eq!(again.ok().map(|a| to_yaml(&a)), Some(to_yaml(&c)));
         }
         Err(e) => prop_assert!(!e.to_string().is_empty()),
     }
