@@ -14,7 +14,7 @@ use sweep::{Driver, Launcher, Plan, Quiet, Sweep};
 #[derive(Debug, clap::Args)]
 pub struct SweepBenchArgs {
     /// The grid both arms sweep (small: every round runs it twice).
-    #[arg(long, default_value = "configs/sweeps/smoke.yaml")]
+    #[arg(long, default_value = "configs/sweeps/bench.yaml")]
     grid: PathBuf,
     /// Interleaved rounds (1 worker, 2 workers; then the other order).
     #[arg(long, default_value_t = 2)]
@@ -161,8 +161,11 @@ pub fn run(args: &SweepBenchArgs) -> anyhow::Result<()> {
         threads: Some(1),
         grace: Duration::from_secs(10),
     };
-    let scratch =
-        std::env::temp_dir().join(format!("spatial-ee-bench-sweep-{}", std::process::id()));
+    let scratch = args
+        .scratch
+        .clone()
+        .unwrap_or_else(std::env::temp_dir)
+        .join(format!("spatial-ee-bench-sweep-{}", std::process::id()));
     let stop = AtomicBool::new(false);
     let mut walls = [Vec::new(), Vec::new()];
     let mut busy = [Vec::new(), Vec::new()];

@@ -1,0 +1,112 @@
+//! Every grid file under configs/sweeps loads (each cell's config is
+//! validated by the loader) and has the axes and seed counts of SPEC
+//! section 9, so `spatial-ee sweep configs/sweeps/<family>.yaml` runs the
+//! paper's grid.
+
+use std::path::PathBuf;
+
+use sweep::Plan;
+
+fn grid(name: &str) -> Plan {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../configs/sweeps")
+        .join(format!("{name}.yaml"));
+    Plan::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Axis keys and their values as folder-name text, in the grid's order.
+fn axes(p: &Plan) -> Vec<(String, Vec<String>)> {
+    p.axes
+        .iter()
+        .map(|a| {
+            (
+                a.key.clone(),
+                a.values.iter().map(sweep::grid::value_text).collect(),
+            )
+        })
+        .collect()
+}
+
+fn ax(key: &str, values: &[&str]) -> (String, Vec<String>) {
+    (key.into(), values.iter().map(|v| v.to_string()).collect())
+}
+
+#[test]
+fn every_family_grid_is_the_papers() {
+    // (grid, axes, seeds, runs) from SPEC section 9.
+    let families: Vec<(&str, Vec<(String, Vec<String>)>, usize, usize)> = vec![
+        (
+            "baseline",
+            vec![ax("pairing.method", &["random", "proximity"])],
+            10,
+            20,
+        ),
+        (
+            "zones_probabilistic_age",
+            vec![
+                ax("zones.count", &["5", "10", "15", "20"]),
+                ax("death.age_max", &["4", "6", "8", "10"]),
+            ],
+            48,
+            768,
+        ),
+        (
+            "energy_proximity_nn",
+            vec![
+                ax("pairing.radius", &["1.5", "2"]),
+                ax("zones.count", &["5", "10", "15", "20"]),
+            ],
+            48,
+            384,
+        ),
+        (
+            "event_zones_assigned_energy",
+            vec![
+                ax("zones.count", &["9", "11", "13", "15", "17"]),
+                ax("energy.mating_cost", &["10", "25", "50"]),
+            ],
+            48,
+            720,
+        ),
+        (
+            "phase_transition",
+            vec![ax(
+                "zones.count",
+                &["9", "10", "11", "12", "13", "14", "15", "16", "17"],
+            )],
+            48,
+            432,
+        ),
+        (
+            "density_death",
+            vec![
+                ax("zones.count", &["13", "15"]),
+                ax("death.density.rho_c", &["3", "5", "7"]),
+            ],
+            45,
+            270,
+        ),
+    ];
+    for (name, want_axes, seeds, runs) in families {
+        let p = grid(name);
+        assert_eq!(p.name, name, "{name}: the grid's name");
+        assert_eq!(axes(&p), want_axes, "{name}: axes");
+        assert_eq!(p.seeds.len(), seeds, "{name}: seeds");
+        assert_eq!(p.run_count(), runs, "{name}: runs");
+    }
+}
+
+#[test]
+fn the_phase_transition_grid_fixes_the_mating_cost_at_25() {
+    let p = grid("phase_transition");
+    assert_eq!(p.base_config.energy.mating_cost, 25.0);
+}
+
+#[test]
+fn the_bench_grid_runs_do_equal_work() {
+    // Fitness death keeps the population constant: no run of the bench
+    // grid ends early, so 8 runs split evenly over 1 or 2 workers.
+    let p = grid("bench");
+    assert_eq!(p.run_count(), 8);
+    assert_eq!(p.base_config.death.method, config::DeathMethod::Fitness);
+}
