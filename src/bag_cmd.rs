@@ -124,6 +124,7 @@ pub fn replay_cmd(args: &ReplayArgs) -> anyhow::Result<()> {
             "skipped_topics": report.skipped_topics,
             "own_clock": report.own_clock,
             "unmatched_topics": report.unmatched_topics,
+            "unacknowledged_topics": report.unacknowledged_topics,
         })
         .to_string(),
     )

@@ -243,21 +243,13 @@ fn a_recorded_run_reads_back_draws_its_pictures_and_replays() {
         serde_json::json!([]),
         "every replayed topic had the recorder"
     );
+    assert_eq!(
+        replayed["unacknowledged_topics"],
+        serde_json::json!([]),
+        "the recorder acknowledged everything before replay exited"
+    );
     let sent = replayed["published"].as_u64().expect("published");
-    let stored = || {
-        std::fs::read_to_string(again.join("metadata.yaml"))
-            .unwrap_or_default()
-            .lines()
-            .find_map(|l| l.trim().strip_prefix("message_count: "))
-            .and_then(|n| n.parse::<u64>().ok())
-            .unwrap_or(0)
-    };
-    // metadata.yaml is rewritten at every flush (1 s).
-    let t0 = Instant::now();
-    while stored() < sent && t0.elapsed() < Duration::from_secs(20) {
-        rec.assert_running();
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    wait_stored(&mut rec, &again, sent);
     terminate(&mut rec);
     let second = check(&again);
     let log = std::fs::read_to_string(&log).unwrap_or_default();
@@ -275,6 +267,98 @@ fn a_recorded_run_reads_back_draws_its_pictures_and_replays() {
             "{topic} last message"
         );
     }
+    // At the recorded pace: /clock spans as long as in the run.
+    let (run_span, replay_span) = (span(&report, "/clock"), span(&second, "/clock"));
+    assert_pace(run_span, replay_span, 1.0);
+
+    // --rate 4 --topics: only the chosen topics, all of them, 4x as fast.
+    let fast = dir.join("fast");
+    let log = dir.join("fast.log");
+    let mut rec = recorder(
+        &["--out", fast.to_str().expect("utf-8"), "--robots", "none"],
+        &d,
+        &log,
+    );
+    wait_for(&fast.join("metadata.yaml"), Duration::from_secs(10));
+    let chosen = ["/clock", "/evolution/generation"];
+    let out = spatial_ee(
+        &[
+            "replay",
+            bag.to_str().expect("utf-8"),
+            "--rate",
+            "4",
+            "--topics",
+            &chosen.join(","),
+            "--delay-s",
+            "0",
+            "--wait-subscribers-s",
+            "30",
+        ],
+        &d,
+    );
+    ok(&out, "spatial-ee replay --rate 4 --topics");
+    let replayed: Value = serde_json::from_slice(&out.stdout).expect("replay JSON");
+    let sent: u64 = chosen.iter().map(|t| count(&report, t)).sum();
+    assert_eq!(replayed["published"], sent, "{replayed}");
+    assert_eq!(replayed["unacknowledged_topics"], serde_json::json!([]));
+    wait_stored(&mut rec, &fast, sent);
+    terminate(&mut rec);
+    let third = check(&fast);
+    for (topic, v) in third["topics"].as_object().expect("topics") {
+        let want = if chosen.contains(&topic.as_str()) {
+            count(&report, topic)
+        } else {
+            0
+        };
+        assert_eq!(v["count"], want, "{topic} after --topics {chosen:?}");
+    }
+    assert_pace(run_span, span(&third, "/clock"), 4.0);
+}
+
+/// Seconds from a topic's first to its last log time in a bag_check.py
+/// report.
+fn span(report: &Value, topic: &str) -> f64 {
+    let t = &report["topics"][topic];
+    let ns = |k: &str| {
+        t[k].as_u64()
+            .unwrap_or_else(|| panic!("{topic}: no {k} in {t}"))
+    };
+    (ns("last_ns") - ns("first_ns")) as f64 / 1e9
+}
+
+/// A replay at `rate` spans the run's span divided by `rate`: never less
+/// (replay waits for each message's time), and not much more (a loaded
+/// machine delays deliveries, so the upper bound is loose).
+fn assert_pace(run_s: f64, replay_s: f64, rate: f64) {
+    let want = run_s / rate;
+    assert!(
+        run_s > 1.0 && replay_s >= want * 0.97 - 0.02 && replay_s <= want * 1.25 + 1.0,
+        "replay at rate {rate} spans {replay_s:.3} s; the run spans {run_s:.3} s, so about {want:.3} s"
+    );
+}
+
+/// Waits (bounded) until the recorder writing `bag` has stored `sent`
+/// messages (its metadata.yaml is rewritten at every flush, 1 s).
+fn wait_stored(rec: &mut Proc, bag: &Path, sent: u64) {
+    let stored = || {
+        std::fs::read_to_string(bag.join("metadata.yaml"))
+            .unwrap_or_default()
+            .lines()
+            .find_map(|l| l.trim().strip_prefix("message_count: "))
+            .and_then(|n| n.parse::<u64>().ok())
+            .unwrap_or(0)
+    };
+    let t0 = Instant::now();
+    while stored() < sent && t0.elapsed() < Duration::from_secs(20) {
+        rec.assert_running();
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert!(
+        stored() >= sent,
+        "{} holds {} of the {sent} messages replay sent",
+        bag.display(),
+        stored()
+    );
 }
 
 #[test]
@@ -345,6 +429,20 @@ fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
         &dir.join("recorder.log"),
     );
     wait_for(&bag.join("metadata.yaml"), Duration::from_secs(10));
+    // A witness records the same global topics to the end: what the killed
+    // recorder should have stored.
+    let witness = dir.join("witness");
+    let mut wit = recorder(
+        &[
+            "--out",
+            witness.to_str().expect("utf-8"),
+            "--robots",
+            "none",
+        ],
+        &d,
+        &dir.join("witness.log"),
+    );
+    wait_for(&witness.join("metadata.yaml"), Duration::from_secs(10));
     let run = dir.join("run");
     let mut eco = Proc::spawn(
         Command::new("bash")
@@ -382,6 +480,7 @@ fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
         std::thread::sleep(Duration::from_millis(20));
     }
     std::thread::sleep(Duration::from_millis(100));
+    let killed_at = now_ns();
     rec.kill();
     // What metadata.yaml said at the last chunk boundary before the kill.
     let stale = std::fs::read_to_string(bag.join("metadata.yaml")).expect("metadata");
@@ -427,6 +526,50 @@ fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
         count(&report, "/evolution/generation") < 6,
         "the recorder died mid-run"
     );
+    // It lost at most the last flush interval: every message the witness
+    // stored that was published more than 0.25 s (the interval) before the
+    // kill is in the recovered bag, bytes and stamp. A second 0.25 s allows
+    // for a flush tick delayed on a loaded machine.
+    terminate(&mut wit);
+    let cutoff = killed_at - 500_000_000;
+    let recovered: std::collections::HashSet<_> = global_messages(&bag).into_iter().collect();
+    let before: Vec<_> = global_messages(&witness)
+        .into_iter()
+        .filter(|m| m.1 <= cutoff)
+        .collect();
+    assert!(
+        before.len() > 100,
+        "only {} messages before the kill",
+        before.len()
+    );
+    let lost: Vec<_> = before.iter().filter(|m| !recovered.contains(*m)).collect();
+    assert!(
+        lost.is_empty(),
+        "{} of {} messages published up to 0.5 s before the kill are not in the recovered bag, e.g. {} at {}",
+        lost.len(),
+        before.len(),
+        lost[0].0,
+        lost[0].1
+    );
+}
+
+fn now_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .expect("clock after 1970")
+        .as_nanos() as u64
+}
+
+/// (topic, publish time, bytes) of every message of a bag on a topic that
+/// is not a robot's (those are subscribed when a roster names the slot, so
+/// two recorders may start them at different messages).
+fn global_messages(bag: &Path) -> Vec<(String, u64, Vec<u8>)> {
+    let b = bag::Bag::open(bag).unwrap_or_else(|e| panic!("{}: {e}", bag.display()));
+    b.messages()
+        .map(|m| m.unwrap_or_else(|e| panic!("{}: {e}", bag.display())))
+        .map(|m| (b.topics()[m.topic].name.clone(), m.publish_time, m.data))
+        .filter(|m| !m.0.starts_with("/robot_"))
+        .collect()
 }
 
 #[test]

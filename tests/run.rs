@@ -14,6 +14,12 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_spatial-ee"))
 }
 
+/// The release binary, for the tests that run many or long runs (the
+/// debug build's controllers are several times slower).
+fn release_bin() -> Command {
+    Command::new(support::bin_dir(&["spatial-ee"]).join("spatial-ee"))
+}
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -202,6 +208,148 @@ fn a_killed_run_resumes_to_the_records_of_an_uninterrupted_one() {
     assert_same_records(&full, &killed);
     let rows = std::fs::read_to_string(killed.join("generations.csv")).expect("csv");
     assert_eq!(rows.lines().count(), 1 + 13, "generations 0..=12");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Each record file of `part` is a byte prefix of the one in `whole`
+/// (generations.csv without its wall-time column): what a killed run left
+/// is exactly the uninterrupted run's beginning.
+fn assert_prefix_records(whole: &Path, part: &Path, what: &str) {
+    if part.join("generations.csv").exists() {
+        let (w, p) = (
+            support::rows_without_wall(whole),
+            support::rows_without_wall(part),
+        );
+        assert!(
+            w.starts_with(&p),
+            "{what}: generations.csv is not a prefix:\n{p}"
+        );
+    }
+    for f in [
+        "genomes.jsonl",
+        "matings.jsonl",
+        "trajectories.jsonl",
+        "events.jsonl",
+    ] {
+        let Ok(p) = std::fs::read(part.join(f)) else {
+            continue;
+        };
+        let w = std::fs::read(whole.join(f)).expect("reference stream");
+        assert!(w.starts_with(&p), "{what}: {f} is not a prefix");
+    }
+}
+
+#[test]
+fn an_abort_after_any_record_write_leaves_a_prefix_and_resumes_to_the_same_bytes() {
+    // The durability promise at every kill point, not one: the run aborts
+    // (as after kill -9) right after its 1st, 2nd, ... durable write
+    // (each stream's sync, the CSV row, the checkpoint and its previous
+    // copy, the summary); what it leaves is a prefix of the uninterrupted
+    // run's records, and `--resume` ends with the uninterrupted bytes.
+    let dir = tmp("abort");
+    let cfg = tiny_config(&dir, 2, 1.0);
+    let c = cfg.to_str().expect("utf-8");
+    let sets = [
+        "--set",
+        "death.method=fitness",
+        "--set",
+        "evaluation.duration_s=0.5",
+    ];
+    let full = dir.join("full");
+    let mut args = vec!["run", c];
+    args.extend(sets);
+    let full_s = full.to_str().expect("utf-8").to_string();
+    support::ok(
+        &support::output(
+            release_bin().args([args.as_slice(), &["--out", &full_s]].concat()),
+            Duration::from_secs(300),
+            &[],
+        ),
+        "the uninterrupted run",
+    );
+    let mut points = 0;
+    for n in 1..=200u32 {
+        let out = dir.join(format!("abort-{n}"));
+        let out_s = out.to_str().expect("utf-8").to_string();
+        let o = support::output(
+            release_bin()
+                .args([args.as_slice(), &["--out", &out_s]].concat())
+                .env(record::ABORT_AFTER_WRITE_ENV, n.to_string()),
+            Duration::from_secs(300),
+            &[],
+        );
+        if o.status.success() {
+            // Fewer than n durable writes: every point has been tried.
+            break;
+        }
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(&format!("aborting after durable write {n} (")),
+            "abort {n}: the run failed otherwise:\n{err}"
+        );
+        use std::os::unix::process::ExitStatusExt;
+        assert_eq!(o.status.signal(), Some(6), "abort {n}: SIGABRT");
+        assert_prefix_records(&full, &out, &format!("after write {n}"));
+        let resumed = support::output(
+            release_bin().args(["run", "--resume", &out_s]),
+            Duration::from_secs(300),
+            &[],
+        );
+        assert!(
+            resumed.status.success(),
+            "resume after write {n}: {}",
+            String::from_utf8_lossy(&resumed.stderr)
+        );
+        assert_same_records(&full, &out);
+        points = n;
+        let _ = std::fs::remove_dir_all(&out);
+    }
+    eprintln!("{points} kill points tried");
+    // 3 generations (0..=2), each: 4 streams, the row, the checkpoint (and
+    // from the second on its previous copy); then the summary's syncs.
+    assert!(points >= 20, "only {points} kill points");
+    assert!(points < 200, "the run never finished without an abort");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_quickstarts_mean_fitness_climbs() {
+    // The README's "climbs several-fold over the 30 generations", cheaply:
+    // the quickstart as shipped (seed 1), 6 generations. Fitness death
+    // keeps the best, so the mean never falls; by generation 6 it is more
+    // than twice generation 0's (0.078 -> 0.199 m when this was written).
+    let dir = tmp("climbs");
+    let out = dir.join("run");
+    support::ok(
+        &support::output(
+            release_bin().args([
+                "run",
+                root()
+                    .join("configs/quickstart.yaml")
+                    .to_str()
+                    .expect("utf-8"),
+                "--set",
+                "generations=6",
+                "--out",
+                out.to_str().expect("utf-8"),
+            ]),
+            Duration::from_secs(600),
+            &[],
+        ),
+        "the quickstart, 6 generations",
+    );
+    let rows = record::read_generations(&out).expect("generations.csv");
+    assert_eq!(rows.len(), 7, "generations 0..=6");
+    let means: Vec<f64> = rows.iter().map(|r| r.fitness_mean).collect();
+    for w in means.windows(2) {
+        assert!(w[1] >= w[0], "the mean fell: {means:?}");
+    }
+    assert!(
+        means[6] >= 2.0 * means[0],
+        "mean fitness {:.3} -> {:.3}: not doubled ({means:?})",
+        means[0],
+        means[6]
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -13,8 +13,9 @@
    message from the schema text.
 
 Prints one JSON object: {"messages": n, "chunk_compression": [...], "topics": {name: {"type": t,
-"count": n, "qos": [...]}}, "first": {...}, "last": {...}} where first/last
-hold, per topic, the first and last message as plain values. Exit status 0
+"count": n, "qos": [...], "first_ns": t0, "last_ns": t1}}, "first": {...}, "last": {...}} where
+first_ns/last_ns are a topic's first and last log times (absent for a topic without messages)
+and first/last hold, per topic, the first and last message as plain values. Exit status 0
 when every check passed, 1 otherwise (the reason on stderr).
 
     usage: bag_check.py BAG_DIR
@@ -72,7 +73,10 @@ def check_rosbags(bag, meta):
         if set(out) != set(counts):
             fail(f"metadata.yaml lists topics rosbags does not see: {sorted(set(counts) - set(out))}")
         first, last, n = {}, {}, 0
-        for conn, _t, raw in reader.messages():
+        for conn, t, raw in reader.messages():
+            span = out[conn.topic]
+            span.setdefault("first_ns", t)
+            span["last_ns"] = t
             msg = from_bag.deserialize_cdr(raw, conn.msgtype)
             again = bytes(from_bag.serialize_cdr(msg, conn.msgtype))
             if again != bytes(raw):

@@ -187,9 +187,12 @@ pub(crate) fn write_with_prev(dir: &Path, bytes: &[u8]) -> Result<(), RecordErro
             let old = std::fs::read(&current).map_err(RecordError::io(&current))?;
             write_atomic(dir, CHECKPOINT_PREV_FILE, &old)?;
         }
+        crate::fault::wrote(CHECKPOINT_PREV_FILE);
     }
     write_atomic(dir, CHECKPOINT_FILE, bytes)?;
-    sync_dir(dir)
+    sync_dir(dir)?;
+    crate::fault::wrote(CHECKPOINT_FILE);
+    Ok(())
 }
 
 #[cfg(test)]

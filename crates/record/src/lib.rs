@@ -30,6 +30,7 @@
 
 mod checkpoint;
 mod error;
+mod fault;
 mod generations;
 mod jsonl;
 mod recorder;
@@ -43,6 +44,7 @@ pub use checkpoint::{
     read_checkpoint,
 };
 pub use error::RecordError;
+pub use fault::ABORT_AFTER_WRITE_ENV;
 pub use generations::{GENERATIONS_HEADER, GenerationRow, read_generations};
 pub use jsonl::read_jsonl;
 pub use recorder::{CONFIG_FILE, FileOffsets, GENERATIONS_FILE, RunRecorder, Stream};

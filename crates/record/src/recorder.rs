@@ -137,12 +137,8 @@ impl RunRecorder {
             remove_if_present(&dir.join(stale))?;
         }
 
-        let config_path = dir.join(CONFIG_FILE);
-        let mut config = File::create(&config_path).map_err(RecordError::io(&config_path))?;
-        config
-            .write_all(config_yaml.as_bytes())
-            .and_then(|()| config.sync_all())
-            .map_err(RecordError::io(&config_path))?;
+        // Atomic: a run killed here leaves no torn config.yaml to resume.
+        write_atomic(&dir, CONFIG_FILE, config_yaml.as_bytes())?;
 
         let mut streams = Vec::with_capacity(Stream::ALL.len());
         for stream in Stream::ALL {
@@ -187,6 +183,42 @@ impl RunRecorder {
             streams,
             line: Vec::new(),
         })
+    }
+
+    /// Whether `dir` holds a run that stopped before its first checkpoint
+    /// (its `config.yaml` is there, no checkpoint is): no generation
+    /// finished, so resuming it means starting it again from its config
+    /// (after [`RunRecorder::discard_unfinished`]).
+    pub fn stopped_before_first_checkpoint(dir: impl AsRef<Path>) -> bool {
+        let dir = dir.as_ref();
+        dir.join(CONFIG_FILE).exists()
+            && !dir.join(CHECKPOINT_FILE).exists()
+            && !dir.join(CHECKPOINT_PREV_FILE).exists()
+    }
+
+    /// Removes the records of a run that stopped before its first
+    /// checkpoint (see [`RunRecorder::stopped_before_first_checkpoint`];
+    /// refused otherwise), so that it can be created again in `dir`. Its
+    /// `config.yaml` stays.
+    pub fn discard_unfinished(dir: impl AsRef<Path>) -> Result<(), RecordError> {
+        let dir = dir.as_ref();
+        if !Self::stopped_before_first_checkpoint(dir) {
+            return Err(RecordError::NothingToResume {
+                dir: dir.to_path_buf(),
+                missing: CONFIG_FILE,
+            });
+        }
+        let mut names = vec![GENERATIONS_FILE, SUMMARY_FILE];
+        names.extend(Stream::ALL.map(Stream::file_name));
+        for name in names {
+            remove_if_present(&dir.join(name))?;
+            remove_if_present(&tmp_path(dir, name))?;
+        }
+        let pictures = dir.join(crate::svg::PICTURES_DIR);
+        if pictures.exists() {
+            std::fs::remove_dir_all(&pictures).map_err(RecordError::io(&pictures))?;
+        }
+        sync_dir(dir)
     }
 
     /// Resumes the run in `dir` from its `checkpoint.json`: returns the
@@ -287,6 +319,7 @@ impl RunRecorder {
                 .flush()
                 .and_then(|()| writer.get_ref().sync_data())
                 .map_err(RecordError::io(self.dir.join(stream.file_name())))?;
+            crate::fault::wrote(stream.file_name());
         }
         self.generations
             .sync_data()
@@ -322,7 +355,9 @@ impl RunRecorder {
         self.generations
             .write_all(row.to_csv_line().as_bytes())
             .and_then(|()| self.generations.sync_data())
-            .map_err(RecordError::io(path))
+            .map_err(RecordError::io(path))?;
+        crate::fault::wrote(GENERATIONS_FILE);
+        Ok(())
     }
 
     /// Writes `checkpoint.json` atomically (to `checkpoint.json.tmp`,
@@ -349,7 +384,9 @@ impl RunRecorder {
         let mut bytes = serde_json::to_vec_pretty(summary)
             .map_err(RecordError::json(self.dir.join(SUMMARY_FILE)))?;
         bytes.push(b'\n');
-        write_atomic(&self.dir, SUMMARY_FILE, &bytes)
+        write_atomic(&self.dir, SUMMARY_FILE, &bytes)?;
+        crate::fault::wrote(SUMMARY_FILE);
+        Ok(())
     }
 
     /// Writes the picture of `generation` to `pictures/gen_NNNNN.svg`; see

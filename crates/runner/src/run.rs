@@ -203,6 +203,17 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
         ports: impl FnOnce(&ExperimentConfig) -> Result<(E, W), RunError>,
     ) -> Result<Self, RunError> {
         let config = config::load_file(&dir.join(record::CONFIG_FILE), &[])?;
+        if RunRecorder::stopped_before_first_checkpoint(dir) {
+            // Killed during generation 0: nothing finished, so the run
+            // starts again, to the records it would have written.
+            tracing::info!(
+                dir = %dir.display(),
+                "the run stopped before generation 0 was recorded; starting it again from its config.yaml"
+            );
+            RunRecorder::discard_unfinished(dir)?;
+            let (eval, window) = ports(&config)?;
+            return Self::create(config, dir, options, eval, window);
+        }
         let (recorder, ckpt): (RunRecorder, RunCheckpoint) = RunRecorder::resume(dir)?;
         let (eval, window) = ports(&config)?;
         let pictures = options.pictures || config.records.pictures;

@@ -47,12 +47,23 @@ pub struct ReplayReport {
     /// Replayed topics that had no matched subscriber when the replay
     /// began (filled when `wait_subscribers` is set).
     pub unmatched_topics: Vec<String>,
+    /// Replayed topics whose reliable subscribers had not acknowledged
+    /// every message [`DRAIN_WAIT`] after the last one was sent.
+    pub unacknowledged_topics: Vec<String>,
 }
+
+/// How long replay waits at its end for reliable subscribers to
+/// acknowledge the last messages (a process that exits drops its writers,
+/// and with them whatever a subscriber has not acknowledged yet).
+pub const DRAIN_WAIT: Duration = Duration::from_secs(10);
 
 trait Republish {
     fn publish(&self, data: &[u8]) -> Result<(), String>;
     /// Matched subscribers (`node`: the publisher's own).
     fn subscribers(&self, node: &Node) -> usize;
+    /// Waits at most `max_wait` until every matched reliable subscriber
+    /// has acknowledged all that was published; false on timeout.
+    fn drain(&self, max_wait: Duration) -> bool;
 }
 
 struct Typed<M: Message>(Publisher<M>);
@@ -65,6 +76,10 @@ impl<M: Message> Republish for Typed<M> {
 
     fn subscribers(&self, node: &Node) -> usize {
         self.0.get_subscription_count(node)
+    }
+
+    fn drain(&self, max_wait: Duration) -> bool {
+        self.0.wait_for_acknowledgments(max_wait).unwrap_or(false)
     }
 }
 
@@ -231,6 +246,18 @@ pub fn replay(
                 }
             }
         }
+    }
+    let deadline = Instant::now() + DRAIN_WAIT;
+    let stopped = stop.load(Ordering::SeqCst);
+    for (p, t) in publishers.iter().zip(bag.topics()).filter(|_| !stopped) {
+        if let Some(p) = p
+            && !p.drain(deadline.saturating_duration_since(Instant::now()))
+        {
+            report.unacknowledged_topics.push(t.name.clone());
+        }
+    }
+    if !report.unacknowledged_topics.is_empty() {
+        warn!(topics = ?report.unacknowledged_topics, "subscribers did not acknowledge the last messages of these topics");
     }
     info!(
         published = report.published,

@@ -41,6 +41,17 @@ impl<M: Serialize> Publisher<M> {
     self.datawriter.assert_liveliness().map_err(Into::into)
   }
 
+  /// spatial-ee patch: blocks until every matched reliable reader has
+  /// acknowledged everything published so far, or `max_wait` passes
+  /// (`Ok(false)`). A publisher about to be dropped (a replay at its end)
+  /// calls it so its last messages are not lost with it.
+  pub fn wait_for_acknowledgments(&self, max_wait: std::time::Duration) -> WriteResult<bool, ()> {
+    self
+      .datawriter
+      .wait_for_acknowledgments(max_wait)
+      .map_err(Into::into)
+  }
+
   pub fn guid(&self) -> rustdds::GUID {
     self.datawriter.guid()
   }
