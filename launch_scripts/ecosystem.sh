@@ -32,14 +32,16 @@
 # its parent pid and stops itself when it changes).
 # --record BAG runs bag_recorder alongside: a rosbag2 (MCAP) bag of /clock,
 # /arena/*, /evolution/* and the joint states and commands of the chosen
-# robots (default all), finished when the run ends.
+# robots (default all), finished when the run ends; each window starts once
+# the recorder has subscribed to those robots' topics (physics_node and
+# controller_node --await-observers), so the bag holds every step.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() { sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
 config="" out="" resume="" controllers=2 record="" record_robots=all record_compression=none
 controller_restarts=3
-sets=() manager_extra=() physics_extra=()
+sets=() manager_extra=() physics_extra=() controller_extra=()
 while [ "$#" -gt 0 ]; do
   case "$1" in
     --seed) [ "$#" -ge 2 ] || usage; sets+=(--set "seed=$2"); shift 2 ;;
@@ -100,6 +102,11 @@ if [ -n "$record" ]; then
   # Checked before anything starts or is written, so a bad value or a used
   # folder costs no run.
   "$bin/bag_recorder" --out "$record" --robots "$record_robots" --compression "$record_compression" --check || exit 2
+  # A barrier, not luck: each window waits until the recorder subscribes
+  # to the joint topics of the robots it records (it does so when their
+  # roster comes), so the bag holds every step of every window.
+  physics_extra+=(--await-observers "$record_robots")
+  controller_extra=(--await-observers "$record_robots")
 fi
 
 logs="$out/logs"
@@ -157,7 +164,7 @@ for ((i = 0; ; i++)); do
 done
 declare -A controller_of=()
 start_controller() {
-  "$bin/controller_node" "${node_args[@]}" --process "$1" --processes "$controllers" >>"$logs/controller_$1.log" 2>&1 &
+  "$bin/controller_node" "${node_args[@]}" "${controller_extra[@]}" --process "$1" --processes "$controllers" >>"$logs/controller_$1.log" 2>&1 &
   started "controller_node $1" "$logs/controller_$1.log"
   controller_of[$!]="$1"
 }

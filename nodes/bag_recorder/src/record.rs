@@ -23,46 +23,7 @@ use tracing::{info, warn};
 
 use crate::types::{self, Message, Visit};
 
-/// Which robots' topics to record.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Robots {
-    /// Every slot of every roster.
-    All,
-    /// These slots.
-    Slots(BTreeSet<usize>),
-}
-
-impl std::str::FromStr for Robots {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.trim() {
-            "all" => Ok(Self::All),
-            "none" | "" => Ok(Self::Slots(BTreeSet::new())),
-            list => list
-                .split(',')
-                .map(|p| {
-                    p.trim().parse::<usize>().map_err(|_| {
-                        format!("robots: {p:?} is not a slot number; allowed: all, none, or slots like 0,3,7")
-                    })
-                })
-                .collect::<Result<BTreeSet<_>, _>>()
-                .map(Self::Slots),
-        }
-    }
-}
-
-impl std::fmt::Display for Robots {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::All => write!(f, "all"),
-            Self::Slots(s) if s.is_empty() => write!(f, "none"),
-            Self::Slots(s) => {
-                let list: Vec<String> = s.iter().map(usize::to_string).collect();
-                write!(f, "{}", list.join(","))
-            }
-        }
-    }
-}
+pub use msgs::Robots;
 
 /// What to record and how.
 #[derive(Debug, Clone)]

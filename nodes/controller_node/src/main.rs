@@ -43,6 +43,12 @@ struct Args {
     /// Number of controller processes M, >= 1.
     #[arg(long, value_name = "M")]
     processes: u32,
+    /// Before answering a roster ready, wait (at most 10 s) until these
+    /// slots' `joint_commands` have a subscriber besides the physics node:
+    /// `all`, `none` or `0,3` (ecosystem.sh --record passes its
+    /// --record-robots, so the bag holds every step's commands).
+    #[arg(long, value_name = "SLOTS", default_value = "none")]
+    await_observers: msgs::Robots,
     /// Validate the arguments and the config, then exit without joining DDS.
     #[arg(long)]
     check: bool,
@@ -99,6 +105,7 @@ fn run(args: Args) -> Result<()> {
         config: args.config.display().to_string(),
         process: args.process,
         processes: args.processes,
+        await_observers: args.await_observers.clone(),
     };
     tracing::info!(
         process = args.process,

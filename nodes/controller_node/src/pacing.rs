@@ -78,6 +78,11 @@ impl ReadyGate {
         }
     }
 
+    /// How long the gate has been open at `now`.
+    pub fn age(&self, now: Instant) -> Duration {
+        now.saturating_duration_since(self.since)
+    }
+
     /// Whether ControllersReady may go out at `now`, given each slot's
     /// match status.
     pub fn poll(&self, now: Instant, status: impl Fn(usize) -> MatchStatus) -> GateDecision {

@@ -44,7 +44,12 @@ pub struct NodeParams {
     pub process: u32,
     /// Number of controller processes M.
     pub processes: u32,
+    /// Slots whose command observers a roster's ready waits for.
+    pub await_observers: msgs::Robots,
 }
+
+/// The longest a ready waits for `--await-observers`.
+const OBSERVERS_WAIT: Duration = Duration::from_secs(10);
 
 /// The node `controller_<k>` of one slot and its `joint_commands`
 /// publisher.
@@ -146,6 +151,41 @@ impl Observers {
             .map(|(&k, _)| k)
             .collect();
     }
+}
+
+/// Whether every slot of the gate in `wanted` has a `joint_commands`
+/// subscriber besides the physics node (looked at afresh), or the gate has
+/// waited [`OBSERVERS_WAIT`] for them (then logged).
+fn observed_or_late(
+    gate: &ReadyGate,
+    wanted: &msgs::Robots,
+    observers: &mut Observers,
+    context: &ros2_client::Context,
+    slots: &BTreeMap<usize, SlotEndpoints>,
+) -> bool {
+    if wanted.is_none() {
+        return true;
+    }
+    observers.at = None;
+    observers.refresh(context, slots);
+    let missing: Vec<usize> = gate
+        .slots
+        .iter()
+        .copied()
+        .filter(|&k| wanted.covers(k) && slots.contains_key(&k) && !observers.slots.contains(&k))
+        .collect();
+    if missing.is_empty() {
+        return true;
+    }
+    if gate.age(Instant::now()) < OBSERVERS_WAIT {
+        return false;
+    }
+    tracing::warn!(
+        window_seq = gate.window_seq,
+        slots = ?missing,
+        "no subscriber on these slots' joint_commands (--await-observers): ready without them"
+    );
+    true
 }
 
 /// Problems seen by the loop that are logged at most once a second each.
@@ -334,6 +374,14 @@ pub fn run(
                         true
                     }
                 };
+                let send = send
+                    && observed_or_late(
+                        g,
+                        &params.await_observers,
+                        &mut observers,
+                        &context,
+                        &slots,
+                    );
                 if send {
                     let msg = ControllersReady {
                         window_seq: g.window_seq,

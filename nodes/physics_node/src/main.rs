@@ -59,6 +59,12 @@ struct Args {
     /// slot's controller endpoints to match, s.
     #[arg(long, value_name = "S", default_value_t = 10.0)]
     match_timeout_s: f64,
+    /// Before a window's first step, also wait (as long) until these
+    /// slots' `joint_states` have a subscriber: `all`, `none` or `0,3`
+    /// (ecosystem.sh --record passes its --record-robots, so the bag holds
+    /// every step).
+    #[arg(long, value_name = "SLOTS", default_value = "none")]
+    await_observers: msgs::Robots,
     /// Before joining, look this long for another physics node on the
     /// same ROS_DOMAIN_ID and refuse to start if one is there, s (0: do
     /// not look).
@@ -101,6 +107,8 @@ pub struct Settings {
     pub rules: WaitRules,
     /// Longest wait for endpoint matching before a window.
     pub match_timeout: Duration,
+    /// Slots whose observers a window waits for.
+    pub await_observers: msgs::Robots,
     /// How long to look for another physics node on the domain at start.
     pub clash_wait: Duration,
     /// Demo mode.
@@ -173,6 +181,7 @@ fn settings(args: &Args) -> anyhow::Result<Settings> {
             wait_limit,
         },
         match_timeout: Duration::from_secs_f64(positive("match-timeout-s", args.match_timeout_s)?),
+        await_observers: args.await_observers.clone(),
         clash_wait: if args.clash_wait_s == 0.0 {
             Duration::ZERO
         } else {

@@ -307,10 +307,14 @@ impl Physics {
 }
 
 /// How the lockstep treats the slots.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct Lockstep {
     rules: WaitRules,
     match_timeout: Duration,
+    /// Slots whose `joint_states` must have a subscriber before a window's
+    /// first step (a recorder's, `--await-observers`), waited for at most
+    /// `match_timeout`.
+    await_observers: msgs::Robots,
     /// Wait only for slots that have sent a command before (demo: an
     /// unattended slot costs nothing, and the first command of a slot is
     /// taken whenever it comes). Also skips the endpoint-matching wait.
@@ -582,34 +586,42 @@ impl<'a> DdsControl<'a> {
         }
         self.timing.observers += now.elapsed();
     }
-}
 
-impl ControlPort for DdsControl<'_> {
-    fn begin(&mut self, spec: &WindowSpec<'_>) -> Result<(), EngineError> {
-        self.n = spec.robots.len();
-        if self.n > self.slots.len() {
-            return Err(EngineError::Port(format!(
-                "{} robots but endpoints for {} slots",
-                self.n,
-                self.slots.len()
-            )));
+    /// Waits (at most the match timeout) until the `joint_states` of every
+    /// slot of the window in `--await-observers` has a subscriber, so a
+    /// recorder that subscribed to them at this window's roster stores the
+    /// window from its first step.
+    fn await_observers(&mut self) -> Result<(), EngineError> {
+        let want: Vec<usize> = (0..self.n)
+            .filter(|&k| self.lockstep.await_observers.covers(k))
+            .collect();
+        let t0 = Instant::now();
+        loop {
+            self.stopped()?;
+            let missing: Vec<usize> = want
+                .iter()
+                .copied()
+                .filter(|&k| !self.matched(k)[0])
+                .collect();
+            if missing.is_empty() {
+                break;
+            }
+            if t0.elapsed() >= self.lockstep.match_timeout {
+                warn!(
+                    slots = ?missing,
+                    "no subscriber on these slots' joint_states (--await-observers): the window starts without them"
+                );
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(10));
         }
-        // Commands left from an earlier window belong to no step of this one.
-        self.ready.fill(true);
-        let mut leftovers: u64 = (0..self.slots.len()).map(|k| self.drain(k)).sum();
-        while let Ok(Some(_)) = self.batch.commands.take() {
-            leftovers += 1;
-        }
-        if leftovers > 0 {
-            debug!(leftovers, "commands from before the window thrown away");
-        }
-        self.commanded = vec![!self.lockstep.only_attended; self.n];
-        self.batched = vec![false; self.n];
-        self.observed = vec![[false; 2]; self.n];
+        // The first step looks again at who observes.
         self.observed_at = None;
-        if self.lockstep.only_attended {
-            return Ok(());
-        }
+        Ok(())
+    }
+
+    /// Waits (at most the match timeout) until every slot is served.
+    fn await_controllers(&mut self) -> Result<(), EngineError> {
         let t0 = Instant::now();
         loop {
             self.stopped()?;
@@ -644,6 +656,37 @@ impl ControlPort for DdsControl<'_> {
             }
             std::thread::sleep(Duration::from_millis(10));
         }
+    }
+}
+
+impl ControlPort for DdsControl<'_> {
+    fn begin(&mut self, spec: &WindowSpec<'_>) -> Result<(), EngineError> {
+        self.n = spec.robots.len();
+        if self.n > self.slots.len() {
+            return Err(EngineError::Port(format!(
+                "{} robots but endpoints for {} slots",
+                self.n,
+                self.slots.len()
+            )));
+        }
+        // Commands left from an earlier window belong to no step of this one.
+        self.ready.fill(true);
+        let mut leftovers: u64 = (0..self.slots.len()).map(|k| self.drain(k)).sum();
+        while let Ok(Some(_)) = self.batch.commands.take() {
+            leftovers += 1;
+        }
+        if leftovers > 0 {
+            debug!(leftovers, "commands from before the window thrown away");
+        }
+        self.commanded = vec![!self.lockstep.only_attended; self.n];
+        self.batched = vec![false; self.n];
+        self.observed = vec![[false; 2]; self.n];
+        self.observed_at = None;
+        if self.lockstep.only_attended {
+            return Ok(());
+        }
+        self.await_controllers()?;
+        self.await_observers()
     }
 
     fn control(
@@ -843,6 +886,10 @@ fn node_options(settings: &Settings) -> NodeOptions {
             "match_timeout_s",
             ParameterValue::Double(settings.match_timeout.as_secs_f64()),
         ),
+        (
+            "await_observers",
+            ParameterValue::String(settings.await_observers.to_string()),
+        ),
         ("decimation", int(u64::from(c.window.decimation))),
         (
             "window_duration_s",
@@ -980,6 +1027,7 @@ fn run_demo(
     let lockstep = Lockstep {
         rules: settings.rules,
         match_timeout: settings.match_timeout,
+        await_observers: msgs::Robots::Slots(Default::default()),
         only_attended: true,
         drop_stale: false,
     };
@@ -1119,6 +1167,7 @@ fn serve(
     let lockstep = Lockstep {
         rules: settings.rules,
         match_timeout: settings.match_timeout,
+        await_observers: settings.await_observers.clone(),
         only_attended: false,
         drop_stale: true,
     };
@@ -1184,7 +1233,7 @@ fn serve(
         }
         if let Some(parsed) = gate.take_ready() {
             busy = true;
-            let end = run_window(physics, runner, settings, lockstep, parsed, stop);
+            let end = run_window(physics, runner, settings, lockstep.clone(), parsed, stop);
             info!(
                 window = end.window_seq,
                 bad_samples = bad.total(),
