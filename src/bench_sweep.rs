@@ -105,6 +105,7 @@ fn slurm_arm(
         time: None,
         cpus_per_task: 1,
         mem: None,
+        task_args: Vec::new(),
     };
     let (script, tasks) = sweep::slurm::write_script(&remote, &indices, &opts)?;
     let t0 = Instant::now();

@@ -80,8 +80,9 @@ struct ExecArgs {
     /// Controller processes per run with --driver ecosystem.
     #[arg(long, default_value_t = 2)]
     controllers: usize,
-    /// ROS_DOMAIN_ID of worker 0 with --driver ecosystem; worker k uses
-    /// this plus k.
+    /// With --driver ecosystem, each worker (or SLURM task) leases the
+    /// first ROS_DOMAIN_ID from this one up that no other ecosystem of this
+    /// machine holds (a pid file in the temp dir per domain).
     #[arg(long, default_value_t = 20)]
     domain_base: u32,
     /// launch_scripts/ecosystem.sh (default: found from the current
@@ -194,31 +195,56 @@ impl DriverArg {
     }
 }
 
-fn launcher(exec: &ExecArgs, driver: DriverArg, workers: usize) -> anyhow::Result<Launcher> {
+/// The launcher of `workers` worker slots, and with --driver ecosystem the
+/// ROS_DOMAIN_IDs it leased for them (held until dropped: no other
+/// ecosystem on this machine, another sweep's or another SLURM task's,
+/// takes them meanwhile).
+fn launcher(
+    exec: &ExecArgs,
+    driver: DriverArg,
+    workers: usize,
+) -> anyhow::Result<(Launcher, Vec<sweep::DomainLease>)> {
     let binary = match &exec.binary {
         Some(b) => std::fs::canonicalize(b).with_context(|| format!("--binary {}", b.display()))?,
         None => std::env::current_exe().context("the path of this binary")?,
     };
+    let mut leases = Vec::new();
     let driver = match driver {
         DriverArg::Inprocess => Driver::InProcess,
         DriverArg::Ecosystem => {
             anyhow::ensure!(exec.controllers >= 1, "--controllers must be at least 1");
+            anyhow::ensure!(
+                exec.domain_base <= sweep::MAX_DOMAIN,
+                "--domain-base must be at most {}, got {}",
+                sweep::MAX_DOMAIN,
+                exec.domain_base
+            );
+            let script = ecosystem_script(exec.ecosystem_script.as_deref(), &binary)?;
+            for _ in 0..workers.max(1) {
+                leases.push(sweep::DomainLease::acquire(
+                    &std::env::temp_dir(),
+                    exec.domain_base,
+                )?);
+            }
             Driver::Ecosystem {
-                script: ecosystem_script(exec.ecosystem_script.as_deref(), &binary)?,
+                script,
                 controllers: exec.controllers,
-                domain_base: exec.domain_base,
+                domains: leases.iter().map(|l| l.domain).collect(),
             }
         }
     };
     let threads = exec
         .threads
         .unwrap_or_else(|| (cores() / workers.max(1)).max(1));
-    Ok(Launcher {
-        binary,
-        driver,
-        threads: Some(threads),
-        grace: Duration::from_secs(10),
-    })
+    Ok((
+        Launcher {
+            binary,
+            driver,
+            threads: Some(threads),
+            grace: Duration::from_secs(10),
+        },
+        leases,
+    ))
 }
 
 pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
@@ -263,7 +289,7 @@ fn status(dir: &Path) -> anyhow::Result<()> {
 
 fn task(dir: &Path, indices: &[usize], exec: &ExecArgs) -> anyhow::Result<()> {
     let sweep = Sweep::open(dir)?;
-    let launcher = launcher(exec, DriverArg::resolve(exec.driver, &sweep), 1)?;
+    let (launcher, _domains) = launcher(exec, DriverArg::resolve(exec.driver, &sweep), 1)?;
     let stop = stop_flag()?;
     let mut failed = 0;
     for &index in indices {
@@ -290,6 +316,28 @@ fn task(dir: &Path, indices: &[usize], exec: &ExecArgs) -> anyhow::Result<()> {
     }
     anyhow::ensure!(failed == 0, "{failed} run(s) failed");
     Ok(())
+}
+
+/// The driver settings a SLURM task needs to run as this command would
+/// (the driver itself is in sweep.yaml).
+fn task_args(exec: &ExecArgs, driver: DriverArg) -> Vec<String> {
+    let mut a = Vec::new();
+    if driver == DriverArg::Ecosystem {
+        a.extend([
+            "--controllers".to_string(),
+            exec.controllers.to_string(),
+            "--domain-base".to_string(),
+            exec.domain_base.to_string(),
+        ]);
+        if let Some(script) = &exec.ecosystem_script {
+            let script = std::fs::canonicalize(script).unwrap_or_else(|_| script.clone());
+            a.extend([
+                "--ecosystem-script".to_string(),
+                script.display().to_string(),
+            ]);
+        }
+    }
+    a
 }
 
 fn default_out(plan: &Plan) -> PathBuf {
@@ -402,7 +450,7 @@ fn print_dry_run_resume(sweep: &Sweep) -> anyhow::Result<()> {
 fn local(sweep: &Sweep, args: &SweepArgs) -> anyhow::Result<()> {
     let workers = args.workers.unwrap_or_else(cores).max(1);
     let driver = DriverArg::resolve(args.exec.driver, sweep);
-    let launcher = launcher(&args.exec, driver, workers)?;
+    let (launcher, _domains) = launcher(&args.exec, driver, workers)?;
     let stop = stop_flag()?;
     let mut progress = crate::sweep_progress::Progress::new(workers);
     let t0 = Instant::now();
@@ -443,10 +491,6 @@ fn local(sweep: &Sweep, args: &SweepArgs) -> anyhow::Result<()> {
 }
 
 fn slurm_backend(sweep: &Sweep, args: &SweepArgs) -> anyhow::Result<()> {
-    anyhow::ensure!(
-        DriverArg::resolve(args.exec.driver, sweep) == DriverArg::Inprocess,
-        "the SLURM backend runs each run in process (--driver inprocess)"
-    );
     let binary = match &args.exec.binary {
         Some(b) => std::fs::canonicalize(b).with_context(|| format!("--binary {}", b.display()))?,
         None => std::env::current_exe().context("the path of this binary")?,
@@ -470,6 +514,7 @@ fn slurm_backend(sweep: &Sweep, args: &SweepArgs) -> anyhow::Result<()> {
         time: args.slurm.time.clone(),
         cpus_per_task: args.slurm.cpus_per_task.max(1),
         mem: args.slurm.mem.clone(),
+        task_args: task_args(&args.exec, DriverArg::resolve(args.exec.driver, sweep)),
     };
     let (script, tasks) = slurm::write_script(sweep, &missing, &opts)?;
     if !args.slurm.submit {

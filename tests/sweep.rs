@@ -524,19 +524,22 @@ fn the_smoke_sweep_as_a_slurm_job_array_equals_direct_runs() {
     );
     assert_runs_equal_direct_runs(&dir, &work);
 
-    // A missing run: --resume on the SLURM sweep submits an array of it alone.
+    // Two missing runs: --resume on the SLURM sweep submits an array of
+    // them alone, here both in one task (--runs-per-task 2).
     let table = sweep_yaml(&dir);
     let lost = table["runs"][2]["dir"].as_str().expect("dir").to_string();
+    let lost_too = table["runs"][1]["dir"].as_str().expect("dir").to_string();
     std::fs::remove_dir_all(dir.join(&lost)).expect("remove a run");
+    std::fs::remove_dir_all(dir.join(&lost_too)).expect("remove a run");
     let (ok, text) = with_conf(
-        &["sweep", "--resume", &d, "--submit"],
+        &["sweep", "--resume", &d, "--submit", "--runs-per-task", "2"],
         &work.join("resubmit.log"),
         Duration::from_secs(120),
     );
-    assert!(ok && text.contains("(1 tasks, 1 runs)"), "{text}");
+    assert!(ok && text.contains("(1 tasks, 2 runs)"), "{text}");
     let script = std::fs::read_to_string(dir.join("slurm/sweep.sbatch")).expect("script");
     assert!(
-        script.contains("#SBATCH --array=0-0") && script.contains("  \"2\"\n"),
+        script.contains("#SBATCH --array=0-0") && script.contains("  \"1 2\"\n"),
         "{script}"
     );
     wait_until(Duration::from_secs(300), "the resubmitted run", || {
@@ -548,6 +551,84 @@ fn the_smoke_sweep_as_a_slurm_job_array_equals_direct_runs() {
     .expect("json");
     assert_eq!(jobs.as_array().expect("jobs").len(), 2);
     assert_same_records(&dir.join(&lost), &work.join("direct-2"));
+    assert_same_records(&dir.join(&lost_too), &work.join("direct-1"));
+
+    // --driver ecosystem on SLURM: the two array tasks run at once on the
+    // one node, each ecosystem on a ROS_DOMAIN_ID it leased, and their
+    // records equal the in-process runs.
+    bin_dir(&["physics_node", "controller_node", "evolution_manager"]);
+    std::fs::write(work.join("eco-base.yaml"), ECO_BASE).expect("base");
+    std::fs::write(
+        work.join("eco-grid.yaml"),
+        "name: eco\nbase: eco-base.yaml\naxes:\n  energy.mating_cost: [10]\nseeds: [11, 12]\n",
+    )
+    .expect("grid");
+    let grid = work.join("eco-grid.yaml").display().to_string();
+    let eco = work.join("eco");
+    let (ok, text) = with_conf(
+        &[
+            "sweep",
+            &grid,
+            "--out",
+            &eco.display().to_string(),
+            "--driver",
+            "ecosystem",
+            "--controllers",
+            "1",
+            "--domain-base",
+            "60",
+            "--backend",
+            "slurm",
+            "--submit",
+            "--cpus-per-task",
+            "1",
+        ],
+        &work.join("eco-submit.log"),
+        Duration::from_secs(120),
+    );
+    assert!(ok && text.contains("(2 tasks, 2 runs)"), "{text}");
+    let script = std::fs::read_to_string(eco.join("slurm/sweep.sbatch")).expect("script");
+    assert!(
+        script.contains("--controllers 1 --domain-base 60"),
+        "{script}"
+    );
+    wait_until(
+        Duration::from_secs(600),
+        "the ecosystem array's 2 runs",
+        || summaries(&eco) == 2,
+    );
+    let local = work.join("eco-local");
+    let (ok, text) = run(
+        &[
+            "sweep",
+            &grid,
+            "--out",
+            &local.display().to_string(),
+            "--workers",
+            "2",
+        ],
+        &work.join("eco-local.log"),
+        Duration::from_secs(600),
+    );
+    assert!(ok, "{text}");
+    let mut domains = Vec::new();
+    for s in ["seed-011", "seed-012"] {
+        let rel = Path::new("energy.mating_cost=10").join(s);
+        assert_same_records(&eco.join(&rel), &local.join(&rel));
+        let log =
+            std::fs::read_to_string(eco.join(&rel).join("sweep-stderr.log")).expect("stderr log");
+        let d = ["(domain 60)", "(domain 61)"]
+            .into_iter()
+            .find(|d| log.contains(d))
+            .unwrap_or_else(|| panic!("no leased domain in\n{log}"));
+        domains.push(d);
+    }
+    // The node has 2 CPUs and each task asks for 1: both ran at once, so
+    // their ecosystems needed (and leased) two domains.
+    assert_ne!(
+        domains[0], domains[1],
+        "both tasks' ecosystems on one domain"
+    );
     drop(cluster);
     let _ = std::fs::remove_dir_all(&work);
 }

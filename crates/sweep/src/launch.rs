@@ -31,14 +31,15 @@ pub enum Driver {
     /// `spatial-ee run` in one process.
     InProcess,
     /// `bash ecosystem.sh`: the ROS 2 ecosystem over DDS, each worker slot
-    /// on its own `ROS_DOMAIN_ID` (`domain_base + slot`).
+    /// on its own `ROS_DOMAIN_ID` (`domains[slot]`, leased with
+    /// [`crate::DomainLease`] so no other ecosystem on the machine has it).
     Ecosystem {
         /// `launch_scripts/ecosystem.sh`.
         script: PathBuf,
         /// Controller processes per run.
         controllers: usize,
-        /// ROS_DOMAIN_ID of worker slot 0.
-        domain_base: u32,
+        /// ROS_DOMAIN_ID of each worker slot.
+        domains: Vec<u32>,
     },
 }
 
@@ -148,9 +149,9 @@ impl Launcher {
             None => Command::new(&program),
         };
         cmd.args(&args);
-        if let Driver::Ecosystem { domain_base, .. } = &self.driver {
-            let domain = *domain_base as usize + slot;
-            cmd.env("ROS_DOMAIN_ID", domain.to_string());
+        if let Driver::Ecosystem { domains, .. } = &self.driver {
+            // One domain per worker slot: the pool's slots are 0..workers.
+            cmd.env("ROS_DOMAIN_ID", domains[slot].to_string());
             if let Some(bins) = self.binary.parent() {
                 cmd.env("SPATIAL_EE_BIN_DIR", bins);
             }

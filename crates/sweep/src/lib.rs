@@ -32,5 +32,5 @@ pub use folder::{FailedMarker, RunEntry, RunState, RunningMarker, Sweep, SweepFi
 pub use grid::{Axis, Cell, Plan};
 pub use launch::{Driver, Launcher, RunResult, stop_group};
 pub use local::{LocalReport, Observer, Quiet, Running, run_local};
-pub use lock::SweepLock;
+pub use lock::{DomainLease, MAX_DOMAIN, SweepLock};
 pub use status::{CellStatus, SweepStatus};

@@ -37,6 +37,9 @@ pub struct SlurmOptions {
     pub cpus_per_task: usize,
     /// `--mem` (e.g. `2G`).
     pub mem: Option<String>,
+    /// More arguments of `spatial-ee sweep task` (the driver's settings,
+    /// e.g. `--controllers 1 --domain-base 40`).
+    pub task_args: Vec<String>,
 }
 
 /// One submitted array, in `jobs.json`.
@@ -120,10 +123,14 @@ pub fn write_script(
     }
     s.push_str(")\n");
     s.push_str(&format!(
-        "exec {} sweep task {} ${{tasks[$SLURM_ARRAY_TASK_ID]}} --threads {}\n",
+        "exec {} sweep task {} ${{tasks[$SLURM_ARRAY_TASK_ID]}} --threads {}{}\n",
         sh(&opts.binary.display().to_string()),
         sh(&sweep.dir().display().to_string()),
-        opts.cpus_per_task
+        opts.cpus_per_task,
+        opts.task_args
+            .iter()
+            .map(|a| format!(" {}", sh(a)))
+            .collect::<String>()
     ));
     let path = dir.join(SCRIPT_FILE);
     write_atomic(&path, s.as_bytes())?;
@@ -316,6 +323,7 @@ mod tests {
             vec![vec![0, 1], vec![2, 5], vec![9]]
         );
         let opts = SlurmOptions {
+            task_args: vec!["--controllers".into(), "1".into()],
             binary: PathBuf::from("/opt/spatial ee/bin/spatial-ee"),
             runs_per_task: 2,
             partition: Some("short".into()),
@@ -335,7 +343,7 @@ mod tests {
             "#SBATCH --mem=2G\n",
             "  \"1 2\"\n  \"4\"\n",
             "exec '/opt/spatial ee/bin/spatial-ee' sweep task ",
-            "${tasks[$SLURM_ARRAY_TASK_ID]} --threads 4\n",
+            "${tasks[$SLURM_ARRAY_TASK_ID]} --threads 4 --controllers 1\n",
         ] {
             assert!(text.contains(want), "{want:?} not in\n{text}");
         }

@@ -53,7 +53,7 @@ fn every_family_grid_is_the_papers() {
         (
             "energy_proximity_nn",
             vec![
-                ax("pairing.radius", &["1.5", "2"]),
+                ax("pairing.radius", &["1.5", "2.0"]),
                 ax("zones.count", &["5", "10", "15", "20"]),
             ],
             48,
@@ -81,7 +81,7 @@ fn every_family_grid_is_the_papers() {
             "density_death",
             vec![
                 ax("zones.count", &["13", "15"]),
-                ax("death.density.rho_c", &["3", "5", "7"]),
+                ax("death.density.rho_c", &["3.0", "5.0", "7.0"]),
             ],
             45,
             270,
