@@ -14,8 +14,11 @@ fn grid(name: &str) -> Plan {
     Plan::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+/// An axis: its key and values as folder-name text.
+type AxisText = (String, Vec<String>);
+
 /// Axis keys and their values as folder-name text, in the grid's order.
-fn axes(p: &Plan) -> Vec<(String, Vec<String>)> {
+fn axes(p: &Plan) -> Vec<AxisText> {
     p.axes
         .iter()
         .map(|a| {
@@ -27,14 +30,14 @@ fn axes(p: &Plan) -> Vec<(String, Vec<String>)> {
         .collect()
 }
 
-fn ax(key: &str, values: &[&str]) -> (String, Vec<String>) {
+fn ax(key: &str, values: &[&str]) -> AxisText {
     (key.into(), values.iter().map(|v| v.to_string()).collect())
 }
 
 #[test]
 fn every_family_grid_is_the_papers() {
     // (grid, axes, seeds, runs) from SPEC section 9.
-    let families: Vec<(&str, Vec<(String, Vec<String>)>, usize, usize)> = vec![
+    let families: Vec<(&str, Vec<AxisText>, usize, usize)> = vec![
         (
             "baseline",
             vec![ax("pairing.method", &["random", "proximity"])],
