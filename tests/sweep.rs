@@ -557,13 +557,7 @@ fn the_smoke_sweep_as_a_slurm_job_array_equals_direct_runs() {
     // one node, each ecosystem on a ROS_DOMAIN_ID it leased, and their
     // records equal the in-process runs.
     bin_dir(&["physics_node", "controller_node", "evolution_manager"]);
-    std::fs::write(work.join("eco-base.yaml"), ECO_BASE).expect("base");
-    std::fs::write(
-        work.join("eco-grid.yaml"),
-        "name: eco\nbase: eco-base.yaml\naxes:\n  energy.mating_cost: [10]\nseeds: [11, 12]\n",
-    )
-    .expect("grid");
-    let grid = work.join("eco-grid.yaml").display().to_string();
+    let grid = write_eco_grid(&work);
     let eco = work.join("eco");
     let (ok, text) = with_conf(
         &[
@@ -597,32 +591,7 @@ fn the_smoke_sweep_as_a_slurm_job_array_equals_direct_runs() {
         "the ecosystem array's 2 runs",
         || summaries(&eco) == 2,
     );
-    let local = work.join("eco-local");
-    let (ok, text) = run(
-        &[
-            "sweep",
-            &grid,
-            "--out",
-            &local.display().to_string(),
-            "--workers",
-            "2",
-        ],
-        &work.join("eco-local.log"),
-        Duration::from_secs(600),
-    );
-    assert!(ok, "{text}");
-    let mut domains = Vec::new();
-    for s in ["seed-011", "seed-012"] {
-        let rel = Path::new("energy.mating_cost=10").join(s);
-        assert_same_records(&eco.join(&rel), &local.join(&rel));
-        let log =
-            std::fs::read_to_string(eco.join(&rel).join("sweep-stderr.log")).expect("stderr log");
-        let d = ["(domain 60)", "(domain 61)"]
-            .into_iter()
-            .find(|d| log.contains(d))
-            .unwrap_or_else(|| panic!("no leased domain in\n{log}"));
-        domains.push(d);
-    }
+    let domains = assert_eco_equals_in_process(&grid, &eco, &work);
     // The node has 2 CPUs and each task asks for 1: both ran at once, so
     // their ecosystems needed (and leased) two domains.
     assert_ne!(
@@ -639,6 +608,53 @@ const ECO_BASE: &str = "name: eco\ngenerations: 2\npopulation: {initial: 6, min:
     pairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
     energy: {enabled: true}\ndeath: {method: fitness}\n";
 
+/// Writes a grid of two ecosystem runs (ECO_BASE, seeds 11 and 12) into
+/// `work`; returns its path.
+fn write_eco_grid(work: &Path) -> String {
+    std::fs::write(work.join("eco-base.yaml"), ECO_BASE).expect("base");
+    std::fs::write(
+        work.join("eco-grid.yaml"),
+        "name: eco\nbase: eco-base.yaml\naxes:\n  energy.mating_cost: [10]\nseeds: [11, 12]\n",
+    )
+    .expect("grid");
+    work.join("eco-grid.yaml").display().to_string()
+}
+
+/// Runs `grid` in process (2 workers) and checks that each of its runs
+/// equals the same run of the ecosystem sweep `eco`; returns the
+/// ROS_DOMAIN_ID each ecosystem run's log names.
+fn assert_eco_equals_in_process(grid: &str, eco: &Path, work: &Path) -> Vec<u32> {
+    let local = work.join("eco-local");
+    let (ok, text) = run(
+        &[
+            "sweep",
+            grid,
+            "--out",
+            &local.display().to_string(),
+            "--workers",
+            "2",
+        ],
+        &work.join("eco-local.log"),
+        Duration::from_secs(600),
+    );
+    assert!(ok, "{text}");
+    let mut domains = Vec::new();
+    for s in ["seed-011", "seed-012"] {
+        let rel = Path::new("energy.mating_cost=10").join(s);
+        assert_same_records(&eco.join(&rel), &local.join(&rel));
+        let log =
+            std::fs::read_to_string(eco.join(&rel).join("sweep-stderr.log")).expect("stderr log");
+        let domain = log
+            .split("(domain ")
+            .nth(1)
+            .and_then(|t| t.split(')').next())
+            .and_then(|d| d.parse().ok())
+            .unwrap_or_else(|| panic!("no domain in\n{log}"));
+        domains.push(domain);
+    }
+    domains
+}
+
 #[test]
 fn two_concurrent_ecosystems_on_their_own_domains_equal_their_in_process_twins() {
     require_loopback_only();
@@ -649,14 +665,8 @@ fn two_concurrent_ecosystems_on_their_own_domains_equal_their_in_process_twins()
         "evolution_manager",
     ]);
     let work = tmp("sweep", "eco");
-    std::fs::write(work.join("base.yaml"), ECO_BASE).expect("base");
-    std::fs::write(
-        work.join("grid.yaml"),
-        "name: eco\nbase: base.yaml\naxes:\n  energy.mating_cost: [10]\nseeds: [11, 12]\n",
-    )
-    .expect("grid");
-    let grid = work.join("grid.yaml").display().to_string();
-    let (eco, local) = (work.join("eco"), work.join("local"));
+    let grid = write_eco_grid(&work);
+    let eco = work.join("eco");
     let (ok, text) = run(
         &[
             "sweep",
@@ -677,42 +687,9 @@ fn two_concurrent_ecosystems_on_their_own_domains_equal_their_in_process_twins()
     );
     assert!(ok, "{text}");
     no_warnings(&text);
-    let (ok, text) = run(
-        &[
-            "sweep",
-            &grid,
-            "--out",
-            &local.display().to_string(),
-            "--workers",
-            "2",
-        ],
-        &work.join("local.log"),
-        Duration::from_secs(600),
-    );
-    assert!(ok, "{text}");
     // Both ran at once, each on its own domain.
-    let logs: Vec<String> = ["seed-011", "seed-012"]
-        .iter()
-        .map(|s| {
-            std::fs::read_to_string(
-                eco.join("energy.mating_cost=10")
-                    .join(s)
-                    .join("sweep-stderr.log"),
-            )
-            .expect("stderr log")
-        })
-        .collect();
-    assert!(
-        logs[0].contains("(domain 40)") ^ logs[1].contains("(domain 40)"),
-        "{logs:?}"
-    );
-    assert!(
-        logs[0].contains("(domain 41)") ^ logs[1].contains("(domain 41)"),
-        "{logs:?}"
-    );
-    for s in ["seed-011", "seed-012"] {
-        let rel = Path::new("energy.mating_cost=10").join(s);
-        assert_same_records(&eco.join(&rel), &local.join(&rel));
-    }
+    let mut domains = assert_eco_equals_in_process(&grid, &eco, &work);
+    domains.sort_unstable();
+    assert_eq!(domains, [40, 41]);
     let _ = std::fs::remove_dir_all(&work);
 }
