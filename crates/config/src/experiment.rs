@@ -42,6 +42,8 @@ pub struct ExperimentConfig {
     pub energy: EnergyConfig,
     /// Death selection (SPEC section 7.6).
     pub death: DeathConfig,
+    /// Population regulation beyond the paper (all off by default).
+    pub regulation: RegulationConfig,
     /// Optional panmictic incubation before the spatial loop.
     pub incubation: IncubationConfig,
     /// What the run writes besides the mandatory records.
@@ -72,6 +74,7 @@ impl Default for ExperimentConfig {
             reproduction: ReproductionConfig::default(),
             energy: EnergyConfig::default(),
             death: DeathConfig::default(),
+            regulation: RegulationConfig::default(),
             incubation: IncubationConfig::default(),
             records: RecordsConfig::default(),
         }
@@ -347,6 +350,122 @@ impl Default for DeathConfig {
     }
 }
 
+/// Population regulation: operators beyond the paper that aim to keep a
+/// spatial, embodied population stable while fitness rises
+/// (configs/README.md, "Beyond the paper"). Each is off by default; they
+/// combine.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RegulationConfig {
+    /// Zone carrying capacity: a zone hosts at most this many matings per
+    /// generation (0: no limit). Pairs beyond it, in pairing order, do not
+    /// mate. A pair belongs to the zone it mated in (zone pairing) or to
+    /// the zone within `zones.radius` of its midpoint.
+    pub zone_capacity: usize,
+    /// Locomotion-coupled energy intake.
+    pub foraging: ForagingConfig,
+    /// Density-dependent fecundity.
+    pub fecundity: FecundityConfig,
+    /// PI control of the mating cost on the population size.
+    pub homeostasis: HomeostasisConfig,
+}
+
+impl Default for RegulationConfig {
+    fn default() -> Self {
+        Self {
+            zone_capacity: 0,
+            foraging: ForagingConfig::default(),
+            fecundity: FecundityConfig::default(),
+            homeostasis: HomeostasisConfig::default(),
+        }
+    }
+}
+
+/// Foraging: each robot gains `gain_per_m` energy per metre it walked in
+/// the mating window (its path, sampled every
+/// `window.trajectory_interval_s`), at most `max_gain` a generation, and
+/// mates only with at least `mating_threshold` energy.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ForagingConfig {
+    /// Whether it applies (requires `energy.enabled`).
+    pub enabled: bool,
+    /// Energy per metre walked.
+    pub gain_per_m: f64,
+    /// Largest gain of one generation.
+    pub max_gain: f64,
+    /// Energy a robot needs to take part in pairing.
+    pub mating_threshold: f64,
+}
+
+impl Default for ForagingConfig {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            gain_per_m: 10.0,
+            max_gain: 30.0,
+            mating_threshold: 50.0,
+        }
+    }
+}
+
+/// Density-dependent fecundity: a pair has, on average,
+/// `reproduction.offspring_per_pair * max(0, 1 - rho / capacity)`
+/// offspring (rounded stochastically), rho the mean of its two mates'
+/// local densities (as in density death, kernel width
+/// `death.density.sigma`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FecundityConfig {
+    /// Whether it applies.
+    pub enabled: bool,
+    /// Density K at which a pair has no offspring.
+    pub capacity: f64,
+}
+
+impl Default for FecundityConfig {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            capacity: 3.0,
+        }
+    }
+}
+
+/// Homeostatic control (the non-embodied reference): after each death
+/// selection, with e = target - N and I the sum of e so far, the next
+/// mating cost is `energy.mating_cost - kp e - ki I`, clamped to
+/// [`min_cost`, `max_cost`] (the sum stops growing while clamped).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HomeostasisConfig {
+    /// Whether it applies (requires `energy.enabled`).
+    pub enabled: bool,
+    /// Target population size N*.
+    pub target: usize,
+    /// Proportional gain, energy per robot.
+    pub kp: f64,
+    /// Integral gain, energy per robot-generation.
+    pub ki: f64,
+    /// Lowest mating cost.
+    pub min_cost: f64,
+    /// Highest mating cost.
+    pub max_cost: f64,
+}
+
+impl Default for HomeostasisConfig {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            target: 30,
+            kp: 1.0,
+            ki: 0.1,
+            min_cost: 0.0,
+            max_cost: 100.0,
+        }
+    }
+}
+
 /// Panmictic incubation on directional fitness.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -585,6 +704,57 @@ impl ExperimentConfig {
                 positive("death.density.rho_c", d.density.rho_c)?;
             }
             _ => {}
+        }
+        let g = &self.regulation;
+        let f = &g.foraging;
+        if f.enabled {
+            check(
+                e.enabled,
+                "energy.enabled",
+                "true when regulation.foraging.enabled is true",
+                e.enabled,
+            )?;
+            non_negative("regulation.foraging.gain_per_m", f.gain_per_m)?;
+            non_negative("regulation.foraging.max_gain", f.max_gain)?;
+            check(
+                f.mating_threshold.is_finite(),
+                "regulation.foraging.mating_threshold",
+                "a finite number",
+                f.mating_threshold,
+            )?;
+        }
+        if g.fecundity.enabled {
+            positive("regulation.fecundity.capacity", g.fecundity.capacity)?;
+            positive("death.density.sigma", d.density.sigma)?;
+        }
+        let h = &g.homeostasis;
+        if h.enabled {
+            check(
+                e.enabled,
+                "energy.enabled",
+                "true when regulation.homeostasis.enabled is true",
+                e.enabled,
+            )?;
+            check(
+                (1..=p.max).contains(&h.target),
+                "regulation.homeostasis.target",
+                &format!("an integer in [1, population.max = {}]", p.max),
+                h.target,
+            )?;
+            non_negative("regulation.homeostasis.kp", h.kp)?;
+            non_negative("regulation.homeostasis.ki", h.ki)?;
+            check(
+                h.min_cost.is_finite(),
+                "regulation.homeostasis.min_cost",
+                "a finite number",
+                h.min_cost,
+            )?;
+            check(
+                h.max_cost.is_finite() && h.max_cost >= h.min_cost,
+                "regulation.homeostasis.max_cost",
+                &format!("a finite number >= min_cost = {}", h.min_cost),
+                h.max_cost,
+            )?;
         }
         let i = &self.incubation;
         if i.enabled {

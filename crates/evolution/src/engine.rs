@@ -7,8 +7,11 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use world::{Torus, Vec2};
 
-use crate::death::{Mortal, select_deaths};
+use crate::death::{Mortal, density, select_deaths};
 use crate::pairing::{Pair, pair_proximity, pair_random, pair_zones};
+use crate::regulation::{
+    RegulationState, cap_zone_matings, foraging_gain, homeostat, offspring_count, walked,
+};
 use crate::stats::{GenerationStats, dispersion, summary, zone_occupancy};
 use crate::zones::{place_zones, relocate_zone};
 
@@ -160,6 +163,9 @@ pub struct EngineState {
     pub next_id: u64,
     /// Set once the run ended.
     pub outcome: Option<Outcome>,
+    /// Population regulation's state (default when it is off).
+    #[serde(default)]
+    pub regulation: RegulationState,
 }
 
 /// The seeded random streams of a run, one per kind of random decision
@@ -321,6 +327,7 @@ impl Engine {
             streams,
             next_id: n as u64,
             outcome: None,
+            regulation: RegulationState::default(),
         };
         Ok((
             Self {
@@ -427,6 +434,7 @@ impl Engine {
                 got: outcome.positions.len().min(outcome.yaws.len()),
             });
         }
+        let starts: Vec<Vec2> = self.state.population.iter().map(|i| i.position).collect();
         for (ind, (&p, &yaw)) in self
             .state
             .population
@@ -446,30 +454,86 @@ impl Engine {
             .map(|(i, t)| (i.id, t))
             .collect();
 
+        // Foraging (regulation): energy for the metres walked, and only
+        // robots with enough energy take part in pairing.
+        let reg = &cfg.regulation;
+        let foraged: Vec<f64> = if reg.foraging.enabled {
+            self.state
+                .population
+                .iter()
+                .zip(&starts)
+                .zip(&trajectories)
+                .map(|((ind, &start), (_, samples))| {
+                    foraging_gain(
+                        &reg.foraging,
+                        walked(&torus, start, samples, ind.position),
+                    )
+                })
+                .collect()
+        } else {
+            vec![0.0; n]
+        };
+        let eligible: Vec<usize> = (0..n)
+            .filter(|&i| {
+                !reg.foraging.enabled
+                    || self.state.population[i].energy + foraged[i]
+                        >= reg.foraging.mating_threshold
+            })
+            .collect();
+        let all_eligible = eligible.len() == n;
+        let pool: Vec<Vec2> = eligible.iter().map(|&i| positions[i]).collect();
+        let pool_positions = if all_eligible { &positions } else { &pool };
+
         // 3. Parent selection on the end positions.
         let rng = &mut self.state.streams.pairing;
+        let positions_all = &positions;
+        let positions = pool_positions;
+        let n_pool = positions.len();
         let pairs: Vec<Pair> = match cfg.pairing.method {
             PairingMethod::Proximity => {
-                let all: Vec<usize> = (0..n).collect();
+                let all: Vec<usize> = (0..n_pool).collect();
                 pair_proximity(
                     &torus,
-                    &positions,
+                    positions,
                     &all,
                     cfg.pairing.radius,
-                    &mut vec![false; n],
+                    &mut vec![false; n_pool],
                     rng,
                 )
             }
-            PairingMethod::Random => pair_random(&torus, &positions, rng),
+            PairingMethod::Random => pair_random(&torus, positions, rng),
             PairingMethod::Zones => pair_zones(
                 &torus,
-                &positions,
+                positions,
                 &self.state.zones,
                 cfg.zones.radius,
                 cfg.pairing.radius,
                 rng,
             ),
         };
+        let positions = positions_all;
+        // Pool indices back to population indices.
+        let pairs: Vec<Pair> = if all_eligible {
+            pairs
+        } else {
+            pairs
+                .into_iter()
+                .map(|p| Pair {
+                    a: eligible[p.a],
+                    b: eligible[p.b],
+                    ..p
+                })
+                .collect()
+        };
+        // Zone carrying capacity (regulation).
+        let pairs = cap_zone_matings(
+            &torus,
+            pairs,
+            positions,
+            &self.state.zones,
+            cfg.zones.radius,
+            reg.zone_capacity,
+        );
 
         // Zone relocation: event-driven zones move right after a mating in
         // them; interval zones all move every `interval` generations.
@@ -507,7 +571,16 @@ impl Engine {
             matings_of[p.a] += 1;
             matings_of[p.b] += 1;
             let (a, b) = (&self.state.population[p.a], &self.state.population[p.b]);
-            for k in 0..cfg.reproduction.offspring_per_pair {
+            let offspring = if reg.fecundity.enabled {
+                let rho = 0.5
+                    * (density(&torus, positions, p.a, cfg.death.density.sigma)
+                        + density(&torus, positions, p.b, cfg.death.density.sigma));
+                let u = streams.offspring.random::<f64>();
+                offspring_count(&reg.fecundity, cfg.reproduction.offspring_per_pair, rho, u)
+            } else {
+                cfg.reproduction.offspring_per_pair
+            };
+            for k in 0..offspring {
                 let genome = neat::vary(
                     &a.genome,
                     a.fitness,
@@ -559,10 +632,15 @@ impl Engine {
         }
 
         // 5. Energy and ageing of those who lived through the window.
+        let mating_cost = self
+            .state
+            .regulation
+            .mating_cost
+            .unwrap_or(cfg.energy.mating_cost);
         for (i, ind) in self.state.population.iter_mut().enumerate() {
             ind.age += 1;
             if cfg.energy.enabled {
-                ind.energy -= cfg.energy.depletion + cfg.energy.mating_cost * matings_of[i] as f64;
+                ind.energy += foraged[i] - cfg.energy.depletion - mating_cost * matings_of[i] as f64;
             }
         }
 
@@ -624,9 +702,18 @@ impl Engine {
             .collect();
         self.state.generation = generation;
 
+        let size = self.state.population.len();
+        if reg.homeostasis.enabled {
+            homeostat(
+                &reg.homeostasis,
+                cfg.energy.mating_cost,
+                size,
+                &mut self.state.regulation,
+            );
+        }
+
         // 7b. Extinction (fewer than N_min after death selection) or the
         // last generation.
-        let size = self.state.population.len();
         let run_outcome = if size < cfg.population.min {
             Some(Outcome::Extinct)
         } else if generation >= cfg.generations {

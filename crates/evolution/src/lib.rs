@@ -16,6 +16,7 @@ mod bias;
 mod death;
 mod engine;
 mod pairing;
+mod regulation;
 mod stats;
 mod zones;
 
@@ -26,5 +27,8 @@ pub use engine::{
     Individual, MatingWindow, Outcome, Streams, WindowOutcome, WindowRobot, WindowSpec,
 };
 pub use pairing::{Pair, pair_proximity, pair_random, pair_zones};
+pub use regulation::{
+    RegulationState, cap_zone_matings, foraging_gain, homeostat, offspring_count, walked,
+};
 pub use stats::GenerationStats;
 pub use zones::{place_zones, relocate_zone};

@@ -543,3 +543,130 @@ fn incubation_seeds_the_population_best_first() {
     let f: Vec<f64> = e.state().population.iter().map(|i| i.fitness).collect();
     assert!(f.windows(2).all(|w| w[0] >= w[1]), "{f:?}");
 }
+
+// Regulation (beyond the paper): each operator end to end in the engine.
+
+#[test]
+fn foraging_feeds_walkers_and_only_the_fed_mate() {
+    // Energy 40 at birth, 55 needed to mate, 10 per metre up to 30: robot
+    // i walks i metres east of the gathering point (trajectory: the end
+    // point), so robots 0 and 1 (gain 0 and 10) cannot mate and 2..5 can.
+    let c = config(
+        "population: {initial: 6, min: 1, max: 100}\ngenerations: 3\n\
+         energy: {enabled: true, initial: 40, depletion: 5, mating_cost: 10}\n\
+         death: {method: energy}\npairing: {method: proximity, radius: 30}\n\
+         regulation: {foraging: {enabled: true, gain_per_m: 10, max_gain: 30, mating_threshold: 55}}\n",
+    );
+    let (mut e, _) = Engine::new(c, &mut FakeEval).expect("init");
+    let starts: Vec<[f64; 2]> = e.state().population.iter().map(|i| i.position).collect();
+    let ids: Vec<u64> = e.state().population.iter().map(|i| i.id).collect();
+    let r = e
+        .step(
+            &mut FakeEval,
+            &mut FakeWindow(move |i, _: &WindowSpec<'_>| {
+                [(starts[i][0] + i as f64) % 25.0, starts[i][1]]
+            }),
+        )
+        .expect("step");
+    let mated: Vec<u64> = r.matings.iter().flat_map(|m| [m.0, m.1]).collect();
+    assert!(!mated.contains(&ids[0]) && !mated.contains(&ids[1]), "{mated:?}");
+    assert_eq!(r.stats.matings, 2, "robots 2..5 pair up");
+    for (k, id) in ids.iter().enumerate() {
+        let ind = e.state().population.iter().find(|i| i.id == *id).expect("alive");
+        let gain = (10.0 * k as f64).min(30.0);
+        let cost = if mated.contains(id) { 10.0 } else { 0.0 };
+        assert!(
+            (ind.energy - (40.0 + gain - 5.0 - cost)).abs() < 1e-9,
+            "robot {k}: energy {}",
+            ind.energy
+        );
+    }
+}
+
+#[test]
+fn a_zone_with_capacity_one_hosts_one_mating() {
+    // Everyone at the one zone's centre: zone pairing would make 4 pairs;
+    // the capacity lets the first only.
+    let yaml = "population: {initial: 8, min: 1, max: 100}\ngenerations: 2\n\
+         pairing: {method: zones, radius: 10}\nzones: {count: 1, radius: 5, relocation: static}\n\
+         death: {method: fitness}\n";
+    let at_zone = |e: &Engine| {
+        let z = e.state().zones[0];
+        FakeWindow(move |i, _: &WindowSpec<'_>| [z[0] + 0.01 * i as f64, z[1]])
+    };
+    let (mut free, _) = Engine::new(config(yaml), &mut FakeEval).expect("init");
+    let mut w = at_zone(&free);
+    assert_eq!(free.step(&mut FakeEval, &mut w).expect("step").stats.matings, 4);
+    let capped = format!("{yaml}regulation: {{zone_capacity: 1}}\n");
+    let (mut e, _) = Engine::new(config(&capped), &mut FakeEval).expect("init");
+    let mut w = at_zone(&e);
+    let r = e.step(&mut FakeEval, &mut w).expect("step");
+    assert_eq!((r.stats.matings, r.stats.births), (1, 2));
+}
+
+#[test]
+fn crowded_pairs_have_fewer_offspring() {
+    // 8 robots on one spot: each has rho = 7 (sigma 3, distances ~0), so
+    // with capacity 7 a pair has none; far apart (rho ~ 0) two each.
+    let yaml = "population: {initial: 8, min: 1, max: 100}\ngenerations: 2\n\
+         pairing: {method: proximity, radius: 30}\ndeath: {method: fitness}\n\
+         regulation: {fecundity: {enabled: true, capacity: 7}}\n";
+    let (mut e, _) = Engine::new(config(yaml), &mut FakeEval).expect("init");
+    let r = e
+        .step(
+            &mut FakeEval,
+            &mut FakeWindow(|i, _: &WindowSpec<'_>| [5.0 + 1e-6 * i as f64, 5.0]),
+        )
+        .expect("step");
+    assert_eq!((r.stats.matings, r.stats.births), (4, 0));
+    // Pairs of two, 12 m from every other pair: rho of a mate ~ 1.
+    let (mut e, _) = Engine::new(config(yaml), &mut FakeEval).expect("init");
+    let spots = [[2.0, 2.0], [14.0, 2.0], [2.0, 14.0], [14.0, 14.0]];
+    let r = e
+        .step(
+            &mut FakeEval,
+            &mut FakeWindow(move |i, _: &WindowSpec<'_>| {
+                let s = spots[i / 2];
+                [s[0] + 0.01 * (i % 2) as f64, s[1]]
+            }),
+        )
+        .expect("step");
+    // 2 * (1 - 1/7) = 1.71 each: 1 or 2 offspring per pair.
+    assert_eq!(r.stats.matings, 4);
+    assert!((4..=8).contains(&r.stats.births), "{}", r.stats.births);
+}
+
+#[test]
+fn the_homeostat_lowers_the_mating_cost_below_target_and_checkpoints_it() {
+    let yaml = "population: {initial: 6, min: 1, max: 100}\ngenerations: 4\n\
+         energy: {enabled: true, initial: 100, depletion: 5, mating_cost: 25}\n\
+         death: {method: fitness}\npairing: {method: proximity, radius: 30}\n\
+         regulation: {homeostasis: {enabled: true, target: 16, kp: 1, ki: 0.5, min_cost: 0, max_cost: 100}}\n";
+    let (mut e, _) = Engine::new(config(yaml), &mut FakeEval).expect("init");
+    assert_eq!(e.state().regulation.mating_cost, None);
+    let mut w = FakeWindow(|i, _: &WindowSpec<'_>| [5.0 + 0.01 * i as f64, 5.0]);
+    e.step(&mut FakeEval, &mut w).expect("step");
+    // Fitness death keeps 6: e = 10, I = 10 -> 25 - 10 - 5 = 10.
+    assert_eq!(e.state().regulation.mating_cost, Some(10.0));
+    let saved: EngineState =
+        serde_json::from_str(&serde_json::to_string(e.state()).expect("json")).expect("back");
+    assert_eq!(saved.regulation, e.state().regulation);
+    // The next generation's parents pay the new cost: 100 - 5 - 25 for
+    // the first generation's, then - 5 - 10.
+    e.step(&mut FakeEval, &mut w).expect("step");
+    let oldest = e
+        .state()
+        .population
+        .iter()
+        .filter(|i| i.birth_generation == 0)
+        .map(|i| i.energy)
+        .collect::<Vec<_>>();
+    for energy in oldest {
+        assert_eq!(energy, 100.0 - 5.0 - 25.0 - 5.0 - 10.0);
+    }
+    // A checkpoint written before regulation existed still loads.
+    let mut v: serde_json::Value = serde_json::to_value(e.state()).expect("json");
+    v.as_object_mut().expect("object").remove("regulation");
+    let old: EngineState = serde_json::from_value(v).expect("old checkpoint");
+    assert_eq!(old.regulation, evolution::RegulationState::default());
+}

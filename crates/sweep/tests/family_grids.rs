@@ -113,3 +113,51 @@ fn the_bench_grid_runs_do_equal_work() {
     assert_eq!(p.run_count(), 8);
     assert_eq!(p.base_config.death.method, config::DeathMethod::Fitness);
 }
+
+#[test]
+fn every_grid_file_loads() {
+    // Each cell's config is validated by the loader: a grid that names a
+    // key or value the config refuses fails here, not on a cluster.
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../configs/sweeps");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).expect("configs/sweeps").flatten() {
+        let path = e.path();
+        if path.extension().is_some_and(|x| x == "yaml") {
+            let p = Plan::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert!(p.run_count() >= 1, "{}", path.display());
+            n += 1;
+        }
+    }
+    assert!(n >= 20, "{n} grid files");
+}
+
+#[test]
+fn the_regulation_grids_are_the_issues_scales() {
+    for op in [
+        "zone_capacity",
+        "foraging",
+        "fecundity",
+        "homeostasis",
+        "reference_fitness",
+        "reference_event_zones",
+    ] {
+        let small = grid(&format!("regulation_{op}"));
+        let c = &small.base_config;
+        assert_eq!(
+            (c.population.initial, c.window.duration_s, c.evaluation.duration_s, c.generations, small.seeds.len()),
+            (20, 20.0, 20.0, 40, 6),
+            "regulation_{op}"
+        );
+        let full = grid(&format!("regulation_{op}_full"));
+        let c = &full.base_config;
+        assert_eq!(
+            (c.population.initial, c.window.duration_s, c.evaluation.duration_s, c.generations, full.seeds.len()),
+            (30, 60.0, 60.0, 100, 48),
+            "regulation_{op}_full"
+        );
+    }
+    let h = grid("regulation_homeostasis").base_config.regulation.homeostasis;
+    assert!(h.enabled && h.target == 20);
+    let z = grid("regulation_reference_event_zones_full").base_config;
+    assert_eq!((z.zones.count, z.energy.mating_cost), (15, 25.0));
+}

@@ -1,0 +1,15 @@
+# Beyond the paper, the homeostasis operator, at the scale of
+# one 2-core machine: 20 robots, 20 s windows and evaluations, 40
+# generations, 6 seeds (N* = 20). The success test of configs/README.md
+# ("Beyond the paper") reads these runs:
+#   spatial-ee sweep configs/sweeps/regulation_homeostasis.yaml --out sweeps/regulation_homeostasis
+#   spatial-ee analyze sweeps/regulation_homeostasis
+name: regulation_homeostasis
+base: ../regulation_homeostasis.yaml
+set:
+  population.initial: 20
+  window.duration_s: 20
+  evaluation.duration_s: 20
+  generations: 40
+  regulation.homeostasis.target: 20
+seeds: 6

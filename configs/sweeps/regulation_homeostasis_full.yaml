@@ -1,0 +1,6 @@
+# Beyond the paper, the homeostasis operator, at the paper's scale
+# (30 robots, 60 s windows and evaluations, 100 generations, 48 seeds,
+# N* = 30): a cluster's job (--backend slurm).
+name: regulation_homeostasis_full
+base: ../regulation_homeostasis.yaml
+seeds: 48
