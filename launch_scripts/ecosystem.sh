@@ -4,8 +4,9 @@
 #   usage: bash launch_scripts/ecosystem.sh CONFIG [--seed N] [--out DIR] [--set KEY=VALUE]...
 #                 [--controllers M] [--pictures] [--reply-timeout-s S] [--controller-restarts N]
 #                 [--command-timeout-ms MS] [--timeout-policy wait|hold] [--ready-timeout-s S]
+#                 [--lockstep batched|per-robot] [--external-slot K]...
 #                 [--record BAG [--record-robots all|none|0,3] [--record-compression none|zstd]]
-#          bash launch_scripts/ecosystem.sh --resume DIR [--controllers M] [--record BAG ...]
+#          bash launch_scripts/ecosystem.sh --resume DIR [--controllers M] [--lockstep MODE] [--record BAG ...]
 # Builds the node binaries if needed (set SPATIAL_EE_BIN_DIR to use
 # prebuilt ones), starts the nodes, waits for the run, stops every process
 # it started on exit, Ctrl-C or TERM, and exits with the run's status.
@@ -30,16 +31,25 @@
 # controllers and the manager start, so they never join another run.
 # Every node exits when this script dies, even by kill -9 (each watches
 # its parent pid and stops itself when it changes).
+# --lockstep per-robot: every controller_<k> node works on its own robot's
+# topics (/robot_<k>/joint_states and /direction in, /robot_<k>/joint_commands
+# out, stamped) instead of the batched /lockstep/* topics (the default,
+# `batched`, which is faster); the records are the same.
+# --external-slot K (repeatable; sets the config's slots.external): no
+# controller is started for arena slot K; whatever ROS 2 node answers on
+# /robot_K/joint_commands in lockstep drives the robot in that slot (the
+# stamp protocol of msgs/README.md), in every window; the records name the
+# individual it drove per generation (events.jsonl, kind slot_drivers).
 # --record BAG runs bag_recorder alongside: a rosbag2 (MCAP) bag of /clock,
 # /arena/*, /evolution/* and the joint states and commands of the chosen
 # robots (default all), finished when the run ends.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,10p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
 config="" out="" resume="" controllers=2 record="" record_robots=all record_compression=none
-controller_restarts=3
-sets=() manager_extra=() physics_extra=()
+controller_restarts=3 lockstep=batched
+sets=() manager_extra=() physics_extra=() external=()
 while [ "$#" -gt 0 ]; do
   case "$1" in
     --seed) [ "$#" -ge 2 ] || usage; sets+=(--set "seed=$2"); shift 2 ;;
@@ -56,6 +66,10 @@ while [ "$#" -gt 0 ]; do
     --command-timeout-ms) [ "$#" -ge 2 ] || usage; physics_extra+=(--command-timeout-ms "$2"); shift 2 ;;
     --timeout-policy) [ "$#" -ge 2 ] || usage; physics_extra+=(--timeout-policy "$2"); shift 2 ;;
     --ready-timeout-s) [ "$#" -ge 2 ] || usage; manager_extra+=(--ready-timeout-s "$2"); shift 2 ;;
+    --lockstep) [ "$#" -ge 2 ] || usage; lockstep="$2"; shift 2 ;;
+    --lockstep=*) lockstep="${1#--lockstep=}"; shift ;;
+    --external-slot) [ "$#" -ge 2 ] || usage; external+=("$2"); shift 2 ;;
+    --external-slot=*) external+=("${1#--external-slot=}"); shift ;;
     --record) [ "$#" -ge 2 ] || usage; record="$2"; shift 2 ;;
     --record=*) record="${1#--record=}"; shift ;;
     --record-robots) [ "$#" -ge 2 ] || usage; record_robots="$2"; shift 2 ;;
@@ -67,6 +81,15 @@ while [ "$#" -gt 0 ]; do
 done
 case "$controllers" in ''|*[!0-9]*) echo "ecosystem.sh: --controllers must be a positive integer" >&2; exit 2 ;; esac
 [ "$controllers" -ge 1 ] || { echo "ecosystem.sh: --controllers must be at least 1" >&2; exit 2; }
+case "$lockstep" in batched|per-robot) ;; *) echo "ecosystem.sh: --lockstep must be batched or per-robot, got '$lockstep'" >&2; exit 2 ;; esac
+if [ "${#external[@]}" -gt 0 ]; then
+  for k in "${external[@]}"; do
+    case "$k" in ''|*[!0-9]*) echo "ecosystem.sh: --external-slot must be a slot index (a non-negative integer), got '$k'" >&2; exit 2 ;; esac
+  done
+  [ -z "$resume" ] || { echo "ecosystem.sh: --resume takes no --external-slot (the run's config.yaml keeps its slots.external)" >&2; exit 2; }
+  list=$(IFS=,; echo "${external[*]}")
+  sets+=(--set "slots.external=[$list]")
+fi
 case "$controller_restarts" in ''|*[!0-9]*) echo "ecosystem.sh: --controller-restarts must be a non-negative integer" >&2; exit 2 ;; esac
 if [ -n "$resume" ]; then
   [ -z "$config" ] && [ "${#sets[@]}" -eq 0 ] && [ -z "$out" ] || { echo "ecosystem.sh: --resume takes no CONFIG, --seed, --set or --out" >&2; exit 2; }
@@ -136,7 +159,7 @@ fi
 
 node_args=(--config "$node_config" "${sets[@]}")
 physics_log_from=$(( $(stat -c %s "$logs/physics.log" 2>/dev/null || echo 0) + 1 ))
-"$bin/physics_node" "${node_args[@]}" "${physics_extra[@]}" >>"$logs/physics.log" 2>&1 &
+"$bin/physics_node" "${node_args[@]}" --lockstep "$lockstep" "${physics_extra[@]}" >>"$logs/physics.log" 2>&1 &
 physics=$!
 started physics_node "$logs/physics.log"
 # Nothing else joins the domain before the physics node is up: it refuses
@@ -157,12 +180,13 @@ for ((i = 0; ; i++)); do
 done
 declare -A controller_of=()
 start_controller() {
-  "$bin/controller_node" "${node_args[@]}" --process "$1" --processes "$controllers" >>"$logs/controller_$1.log" 2>&1 &
+  "$bin/controller_node" "${node_args[@]}" --process "$1" --processes "$controllers" --lockstep "$lockstep" >>"$logs/controller_$1.log" 2>&1 &
   started "controller_node $1" "$logs/controller_$1.log"
   controller_of[$!]="$1"
 }
 for ((p = 0; p < controllers; p++)); do start_controller "$p"; done
-echo "ecosystem: physics_node + $controllers controller process(es) up (domain $ROS_DOMAIN_ID); logs in $logs" >&2
+echo "ecosystem: physics_node + $controllers controller process(es) up (domain $ROS_DOMAIN_ID, lockstep $lockstep); logs in $logs" >&2
+[ "${#external[@]}" -eq 0 ] || echo "ecosystem: external slot(s) ${external[*]}: driven by whoever answers on /robot_<k>/joint_commands" >&2
 
 # The manager's log goes to the terminal and to its file.
 manager_log="$logs/evolution_manager.log"

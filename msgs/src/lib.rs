@@ -12,6 +12,7 @@ pub mod catalog;
 mod context;
 pub mod definitions;
 mod ecosystem;
+mod lockstep_mode;
 mod logging;
 pub mod node;
 mod orphan;
@@ -22,6 +23,7 @@ mod type_hash;
 
 pub use context::{ContextError, DdsSettings, make_context};
 pub use ecosystem::*;
+pub use lockstep_mode::LockstepMode;
 pub use logging::{DEFAULT_FILTER, init_logging};
 pub use orphan::exit_when_orphaned;
 pub use rate_limit::RateLimit;

@@ -103,7 +103,38 @@ impl Float64MultiArray {
             data,
         }
     }
+
+    /// A command answering the control step stamped `stamp`: [`Self::joints`]
+    /// plus a second layout dimension [`STAMP_LABEL`] with `size` =
+    /// `stamp.sec` and `stride` = `stamp.nanosec` (msgs/README.md, the
+    /// stamp protocol; stock consumers of a Float64MultiArray read `data`
+    /// and pass over it).
+    pub fn joints_answering(data: Vec<f64>, stamp: Time) -> Self {
+        let mut msg = Self::joints(data);
+        msg.layout.dim.push(MultiArrayDimension {
+            label: STAMP_LABEL.into(),
+            size: stamp.sec.max(0) as u32,
+            stride: stamp.nanosec,
+        });
+        msg
+    }
+
+    /// The stamp of the control step this command answers, if it carries
+    /// one (a layout dimension labelled [`STAMP_LABEL`]); a nanosecond
+    /// field of 1e9 or more, or seconds beyond `i32`, are not a stamp.
+    pub fn answered_stamp(&self) -> Option<Time> {
+        let d = self.layout.dim.iter().find(|d| d.label == STAMP_LABEL)?;
+        let sec = i32::try_from(d.size).ok()?;
+        (d.stride < 1_000_000_000).then_some(Time {
+            sec,
+            nanosec: d.stride,
+        })
+    }
 }
+
+/// The label of the layout dimension of a joint command that names the
+/// stamp of the control step it answers.
+pub const STAMP_LABEL: &str = "stamp";
 
 /// rosgraph_msgs/Clock.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -330,4 +361,27 @@ impl Marker {
 pub struct MarkerArray {
     /// The markers, applied in order.
     pub markers: Vec<Marker>,
+}
+
+#[cfg(test)]
+mod stamp_tests {
+    use super::*;
+
+    #[test]
+    fn a_command_carries_the_stamp_it_answers() {
+        let t = Time::from_nanos(12_345_678_000);
+        let msg = Float64MultiArray::joints_answering(vec![0.5; 8], t);
+        assert_eq!(msg.answered_stamp(), Some(t));
+        assert_eq!(msg.layout.dim[0].label, "joints");
+        assert_eq!(
+            Float64MultiArray::joints(vec![0.5; 8]).answered_stamp(),
+            None
+        );
+        let mut bad = msg.clone();
+        bad.layout.dim[1].stride = 1_000_000_000;
+        assert_eq!(bad.answered_stamp(), None);
+        bad.layout.dim[1].stride = 0;
+        bad.layout.dim[1].size = u32::MAX;
+        assert_eq!(bad.answered_stamp(), None);
+    }
 }

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-pub use controller::{DirectionFrame, SubstrateConfig};
+pub use controller::{DirectionFrame, GaitConfig, SubstrateConfig};
 pub use evaluation::{EvalConfig, FitnessKind};
 pub use neat::VariationConfig;
 
@@ -46,6 +46,64 @@ pub struct ExperimentConfig {
     pub incubation: IncubationConfig,
     /// What the run writes besides the mandatory records.
     pub records: RecordsConfig,
+    /// Arena slots driven by something other than their genome: an
+    /// external ROS 2 node or the open-loop gait. Left out of the resolved
+    /// config when unused, so the records of runs without it are as before.
+    #[serde(skip_serializing_if = "SlotsConfig::is_unused")]
+    pub slots: SlotsConfig,
+}
+
+/// Arena slots whose robot is not driven by its genome's controller.
+///
+/// A slot is an index into a window's roster (msgs/README.md): slot k of
+/// every window, whoever sits there. As robots die and are born the
+/// individual in slot k changes from window to window; it lives, mates,
+/// ages and dies under the same rules as every other robot (its genome is
+/// carried and inherited as usual), only its body in the mating window is
+/// driven from elsewhere. A window with k robots or fewer has no slot k:
+/// then nothing is driven there. `events.jsonl` names, per generation, the
+/// individual each such slot held (kind `slot_drivers`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SlotsConfig {
+    /// Slots driven by a ROS 2 node outside the ecosystem over their own
+    /// topics (`launch_scripts/ecosystem.sh --external-slot K`); only the
+    /// ecosystem driver can run them (`spatial-ee run` refuses).
+    pub external: Vec<usize>,
+    /// Slots that run `gait` (open loop, from simulation time alone), in
+    /// both drivers.
+    pub open_loop: Vec<usize>,
+    /// The open-loop gait of `open_loop` slots.
+    pub gait: GaitConfig,
+}
+
+impl SlotsConfig {
+    /// Whether every setting is at its default (nothing to record).
+    pub fn is_unused(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// What drives slot `k`: `Some("external")`, `Some("open_loop")` or
+    /// `None` (its genome's controller).
+    pub fn driver(&self, k: usize) -> Option<&'static str> {
+        if self.external.contains(&k) {
+            Some("external")
+        } else if self.open_loop.contains(&k) {
+            Some("open_loop")
+        } else {
+            None
+        }
+    }
+
+    /// Whether slot `k` is driven from outside the ecosystem.
+    pub fn is_external(&self, k: usize) -> bool {
+        self.external.contains(&k)
+    }
+
+    /// Whether slot `k` runs the open-loop gait.
+    pub fn is_open_loop(&self, k: usize) -> bool {
+        self.open_loop.contains(&k)
+    }
 }
 
 impl Default for ExperimentConfig {
@@ -74,6 +132,7 @@ impl Default for ExperimentConfig {
             death: DeathConfig::default(),
             incubation: IncubationConfig::default(),
             records: RecordsConfig::default(),
+            slots: SlotsConfig::default(),
         }
     }
 }
@@ -488,6 +547,34 @@ impl ExperimentConfig {
             w.decimation,
         )?;
         positive("window.trajectory_interval_s", w.trajectory_interval_s)?;
+        let sl = &self.slots;
+        for (key, list) in [
+            ("slots.external", &sl.external),
+            ("slots.open_loop", &sl.open_loop),
+        ] {
+            for (i, &k) in list.iter().enumerate() {
+                check(
+                    k < MAX_ROBOTS,
+                    key,
+                    &format!("a list of slot indices in [0, {MAX_ROBOTS})"),
+                    k,
+                )?;
+                check(!list[..i].contains(&k), key, "a list without repeats", k)?;
+            }
+        }
+        if let Some(k) = sl.external.iter().find(|k| sl.open_loop.contains(k)) {
+            check(
+                false,
+                "slots.open_loop",
+                "free of the slots in slots.external (a slot has one driver)",
+                k,
+            )?;
+        }
+        if !sl.open_loop.is_empty() {
+            sl.gait
+                .validate()
+                .map_err(|e| ConfigError::Section("slots.gait".into(), e.to_string()))?;
+        }
         self.evaluation
             .validate()
             .map_err(|e| ConfigError::Section("evaluation".into(), e.to_string()))?;

@@ -74,8 +74,17 @@ pub enum ConfigError {
 
 /// The key tree of the defaults: every valid key at every place.
 fn defaults_tree() -> Value {
-    serde_yaml::to_value(ExperimentConfig::default())
-        .expect("the default config serializes to YAML")
+    let mut tree = serde_yaml::to_value(ExperimentConfig::default())
+        .expect("the default config serializes to YAML");
+    // Left out of the YAML while unused, but valid keys all the same.
+    if let Value::Mapping(top) = &mut tree {
+        top.insert(
+            Value::String("slots".into()),
+            serde_yaml::to_value(crate::experiment::SlotsConfig::default())
+                .expect("the slots section serializes to YAML"),
+        );
+    }
+    tree
 }
 
 fn key_name(k: &Value) -> String {

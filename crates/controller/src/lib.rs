@@ -7,6 +7,9 @@
 //! CPG signals of simulation time, 2 direction inputs and a bias in, n
 //! joint position targets out, without allocating per step.
 //!
+//! Also the open-loop sine gait ([`GaitConfig`]) that slots of
+//! `slots.open_loop` run instead of a decoded controller.
+//!
 //! What it does not do: evolve genomes (the `neat` crate), compute the
 //! direction vector or the movement bias (the evolution / arena side),
 //! read sensors or drive actuators (the arena), or decimate control (the
@@ -15,11 +18,13 @@
 mod controller;
 mod direction;
 mod error;
+mod gait;
 mod substrate;
 
 pub use controller::{Controller, JOINT_LIMIT, OUTPUT_GAIN, cpg_signals};
 pub use direction::{DirectionFrame, direction_input};
 pub use error::{ControllerError, SubstrateError};
+pub use gait::{GAIT_JOINTS, GaitConfig, GaitError};
 pub use substrate::{
     EXTRA_INPUTS, HIDDEN_Y, INPUT_Y, OUTPUT_Y, Substrate, SubstrateConfig, layer_x,
 };

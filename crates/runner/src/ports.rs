@@ -115,20 +115,35 @@ pub fn step_time(step: u64) -> f64 {
     (step * arena::TIMESTEP_NS) as f64 / 1e9
 }
 
-/// The in-process control: each slot's decoded controller.
+/// The in-process control: each slot's decoded controller, or for the
+/// slots of `slots.open_loop` the open-loop gait (their genomes are not
+/// decoded).
 #[derive(Debug)]
 pub struct LocalControl {
     substrate: Substrate,
-    controllers: Vec<Controller>,
+    slots: config::SlotsConfig,
+    /// Per slot of the window: its decoded controller, `None` for an
+    /// open-loop slot.
+    controllers: Vec<Option<Controller>>,
 }
 
 impl LocalControl {
-    /// Controllers decoded with `substrate`.
-    pub fn new(substrate: Substrate) -> Self {
-        Self {
-            substrate,
-            controllers: Vec::new(),
+    /// Controllers decoded with `substrate`; the slots of `slots.open_loop`
+    /// run `slots.gait`. External slots cannot run in process: refused.
+    pub fn new(substrate: Substrate, slots: &config::SlotsConfig) -> Result<Self, EngineError> {
+        if !slots.external.is_empty() {
+            return Err(EngineError::Port(format!(
+                "slots.external = {:?}: external slots are driven by a ROS 2 node over DDS; run \
+                 this config with launch_scripts/ecosystem.sh (or run the slot's gait in process \
+                 with slots.open_loop)",
+                slots.external
+            )));
         }
+        Ok(Self {
+            substrate,
+            slots: slots.clone(),
+            controllers: Vec::new(),
+        })
     }
 }
 
@@ -137,7 +152,8 @@ impl ControlPort for LocalControl {
         self.controllers = spec
             .robots
             .iter()
-            .map(|r| self.substrate.decode(r.genome))
+            .enumerate()
+            .map(|(k, r)| (!self.slots.is_open_loop(k)).then(|| self.substrate.decode(r.genome)))
             .collect();
         Ok(())
     }
@@ -153,8 +169,12 @@ impl ControlPort for LocalControl {
         // The CPG inputs depend on time alone: once per step for everyone.
         let cpg = controller::cpg_signals(self.substrate.cpg_omega(), t);
         for (i, c) in self.controllers.iter_mut().enumerate() {
-            c.step_with_cpg(&joints[i], cpg, directions[i], &mut targets[i])
-                .map_err(port)?;
+            match c {
+                Some(c) => c
+                    .step_with_cpg(&joints[i], cpg, directions[i], &mut targets[i])
+                    .map_err(port)?,
+                None => self.slots.gait.targets(t, &mut targets[i]),
+            }
         }
         Ok(())
     }
@@ -316,7 +336,7 @@ impl LocalWindow {
     pub fn new(config: &ExperimentConfig) -> Result<Self, EngineError> {
         Ok(Self {
             runner: WindowRunner::new(config)?,
-            control: LocalControl::new(config.substrate.validate().map_err(port)?),
+            control: LocalControl::new(config.substrate.validate().map_err(port)?, &config.slots)?,
         })
     }
 }

@@ -142,6 +142,34 @@ fn record_diverged(
     Ok(())
 }
 
+/// Per generation, which individual each slot of `slots.external` and
+/// `slots.open_loop` held in the window (`window` lists the window's
+/// robots in slot order), and so was not driven by its genome; nothing
+/// when no such slot was in the window.
+fn record_slot_drivers(
+    recorder: &mut RunRecorder,
+    generation: u32,
+    slots: &config::SlotsConfig,
+    window: &[(u64, Vec<world::Vec2>)],
+) -> Result<(), RunError> {
+    let driven: Vec<serde_json::Value> = window
+        .iter()
+        .enumerate()
+        .filter_map(|(k, (id, _))| {
+            slots
+                .driver(k)
+                .map(|driver| json!({"slot": k, "id": id, "driver": driver}))
+        })
+        .collect();
+    if !driven.is_empty() {
+        recorder.append(
+            Stream::Events,
+            &json!({"generation": generation, "kind": "slot_drivers", "slots": driven}),
+        )?;
+    }
+    Ok(())
+}
+
 fn better(best: &mut (f64, u64), ind: &Individual) {
     if ind.fitness.is_finite() && (best.0.is_nan() || ind.fitness > best.0) {
         *best = (ind.fitness, ind.id);
@@ -290,6 +318,12 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
                 )?;
             }
         }
+        record_slot_drivers(
+            &mut self.recorder,
+            g,
+            &self.engine.config().slots,
+            &report.trajectories,
+        )?;
         self.recorder.append(
             Stream::Events,
             &json!({"generation": g, "kind": "deaths", "ids": report.deaths}),

@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use controller::Substrate;
 use msgs::{LockstepStates, Roster};
 
-use crate::slots::{Answer, Ownership, SlotControl, SlotCounters};
+use crate::slots::{Answer, Drive, Ownership, SlotControl, SlotCounters};
 
 /// Process-wide message counts, for logs.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -55,6 +55,8 @@ pub struct ControllerHost {
     ownership: Ownership,
     substrate: Substrate,
     max_slots: usize,
+    /// External slots (never hosted) and open-loop ones (the gait).
+    drivers: config::SlotsConfig,
     slots: BTreeMap<usize, SlotControl>,
     last_window: Option<u64>,
     counters: HostCounters,
@@ -63,11 +65,19 @@ pub struct ControllerHost {
 impl ControllerHost {
     /// A host of `ownership`'s slots decoding with `substrate`; rosters of
     /// more than `max_slots` slots are refused (a bound on the nodes made).
-    pub fn new(ownership: Ownership, substrate: Substrate, max_slots: usize) -> Self {
+    /// The slots of `drivers.external` are never hosted (an outside node
+    /// drives them); those of `drivers.open_loop` run its gait.
+    pub fn new(
+        ownership: Ownership,
+        substrate: Substrate,
+        max_slots: usize,
+        drivers: config::SlotsConfig,
+    ) -> Self {
         Self {
             ownership,
             substrate,
             max_slots,
+            drivers,
             slots: BTreeMap::new(),
             last_window: None,
             counters: HostCounters::default(),
@@ -145,7 +155,12 @@ impl ControllerHost {
     /// roster, and say what the transport must do.
     pub fn apply_roster(&mut self, roster: &Roster) -> RosterPlan {
         self.last_window = Some(roster.window_seq);
-        let owned = self.ownership.slots(roster.ids.len());
+        let owned: Vec<usize> = self
+            .ownership
+            .slots(roster.ids.len())
+            .into_iter()
+            .filter(|&k| !self.drivers.is_external(k))
+            .collect();
         for (k, slot) in self.slots.iter_mut() {
             if !owned.contains(k) {
                 slot.set_controller(None);
@@ -156,7 +171,9 @@ impl ControllerHost {
         let mut ready = Vec::new();
         for &k in &owned {
             let controller = match neat::Genome::from_json(&roster.genomes[k]) {
-                Ok(genome) => Some(self.substrate.decode(&genome)),
+                // Its genome is not used.
+                _ if self.drivers.is_open_loop(k) => Some(Drive::Gait(self.drivers.gait.clone())),
+                Ok(genome) => Some(Drive::Controller(self.substrate.decode(&genome))),
                 Err(error) => {
                     self.counters.invalid_genomes += 1;
                     tracing::error!(
@@ -176,7 +193,7 @@ impl ControllerHost {
                 new_slots.push(k);
                 SlotControl::new(n_joints)
             });
-            slot.set_controller(controller);
+            slot.set_drive(controller);
         }
         RosterPlan {
             window_seq: roster.window_seq,
@@ -185,6 +202,23 @@ impl ControllerHost {
             new_slots,
             ready,
         }
+    }
+
+    /// Per-robot lockstep: answer slot `k`'s own state (its `joint_states`
+    /// positions and `direction` of one stamp); `None` when the slot is
+    /// not hosted here or has no controller this window.
+    pub fn on_slot(
+        &mut self,
+        k: usize,
+        stamp: msgs::Time,
+        position: &[f64],
+        direction: [f64; 2],
+    ) -> Option<Answer<'_>> {
+        let slot = self.slots.get_mut(&k)?;
+        if !slot.has_controller() {
+            return None;
+        }
+        Some(slot.on_step(stamp, position, direction))
     }
 
     /// Answer one control step: every owned slot of the roster that has
@@ -264,7 +298,43 @@ mod tests {
         let substrate = controller::SubstrateConfig::default()
             .validate()
             .expect("default substrate");
-        ControllerHost::new(Ownership { process, processes }, substrate, 150)
+        ControllerHost::new(
+            Ownership { process, processes },
+            substrate,
+            150,
+            config::SlotsConfig::default(),
+        )
+    }
+
+    #[test]
+    fn external_slots_are_not_hosted_and_open_loop_ones_run_the_gait() {
+        let substrate = controller::SubstrateConfig::default()
+            .validate()
+            .expect("default substrate");
+        let drivers = config::SlotsConfig {
+            external: vec![1],
+            open_loop: vec![2],
+            ..Default::default()
+        };
+        let mut h = ControllerHost::new(
+            Ownership {
+                process: 0,
+                processes: 1,
+            },
+            substrate,
+            150,
+            drivers.clone(),
+        );
+        let plan = h.apply_roster(&roster(1, (0..3).map(|s| genome(s).to_json()).collect()));
+        assert_eq!(plan.owned, vec![0, 2]);
+        assert_eq!(plan.ready, vec![0, 2]);
+        let t = Time::from_nanos(4_000_000);
+        let got = answers(&mut h, &states(t, 3));
+        assert_eq!(got.iter().map(|a| a.0).collect::<Vec<_>>(), vec![0, 2]);
+        let mut want = vec![0.0; 8];
+        drivers.gait.targets(t.seconds(), &mut want);
+        assert_eq!(got[1].1, want);
+        assert!(h.on_slot(1, t, &[0.0; 8], [0.0, 0.0]).is_none());
     }
 
     /// A step of `n` slots, slot k's positions all `0.25 * k`, direction

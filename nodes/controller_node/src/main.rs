@@ -43,6 +43,11 @@ struct Args {
     /// Number of controller processes M, >= 1.
     #[arg(long, value_name = "M")]
     processes: u32,
+    /// The form of the lockstep, as physics_node's `--lockstep`: `batched`
+    /// (`/lockstep/states` in, `/lockstep/commands` out) or `per-robot`
+    /// (each slot's node on its own `/robot_<k>/` topics).
+    #[arg(long, value_name = "MODE", default_value = "batched")]
+    lockstep: msgs::LockstepMode,
     /// Validate the arguments and the config, then exit without joining DDS.
     #[arg(long)]
     check: bool,
@@ -92,17 +97,24 @@ fn run(args: Args) -> Result<()> {
         process: args.process,
         processes: args.processes,
     };
-    let host = ControllerHost::new(ownership, substrate, config::MAX_ROBOTS);
+    let host = ControllerHost::new(
+        ownership,
+        substrate,
+        config::MAX_ROBOTS,
+        config.slots.clone(),
+    );
     let stop = Arc::new(AtomicBool::new(false));
     install_stop_on_signals(Arc::clone(&stop))?;
     let params = ros::NodeParams {
         config: args.config.display().to_string(),
         process: args.process,
         processes: args.processes,
+        lockstep: args.lockstep,
     };
     tracing::info!(
         process = args.process,
         processes = args.processes,
+        lockstep = %args.lockstep,
         config = %args.config.display(),
         "starting"
     );

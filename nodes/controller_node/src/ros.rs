@@ -4,7 +4,10 @@
 //! slot (`controller_<k>`, which copies its slot's commands to
 //! `/robot_<k>/joint_commands` whenever someone besides the physics node
 //! subscribes there), and the control loop that blocks on the states and
-//! hands every step to [`ControllerHost`].
+//! hands every step to [`ControllerHost`]. With `--lockstep per-robot`
+//! each `controller_<k>` instead subscribes to its own
+//! `/robot_<k>/joint_states` and `/robot_<k>/direction` and answers each
+//! stamp on `/robot_<k>/joint_commands`, the stamp in the command's layout.
 
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -14,7 +17,8 @@ use anyhow::{Context as _, Result};
 use msgs::node::{publisher, spin, subscription};
 use msgs::topics::{self, TopicSpec};
 use msgs::{
-    ControllersReady, DdsSettings, Float64MultiArray, LockstepCommands, LockstepStates, Roster,
+    ControllersReady, DdsSettings, Float64MultiArray, JointState, LockstepCommands, LockstepMode,
+    LockstepStates, Roster, Time, Vector3Stamped,
 };
 use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
 use ros2_client::dds::{Node, Publisher, Subscription};
@@ -22,6 +26,7 @@ use ros2_client::{NodeName, NodeOptions, ParameterValue};
 
 use crate::host::{ControllerHost, RosterPlan};
 use crate::pacing::{GateDecision, MatchStatus, NEW_ENDPOINT_SETTLE, RateLimit, ReadyGate};
+use crate::slots::Answer;
 
 /// How often rosters and the ready gate are checked (also the longest the
 /// loop blocks waiting for states): they are rare, the states are taken
@@ -44,20 +49,44 @@ pub struct NodeParams {
     pub process: u32,
     /// Number of controller processes M.
     pub processes: u32,
+    /// The form of the lockstep.
+    pub lockstep: LockstepMode,
 }
 
 /// The node `controller_<k>` of one slot and its `joint_commands`
-/// publisher.
+/// publisher (per-robot lockstep: also its state and direction readers).
 struct SlotEndpoints {
     // Kept for the ROS graph (the node is listed while it exists).
     _node: Node,
     commands: Publisher<Float64MultiArray>,
     /// The DDS topic name of `commands`.
     command_dds: String,
+    inputs: Option<SlotInputs>,
+}
+
+/// Per-robot lockstep: a slot's own inputs and the halves of the current
+/// step received so far (a step is answered once both halves of one stamp
+/// are in; which topic delivers first is not fixed).
+struct SlotInputs {
+    states: Subscription<JointState>,
+    direction: Subscription<Vector3Stamped>,
+    state: Option<(Time, Vec<f64>)>,
+    dir: Option<(Time, [f64; 2])>,
+}
+
+/// Poll token of slot k's `joint_states` (its `direction` is the next one);
+/// token 0 is `/lockstep/states`.
+fn input_token(k: usize) -> Token {
+    Token(1 + 2 * k)
 }
 
 impl SlotEndpoints {
-    fn new(context: &ros2_client::Context, k: usize) -> Result<Self> {
+    fn new(
+        context: &ros2_client::Context,
+        k: usize,
+        lockstep: LockstepMode,
+        poll: &Poll,
+    ) -> Result<Self> {
         let name = NodeName::new("/", &format!("controller_{k}"))
             .with_context(|| format!("node name controller_{k}"))?;
         // Parameter services and rosout would add 13 endpoints per slot;
@@ -73,14 +102,43 @@ impl SlotEndpoints {
             &topics::joint_commands(k),
             &topics::control_qos(),
         )?;
+        let inputs = match lockstep {
+            LockstepMode::Batched => None,
+            LockstepMode::PerRobot => {
+                // Deeper than the writer's 1, as /lockstep/states (junk
+                // must not push a step's input out before it is read).
+                let qos = topics::control_qos().history(ros2_client::qos::History::KeepLast {
+                    depth: STATES_DEPTH,
+                });
+                let mut states: Subscription<JointState> =
+                    subscription(&mut node, &topics::joint_states(k), &qos)?;
+                let mut direction: Subscription<Vector3Stamped> =
+                    subscription(&mut node, &topics::direction(k), &qos)?;
+                let token = input_token(k);
+                poll.registry()
+                    .register(&mut states, token, Interest::READABLE)
+                    .with_context(|| format!("registering /robot_{k}/joint_states"))?;
+                poll.registry()
+                    .register(&mut direction, Token(token.0 + 1), Interest::READABLE)
+                    .with_context(|| format!("registering /robot_{k}/direction"))?;
+                Some(SlotInputs {
+                    states,
+                    direction,
+                    state: None,
+                    dir: None,
+                })
+            }
+        };
         // Not spun: the context announces the node in `ros_discovery_info`
         // (so it is in the ROS graph) without a spinner, and a spinner
         // would add a thread and two readers per slot (`/clock`, which
-        // physics publishes every step, and `ros_discovery_info`).
+        // physics publishes every step, and `ros_discovery_info`); the
+        // readers are taken from directly.
         Ok(Self {
             _node: node,
             commands,
             command_dds: dds_name(&topics::joint_commands(k)),
+            inputs,
         })
     }
 }
@@ -99,6 +157,24 @@ fn physics_status(node: &Node) -> MatchStatus {
     let seen = [
         node.publisher_count(&topics::lockstep_states().ros_name()) > 0,
         node.subscription_count(&topics::lockstep_commands().ros_name()) > 0,
+    ];
+    if seen.iter().all(|&s| s) {
+        MatchStatus::Matched
+    } else {
+        MatchStatus::Unmatched {
+            physics_seen: seen.iter().any(|&s| s),
+        }
+    }
+}
+
+/// Per-robot lockstep: how the physics node stands on slot `k`'s own
+/// topics (its `joint_states` and `direction` publishers and its
+/// `joint_commands` subscription), from the participant's discovery data.
+fn physics_status_of_slot(node: &Node, k: usize) -> MatchStatus {
+    let seen = [
+        node.publisher_count(&topics::joint_states(k).ros_name()) > 0,
+        node.publisher_count(&topics::direction(k).ros_name()) > 0,
+        node.subscription_count(&topics::joint_commands(k).ros_name()) > 0,
     ];
     if seen.iter().all(|&s| s) {
         MatchStatus::Matched
@@ -186,6 +262,10 @@ pub fn run(
         .declare_parameter(
             "processes",
             ParameterValue::Integer(params.processes.into()),
+        )
+        .declare_parameter(
+            "lockstep",
+            ParameterValue::String(params.lockstep.name().into()),
         );
     let mut process_node = context
         .new_node(
@@ -223,7 +303,7 @@ pub fn run(
     poll.registry()
         .register(&mut states, Token(0), Interest::READABLE)
         .context("registering /lockstep/states")?;
-    let mut events = Events::with_capacity(8);
+    let mut events = Events::with_capacity(64);
     let lockstep = Lockstep {
         states,
         commands,
@@ -251,15 +331,20 @@ pub fn run(
     };
 
     while !stop.load(Ordering::Relaxed) {
-        answer_states(
-            &lockstep,
-            &slots,
-            &mut host,
-            &mut observers,
-            &context,
-            &mut limits,
-            &mut counters,
-        );
+        match params.lockstep {
+            LockstepMode::Batched => answer_states(
+                &lockstep,
+                &slots,
+                &mut host,
+                &mut observers,
+                &context,
+                &mut limits,
+                &mut counters,
+            ),
+            LockstepMode::PerRobot => {
+                answer_slots(&mut slots, &mut host, &mut limits, &mut counters)
+            }
+        }
         let now = Instant::now();
 
         if last_roster_poll.is_none_or(|t| now.saturating_duration_since(t) >= ROSTER_POLL) {
@@ -280,7 +365,7 @@ pub fn run(
                 && let Some(roster) = host.select_roster(batch)
             {
                 let plan = host.apply_roster(&roster);
-                make_slots(&context, &plan, &mut slots)?;
+                make_slots(&context, &plan, &mut slots, params.lockstep, &poll)?;
                 if !plan.new_slots.is_empty() {
                     endpoints_made = Some(Instant::now());
                 }
@@ -303,15 +388,18 @@ pub fn run(
                 ));
             }
             if let Some(g) = &gate {
-                // Every slot is served over the process's lockstep topics.
+                // Batched: every slot is served over the process's lockstep
+                // topics; per robot: over its own.
                 let physics = physics_status(&process_node);
                 let decision = g.poll(Instant::now(), |k| {
-                    if slots.contains_key(&k) {
-                        physics
-                    } else {
+                    if !slots.contains_key(&k) {
                         MatchStatus::Unmatched {
                             physics_seen: false,
                         }
+                    } else if params.lockstep == LockstepMode::PerRobot {
+                        physics_status_of_slot(&process_node, k)
+                    } else {
+                        physics
                     }
                 });
                 let send = match &decision {
@@ -458,16 +546,98 @@ fn answer_states(
     }
 }
 
+/// Per-robot lockstep: take every slot's queued states and directions and
+/// answer each slot whose two halves of one stamp are in, on its
+/// `joint_commands` with that stamp.
+fn answer_slots(
+    slots: &mut BTreeMap<usize, SlotEndpoints>,
+    host: &mut ControllerHost,
+    limits: &mut Limits,
+    counters: &mut TransportCounters,
+) {
+    for (&k, ep) in slots.iter_mut() {
+        let Some(inputs) = ep.inputs.as_mut() else {
+            continue;
+        };
+        // Bounded: a flood cannot hold the loop here for ever. The newest
+        // sample of each topic is the step's (physics sends one a step).
+        for _ in 0..STATES_DEPTH {
+            match inputs.direction.take() {
+                Ok(Some((d, _))) => {
+                    inputs.dir = Some((d.header.stamp, [d.vector.x, d.vector.y]));
+                }
+                Ok(None) => break,
+                Err(error) => read_error("direction", &error, limits, counters),
+            }
+        }
+        for _ in 0..STATES_DEPTH {
+            match inputs.states.take() {
+                Ok(Some((st, _))) => inputs.state = Some((st.header.stamp, st.position)),
+                Ok(None) => break,
+                Err(error) => read_error("joint states", &error, limits, counters),
+            }
+        }
+        let (Some((ts, _)), Some((td, _))) = (&inputs.state, &inputs.dir) else {
+            continue;
+        };
+        if ts != td {
+            continue; // the other half of the newer stamp is on its way
+        }
+        let Some((stamp, position)) = inputs.state.take() else {
+            continue;
+        };
+        let Some((_, direction)) = inputs.dir.take() else {
+            continue;
+        };
+        match host.on_slot(k, stamp, &position, direction) {
+            Some(Answer::Command(targets)) => {
+                if position.iter().any(|p| !p.is_finite())
+                    && let Some(suppressed) = limits.non_finite_state.allow(Instant::now())
+                {
+                    tracing::warn!(
+                        slot = k,
+                        stamp_ns = stamp.nanos(),
+                        suppressed,
+                        "joint states hold non-finite positions: they enter the controller as 0"
+                    );
+                }
+                let msg = Float64MultiArray::joints_answering(targets.to_vec(), stamp);
+                if let Err(error) = ep.commands.publish(msg) {
+                    counters.write_errors += 1;
+                    if let Some(suppressed) = limits.write_error.allow(Instant::now()) {
+                        tracing::error!(slot = k, error = ?error, suppressed, "publishing a joint command failed");
+                    }
+                }
+            }
+            Some(Answer::Malformed { expected, found }) => {
+                if let Some(suppressed) = limits.malformed_state.allow(Instant::now()) {
+                    tracing::warn!(
+                        slot = k,
+                        stamp_ns = stamp.nanos(),
+                        expected,
+                        found,
+                        suppressed,
+                        "malformed joint states dropped"
+                    );
+                }
+            }
+            Some(Answer::NoController) | None => {}
+        }
+    }
+}
+
 /// Make the endpoints of the plan's new slots.
 fn make_slots(
     context: &ros2_client::Context,
     plan: &RosterPlan,
     slots: &mut BTreeMap<usize, SlotEndpoints>,
+    lockstep: LockstepMode,
+    poll: &Poll,
 ) -> Result<()> {
     for &k in &plan.new_slots {
         if let std::collections::btree_map::Entry::Vacant(entry) = slots.entry(k) {
-            let ep =
-                SlotEndpoints::new(context, k).with_context(|| format!("endpoints of slot {k}"))?;
+            let ep = SlotEndpoints::new(context, k, lockstep, poll)
+                .with_context(|| format!("endpoints of slot {k}"))?;
             entry.insert(ep);
             tracing::debug!(slot = k, "slot node created");
         }

@@ -1,6 +1,6 @@
 //! One arena slot's controller. Plain code: no DDS here.
 
-use controller::Controller;
+use controller::{Controller, GaitConfig};
 use msgs::Time;
 
 /// Which slots of a roster process `process` of `processes` hosts: those
@@ -54,11 +54,21 @@ pub struct SlotCounters {
     pub non_finite_states: u64,
 }
 
-/// One slot: its controller (if any) and the buffer of its last command.
+/// What computes a slot's commands in a window.
+#[derive(Debug)]
+pub enum Drive {
+    /// The decoded controller of the slot's genome.
+    Controller(Controller),
+    /// The open-loop gait of `slots.open_loop` (the genome is not used).
+    Gait(GaitConfig),
+}
+
+/// One slot: what drives it (if anything) and the buffer of its last
+/// command.
 #[derive(Debug)]
 pub struct SlotControl {
     n_joints: usize,
-    controller: Option<Controller>,
+    controller: Option<Drive>,
     out: Vec<f64>,
     counters: SlotCounters,
 }
@@ -76,7 +86,12 @@ impl SlotControl {
 
     /// Install the controller of a new window (or none).
     pub fn set_controller(&mut self, controller: Option<Controller>) {
-        self.controller = controller;
+        self.controller = controller.map(Drive::Controller);
+    }
+
+    /// Install what drives the slot in a new window (or nothing).
+    pub fn set_drive(&mut self, drive: Option<Drive>) {
+        self.controller = drive;
     }
 
     /// Whether the slot has a controller in the current window.
@@ -91,15 +106,25 @@ impl SlotControl {
 
     /// NaN inputs the current controller replaced by 0.
     pub fn nan_inputs(&self) -> u64 {
-        self.controller.as_ref().map_or(0, Controller::nan_inputs)
+        match &self.controller {
+            Some(Drive::Controller(c)) => c.nan_inputs(),
+            _ => 0,
+        }
     }
 
     /// One control step: the joint positions (actuator order, rad) and
     /// the direction input of the step stamped `stamp`; the controller's
-    /// command, with CPG time `stamp.seconds()`.
+    /// command, with CPG time `stamp.seconds()` (an open-loop slot: the
+    /// gait at that time, whatever the state).
     pub fn on_step(&mut self, stamp: Time, position: &[f64], direction: [f64; 2]) -> Answer<'_> {
-        let Some(controller) = self.controller.as_mut() else {
-            return Answer::NoController;
+        let controller = match self.controller.as_mut() {
+            None => return Answer::NoController,
+            Some(Drive::Gait(gait)) => {
+                gait.targets(stamp.seconds(), &mut self.out);
+                self.counters.commands += 1;
+                return Answer::Command(&self.out);
+            }
+            Some(Drive::Controller(c)) => c,
         };
         if position.len() != self.n_joints {
             self.counters.malformed_states += 1;
@@ -261,6 +286,27 @@ mod tests {
         }
         assert_eq!(slot.counters().non_finite_states, 1);
         assert_eq!(slot.nan_inputs(), 2);
+    }
+
+    #[test]
+    fn an_open_loop_slot_answers_the_gait_of_the_stamp() {
+        let gait = GaitConfig::default();
+        let mut slot = SlotControl::new(8);
+        slot.set_drive(Some(Drive::Gait(gait.clone())));
+        let t = Time::from_nanos(346_000_000);
+        let mut want = vec![0.0; 8];
+        gait.targets(runner_time(346_000_000), &mut want);
+        assert_eq!(
+            slot.on_step(t, &POSITION, [1.0, 0.0]),
+            Answer::Command(&want)
+        );
+        // Malformed states do not matter to an open loop.
+        assert_eq!(slot.on_step(t, &[], [1.0, 0.0]), Answer::Command(&want));
+    }
+
+    /// The time the in-process runner gives step nanoseconds `ns`.
+    fn runner_time(ns: u64) -> f64 {
+        ns as f64 / 1e9
     }
 
     #[test]

@@ -177,6 +177,10 @@ pub struct Bus {
     reply_limit: ReplyLimit,
     window_s: f64,
     eval_s: f64,
+    /// The config's external slots: no controller process answers for
+    /// them, so the window does not wait for their ControllersReady (the
+    /// physics node waits for their own endpoints instead).
+    external: Vec<usize>,
     /// Unique per manager process, so window sequence numbers of a resumed
     /// run never repeat ones a long-lived physics node already ran.
     nonce: u64,
@@ -271,6 +275,7 @@ impl Bus {
                 .map_or(ReplyLimit::Scaled, ReplyLimit::Fixed),
             window_s: config.window.duration_s,
             eval_s: config.evaluation.duration_s,
+            external: config.slots.external.clone(),
             nonce: (std::process::id() as u64) << 32
                 ^ std::time::SystemTime::now()
                     .duration_since(std::time::UNIX_EPOCH)
@@ -376,8 +381,12 @@ impl Bus {
             .publish(roster)
             .map_err(|e| port(format!("publishing the Roster: {e:?}")))?;
 
-        // Every slot needs a ready controller (or the timeout passes).
-        let mut ready: BTreeSet<u32> = BTreeSet::new();
+        // Every slot needs a ready controller (or the timeout passes);
+        // external slots have none.
+        let mut ready: BTreeSet<u32> = (0..n)
+            .filter(|k| self.external.contains(k))
+            .map(|k| k as u32)
+            .collect();
         let deadline = Instant::now() + self.settings.ready_timeout;
         while ready.len() < n {
             match self.ready.take() {

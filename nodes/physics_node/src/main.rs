@@ -74,6 +74,14 @@ struct Args {
     /// Demo: sleep so that simulated time tracks wall time.
     #[arg(long, requires = "demo_robots")]
     realtime: bool,
+    /// The form of the lockstep: `batched` (one `/lockstep/states` out,
+    /// one `/lockstep/commands` back per controller process; the default)
+    /// or `per-robot` (every slot over its own `/robot_<k>/` topics, each
+    /// command stamped with the step it answers). The controller nodes
+    /// must be started with the same. The config's `slots.external` are
+    /// served over their own topics in either.
+    #[arg(long, value_name = "MODE", default_value = "batched")]
+    lockstep: msgs::LockstepMode,
     /// Validate the arguments and the config, then exit.
     #[arg(long)]
     check: bool,
@@ -105,6 +113,8 @@ pub struct Settings {
     pub clash_wait: Duration,
     /// Demo mode.
     pub demo: Option<Demo>,
+    /// The form of the lockstep.
+    pub lockstep: msgs::LockstepMode,
 }
 
 fn settings(args: &Args) -> anyhow::Result<Settings> {
@@ -179,6 +189,7 @@ fn settings(args: &Args) -> anyhow::Result<Settings> {
             Duration::from_secs_f64(positive("clash-wait-s", args.clash_wait_s)?)
         },
         demo,
+        lockstep: args.lockstep,
     })
 }
 

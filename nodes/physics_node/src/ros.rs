@@ -5,7 +5,10 @@
 //! subscription, created when a roster first needs the slot and kept for
 //! the process), the batched lockstep topics `/lockstep/states` and
 //! `/lockstep/commands`, the serving loop, and [`DdsControl`], the
-//! lockstep `ControlPort` of the window runner.
+//! lockstep `ControlPort` of the window runner. Slots are served over the
+//! batched topics or, with `--lockstep per-robot` and for the config's
+//! external slots, over their own topics (commands stamped with the step
+//! they answer).
 
 use std::cell::Cell;
 use std::collections::HashSet;
@@ -19,8 +22,8 @@ use futures::FutureExt as _;
 use msgs::topics::{self, control_qos, evolution_qos, lockstep_commands_qos, stream_qos};
 use msgs::{
     Clock, EvalRequest, EvalResult, Float64MultiArray, Header, JointState, LockstepCommands,
-    LockstepStates, MarkerArray, Pose, PoseArray, Roster, Time, Vector3, Vector3Stamped, WindowEnd,
-    WindowStart,
+    LockstepMode, LockstepStates, MarkerArray, Pose, PoseArray, Roster, Time, Vector3,
+    Vector3Stamped, WindowEnd, WindowStart,
 };
 use neat::Genome;
 use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
@@ -238,7 +241,16 @@ impl Physics {
             zone_radius: config.zones.radius,
             zones: spec.zones,
         };
-        let mut control = DdsControl::new(node, clock, batch, slots, poll, lockstep, stop);
+        let mut control = DdsControl::new(
+            node,
+            clock,
+            batch,
+            slots,
+            poll,
+            lockstep,
+            &config.slots.external,
+            stop,
+        );
         let mut pub_errors = RateLimit::new(Duration::from_secs(1));
         let started = Instant::now();
         let mut observe = |step: u64, arena: &Arena| {
@@ -319,6 +331,8 @@ struct Lockstep {
     /// answer an earlier step that timed out (never in demo, whose peers
     /// publish at their own pace).
     drop_stale: bool,
+    /// Batched or per robot.
+    mode: LockstepMode,
 }
 
 /// Where the lockstep time of a window went.
@@ -366,6 +380,11 @@ struct DdsControl<'a> {
     /// well-formed command on its `joint_commands` is then the copy its
     /// controller publishes for observers, not an answer.
     batched: Vec<bool>,
+    /// Per slot: served over its own topics, whoever listens (every slot
+    /// in the per-robot lockstep; the config's external slots in either).
+    own_topics: Vec<bool>,
+    /// The config's external slots.
+    external: &'a [usize],
     /// Per slot: `joint_states` and `direction` have a subscriber (only
     /// then are they published), and when that was last looked at.
     observed: Vec<[bool; 2]>,
@@ -386,6 +405,7 @@ impl<'a> DdsControl<'a> {
         slots: &'a [Slot],
         poll: &'a mut Poll,
         lockstep: Lockstep,
+        external: &'a [usize],
         stop: &'a AtomicBool,
     ) -> Self {
         Self {
@@ -401,6 +421,8 @@ impl<'a> DdsControl<'a> {
             n: 0,
             commanded: Vec::new(),
             batched: Vec::new(),
+            own_topics: Vec::new(),
+            external,
             observed: Vec::new(),
             observed_at: None,
             timing: Timing::default(),
@@ -605,6 +627,21 @@ impl ControlPort for DdsControl<'_> {
         }
         self.commanded = vec![!self.lockstep.only_attended; self.n];
         self.batched = vec![false; self.n];
+        self.own_topics = (0..self.n)
+            .map(|k| self.lockstep.mode == LockstepMode::PerRobot || self.external.contains(&k))
+            .collect();
+        let external: Vec<usize> = self
+            .external
+            .iter()
+            .copied()
+            .filter(|&k| k < self.n)
+            .collect();
+        if !external.is_empty() {
+            info!(
+                slots = ?external,
+                "external slots: driven by whoever answers on their own topics"
+            );
+        }
         self.observed = vec![[false; 2]; self.n];
         self.observed_at = None;
         if self.lockstep.only_attended {
@@ -614,10 +651,12 @@ impl ControlPort for DdsControl<'_> {
         loop {
             self.stopped()?;
             // A slot is served by a controller process on the batched
-            // topics or by a peer on its own topics.
-            let batch = self.batch.matched(self.node);
+            // topics or by a peer on its own topics (per-robot lockstep and
+            // external slots: only there).
+            let batch =
+                self.lockstep.mode == LockstepMode::Batched && self.batch.matched(self.node);
             let unmatched: Vec<usize> = (0..self.n)
-                .filter(|&k| !batch && self.matched(k) != [true; 3])
+                .filter(|&k| (self.own_topics[k] || !batch) && self.matched(k) != [true; 3])
                 .collect();
             if unmatched.is_empty() {
                 debug!(
@@ -685,20 +724,24 @@ impl ControlPort for DdsControl<'_> {
         }
         let publish_start = Instant::now();
         let stamp = Time::from_nanos(step * TIMESTEP_NS);
-        let states = LockstepStates {
-            stamp,
-            joints: N_JOINTS as u32,
-            position: joints[..n].iter().flatten().copied().collect(),
-            direction_x: directions[..n].iter().map(|d| d[0]).collect(),
-            direction_y: directions[..n].iter().map(|d| d[1]).collect(),
-        };
-        self.batch
-            .states
-            .publish(states)
-            .map_err(|e| EngineError::Port(format!("publishing /lockstep/states: {e}")))?;
+        if self.lockstep.mode == LockstepMode::Batched {
+            let states = LockstepStates {
+                stamp,
+                joints: N_JOINTS as u32,
+                position: joints[..n].iter().flatten().copied().collect(),
+                direction_x: directions[..n].iter().map(|d| d[0]).collect(),
+                direction_y: directions[..n].iter().map(|d| d[1]).collect(),
+            };
+            self.batch
+                .states
+                .publish(states)
+                .map_err(|e| EngineError::Port(format!("publishing /lockstep/states: {e}")))?;
+        }
         self.refresh_observed();
         for k in 0..n {
-            let [state_seen, direction_seen] = self.observed[k];
+            let [observed_state, observed_direction] = self.observed[k];
+            let state_seen = observed_state || self.own_topics[k];
+            let direction_seen = observed_direction || self.own_topics[k];
             let header = Header {
                 stamp,
                 frame_id: String::new(),
@@ -741,6 +784,12 @@ impl ControlPort for DdsControl<'_> {
             while let Some(Ok(cmd)) = self.take_slot(k) {
                 match check_command(&cmd.data) {
                     Ok(_) if self.batched[k] => {}
+                    // An answer to an earlier step: the slot's node is
+                    // back, waited for from the next step on.
+                    Ok(_) if cmd.answered_stamp().is_some_and(|s| s != stamp) => {
+                        self.counters.stale += 1;
+                        self.commanded[k] = true;
+                    }
                     Ok(t) => {
                         *target = t;
                         self.commanded[k] = true;
@@ -758,6 +807,11 @@ impl ControlPort for DdsControl<'_> {
                         Some(Ok(cmd)) => match check_command(&cmd.data) {
                             // A copy of an answer on /lockstep/commands.
                             Ok(_) if self.batched[k] => {}
+                            // Stamped for an earlier step (one that timed
+                            // out): not this step's answer.
+                            Ok(_) if cmd.answered_stamp().is_some_and(|s| s != stamp) => {
+                                self.counters.stale += 1;
+                            }
                             Ok(t) => {
                                 *target = t;
                                 wait.answer(k);
@@ -844,6 +898,14 @@ fn node_options(settings: &Settings) -> NodeOptions {
             ParameterValue::Double(settings.match_timeout.as_secs_f64()),
         ),
         ("decimation", int(u64::from(c.window.decimation))),
+        (
+            "lockstep",
+            ParameterValue::String(settings.lockstep.name().into()),
+        ),
+        (
+            "external_slots",
+            ParameterValue::IntegerArray(c.slots.external.iter().map(|&k| k as i64).collect()),
+        ),
         (
             "window_duration_s",
             ParameterValue::Double(c.window.duration_s),
@@ -982,6 +1044,7 @@ fn run_demo(
         match_timeout: settings.match_timeout,
         only_attended: true,
         drop_stale: false,
+        mode: settings.lockstep,
     };
     info!(
         robots = demo.robots,
@@ -1121,11 +1184,14 @@ fn serve(
         match_timeout: settings.match_timeout,
         only_attended: false,
         drop_stale: true,
+        mode: settings.lockstep,
     };
     info!(
         config = %settings.config_path,
         timeout_ms = settings.rules.timeout.as_millis() as u64,
         policy = settings.rules.policy.name(),
+        lockstep = %settings.lockstep,
+        external_slots = ?config.slots.external,
         "serving evaluations and windows"
     );
     while !stop.load(Ordering::Relaxed) {
