@@ -652,11 +652,16 @@ impl ControlPort for DdsControl<'_> {
             self.stopped()?;
             // A slot is served by a controller process on the batched
             // topics or by a peer on its own topics (per-robot lockstep and
-            // external slots: only there).
+            // external slots: only there). An external node need not read
+            // the direction (an open-loop gait does not).
             let batch =
                 self.lockstep.mode == LockstepMode::Batched && self.batch.matched(self.node);
             let unmatched: Vec<usize> = (0..self.n)
-                .filter(|&k| (self.own_topics[k] || !batch) && self.matched(k) != [true; 3])
+                .filter(|&k| {
+                    let [state, direction, command] = self.matched(k);
+                    let served = state && command && (direction || self.external.contains(&k));
+                    (self.own_topics[k] || !batch) && !served
+                })
                 .collect();
             if unmatched.is_empty() {
                 debug!(
