@@ -127,6 +127,7 @@ fn spawn_nodes(
     config: &Path,
     domain: u32,
     controllers: u32,
+    lockstep: msgs::LockstepMode,
 ) -> anyhow::Result<Children> {
     let mut children = Children(Vec::new());
     let node = |name: &str| {
@@ -141,6 +142,7 @@ fn spawn_nodes(
     children.0.push(
         node("physics_node")
             .args(["--config", &config.display().to_string()])
+            .args(["--lockstep", lockstep.name()])
             .spawn()
             .context("starting physics_node")?,
     );
@@ -154,6 +156,7 @@ fn spawn_nodes(
                     "--processes",
                     &controllers.to_string(),
                 ])
+                .args(["--lockstep", lockstep.name()])
                 .spawn()
                 .context("starting controller_node")?,
         );
@@ -163,6 +166,32 @@ fn spawn_nodes(
 
 fn robot_steps_per_s(config: &ExperimentConfig, robots: usize, wall: f64) -> f64 {
     (config.window.duration_s / arena::TIMESTEP).round() * robots as f64 / wall
+}
+
+/// A first window over the nodes on `domain` (it matches every endpoint),
+/// then a timed one: its rate and outcome, and the manager's bus.
+fn timed_window(
+    config: &ExperimentConfig,
+    settings: &Settings,
+    domain: u32,
+    spec: &WindowSpec<'_>,
+    robots: usize,
+) -> anyhow::Result<(f64, evolution::WindowOutcome, Bus)> {
+    let dds = DdsSettings {
+        domain_id: domain as u16,
+        localhost_only: true,
+    };
+    let mut bus = Bus::new(config, settings, dds)?;
+    bus.spin()?;
+    bus.wait_for_physics()?;
+    bus.window(spec)?;
+    let t = Instant::now();
+    let out = bus.window(spec)?;
+    Ok((
+        robot_steps_per_s(config, robots, t.elapsed().as_secs_f64()),
+        out,
+        bus,
+    ))
 }
 
 pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
@@ -217,8 +246,6 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
         let local_out = local.run(&spec)?;
         let local_rate = robot_steps_per_s(&config, args.robots, t.elapsed().as_secs_f64());
 
-        let domain = 150 + std::process::id() % 40 + decimation;
-        let _children = spawn_nodes(&bins, &path, domain, args.controllers)?;
         let settings = Settings {
             processes: args.controllers,
             ready_timeout: std::time::Duration::from_secs(30),
@@ -226,18 +253,41 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
             reply_timeout: None,
             pictures: false,
         };
-        let dds = DdsSettings {
-            domain_id: domain as u16,
-            localhost_only: true,
+        // The per-robot lockstep first, on its own domain, then the
+        // batched one (whose nodes the rclpy arm below reuses).
+        let per_robot_domain = 150 + std::process::id() % 40 + decimation + 2;
+        let (per_robot_rate, per_robot_out, _) = {
+            let _children = spawn_nodes(
+                &bins,
+                &path,
+                per_robot_domain,
+                args.controllers,
+                msgs::LockstepMode::PerRobot,
+            )?;
+            timed_window(&config, &settings, per_robot_domain, &spec, args.robots)?
         };
-        let mut bus = Bus::new(&config, &settings, dds)?;
-        bus.spin()?;
-        bus.wait_for_physics()?;
-        // A first window matches every endpoint; the second is timed.
-        bus.window(&spec)?;
-        let t = Instant::now();
-        let dds_out = bus.window(&spec)?;
-        let dds_rate = robot_steps_per_s(&config, args.robots, t.elapsed().as_secs_f64());
+        results.insert(
+            format!("per_robot_decimation_{decimation}"),
+            json!({
+                "dds_robot_steps_per_s": per_robot_rate,
+                "inprocess_robot_steps_per_s": local_rate,
+                "identical_end_poses": per_robot_out.positions == local_out.positions,
+            }),
+        );
+        results.insert(
+            format!("ratio_per_robot_decimation_{decimation}"),
+            json!(per_robot_rate / local_rate),
+        );
+        let domain = 150 + std::process::id() % 40 + decimation;
+        let _children = spawn_nodes(
+            &bins,
+            &path,
+            domain,
+            args.controllers,
+            msgs::LockstepMode::Batched,
+        )?;
+        let (dds_rate, dds_out, mut bus) =
+            timed_window(&config, &settings, domain, &spec, args.robots)?;
         results.insert(
             format!("decimation_{decimation}"),
             json!({
@@ -286,6 +336,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
         "arms".into(),
         json!({
             "dds": "one mating window run by physics_node in lockstep with controller_node processes over DDS (after a first, untimed window that matches every endpoint), timed from WindowStart to WindowEnd",
+            "per_robot": "the dds arm with --lockstep per-robot: each controller_<k> node on its own /robot_<k>/ topics (3 messages per robot and control step) instead of the batched /lockstep/* topics, on fresh nodes",
             "inprocess": "the same window (same genomes, poses and settings) run by LocalWindow in this process",
             "rclpy_observer": "the dds arm again with an rclpy (ROS 2 Jazzy, rmw_fastrtps_cpp) node subscribed to every /robot_<k>/joint_states, as a stock ROS 2 tool would be (after an untimed window that matches it): lockstep rate, ratios and the joint states it received per wall second of the timed window (counted over the timed window only)",
         }),

@@ -34,6 +34,88 @@ const SHORT: &str = "name: eco\nseed: 11\ngenerations: 2\npopulation: {initial: 
     pairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
     energy: {enabled: true}\ndeath: {method: fitness}\n";
 
+/// `spatial-ee run CFG --out DIR SETS...`, which must succeed.
+fn run_in_process(
+    bins: &std::path::Path,
+    cfg: &std::path::Path,
+    out: &std::path::Path,
+    sets: &[&str],
+) {
+    let mut cmd = Command::new(bins.join("spatial-ee"));
+    cmd.args([
+        "run",
+        cfg.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let out = support::output(&mut cmd, Duration::from_secs(120), &[]);
+    support::ok(&out, "spatial-ee run");
+}
+
+/// `ecosystem.sh CFG --out DIR --controllers 2 ARGS...` on its own domain,
+/// which must succeed; its stderr and the tails of the node logs.
+fn run_ecosystem(
+    bins: &std::path::Path,
+    cfg: &std::path::Path,
+    out: &std::path::Path,
+    args: &[&str],
+    domain: u32,
+) -> (String, String) {
+    let logs = out.join("logs");
+    let result = support::output(
+        Command::new("bash")
+            .arg(root().join("launch_scripts/ecosystem.sh"))
+            .args([
+                cfg.to_str().expect("utf-8"),
+                "--out",
+                out.to_str().expect("utf-8"),
+                "--controllers",
+                "2",
+            ])
+            .args(args)
+            .env("SPATIAL_EE_BIN_DIR", bins)
+            .env("ROS_DOMAIN_ID", domain.to_string()),
+        Duration::from_secs(180),
+        &[&logs],
+    );
+    let log_text = support::log_tails(std::slice::from_ref(&logs));
+    support::ok(&result, &format!("ecosystem.sh\n{log_text}"));
+    (
+        String::from_utf8_lossy(&result.stderr).into_owned(),
+        log_text,
+    )
+}
+
+/// The records of the two runs are byte-identical (generations.csv but
+/// for wall_s).
+fn assert_same_records(local: &std::path::Path, dds: &std::path::Path, files: &[&str], logs: &str) {
+    assert_eq!(
+        support::rows_without_wall(local),
+        support::rows_without_wall(dds),
+        "generations.csv differs\n{logs}"
+    );
+    for f in files {
+        let a = std::fs::read(local.join(f)).expect("local record");
+        let b = std::fs::read(dds.join(f)).expect("dds record");
+        assert!(
+            a == b,
+            "{f} differs between {} and {}\n{logs}",
+            local.display(),
+            dds.display()
+        );
+    }
+}
+
+const RECORDS: [&str; 4] = [
+    "genomes.jsonl",
+    "matings.jsonl",
+    "trajectories.jsonl",
+    "events.jsonl",
+];
+
 #[test]
 fn dds_run_equals_the_in_process_run() {
     support::require_loopback_only();
@@ -42,40 +124,13 @@ fn dds_run_equals_the_in_process_run() {
     let cfg = dir.join("short.yaml");
     std::fs::write(&cfg, SHORT).expect("config");
     let local = dir.join("local");
-    let out = support::output(
-        Command::new(bins.join("spatial-ee")).args([
-            "run",
-            cfg.to_str().expect("utf-8"),
-            "--out",
-            local.to_str().expect("utf-8"),
-        ]),
-        Duration::from_secs(120),
-        &[],
-    );
-    support::ok(&out, "spatial-ee run");
-
+    run_in_process(&bins, &cfg, &local, &[]);
     let dds = dir.join("dds");
     let domain = 10 + std::process::id() % 100;
-    let logs = dds.join("logs");
-    let out = support::output(
-        Command::new("bash")
-            .arg(root().join("launch_scripts/ecosystem.sh"))
-            .args([
-                cfg.to_str().expect("utf-8"),
-                "--out",
-                dds.to_str().expect("utf-8"),
-                "--controllers",
-                "2",
-            ])
-            .env("SPATIAL_EE_BIN_DIR", &bins)
-            .env("ROS_DOMAIN_ID", domain.to_string()),
-        Duration::from_secs(180),
-        &[&logs],
-    );
-    let log_text = support::log_tails(std::slice::from_ref(&logs));
-    support::ok(&out, &format!("ecosystem.sh\n{log_text}"));
+    let (stderr, log_text) = run_ecosystem(&bins, &cfg, &dds, &[], domain);
 
     // Every node's log is in OUT/logs/, the manager's also on stderr.
+    let logs = dds.join("logs");
     for (f, line) in [
         ("physics.log", "window end"),
         ("controller_0.log", "controllers ready"),
@@ -86,26 +141,46 @@ fn dds_run_equals_the_in_process_run() {
         assert!(text.contains(line), "no `{line}` in {f}:\n{log_text}");
     }
     assert!(
-        String::from_utf8_lossy(&out.stderr).contains("generation done"),
+        stderr.contains("generation done"),
         "the manager's progress on stderr"
     );
-    let logs = log_text;
+    assert_same_records(&local, &dds, &RECORDS, &log_text);
+    let _ = std::fs::remove_dir_all(&dir);
+}
 
-    assert_eq!(
-        support::rows_without_wall(&local),
-        support::rows_without_wall(&dds),
-        "generations.csv differs\n{logs}"
+/// `--lockstep per-robot`: every controller node on its own robot's topics
+/// (no `/lockstep/*` traffic), with an open-loop slot hosted by a
+/// controller process as well; the records equal the in-process run's.
+#[test]
+fn per_robot_lockstep_run_equals_the_in_process_run() {
+    support::require_loopback_only();
+    let bins = bin_dir();
+    let dir = tmp("per-robot");
+    let cfg = dir.join("short.yaml");
+    std::fs::write(&cfg, SHORT).expect("config");
+    let open_loop = "slots.open_loop=[2]";
+    let local = dir.join("local");
+    run_in_process(&bins, &cfg, &local, &[open_loop]);
+    let dds = dir.join("dds");
+    let domain = 110 + std::process::id() % 40;
+    let (_, log_text) = run_ecosystem(
+        &bins,
+        &cfg,
+        &dds,
+        &["--lockstep", "per-robot", "--set", open_loop],
+        domain,
     );
-    for f in [
-        "genomes.jsonl",
-        "matings.jsonl",
-        "trajectories.jsonl",
-        "events.jsonl",
-    ] {
-        let a = std::fs::read(local.join(f)).expect("local record");
-        let b = std::fs::read(dds.join(f)).expect("dds record");
-        assert!(a == b, "{f} differs between the in-process and the DDS run");
-    }
+    let physics = std::fs::read_to_string(dds.join("logs/physics.log")).unwrap_or_default();
+    assert!(
+        physics.contains("lockstep=per-robot") && physics.contains("stale=0"),
+        "physics ran another lockstep or had stale answers:\n{log_text}"
+    );
+    assert_same_records(&local, &dds, &RECORDS, &log_text);
+    let events = std::fs::read_to_string(dds.join("events.jsonl")).expect("events");
+    assert!(
+        events.contains(r#""kind":"slot_drivers","slots":[{"driver":"open_loop","id":"#),
+        "the open-loop slot is not in the records:\n{events}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -394,3 +394,139 @@ fn bench_dds_measures_an_rclpy_observer() {
         assert_eq!(arm["identical_end_poses"], true, "{text}");
     }
 }
+
+/// Issue 19's external slot: `ecosystem.sh --external-slot 1` starts no
+/// controller for slot 1 and an rclpy node (`tests/interop/external_gait.py`,
+/// the documented minimal example) drives it in lockstep with a fixed sine
+/// gait, stamped answers; the records equal, byte for byte, those of
+/// `spatial-ee run` with `slots.open_loop: [1]` (the same gait in process),
+/// but for who drove the slot; and the gait really moved the robot (its
+/// path differs from the genome-driven run's).
+#[test]
+fn an_rclpy_node_drives_an_external_slot_as_the_open_loop_gait_does() {
+    support::require_loopback_only();
+    let _one = serial();
+    let py = python();
+    let dir = support::tmp("rclpy", "external");
+    let bins = support::bin_dir(&[
+        "spatial-ee",
+        "physics_node",
+        "controller_node",
+        "evolution_manager",
+    ]);
+    let cfg = dir.join("external.yaml");
+    std::fs::write(
+        &cfg,
+        "name: external\nseed: 5\ngenerations: 2\npopulation: {initial: 5, min: 2, max: 60}\n\
+         evaluation: {duration_s: 0.5}\n\
+         window: {duration_s: 1.5, bias: nearest_neighbor, decimation: 2, trajectory_interval_s: 0.25}\n\
+         pairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
+         death: {method: fitness}\n",
+    )
+    .expect("config");
+    let in_process = |out: &Path, sets: &[&str]| {
+        let mut cmd = Command::new(bins.join("spatial-ee"));
+        cmd.arg("run").arg(&cfg).arg("--out").arg(out);
+        for s in sets {
+            cmd.args(["--set", s]);
+        }
+        let o = support::output(&mut cmd, Duration::from_secs(120), &[]);
+        support::ok(&o, "spatial-ee run");
+    };
+    let open_loop = dir.join("open-loop");
+    in_process(&open_loop, &["slots.open_loop=[1]"]);
+    let genome_driven = dir.join("genome");
+    in_process(&genome_driven, &[]);
+
+    let dom = domain(3);
+    let mut gait = Proc::start(
+        "external_gait.py --slot 1",
+        Command::new(&py)
+            .arg(root().join("tests/interop/external_gait.py"))
+            .args(["--slot", "1", "--timeout", "200"])
+            .env("ROS_DOMAIN_ID", &dom)
+            .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+            .env_remove("ROS_LOCALHOST_ONLY"),
+        &dir.join("gait.txt"),
+    );
+    // Barrier: its endpoints exist before the ecosystem starts (the
+    // physics node then matches them at once).
+    let ready = support::poll(Duration::from_secs(60), Duration::from_millis(50), || {
+        gait.log_text().contains("ready").then_some(())
+    });
+    assert!(
+        ready.is_some(),
+        "the gait node never got ready:\n{}",
+        gait.tail()
+    );
+    let dds = dir.join("external");
+    let logs = dds.join("logs");
+    let out = support::output(
+        Command::new("bash")
+            .arg(root().join("launch_scripts/ecosystem.sh"))
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&dds)
+            .args(["--controllers", "2", "--external-slot", "1"])
+            .env("SPATIAL_EE_BIN_DIR", &bins)
+            .env("ROS_DOMAIN_ID", &dom),
+        Duration::from_secs(180),
+        &[&logs],
+    );
+    let log_text = support::log_tails(std::slice::from_ref(&logs));
+    support::ok(
+        &out,
+        &format!("ecosystem.sh\n{log_text}\ngait node:\n{}", gait.tail()),
+    );
+    let status = gait.stop(Duration::from_secs(20));
+    let report = gait.log_text();
+    assert!(status.success(), "the gait node failed:\n{report}");
+    assert!(
+        report.contains("window start answered") && report.contains("commands sent:"),
+        "{report}"
+    );
+
+    assert_eq!(
+        support::rows_without_wall(&open_loop),
+        support::rows_without_wall(&dds),
+        "generations.csv differs\n{log_text}"
+    );
+    for f in ["genomes.jsonl", "matings.jsonl", "trajectories.jsonl"] {
+        let a = std::fs::read(open_loop.join(f)).expect("in-process record");
+        let b = std::fs::read(dds.join(f)).expect("ecosystem record");
+        assert!(a == b, "{f} differs from the open-loop run's\n{log_text}");
+    }
+    // The records say who drove the slot: the only difference.
+    let events = |d: &Path| std::fs::read_to_string(d.join("events.jsonl")).expect("events");
+    assert_eq!(
+        events(&open_loop).replace(r#""driver":"open_loop""#, r#""driver":"external""#),
+        events(&dds)
+    );
+    assert!(
+        events(&dds).contains(r#""driver":"external","id":"#),
+        "{}",
+        events(&dds)
+    );
+    assert!(
+        std::fs::read(genome_driven.join("trajectories.jsonl")).expect("records")
+            != std::fs::read(dds.join("trajectories.jsonl")).expect("records"),
+        "the external gait changed nothing: the slot's robot walked as its genome does"
+    );
+    // A healthy run: no late command, no WARN or ERROR in any node log, and
+    // no controller node for slot 1.
+    for entry in std::fs::read_dir(&logs).expect("logs") {
+        let path = entry.expect("entry").path();
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        let bad = bad_lines(&text);
+        assert!(bad.is_empty(), "{}:\n{}", path.display(), bad.join("\n"));
+    }
+    // Process 1 of 2 owns slots 1 and 3 of the 5; it hosts only 3.
+    let c1 = std::fs::read_to_string(logs.join("controller_1.log")).expect("controller log");
+    assert!(
+        c1.contains("controllers ready") && c1.contains("slots=[3]") && !c1.contains("slots=[1"),
+        "{c1}"
+    );
+    let physics = std::fs::read_to_string(logs.join("physics.log")).expect("physics log");
+    assert!(physics.contains("external slots"), "{physics}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
