@@ -72,12 +72,21 @@ struct SlotInputs {
     direction: Subscription<Vector3Stamped>,
     state: Option<(Time, Vec<f64>)>,
     dir: Option<(Time, [f64; 2])>,
+    /// A reader may hold data: set by its poll event, cleared once both
+    /// were found empty (so a step looks only at the slots that got
+    /// something, not at all of them).
+    ready: bool,
 }
 
 /// Poll token of slot k's `joint_states` (its `direction` is the next one);
 /// token 0 is `/lockstep/states`.
 fn input_token(k: usize) -> Token {
     Token(1 + 2 * k)
+}
+
+/// The slot whose input `token` is.
+fn slot_of_token(token: Token) -> Option<usize> {
+    token.0.checked_sub(1).map(|t| t / 2)
 }
 
 impl SlotEndpoints {
@@ -126,6 +135,7 @@ impl SlotEndpoints {
                     direction,
                     state: None,
                     dir: None,
+                    ready: true,
                 })
             }
         };
@@ -447,8 +457,33 @@ pub fn run(
         // Block until states come (or the next look at the rosters).
         let until_rosters =
             last_roster_poll.map_or(Duration::ZERO, |t| ROSTER_POLL.saturating_sub(t.elapsed()));
-        if let Err(error) = poll.poll(&mut events, Some(until_rosters)) {
-            tracing::debug!(%error, "states poll");
+        match poll.poll(&mut events, Some(until_rosters)) {
+            Ok(()) => {
+                // A quiet wait: look at every reader anyway (bounds the
+                // cost of an event that was missed).
+                let quiet = events.is_empty();
+                for ep in slots.values_mut() {
+                    if let Some(inputs) = ep.inputs.as_mut() {
+                        inputs.ready |= quiet;
+                    }
+                }
+                for event in &events {
+                    if let Some(ep) = slot_of_token(event.token()).and_then(|k| slots.get_mut(&k))
+                        && let Some(inputs) = ep.inputs.as_mut()
+                    {
+                        inputs.ready = true;
+                    }
+                }
+            }
+            Err(error) => {
+                tracing::debug!(%error, "states poll");
+                // Interrupted: look at every reader.
+                for ep in slots.values_mut() {
+                    if let Some(inputs) = ep.inputs.as_mut() {
+                        inputs.ready = true;
+                    }
+                }
+            }
         }
     }
 
@@ -559,23 +594,37 @@ fn answer_slots(
         let Some(inputs) = ep.inputs.as_mut() else {
             continue;
         };
-        // Bounded: a flood cannot hold the loop here for ever. The newest
-        // sample of each topic is the step's (physics sends one a step).
+        if !inputs.ready {
+            continue;
+        }
+        // Bounded: a flood cannot hold the loop here for ever (the slot
+        // stays ready, so the rest is read next time). The newest sample
+        // of each topic is the step's (physics sends one a step).
+        let mut drained = 0;
         for _ in 0..STATES_DEPTH {
             match inputs.direction.take() {
                 Ok(Some((d, _))) => {
                     inputs.dir = Some((d.header.stamp, [d.vector.x, d.vector.y]));
                 }
-                Ok(None) => break,
+                Ok(None) => {
+                    drained += 1;
+                    break;
+                }
                 Err(error) => read_error("direction", &error, limits, counters),
             }
         }
         for _ in 0..STATES_DEPTH {
             match inputs.states.take() {
                 Ok(Some((st, _))) => inputs.state = Some((st.header.stamp, st.position)),
-                Ok(None) => break,
+                Ok(None) => {
+                    drained += 1;
+                    break;
+                }
                 Err(error) => read_error("joint states", &error, limits, counters),
             }
+        }
+        if drained == 2 {
+            inputs.ready = false;
         }
         let (Some((ts, _)), Some((td, _))) = (&inputs.state, &inputs.dir) else {
             continue;
