@@ -168,6 +168,25 @@ fn robot_steps_per_s(config: &ExperimentConfig, robots: usize, wall: f64) -> f64
     (config.window.duration_s / arena::TIMESTEP).round() * robots as f64 / wall
 }
 
+/// An arm's rates and end-pose check as `ARM`, its ratio as `ratio_ARM`.
+fn insert_arm(
+    results: &mut serde_json::Map<String, serde_json::Value>,
+    arm: &str,
+    dds_rate: f64,
+    local_rate: f64,
+    identical_end_poses: bool,
+) {
+    results.insert(
+        arm.to_owned(),
+        json!({
+            "dds_robot_steps_per_s": dds_rate,
+            "inprocess_robot_steps_per_s": local_rate,
+            "identical_end_poses": identical_end_poses,
+        }),
+    );
+    results.insert(format!("ratio_{arm}"), json!(dds_rate / local_rate));
+}
+
 /// A first window over the nodes on `domain` (it matches every endpoint),
 /// then a timed one: its rate and outcome, and the manager's bus.
 fn timed_window(
@@ -266,17 +285,12 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
             )?;
             timed_window(&config, &settings, per_robot_domain, &spec, args.robots)?
         };
-        results.insert(
-            format!("per_robot_decimation_{decimation}"),
-            json!({
-                "dds_robot_steps_per_s": per_robot_rate,
-                "inprocess_robot_steps_per_s": local_rate,
-                "identical_end_poses": per_robot_out.positions == local_out.positions,
-            }),
-        );
-        results.insert(
-            format!("ratio_per_robot_decimation_{decimation}"),
-            json!(per_robot_rate / local_rate),
+        insert_arm(
+            &mut results,
+            &format!("per_robot_decimation_{decimation}"),
+            per_robot_rate,
+            local_rate,
+            per_robot_out.positions == local_out.positions,
         );
         let domain = 150 + std::process::id() % 40 + decimation;
         let _children = spawn_nodes(
@@ -288,17 +302,12 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
         )?;
         let (dds_rate, dds_out, mut bus) =
             timed_window(&config, &settings, domain, &spec, args.robots)?;
-        results.insert(
-            format!("decimation_{decimation}"),
-            json!({
-                "dds_robot_steps_per_s": dds_rate,
-                "inprocess_robot_steps_per_s": local_rate,
-                "identical_end_poses": dds_out.positions == local_out.positions,
-            }),
-        );
-        results.insert(
-            format!("ratio_decimation_{decimation}"),
-            json!(dds_rate / local_rate),
+        insert_arm(
+            &mut results,
+            &format!("decimation_{decimation}"),
+            dds_rate,
+            local_rate,
+            dds_out.positions == local_out.positions,
         );
         if args.rclpy_python.exists() && args.rclpy_peer.exists() {
             let mut observer = RclpyObserver::start(args, domain)?;

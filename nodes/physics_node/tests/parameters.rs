@@ -141,6 +141,8 @@ fn parameter_services_list_the_node_settings() {
         "command_timeout_ms",
         "timeout_policy",
         "decimation",
+        "lockstep",
+        "external_slots",
     ] {
         assert!(
             names.iter().any(|n| n == want),
