@@ -162,7 +162,8 @@ fn per_robot_lockstep_run_equals_the_in_process_run() {
     let local = dir.join("local");
     run_in_process(&bins, &cfg, &local, &[open_loop]);
     let dds = dir.join("dds");
-    let domain = 110 + std::process::id() % 40;
+    // Free of the other tests' domains (10-139 and the bench's 151-201).
+    let domain = 202 + std::process::id() % 30;
     let (_, log_text) = run_ecosystem(
         &bins,
         &cfg,
@@ -259,7 +260,7 @@ fn ecosystem_sh_on_sigint_and_sigterm_stops_every_process_it_started() {
 #[test]
 fn bench_dds_runs_the_same_window_over_dds_as_in_process() {
     support::require_loopback_only();
-    // Its DDS domains: 150 + pid % 40 + decimation (1, 10).
+    // Its DDS domains: 150 + pid % 40 + decimation (1, 10), + 2 per robot.
     let bins = bin_dir();
     let out = support::output(
         Command::new(bins.join("spatial-ee"))
@@ -271,7 +272,12 @@ fn bench_dds_runs_the_same_window_over_dds_as_in_process() {
     );
     support::ok(&out, "spatial-ee bench dds");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
-    for d in ["decimation_1", "decimation_10"] {
+    for d in [
+        "decimation_1",
+        "decimation_10",
+        "per_robot_decimation_1",
+        "per_robot_decimation_10",
+    ] {
         assert_eq!(
             v[d]["identical_end_poses"], true,
             "{d}: the DDS window ends where the in-process one does: {v}"
@@ -282,5 +288,9 @@ fn bench_dds_runs_the_same_window_over_dds_as_in_process() {
                 "{d}.{arm} in {v}"
             );
         }
+        assert!(
+            v[format!("ratio_{d}")].as_f64().is_some_and(|x| x > 0.0),
+            "ratio_{d} in {v}"
+        );
     }
 }
