@@ -241,16 +241,8 @@ impl Physics {
             zone_radius: config.zones.radius,
             zones: spec.zones,
         };
-        let mut control = DdsControl::new(
-            node,
-            clock,
-            batch,
-            slots,
-            poll,
-            lockstep,
-            &config.slots.external,
-            stop,
-        );
+        let mut control = DdsControl::new(node, clock, batch, slots, poll, lockstep, stop)
+            .with_external(&config.slots.external);
         let mut pub_errors = RateLimit::new(Duration::from_secs(1));
         let started = Instant::now();
         let mut observe = |step: u64, arena: &Arena| {
@@ -405,7 +397,6 @@ impl<'a> DdsControl<'a> {
         slots: &'a [Slot],
         poll: &'a mut Poll,
         lockstep: Lockstep,
-        external: &'a [usize],
         stop: &'a AtomicBool,
     ) -> Self {
         Self {
@@ -422,7 +413,7 @@ impl<'a> DdsControl<'a> {
             commanded: Vec::new(),
             batched: Vec::new(),
             own_topics: Vec::new(),
-            external,
+            external: &[],
             observed: Vec::new(),
             observed_at: None,
             timing: Timing::default(),
@@ -432,6 +423,12 @@ impl<'a> DdsControl<'a> {
             timeout_log: RateLimit::new(Duration::from_secs(1)),
             clock_log: RateLimit::new(Duration::from_secs(1)),
         }
+    }
+
+    /// The config's external slots (none by default).
+    fn with_external(mut self, external: &'a [usize]) -> Self {
+        self.external = external;
+        self
     }
 
     fn stopped(&self) -> Result<(), EngineError> {
