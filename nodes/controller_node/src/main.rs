@@ -48,6 +48,12 @@ struct Args {
     /// (each slot's node on its own `/robot_<k>/` topics).
     #[arg(long, value_name = "MODE", default_value = "batched")]
     lockstep: msgs::LockstepMode,
+    /// Before answering a roster ready, wait (at most 10 s) until these
+    /// slots' `joint_commands` have a subscriber besides the physics node:
+    /// `all`, `none` or `0,3` (ecosystem.sh --record passes its
+    /// --record-robots, so the bag holds every step's commands).
+    #[arg(long, value_name = "SLOTS", default_value = "none")]
+    await_observers: msgs::Robots,
     /// Validate the arguments and the config, then exit without joining DDS.
     #[arg(long)]
     check: bool,
@@ -110,6 +116,7 @@ fn run(args: Args) -> Result<()> {
         process: args.process,
         processes: args.processes,
         lockstep: args.lockstep,
+        await_observers: args.await_observers.clone(),
     };
     tracing::info!(
         process = args.process,

@@ -311,10 +311,14 @@ impl Physics {
 }
 
 /// How the lockstep treats the slots.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct Lockstep {
     rules: WaitRules,
     match_timeout: Duration,
+    /// Slots whose `joint_states` must have a subscriber before a window's
+    /// first step (a recorder's, `--await-observers`), waited for at most
+    /// `match_timeout`.
+    await_observers: msgs::Robots,
     /// Wait only for slots that have sent a command before (demo: an
     /// unattended slot costs nothing, and the first command of a slot is
     /// taken whenever it comes). Also skips the endpoint-matching wait.
@@ -601,6 +605,84 @@ impl<'a> DdsControl<'a> {
         }
         self.timing.observers += now.elapsed();
     }
+
+    /// Waits (at most the match timeout) until the `joint_states` of every
+    /// slot of the window in `--await-observers` has a subscriber, so a
+    /// recorder that subscribed to them at this window's roster stores the
+    /// window from its first step.
+    fn await_observers(&mut self) -> Result<(), EngineError> {
+        let want: Vec<usize> = (0..self.n)
+            .filter(|&k| self.lockstep.await_observers.covers(k))
+            .collect();
+        let t0 = Instant::now();
+        loop {
+            self.stopped()?;
+            let missing: Vec<usize> = want
+                .iter()
+                .copied()
+                .filter(|&k| !self.matched(k)[0])
+                .collect();
+            if missing.is_empty() {
+                break;
+            }
+            if t0.elapsed() >= self.lockstep.match_timeout {
+                warn!(
+                    slots = ?missing,
+                    "no subscriber on these slots' joint_states (--await-observers): the window starts without them"
+                );
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        // The first step looks again at who observes.
+        self.observed_at = None;
+        Ok(())
+    }
+
+    /// Waits (at most the match timeout) until every slot is served.
+    fn await_controllers(&mut self) -> Result<(), EngineError> {
+        let t0 = Instant::now();
+        loop {
+            self.stopped()?;
+            // A slot is served by a controller process on the batched
+            // topics or by a peer on its own topics (per-robot lockstep and
+            // external slots: only there). An external node need not read
+            // the direction (an open-loop gait does not).
+            let batch =
+                self.lockstep.mode == LockstepMode::Batched && self.batch.matched(self.node);
+            let unmatched: Vec<usize> = (0..self.n)
+                .filter(|&k| {
+                    let [state, direction, command] = self.matched(k);
+                    let served = state && command && (direction || self.external.contains(&k));
+                    (self.own_topics[k] || !batch) && !served
+                })
+                .collect();
+            if unmatched.is_empty() {
+                debug!(
+                    slots = self.n,
+                    batch,
+                    ms = t0.elapsed().as_millis() as u64,
+                    "every slot matched"
+                );
+                return Ok(());
+            }
+            if t0.elapsed() >= self.lockstep.match_timeout {
+                for &k in &unmatched {
+                    let [state, direction, command] = self.matched(k);
+                    warn!(
+                        slot = k,
+                        state_subscriber = state,
+                        direction_subscriber = direction,
+                        command_publisher = command,
+                        lockstep_topics = batch,
+                        "slot endpoints did not match; its commands will time out"
+                    );
+                }
+                return Ok(());
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
 }
 
 impl ControlPort for DdsControl<'_> {
@@ -644,47 +726,8 @@ impl ControlPort for DdsControl<'_> {
         if self.lockstep.only_attended {
             return Ok(());
         }
-        let t0 = Instant::now();
-        loop {
-            self.stopped()?;
-            // A slot is served by a controller process on the batched
-            // topics or by a peer on its own topics (per-robot lockstep and
-            // external slots: only there). An external node need not read
-            // the direction (an open-loop gait does not).
-            let batch =
-                self.lockstep.mode == LockstepMode::Batched && self.batch.matched(self.node);
-            let unmatched: Vec<usize> = (0..self.n)
-                .filter(|&k| {
-                    let [state, direction, command] = self.matched(k);
-                    let served = state && command && (direction || self.external.contains(&k));
-                    (self.own_topics[k] || !batch) && !served
-                })
-                .collect();
-            if unmatched.is_empty() {
-                debug!(
-                    slots = self.n,
-                    batch,
-                    ms = t0.elapsed().as_millis() as u64,
-                    "every slot matched"
-                );
-                return Ok(());
-            }
-            if t0.elapsed() >= self.lockstep.match_timeout {
-                for &k in &unmatched {
-                    let [state, direction, command] = self.matched(k);
-                    warn!(
-                        slot = k,
-                        state_subscriber = state,
-                        direction_subscriber = direction,
-                        command_publisher = command,
-                        lockstep_topics = batch,
-                        "slot endpoints did not match; its commands will time out"
-                    );
-                }
-                return Ok(());
-            }
-            std::thread::sleep(Duration::from_millis(10));
-        }
+        self.await_controllers()?;
+        self.await_observers()
     }
 
     fn control(
@@ -899,6 +942,10 @@ fn node_options(settings: &Settings) -> NodeOptions {
             "match_timeout_s",
             ParameterValue::Double(settings.match_timeout.as_secs_f64()),
         ),
+        (
+            "await_observers",
+            ParameterValue::String(settings.await_observers.to_string()),
+        ),
         ("decimation", int(u64::from(c.window.decimation))),
         (
             "lockstep",
@@ -1044,6 +1091,7 @@ fn run_demo(
     let lockstep = Lockstep {
         rules: settings.rules,
         match_timeout: settings.match_timeout,
+        await_observers: msgs::Robots::Slots(Default::default()),
         only_attended: true,
         drop_stale: false,
         mode: settings.lockstep,
@@ -1184,6 +1232,7 @@ fn serve(
     let lockstep = Lockstep {
         rules: settings.rules,
         match_timeout: settings.match_timeout,
+        await_observers: settings.await_observers.clone(),
         only_attended: false,
         drop_stale: true,
         mode: settings.lockstep,
@@ -1252,7 +1301,7 @@ fn serve(
         }
         if let Some(parsed) = gate.take_ready() {
             busy = true;
-            let end = run_window(physics, runner, settings, lockstep, parsed, stop);
+            let end = run_window(physics, runner, settings, lockstep.clone(), parsed, stop);
             info!(
                 window = end.window_seq,
                 bad_samples = bad.total(),
