@@ -185,6 +185,51 @@ fn per_robot_lockstep_run_equals_the_in_process_run() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// An external slot whose node never answers (here: none is started) is a
+/// dead controller to the lockstep: the physics node warns that its
+/// endpoints did not match, the first command times out and, with `hold`,
+/// the slot keeps its targets; the run completes and `faults.jsonl` counts
+/// the timeout.
+#[test]
+fn an_external_slot_nobody_answers_follows_the_timeout_rules() {
+    support::require_loopback_only();
+    let bins = bin_dir();
+    let dir = tmp("external-silent");
+    let cfg = dir.join("short.yaml");
+    std::fs::write(&cfg, SHORT.replace("generations: 2", "generations: 1")).expect("config");
+    let dds = dir.join("dds");
+    // Free of the other tests' domains (10-139, 151-231).
+    let domain = 1 + std::process::id() % 9;
+    let (_, log_text) = run_ecosystem(
+        &bins,
+        &cfg,
+        &dds,
+        &[
+            "--external-slot",
+            "1",
+            "--command-timeout-ms",
+            "50",
+            "--timeout-policy",
+            "hold",
+        ],
+        domain,
+    );
+    let physics = std::fs::read_to_string(dds.join("logs/physics.log")).unwrap_or_default();
+    for line in [
+        "slot endpoints did not match",
+        "no command in time: holding the last targets",
+    ] {
+        assert!(physics.contains(line), "no `{line}`:\n{log_text}");
+    }
+    let faults = std::fs::read_to_string(dds.join("faults.jsonl")).unwrap_or_default();
+    assert!(
+        faults.contains("\"timeouts\":1"),
+        "faults.jsonl: {faults}\n{log_text}"
+    );
+    assert!(dds.join("summary.json").exists(), "{log_text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn ecosystem_sh_on_sigint_and_sigterm_stops_every_process_it_started() {
     support::require_loopback_only();
