@@ -14,8 +14,11 @@ fn grid(name: &str) -> Plan {
     Plan::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+/// An axis: its key and values as folder-name text.
+type AxisText = (String, Vec<String>);
+
 /// Axis keys and their values as folder-name text, in the grid's order.
-fn axes(p: &Plan) -> Vec<(String, Vec<String>)> {
+fn axes(p: &Plan) -> Vec<AxisText> {
     p.axes
         .iter()
         .map(|a| {
@@ -27,17 +30,14 @@ fn axes(p: &Plan) -> Vec<(String, Vec<String>)> {
         .collect()
 }
 
-fn ax(key: &str, values: &[&str]) -> (String, Vec<String>) {
+fn ax(key: &str, values: &[&str]) -> AxisText {
     (key.into(), values.iter().map(|v| v.to_string()).collect())
 }
-
-/// A family's grid file, its axes (key, values), seeds and runs.
-type Family = (&'static str, Vec<(String, Vec<String>)>, usize, usize);
 
 #[test]
 fn every_family_grid_is_the_papers() {
     // (grid, axes, seeds, runs) from SPEC section 9.
-    let families: Vec<Family> = vec![
+    let families: Vec<(&str, Vec<AxisText>, usize, usize)> = vec![
         (
             "baseline",
             vec![ax("pairing.method", &["random", "proximity"])],
@@ -56,7 +56,7 @@ fn every_family_grid_is_the_papers() {
         (
             "energy_proximity_nn",
             vec![
-                ax("pairing.radius", &["1.5", "2"]),
+                ax("pairing.radius", &["1.5", "2.0"]),
                 ax("zones.count", &["5", "10", "15", "20"]),
             ],
             48,
@@ -84,7 +84,7 @@ fn every_family_grid_is_the_papers() {
             "density_death",
             vec![
                 ax("zones.count", &["13", "15"]),
-                ax("death.density.rho_c", &["3", "5", "7"]),
+                ax("death.density.rho_c", &["3.0", "5.0", "7.0"]),
             ],
             45,
             270,
