@@ -192,7 +192,7 @@ start_controller() {
   controller_of[$!]="$1"
 }
 for ((p = 0; p < controllers; p++)); do start_controller "$p"; done
-echo "ecosystem: physics_node + $controllers controller process(es) up (domain $ROS_DOMAIN_ID, lockstep $lockstep); logs in $logs" >&2
+echo "ecosystem: physics_node + $controllers controller process(es) up (domain $ROS_DOMAIN_ID), lockstep $lockstep; logs in $logs" >&2
 [ "${#external[@]}" -eq 0 ] || echo "ecosystem: external slot(s) ${external[*]}: driven by whoever answers on /robot_<k>/joint_commands" >&2
 
 # The manager's log goes to the terminal and to its file.
