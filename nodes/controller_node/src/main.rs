@@ -43,6 +43,11 @@ struct Args {
     /// Number of controller processes M, >= 1.
     #[arg(long, value_name = "M")]
     processes: u32,
+    /// The form of the lockstep, as physics_node's `--lockstep`: `batched`
+    /// (`/lockstep/states` in, `/lockstep/commands` out) or `per-robot`
+    /// (each slot's node on its own `/robot_<k>/` topics).
+    #[arg(long, value_name = "MODE", default_value = "batched")]
+    lockstep: msgs::LockstepMode,
     /// Before answering a roster ready, wait (at most 10 s) until these
     /// slots' `joint_commands` have a subscriber besides the physics node:
     /// `all`, `none` or `0,3` (ecosystem.sh --record passes its
@@ -98,18 +103,25 @@ fn run(args: Args) -> Result<()> {
         process: args.process,
         processes: args.processes,
     };
-    let host = ControllerHost::new(ownership, substrate, config::MAX_ROBOTS);
+    let host = ControllerHost::new(
+        ownership,
+        substrate,
+        config::MAX_ROBOTS,
+        config.slots.clone(),
+    );
     let stop = Arc::new(AtomicBool::new(false));
     install_stop_on_signals(Arc::clone(&stop))?;
     let params = ros::NodeParams {
         config: args.config.display().to_string(),
         process: args.process,
         processes: args.processes,
+        lockstep: args.lockstep,
         await_observers: args.await_observers.clone(),
     };
     tracing::info!(
         process = args.process,
         processes = args.processes,
+        lockstep = %args.lockstep,
         config = %args.config.display(),
         "starting"
     );
