@@ -16,6 +16,9 @@
 #   slurm-client and munge, for the one-node cluster of launch_scripts/slurm.sh.
 #   chromium: Debian's headless browser, for the test that opens the
 #   analysis report page (also skipped with SETUP_SKIP_PYTHON=1).
+#   ffmpeg, fonts-dejavu-core, libegl1, libgl1-mesa-dri: Debian's, for
+#   `spatial-ee video` (MuJoCo renders offscreen through EGL, on the CPU
+#   with Mesa's llvmpipe; ffmpeg encodes the MP4 and draws its overlay).
 set -euo pipefail
 
 MUJOCO_VERSION=3.17.0
@@ -151,7 +154,25 @@ build_msgs() {
   echo "$want" > "$stamp"
 }
 
+# What `spatial-ee video` needs besides MuJoCo: ffmpeg (and ffprobe, which
+# its test uses) with the overlay's font, and an EGL with a CPU renderer.
+install_video() {
+  local missing=()
+  command -v ffmpeg >/dev/null 2>&1 && command -v ffprobe >/dev/null 2>&1 || missing+=(ffmpeg)
+  local pkg
+  for pkg in fonts-dejavu-core libegl1 libgl1-mesa-dri; do
+    dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q 'install ok installed' || missing+=("$pkg")
+  done
+  [ "${#missing[@]}" -eq 0 ] && return 0
+  log "installing Debian's ${missing[*]} (spatial-ee video)"
+  local sudo=()
+  [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+}
+
 install_mujoco
+install_video
 if [ "${SETUP_SLURM:-0}" = 1 ]; then
   install_slurm
 fi

@@ -15,6 +15,7 @@ mod model;
 mod run;
 mod sweep;
 mod sweep_progress;
+mod video_cmd;
 
 /// Write `text` and a newline to stdout. A closed pipe (`| head`) ends the
 /// program quietly instead of panicking as `println!` would.
@@ -75,6 +76,9 @@ enum Command {
     /// Report one run folder: its curves, arena pictures, outcome and
     /// config in RUN_DIR/report/index.html.
     Report(analyze::ReportArgs),
+    /// An MP4 of one generation's mating window: simulated again from the
+    /// run's records, rendered offscreen by MuJoCo, encoded by ffmpeg.
+    Video(Box<video_cmd::VideoArgs>),
     /// Benchmarks; each prints one JSON object on stdout.
     Bench {
         #[command(subcommand)]
@@ -94,6 +98,7 @@ fn main() -> ExitCode {
         Command::Replay(args) => bag_cmd::replay_cmd(&args),
         Command::Analyze(args) => analyze::analyze(&args),
         Command::Report(args) => analyze::report(&args),
+        Command::Video(args) => video_cmd::run(&args),
         Command::Bench { which } => bench::run(&which),
     };
     match result {

@@ -106,6 +106,15 @@ fn dds_run_equals_the_in_process_run() {
         let b = std::fs::read(dds.join(f)).expect("dds record");
         assert!(a == b, "{f} differs between the in-process and the DDS run");
     }
+    // The window starts `spatial-ee video` replays: the same in both.
+    let windows = record::recorded_windows(&local);
+    assert!(!windows.is_empty(), "no windows/ in the local run");
+    assert_eq!(windows, record::recorded_windows(&dds), "windows/ differs");
+    for g in windows {
+        let a = std::fs::read(record::window_path(&local, g)).expect("local window");
+        let b = std::fs::read(record::window_path(&dds, g)).expect("dds window");
+        assert!(a == b, "window {g} differs between the in-process and the DDS run");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -10,6 +10,7 @@
 //! | `checkpoint.json` | atomically, any serializable state plus the byte length of every record file ([`FileOffsets`]) |
 //! | `summary.json` | atomically, at the end ([`Summary`]) |
 //! | `pictures/gen_00012.svg` | a top-down picture of the arena per generation ([`render_arena_svg`], [`write_picture`]) |
+//! | `windows/gen_00012.json` | atomically, before the generation's CSV row: the start of its mating window ([`WindowStart`], [`write_window`]), what replaying the window needs besides the config and genomes |
 //!
 //! Durability: a generation's CSV row is its commit marker. Before the row
 //! is written every stream is flushed and synced, and the row itself is
@@ -35,6 +36,7 @@ mod jsonl;
 mod recorder;
 mod summary;
 mod svg;
+mod window;
 #[cfg(test)]
 mod testdir;
 
@@ -50,4 +52,8 @@ pub use summary::{Outcome, SUMMARY_FILE, Summary, read_summary};
 pub use svg::{
     ArenaScene, PICTURES_DIR, PX_PER_METRE, RobotTrace, ZoneMark, picture_path, render_arena_svg,
     write_picture,
+};
+pub use window::{
+    WINDOWS_DIR, WindowRobotStart, WindowStart, read_window, recorded_windows, window_path,
+    write_window,
 };

@@ -6,10 +6,11 @@ use std::time::Instant;
 use config::ExperimentConfig;
 use evolution::{
     Engine, EngineError, EngineState, Evaluate, GenerationReport, GenerationStats, Individual,
-    MatingWindow, Outcome,
+    MatingWindow, Outcome, WindowOutcome, WindowSpec,
 };
 use record::{
-    ArenaScene, GenerationRow, RecordError, RobotTrace, RunRecorder, Stream, Summary, ZoneMark,
+    ArenaScene, GenerationRow, RecordError, RobotTrace, RunRecorder, Stream, Summary,
+    WindowRobotStart, WindowStart, ZoneMark,
 };
 use serde::{Deserialize, Serialize};
 use serde_json::json;
@@ -81,6 +82,33 @@ pub fn genome_record(ind: &Individual) -> serde_json::Value {
         "fitness": ind.fitness,
         "genome": ind.genome,
     })
+}
+
+/// The window port of [`Run::step`]: passes the window on and keeps its
+/// start for `windows/` (what `spatial-ee video` replays the window from).
+struct StartCapture<'a, W: MatingWindow> {
+    inner: &'a mut W,
+    start: Option<WindowStart>,
+}
+
+impl<W: MatingWindow> MatingWindow for StartCapture<'_, W> {
+    fn run(&mut self, spec: &WindowSpec<'_>) -> Result<WindowOutcome, EngineError> {
+        self.start = Some(WindowStart {
+            generation: u64::from(spec.generation),
+            zones: spec.zones.to_vec(),
+            robots: spec
+                .robots
+                .iter()
+                .map(|r| WindowRobotStart {
+                    id: r.id,
+                    position: r.position,
+                    yaw: r.yaw,
+                    zone: r.zone,
+                })
+                .collect(),
+        });
+        self.inner.run(spec)
+    }
 }
 
 /// A run of the engine with records.
@@ -269,7 +297,12 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
             .map(|i| (i.id, i.fitness))
             .collect();
         let t_engine = Instant::now();
-        let report = self.engine.step(&mut self.eval, &mut self.window)?;
+        let mut window = StartCapture {
+            inner: &mut self.window,
+            start: None,
+        };
+        let report = self.engine.step(&mut self.eval, &mut window)?;
+        let window_start = window.start;
         self.last_engine_s = t_engine.elapsed().as_secs_f64();
         let g = report.stats.generation;
         for ind in &report.births {
@@ -333,6 +366,9 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
             };
             self.recorder
                 .write_picture(g as u64, &record::render_arena_svg(&scene))?;
+        }
+        if let Some(start) = &window_start {
+            record::write_window(self.recorder.dir(), start)?;
         }
         self.recorder
             .write_generation(&row(&report.stats, t0.elapsed().as_secs_f64()))?;

@@ -1,0 +1,154 @@
+//! What a window needs to be simulated again, read from a run folder:
+//! `config.yaml`, `windows/gen_NNNNN.json` and the roster's genomes from
+//! `genomes.jsonl` (with parents and fitness, for the colours). Every check
+//! here runs before any simulation or rendering starts.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use config::ExperimentConfig;
+use neat::Genome;
+use record::WindowStart;
+use serde::Deserialize;
+
+use crate::VideoError;
+
+/// One line of `genomes.jsonl`, as far as the video needs it.
+#[derive(Debug, Clone, Deserialize)]
+struct GenomeLine {
+    id: u64,
+    parents: Option<[u64; 2]>,
+    /// NaN is written as null (a diverged evaluation).
+    fitness: Option<f64>,
+    genome: Genome,
+}
+
+/// One robot of the window with what colours and labels it.
+#[derive(Debug, Clone)]
+pub struct SourceRobot {
+    /// Individual id.
+    pub id: u64,
+    /// Its genome.
+    pub genome: Genome,
+    /// Its fitness at birth (NaN: diverged).
+    pub fitness: f64,
+    /// The founder (generation-0 individual) of its line of first
+    /// parents: robots with the same founder share a colour.
+    pub founder: u64,
+}
+
+/// A recorded window, ready to be simulated again.
+#[derive(Debug, Clone)]
+pub struct WindowSource {
+    /// The run folder.
+    pub run_dir: PathBuf,
+    /// The run's config.
+    pub config: ExperimentConfig,
+    /// The window's start.
+    pub start: WindowStart,
+    /// The robots, in the order of `start.robots`.
+    pub robots: Vec<SourceRobot>,
+}
+
+impl WindowSource {
+    /// Read generation `generation`'s window of the run in `run_dir`.
+    pub fn load(run_dir: &Path, generation: u64) -> Result<Self, VideoError> {
+        let config_path = run_dir.join(record::CONFIG_FILE);
+        if !run_dir.is_dir() {
+            return Err(VideoError::Input(format!(
+                "{}: no such run folder",
+                run_dir.display()
+            )));
+        }
+        if !config_path.is_file() {
+            return Err(VideoError::Input(format!(
+                "{} is not a run folder: it has no {} (a run folder is what `spatial-ee run` or `launch_scripts/ecosystem.sh` write with --out)",
+                run_dir.display(),
+                record::CONFIG_FILE
+            )));
+        }
+        let config = config::load_file(&config_path, &[])
+            .map_err(|e| VideoError::Input(format!("{}: {e}", config_path.display())))?;
+        let recorded = record::recorded_windows(run_dir);
+        if recorded.is_empty() {
+            return Err(VideoError::Input(format!(
+                "{} holds no window starts ({}/ is missing or empty): it was recorded by an older spatial-ee, before runs kept what replaying a window needs, or it has not finished a generation yet; run it again with this version (`spatial-ee run {} --out NEW_DIR`; the same seed gives the same run)",
+                run_dir.display(),
+                record::WINDOWS_DIR,
+                config_path.display()
+            )));
+        }
+        if !recorded.contains(&generation) {
+            let (first, last) = (recorded[0], recorded[recorded.len() - 1]);
+            let zero = if generation == 0 {
+                " (generation 0 is the initial population: it has no mating window)"
+            } else {
+                ""
+            };
+            return Err(VideoError::Input(format!(
+                "{} holds no window of generation {generation}{zero}; it holds generations {first} to {last}{}",
+                run_dir.display(),
+                if recorded.len() as u64 == last - first + 1 {
+                    String::new()
+                } else {
+                    format!(" ({} of them)", recorded.len())
+                }
+            )));
+        }
+        let start = record::read_window(run_dir, generation)
+            .map_err(|e| VideoError::Input(format!("{e}: {}", error_chain(&e))))?;
+        let lines = read_genomes(run_dir)?;
+        let mut robots = Vec::with_capacity(start.robots.len());
+        for r in &start.robots {
+            let line = lines.get(&r.id).ok_or_else(|| {
+                VideoError::Input(format!(
+                    "{}: the genome of robot {} (in generation {generation}'s window) is missing; the run folder is incomplete",
+                    run_dir.join(record::Stream::Genomes.file_name()).display(),
+                    r.id
+                ))
+            })?;
+            robots.push(SourceRobot {
+                id: r.id,
+                genome: line.genome.clone(),
+                fitness: line.fitness.unwrap_or(f64::NAN),
+                founder: founder(&lines, r.id),
+            });
+        }
+        Ok(Self {
+            run_dir: run_dir.to_path_buf(),
+            config,
+            start,
+            robots,
+        })
+    }
+}
+
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut parts = Vec::new();
+    let mut cur = e.source();
+    while let Some(s) = cur {
+        parts.push(s.to_string());
+        cur = s.source();
+    }
+    parts.join(": ")
+}
+
+fn read_genomes(run_dir: &Path) -> Result<BTreeMap<u64, GenomeLine>, VideoError> {
+    let path = run_dir.join(record::Stream::Genomes.file_name());
+    let lines: Vec<GenomeLine> = record::read_jsonl(&path)
+        .map_err(|e| VideoError::Input(format!("{e}: {}", error_chain(&e))))?;
+    Ok(lines.into_iter().map(|l| (l.id, l)).collect())
+}
+
+/// Follow first parents back to an individual without parents.
+fn founder(lines: &BTreeMap<u64, GenomeLine>, id: u64) -> u64 {
+    let mut seen = BTreeSet::new();
+    let mut cur = id;
+    while let Some([first, _]) = lines.get(&cur).and_then(|l| l.parents) {
+        if !seen.insert(cur) || !lines.contains_key(&first) {
+            break;
+        }
+        cur = first;
+    }
+    cur
+}
