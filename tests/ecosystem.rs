@@ -113,7 +113,10 @@ fn dds_run_equals_the_in_process_run() {
     for g in windows {
         let a = std::fs::read(record::window_path(&local, g)).expect("local window");
         let b = std::fs::read(record::window_path(&dds, g)).expect("dds window");
-        assert!(a == b, "window {g} differs between the in-process and the DDS run");
+        assert!(
+            a == b,
+            "window {g} differs between the in-process and the DDS run"
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -63,7 +63,11 @@ fn decode(mp4: &Path, w: usize, h: usize) -> Vec<Vec<u8>> {
         Duration::from_secs(60),
         &[],
     );
-    assert!(o.status.success(), "ffmpeg decode: {}", support::tail(&o.stderr));
+    assert!(
+        o.status.success(),
+        "ffmpeg decode: {}",
+        support::tail(&o.stderr)
+    );
     assert_eq!(o.stdout.len() % (w * h * 3), 0, "whole frames");
     o.stdout.chunks(w * h * 3).map(<[u8]>::to_vec).collect()
 }
@@ -150,7 +154,10 @@ fn a_two_second_top_video_decodes_moves_and_shows_the_robots_on_their_trajectori
     let probe = support::output(
         Command::new("ffprobe")
             .args(["-v", "error", "-select_streams", "v:0", "-count_frames"])
-            .args(["-show_entries", "stream=nb_read_frames,width,height,codec_name"])
+            .args([
+                "-show_entries",
+                "stream=nb_read_frames,width,height,codec_name",
+            ])
             .args(["-of", "json"])
             .arg(&mp4),
         Duration::from_secs(60),
@@ -190,7 +197,8 @@ fn a_two_second_top_video_decodes_moves_and_shows_the_robots_on_their_trajectori
         )
     };
     let start = record::read_window(&run, 1).expect("window start");
-    let trajs: Vec<Traj> = record::read_jsonl(run.join("trajectories.jsonl")).expect("trajectories");
+    let trajs: Vec<Traj> =
+        record::read_jsonl(run.join("trajectories.jsonl")).expect("trajectories");
     let steps: Vec<u64> = report["frame_steps"]
         .as_array()
         .expect("frame_steps")
@@ -199,6 +207,7 @@ fn a_two_second_top_video_decodes_moves_and_shows_the_robots_on_their_trajectori
         .collect();
     // Trajectory points every 0.5 s = 250 steps; frame k at step 50 k.
     let mut worst: f64 = 0.0;
+    let mut later_worst: f64 = 0.0;
     let mut checked = 0;
     for r in &start.robots {
         // Frame 0 (one step in): the start pose, with the core box's
@@ -220,13 +229,17 @@ fn a_two_second_top_video_decodes_moves_and_shows_the_robots_on_their_trajectori
             .expect("the robot's trajectory");
         for (i, point) in traj.points.iter().enumerate().take(4).skip(1) {
             let step = 250 * i as u64;
-            let k = steps.iter().position(|&s| s == step).expect("a frame at the point");
+            let k = steps
+                .iter()
+                .position(|&s| s == step)
+                .expect("a frame at the point");
             let (ex, ey) = project(*point);
             // Later the yaw is not recorded: the core box may be anywhere
             // 0.1 m around the origin.
             let (bx, by, _) = blob(&frames[k], w, h, ex, ey, 0.4 * ppm)
                 .unwrap_or_else(|| panic!("robot {} not drawn at frame {k}", r.id));
             let d = (bx - ex).hypot(by - ey);
+            later_worst = later_worst.max(d);
             assert!(
                 d <= 0.1 * ppm + 2.5,
                 "robot {} frame {k}: {d:.2} px from its trajectory point",
@@ -236,7 +249,7 @@ fn a_two_second_top_video_decodes_moves_and_shows_the_robots_on_their_trajectori
         }
     }
     eprintln!(
-        "video: {} robots, start blobs within {worst:.2} px; {checked} trajectory points checked ({ppm:.1} px/m)",
+        "video: {} robots, start blobs within {worst:.2} px; {checked} later trajectory points within {later_worst:.2} px ({ppm:.1} px/m)",
         start.robots.len()
     );
     let _ = std::fs::remove_dir_all(run.parent().expect("tmp"));
@@ -264,7 +277,11 @@ fn bad_input_is_refused_at_once_naming_what_is_missing() {
         eprintln!("video bad input: {}", stderr.trim());
     };
     let g = |n: &'static str| vec![run.as_os_str(), os("--generation"), os(n), out.as_os_str()];
-    expect(g("9"), &[], &["no window of generation 9", "generations 1 to 2"]);
+    expect(
+        g("9"),
+        &[],
+        &["no window of generation 9", "generations 1 to 2"],
+    );
     expect(g("0"), &[], &["initial population"]);
     // A run folder of the layout before windows/ were recorded.
     let old = dir.join("old");
@@ -273,24 +290,43 @@ fn bad_input_is_refused_at_once_naming_what_is_missing() {
         std::fs::copy(run.join(f), old.join(f)).expect("copy");
     }
     expect(
-        vec![old.as_os_str(), os("--generation"), os("1"), out.as_os_str()],
+        vec![
+            old.as_os_str(),
+            os("--generation"),
+            os("1"),
+            out.as_os_str(),
+        ],
         &[],
         &["windows/", "older spatial-ee", "spatial-ee run"],
     );
     expect(
-        vec![dir.as_os_str(), os("--generation"), os("1"), out.as_os_str()],
+        vec![
+            dir.as_os_str(),
+            os("--generation"),
+            os("1"),
+            out.as_os_str(),
+        ],
         &[],
         &["not a run folder", "config.yaml"],
     );
     let unwritable = dir.join("no-such-folder").join("x.mp4");
     expect(
-        vec![run.as_os_str(), os("--generation"), os("1"), unwritable.as_os_str()],
+        vec![
+            run.as_os_str(),
+            os("--generation"),
+            os("1"),
+            unwritable.as_os_str(),
+        ],
         &[],
         &["cannot write", "no-such-folder"],
     );
     let mut follow = g("1");
     follow.extend([os("--camera"), os("follow:424242")]);
-    expect(follow, &[], &["robot 424242 is not in generation 1's window"]);
+    expect(
+        follow,
+        &[],
+        &["robot 424242 is not in generation 1's window"],
+    );
     expect(
         g("1"),
         &[("SPATIAL_EE_FFMPEG", "/nonexistent/ffmpeg")],

@@ -36,9 +36,9 @@ mod jsonl;
 mod recorder;
 mod summary;
 mod svg;
-mod window;
 #[cfg(test)]
 mod testdir;
+mod window;
 
 pub use checkpoint::{
     CHECKPOINT_CORRUPT_FILE, CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, decode_checkpoint,

@@ -31,10 +31,13 @@ fn ax(key: &str, values: &[&str]) -> (String, Vec<String>) {
     (key.into(), values.iter().map(|v| v.to_string()).collect())
 }
 
+/// A family grid as SPEC section 9 gives it: name, axes, seeds, runs.
+type Family = (&'static str, Vec<(String, Vec<String>)>, usize, usize);
+
 #[test]
 fn every_family_grid_is_the_papers() {
     // (grid, axes, seeds, runs) from SPEC section 9.
-    let families: Vec<(&str, Vec<(String, Vec<String>)>, usize, usize)> = vec![
+    let families: Vec<Family> = vec![
         (
             "baseline",
             vec![ax("pairing.method", &["random", "proximity"])],

@@ -137,7 +137,14 @@ impl Encoder {
             .args(["-i", "pipe:0"])
             .args(["-vf", &filter])
             .args(["-c:v", "libx264", "-preset", "veryfast", "-crf", "18"])
-            .args(["-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4"])
+            .args([
+                "-pix_fmt",
+                "yuv420p",
+                "-movflags",
+                "+faststart",
+                "-f",
+                "mp4",
+            ])
             // `file:`: a name with a colon is not taken for a protocol.
             .arg({
                 let mut target = std::ffi::OsString::from("file:");
@@ -180,7 +187,9 @@ impl Encoder {
         if let Err(e) = stdin.write_all(rgb) {
             self.stdin = None;
             let detail = self.wait_failure();
-            return Err(VideoError::Encode(format!("ffmpeg stopped ({e}): {detail}")));
+            return Err(VideoError::Encode(format!(
+                "ffmpeg stopped ({e}): {detail}"
+            )));
         }
         self.frames += 1;
         Ok(())
@@ -256,7 +265,11 @@ mod tests {
     #[test]
     fn the_overlay_file_name_needs_no_escaping() {
         let p = overlay_text_path().display().to_string();
-        assert!(p.chars().all(|c| c.is_ascii_alphanumeric() || "/_-.".contains(c)), "{p}");
+        assert!(
+            p.chars()
+                .all(|c| c.is_ascii_alphanumeric() || "/_-.".contains(c)),
+            "{p}"
+        );
     }
 
     #[test]

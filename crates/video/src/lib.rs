@@ -219,8 +219,7 @@ impl Video {
         let mut config = self.source.config.clone();
         // The shown seconds only: every step before is the same as in the
         // full window (nothing in a step depends on the window's length).
-        config.window.duration_s = (*frame_steps.last().unwrap_or(&1) as f64 + 1.0)
-            / steps_per_s;
+        config.window.duration_s = (*frame_steps.last().unwrap_or(&1) as f64 + 1.0) / steps_per_s;
         let title = format!(
             "generation {}   {} robots   colour: {}",
             o.generation,
@@ -231,8 +230,8 @@ impl Video {
             }
         );
         let mut encoder = encode::Encoder::start(&o.out, o.width, o.height, o.fps, &title)?;
-        let mut runner = runner::WindowRunner::new(&config)
-            .map_err(|e| VideoError::Simulate(e.to_string()))?;
+        let mut runner =
+            runner::WindowRunner::new(&config).map_err(|e| VideoError::Simulate(e.to_string()))?;
         let substrate = config
             .substrate
             .validate()
@@ -331,8 +330,8 @@ fn replay_error(
     let path = source
         .run_dir
         .join(record::Stream::Trajectories.file_name());
-    let lines: Vec<Line> = record::read_jsonl(&path)
-        .map_err(|e| VideoError::Input(format!("{e}")))?;
+    let lines: Vec<Line> =
+        record::read_jsonl(&path).map_err(|e| VideoError::Input(format!("{e}")))?;
     let torus = world::Torus::new(source.config.world.width, source.config.world.height)
         .map_err(|e| VideoError::Input(e.to_string()))?;
     let mut worst: Option<f64> = None;

@@ -180,7 +180,13 @@ impl FrameRenderer {
 
 /// Colour and label of every robot.
 fn looks(source: &WindowSource, by: ColourBy) -> Vec<RobotLook> {
-    let finite = || source.robots.iter().map(|r| r.fitness).filter(|f| f.is_finite());
+    let finite = || {
+        source
+            .robots
+            .iter()
+            .map(|r| r.fitness)
+            .filter(|f| f.is_finite())
+    };
     let lo = finite().fold(f64::INFINITY, f64::min);
     let hi = finite().fold(f64::NEG_INFINITY, f64::max);
     source

@@ -109,9 +109,7 @@ pub fn render_xml(arena_xml: &str, look: &SceneLook) -> Result<String, VideoErro
         let label = escape(&r.label);
         xml.insert_str(
             root_at + root.len(),
-            &format!(
-                "<site name=\"{label}\" pos=\"0 0.1 0.2\" size=\"0.005\" rgba=\"1 1 1 1\"/>"
-            ),
+            &format!("<site name=\"{label}\" pos=\"0 0.1 0.2\" size=\"0.005\" rgba=\"1 1 1 1\"/>"),
         );
     }
     let mut zones = String::new();
@@ -166,7 +164,11 @@ pub fn hue(h: f64) -> [f32; 3] {
 /// The fitness colour of `u` in [0, 1]: blue (worst) through green to red
 /// (best) of the window's robots.
 pub fn ramp(u: f64) -> [f32; 3] {
-    let u = if u.is_finite() { u.clamp(0.0, 1.0) } else { 0.0 };
+    let u = if u.is_finite() {
+        u.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     hue((1.0 - u) * 2.0 / 3.0)
 }
 
@@ -226,7 +228,10 @@ mod tests {
         assert_eq!(model.ffi().ngeom, physics.ffi().ngeom + 3);
         assert_eq!(model.vis().global.offwidth, 320);
         let core = model.name_to_id(mujoco_rs::prelude::MjtObjBase::mjOBJ_GEOM, "r17_core");
-        assert_eq!(model.geom_rgba()[core.unwrap() as usize], [0.0, 1.0, 0.0, 1.0]);
+        assert_eq!(
+            model.geom_rgba()[core.unwrap() as usize],
+            [0.0, 1.0, 0.0, 1.0]
+        );
     }
 
     #[test]
@@ -252,7 +257,10 @@ mod tests {
     #[test]
     fn colours_stay_in_range() {
         for k in 0..50 {
-            for c in hue(k as f64 * 0.618).into_iter().chain(ramp(k as f64 / 49.0)) {
+            for c in hue(k as f64 * 0.618)
+                .into_iter()
+                .chain(ramp(k as f64 / 49.0))
+            {
                 assert!((0.0..=1.0).contains(&c));
             }
         }
