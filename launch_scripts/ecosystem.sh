@@ -5,7 +5,8 @@
 #                 [--controllers M] [--pictures] [--reply-timeout-s S] [--controller-restarts N]
 #                 [--command-timeout-ms MS] [--timeout-policy wait|hold] [--ready-timeout-s S]
 #                 [--record BAG [--record-robots all|none|0,3] [--record-compression none|zstd]]
-#          bash launch_scripts/ecosystem.sh --resume DIR [--controllers M] [--record BAG ...]
+#                 [--foxglove PORT]
+#          bash launch_scripts/ecosystem.sh --resume DIR [--controllers M] [--record BAG ...] [--foxglove PORT]
 # Builds the node binaries if needed (set SPATIAL_EE_BIN_DIR to use
 # prebuilt ones), starts the nodes, waits for the run, stops every process
 # it started on exit, Ctrl-C or TERM, and exits with the run's status.
@@ -33,11 +34,16 @@
 # --record BAG runs bag_recorder alongside: a rosbag2 (MCAP) bag of /clock,
 # /arena/*, /evolution/* and the joint states and commands of the chosen
 # robots (default all), finished when the run ends.
+# --foxglove PORT runs foxglove_bridge alongside: Foxglove (desktop or web)
+# connects to ws://localhost:PORT and shows the arena live (scene, poses,
+# per-generation statistics, /clock); assets/foxglove_layout.json is a
+# layout for it. A port that cannot be served stops the script before the
+# run starts; a bridge that dies later leaves the run going.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,10p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
-config="" out="" resume="" controllers=2 record="" record_robots=all record_compression=none
+config="" out="" resume="" controllers=2 record="" record_robots=all record_compression=none foxglove=""
 controller_restarts=3
 sets=() manager_extra=() physics_extra=()
 while [ "$#" -gt 0 ]; do
@@ -60,6 +66,8 @@ while [ "$#" -gt 0 ]; do
     --record=*) record="${1#--record=}"; shift ;;
     --record-robots) [ "$#" -ge 2 ] || usage; record_robots="$2"; shift 2 ;;
     --record-compression) [ "$#" -ge 2 ] || usage; record_compression="$2"; shift 2 ;;
+    --foxglove) [ "$#" -ge 2 ] || usage; foxglove="$2"; shift 2 ;;
+    --foxglove=*) foxglove="${1#--foxglove=}"; shift ;;
     -h|--help) usage ;;
     -*) echo "ecosystem.sh: unknown option $1" >&2; usage ;;
     *) [ -z "$config" ] || usage; config="$1"; shift ;;
@@ -68,6 +76,10 @@ done
 case "$controllers" in ''|*[!0-9]*) echo "ecosystem.sh: --controllers must be a positive integer" >&2; exit 2 ;; esac
 [ "$controllers" -ge 1 ] || { echo "ecosystem.sh: --controllers must be at least 1" >&2; exit 2; }
 case "$controller_restarts" in ''|*[!0-9]*) echo "ecosystem.sh: --controller-restarts must be a non-negative integer" >&2; exit 2 ;; esac
+if [ -n "$foxglove" ]; then
+  case "$foxglove" in *[!0-9]*) echo "ecosystem.sh: --foxglove takes a port number (0-65535), not $foxglove" >&2; exit 2 ;; esac
+  [ "$foxglove" -le 65535 ] || { echo "ecosystem.sh: --foxglove takes a port number (0-65535), not $foxglove" >&2; exit 2; }
+fi
 if [ -n "$resume" ]; then
   [ -z "$config" ] && [ "${#sets[@]}" -eq 0 ] && [ -z "$out" ] || { echo "ecosystem.sh: --resume takes no CONFIG, --seed, --set or --out" >&2; exit 2; }
   [ -f "$resume/config.yaml" ] || { echo "ecosystem.sh: $resume holds no run (no config.yaml)" >&2; exit 2; }
@@ -87,11 +99,12 @@ fi
 bin="${SPATIAL_EE_BIN_DIR:-}"
 if [ -z "$bin" ]; then
   SETUP_SKIP_PYTHON=1 bash "$root/launch_scripts/setup.sh"
-  (cd "$root" && cargo build --release --quiet -p physics_node -p controller_node -p evolution_manager -p bag_recorder)
+  (cd "$root" && cargo build --release --quiet -p physics_node -p controller_node -p evolution_manager -p bag_recorder -p foxglove_bridge)
   bin="$root/target/release"
 fi
 needed=(physics_node controller_node evolution_manager)
 [ -z "$record" ] || needed+=(bag_recorder)
+[ -z "$foxglove" ] || needed+=(foxglove_bridge)
 for b in "${needed[@]}"; do
   [ -x "$bin/$b" ] || { echo "ecosystem.sh: $bin/$b missing" >&2; exit 2; }
 done
@@ -155,6 +168,24 @@ for ((i = 0; ; i++)); do
   fi
   sleep 0.1
 done
+bridge=""
+if [ -n "$foxglove" ]; then
+  # Up (its port bound) before the run starts, so a client sees it all.
+  bridge_log_from=$(( $(stat -c %s "$logs/foxglove.log" 2>/dev/null || echo 0) + 1 ))
+  "$bin/foxglove_bridge" --port "$foxglove" --config "$node_config" "${sets[@]}" >>"$logs/foxglove.log" 2>&1 &
+  bridge=$!
+  started foxglove_bridge "$logs/foxglove.log"
+  for ((i = 0; ; i++)); do
+    tail -c "+$bridge_log_from" "$logs/foxglove.log" 2>/dev/null | grep -q "listening on" && break
+    if ! kill -0 "$bridge" 2>/dev/null || [ "$i" -ge 200 ]; then
+      echo "ecosystem.sh: foxglove_bridge (pid $bridge) did not come up on port $foxglove; its log: $logs/foxglove.log:" >&2
+      tail -c "+$bridge_log_from" "$logs/foxglove.log" | tail -n 5 >&2
+      exit 2
+    fi
+    sleep 0.05
+  done
+  echo "ecosystem: Foxglove live view on $(tail -c "+$bridge_log_from" "$logs/foxglove.log" | grep -o 'ws://[^ ]*' | head -n 1)" >&2
+fi
 declare -A controller_of=()
 start_controller() {
   "$bin/controller_node" "${node_args[@]}" --process "$1" --processes "$controllers" >>"$logs/controller_$1.log" 2>&1 &
@@ -177,6 +208,7 @@ started evolution_manager "$manager_log"
 # Wait for whichever node ends first, until the manager does.
 watched=("$physics" "$manager" "${!controller_of[@]}")
 [ -z "$recorder" ] || watched+=("$recorder")
+[ -z "$bridge" ] || watched+=("$bridge")
 restarts=0 status=0
 while :; do
   died="" code=0
@@ -193,6 +225,9 @@ while :; do
   elif [ "$died" = "$recorder" ]; then
     echo "ecosystem.sh: $what died with status $code; its log: ${log_of[$died]}; the run goes on unrecorded (\`spatial-ee bag reindex $record\` recovers the bag)" >&2
     recorder=""
+  elif [ "$died" = "$bridge" ]; then
+    echo "ecosystem.sh: $what died with status $code; its log: ${log_of[$died]}; the run goes on without the Foxglove view" >&2
+    bridge=""
   elif [ -n "${controller_of[$died]:-}" ]; then
     k="${controller_of[$died]}"
     unset "controller_of[$died]"

@@ -87,6 +87,10 @@ fn slot(k: usize, name: &'static str, type_name: (&'static str, &'static str)) -
 pub fn clock() -> TopicSpec {
     global("clock", ("rosgraph_msgs", "Clock"))
 }
+/// `/arena/poses` goes out every this many physics steps of a window
+/// (0.1 s of simulation time at the 2 ms step).
+pub const ARENA_POSES_EVERY_STEPS: u64 = 50;
+
 /// `/arena/poses`.
 pub fn arena_poses() -> TopicSpec {
     TopicSpec {

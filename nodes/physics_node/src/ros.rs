@@ -34,7 +34,7 @@ use crate::protocol::{Gate, ParsedRoster, WindowGate, parse_eval_request, window
 use crate::{Demo, Settings};
 
 /// `/arena/poses` goes out every this many physics steps.
-const POSES_EVERY: u64 = 50;
+const POSES_EVERY: u64 = msgs::topics::ARENA_POSES_EVERY_STEPS;
 /// How long the idle serving loop sleeps between looks at its topics.
 const IDLE: Duration = Duration::from_millis(2);
 /// The longest a control step blocks waiting for commands before it
