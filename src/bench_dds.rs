@@ -38,6 +38,11 @@ pub struct DdsArgs {
     /// The rclpy peer script of that arm.
     #[arg(long, default_value = "tests/interop/rclpy_peer.py")]
     rclpy_peer: PathBuf,
+    /// The Foxglove WebSocket client of the arm with one Foxglove client
+    /// connected (run with the same Python); skipped when it, the Python
+    /// or foxglove_bridge is not there.
+    #[arg(long, default_value = "tests/interop/foxglove_client.py")]
+    foxglove_client: PathBuf,
 }
 
 /// An rclpy node subscribed to every `/robot_<k>/joint_states` (what
@@ -161,6 +166,14 @@ fn spawn_nodes(
     Ok(children)
 }
 
+/// Windows with and without a Foxglove client, alternating.
+const FOXGLOVE_ROUNDS: usize = 3;
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
 fn robot_steps_per_s(config: &ExperimentConfig, robots: usize, wall: f64) -> f64 {
     (config.window.duration_s / arena::TIMESTEP).round() * robots as f64 / wall
 }
@@ -276,6 +289,58 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
                 }),
             );
         }
+        if args.rclpy_python.exists()
+            && args.foxglove_client.exists()
+            && bins.join("foxglove_bridge").exists()
+        {
+            let mut view = crate::bench_foxglove::FoxgloveView::start(&bins, &path, domain)?;
+            // Untimed: the bridge's subscriptions match. Then, side by side
+            // and alternating (this machine is shared and noisy), windows
+            // with one client connected and windows without; medians.
+            bus.window(&spec)?;
+            let (mut with, mut none) = (Vec::new(), Vec::new());
+            let mut connected = true;
+            let mut identical = true;
+            for _ in 0..FOXGLOVE_ROUNDS {
+                view.connect(&args.rclpy_python, &args.foxglove_client, &dir)?;
+                let t = Instant::now();
+                let out = bus.window(&spec)?;
+                with.push(robot_steps_per_s(
+                    &config,
+                    args.robots,
+                    t.elapsed().as_secs_f64(),
+                ));
+                connected &= view.client_alive();
+                identical &= out.positions == local_out.positions;
+                view.disconnect();
+                let t = Instant::now();
+                let out = bus.window(&spec)?;
+                none.push(robot_steps_per_s(
+                    &config,
+                    args.robots,
+                    t.elapsed().as_secs_f64(),
+                ));
+                identical &= out.positions == local_out.positions;
+            }
+            drop(view);
+            let (with_rate, none_rate) = (median(&mut with), median(&mut none));
+            results.insert(
+                format!("foxglove_decimation_{decimation}"),
+                json!({
+                    "one_client_robot_steps_per_s": with_rate,
+                    "no_client_robot_steps_per_s": none_rate,
+                    "one_client_rounds": with,
+                    "no_client_rounds": none,
+                    "client_connected_throughout": connected,
+                    "one_client_vs_no_bridge": with_rate / dds_rate,
+                    "identical_end_poses": identical,
+                }),
+            );
+            results.insert(
+                format!("foxglove_ratio_decimation_{decimation}"),
+                json!(with_rate / none_rate),
+            );
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
     results.insert("bench".into(), json!("dds"));
@@ -287,6 +352,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
         json!({
             "dds": "one mating window run by physics_node in lockstep with controller_node processes over DDS (after a first, untimed window that matches every endpoint), timed from WindowStart to WindowEnd",
             "inprocess": "the same window (same genomes, poses and settings) run by LocalWindow in this process",
+            "foxglove": "the dds arm with foxglove_bridge on the domain and one Foxglove WebSocket client (tests/interop/foxglove_client.py, receiving and counting every message without decoding it) connected and subscribed to every channel, alternating 3 times with windows where that client is gone (the bridge still there): foxglove_ratio = median with one client / median with none; one_client_vs_no_bridge compares with the dds arm's window (no bridge, measured earlier)",
             "rclpy_observer": "the dds arm again with an rclpy (ROS 2 Jazzy, rmw_fastrtps_cpp) node subscribed to every /robot_<k>/joint_states, as a stock ROS 2 tool would be (after an untimed window that matches it): lockstep rate, ratios and the joint states it received per wall second of the timed window (counted over the timed window only)",
         }),
     );

@@ -7,6 +7,7 @@ mod bag_cmd;
 mod bench;
 mod bench_dds;
 mod bench_faults;
+mod bench_foxglove;
 mod bench_generation;
 mod bench_record;
 mod bench_sweep;

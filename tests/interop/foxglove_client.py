@@ -6,7 +6,9 @@ generated protobuf classes from PyPI `foxglove-schemas-protobuf`, the
 others from the FileDescriptorSet the server advertises) until the server
 closes the connection or the time is up, and writes a JSON summary.
 
-usage: foxglove_client.py URL SECONDS OUT.json
+usage: foxglove_client.py URL SECONDS OUT.json [count]
+With `count` (the bench's viewer) messages are only counted, not decoded:
+what the bridge costs is measured, not this client's protobuf decoding.
 """
 
 import base64
@@ -42,6 +44,7 @@ def advertised_class(channel):
 
 def main():
     url, seconds, out = sys.argv[1], float(sys.argv[2]), sys.argv[3]
+    count_only = sys.argv[4:] == ["count"]
     channels = {}
     subs = {}
     classes = {}
@@ -91,6 +94,8 @@ def main():
                 continue
             topic = channels[cid]["topic"]
             result["counts"][topic] = result["counts"].get(topic, 0) + 1
+            if count_only:
+                continue
             try:
                 decoded = classes[cid].FromString(payload)
             except Exception as e:  # noqa: BLE001 - reported to the test

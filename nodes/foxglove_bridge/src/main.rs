@@ -59,6 +59,9 @@ struct Channels {
     clock: Channel<SimClock>,
 }
 
+/// `/clock` is forwarded every this many ns of simulation time.
+const CLOCK_EVERY_NS: u64 = 10_000_000;
+
 /// The physics step, ns (what the arena's steps stamp `/arena/poses` with).
 fn arena_timestep_ns() -> u64 {
     2_000_000
@@ -111,6 +114,10 @@ fn handle(event: Event, state: &mut ArenaState, ch: &Channels) {
         Event::Clock(c) => {
             let ns =
                 u64::from(c.clock.sec.max(0) as u32) * 1_000_000_000 + u64::from(c.clock.nanosec);
+            // 100 Hz of simulation time is plenty for a viewer.
+            if !ns.is_multiple_of(CLOCK_EVERY_NS) {
+                return;
+            }
             ch.clock.log(&SimClock {
                 sec: c.clock.sec.max(0) as u32,
                 nanosec: c.clock.nanosec,
@@ -141,7 +148,15 @@ fn tap<M: 'static + serde::de::DeserializeOwned>(
     wrap: fn(M) -> Event,
 ) -> anyhow::Result<()> {
     let entry = msgs::catalog::lookup(name).with_context(|| format!("topic {name}"))?;
-    let sub = msgs::node::subscription::<M>(node, &entry.spec, &entry.qos)?;
+    // /clock goes out every physics step of a window: read best-effort (as
+    // rclcpp's clock subscribers do), so the physics node never waits for
+    // this reader's acknowledgements.
+    let qos = if name == "/clock" {
+        entry.qos.clone().reliability_best_effort()
+    } else {
+        entry.qos.clone()
+    };
+    let sub = msgs::node::subscription::<M>(node, &entry.spec, &qos)?;
     let tx = tx.clone();
     let name = name.to_string();
     tokio::task::spawn_local(async move {
