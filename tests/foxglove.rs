@@ -39,6 +39,21 @@ fn free_port() -> u16 {
         .expect("a free port")
 }
 
+/// Every string in `v` that looks like a topic path (`/topic[.field]`).
+fn collect_topic_paths(v: &serde_json::Value, out: &mut Vec<String>) {
+    match v {
+        serde_json::Value::String(s) if s.starts_with('/') => out.push(s.clone()),
+        serde_json::Value::Array(a) => a.iter().for_each(|x| collect_topic_paths(x, out)),
+        serde_json::Value::Object(o) => o.iter().for_each(|(k, x)| {
+            if k.starts_with('/') {
+                out.push(k.clone());
+            }
+            collect_topic_paths(x, out);
+        }),
+        _ => {}
+    }
+}
+
 #[derive(serde::Deserialize)]
 struct Traj {
     generation: u64,
@@ -245,6 +260,32 @@ fn a_foxglove_client_sees_every_channel_and_the_poses_of_the_run() {
         "{}",
         scene[2]
     );
+    // The layout of assets/ names only what the bridge serves.
+    let layout: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(root().join("assets/foxglove_layout.json")).expect("layout"),
+    )
+    .expect("the layout is JSON");
+    let mut paths = Vec::new();
+    collect_topic_paths(&layout, &mut paths);
+    assert!(paths.len() >= 8, "{paths:?}");
+    for p in &paths {
+        let topic = p.split('.').next().unwrap_or("");
+        assert!(
+            channels.contains_key(topic),
+            "the layout names {p}, not served"
+        );
+        if let Some(field) = p.split_once('.').map(|(_, f)| f) {
+            let sample = if topic == "/evolution/generation" {
+                &stats[0]
+            } else {
+                continue;
+            };
+            assert!(
+                sample.get(field).is_some(),
+                "the layout plots {p}: no such field in {sample}"
+            );
+        }
+    }
     eprintln!(
         "foxglove: {} channels, {} pose messages in {} windows at 10 Hz, {matched} robot positions equal to the trajectories, counts {}",
         channels.len(),
