@@ -23,13 +23,7 @@ const SMALL: &str = "name: fox\nseed: 5\ngenerations: 3\npopulation: {initial: 6
     pairing: {method: zones, radius: 3}\nzones: {count: 2, radius: 1.5}\n";
 
 fn python() -> PathBuf {
-    let p = root().join(".venv/bin/python");
-    assert!(
-        p.exists(),
-        "{} missing: run launch_scripts/setup.sh",
-        p.display()
-    );
-    p
+    support::venv_python()
 }
 
 fn free_port() -> u16 {
@@ -52,13 +46,6 @@ fn collect_topic_paths(v: &serde_json::Value, out: &mut Vec<String>) {
         }),
         _ => {}
     }
-}
-
-#[derive(serde::Deserialize)]
-struct Traj {
-    generation: u64,
-    id: u64,
-    points: Vec<[f64; 2]>,
 }
 
 #[test]
@@ -180,8 +167,7 @@ fn a_foxglove_client_sees_every_channel_and_the_poses_of_the_run() {
     let generations = record::recorded_windows(&out);
     assert_eq!(generations, [1, 2, 3]);
     assert_eq!(windows.len(), 3, "the client saw {} windows", windows.len());
-    let trajs: Vec<Traj> =
-        record::read_jsonl(out.join("trajectories.jsonl")).expect("trajectories");
+    let trajs = record::read_trajectories(&out).expect("trajectories");
     let mut matched = 0;
     for (w, g) in windows.iter().zip(&generations) {
         let stamps: Vec<u64> = w

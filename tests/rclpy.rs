@@ -31,13 +31,7 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
 }
 
 fn python() -> PathBuf {
-    let p = root().join(".venv/bin/python");
-    assert!(
-        p.exists(),
-        "{} missing: run launch_scripts/setup.sh",
-        p.display()
-    );
-    p
+    support::venv_python()
 }
 
 /// The colcon install of spatial_ee_msgs (launch_scripts/setup.sh builds it).

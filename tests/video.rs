@@ -100,13 +100,6 @@ fn blob(frame: &[u8], w: usize, h: usize, cx: f64, cy: f64, r: f64) -> Option<(f
     (n > 0).then(|| (sx / n as f64, sy / n as f64, n))
 }
 
-#[derive(serde::Deserialize)]
-struct Traj {
-    generation: u64,
-    id: u64,
-    points: Vec<[f64; 2]>,
-}
-
 #[test]
 fn a_two_second_top_video_decodes_moves_and_shows_the_robots_on_their_trajectories() {
     let run = small_run("top");
@@ -197,8 +190,7 @@ fn a_two_second_top_video_decodes_moves_and_shows_the_robots_on_their_trajectori
         )
     };
     let start = record::read_window(&run, 1).expect("window start");
-    let trajs: Vec<Traj> =
-        record::read_jsonl(run.join("trajectories.jsonl")).expect("trajectories");
+    let trajs = record::read_trajectories(&run).expect("trajectories");
     let steps: Vec<u64> = report["frame_steps"]
         .as_array()
         .expect("frame_steps")

@@ -142,6 +142,18 @@ fn source_files(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
+/// The Python of `.venv` (the tests' independent peers), which
+/// `launch_scripts/setup.sh` installs.
+pub fn venv_python() -> PathBuf {
+    let p = root().join(".venv/bin/python");
+    assert!(
+        p.exists(),
+        "{} missing: run launch_scripts/setup.sh",
+        p.display()
+    );
+    p
+}
+
 /// A new, empty folder `spatial-ee-<test>-<pid>-<name>` in the temp dir.
 pub fn tmp(test: &str, name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("spatial-ee-{test}-{}-{name}", std::process::id()));

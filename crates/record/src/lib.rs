@@ -50,10 +50,10 @@ pub use jsonl::read_jsonl;
 pub use recorder::{CONFIG_FILE, FileOffsets, GENERATIONS_FILE, RunRecorder, Stream};
 pub use summary::{Outcome, SUMMARY_FILE, Summary, read_summary};
 pub use svg::{
-    ArenaScene, PICTURES_DIR, PX_PER_METRE, RobotTrace, ZoneMark, picture_path, render_arena_svg,
-    write_picture,
+    ArenaScene, PICTURES_DIR, PX_PER_METRE, RobotTrace, ZoneMark, hue_rgb, picture_path,
+    render_arena_svg, write_picture,
 };
 pub use window::{
-    WINDOWS_DIR, WindowRobotStart, WindowStart, read_window, recorded_windows, window_path,
-    write_window,
+    TrajectoryLine, WINDOWS_DIR, WindowRobotStart, WindowStart, read_trajectories, read_window,
+    recorded_windows, window_path, write_window,
 };

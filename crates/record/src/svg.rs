@@ -74,6 +74,22 @@ impl Frame {
 }
 
 /// A stable, well-spread colour per robot id (golden-angle hues).
+/// A fully saturated, bright colour of hue `turns` (any real; 0 red, 1/3
+/// green, 2/3 blue), RGB in [0, 1]: the robots' colours in the videos and
+/// the live view.
+pub fn hue_rgb(turns: f64) -> [f64; 3] {
+    let h = turns.rem_euclid(1.0) * 6.0;
+    let x = 1.0 - ((h % 2.0) - 1.0).abs();
+    match h as u32 {
+        0 => [1.0, x, 0.0],
+        1 => [x, 1.0, 0.0],
+        2 => [0.0, 1.0, x],
+        3 => [0.0, x, 1.0],
+        4 => [x, 0.0, 1.0],
+        _ => [1.0, 0.0, x],
+    }
+}
+
 fn robot_colour(id: u64) -> String {
     let hue = ((id % 1_000_000) as f64 * 137.507_764).rem_euclid(360.0);
     format!("hsl({hue:.0},70%,38%)")

@@ -37,6 +37,22 @@ pub struct WindowStart {
     pub robots: Vec<WindowRobotStart>,
 }
 
+/// One line of `trajectories.jsonl`: a robot's path in one window.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrajectoryLine {
+    /// Generation of the window.
+    pub generation: u64,
+    /// Individual id.
+    pub id: u64,
+    /// (x, y) every `window.trajectory_interval_s` from the window's start, m.
+    pub points: Vec<[f64; 2]>,
+}
+
+/// Every line of the run's `trajectories.jsonl` (a torn last line ignored).
+pub fn read_trajectories(dir: impl AsRef<Path>) -> Result<Vec<TrajectoryLine>, RecordError> {
+    crate::read_jsonl(dir.as_ref().join(crate::Stream::Trajectories.file_name()))
+}
+
 /// Where generation `generation`'s window start is stored in `dir`.
 pub fn window_path(dir: impl AsRef<Path>, generation: u64) -> PathBuf {
     dir.as_ref()

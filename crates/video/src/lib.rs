@@ -321,17 +321,8 @@ fn replay_error(
     if !source.config.records.trajectories {
         return Ok(None);
     }
-    #[derive(serde::Deserialize)]
-    struct Line {
-        generation: u64,
-        id: u64,
-        points: Vec<[f64; 2]>,
-    }
-    let path = source
-        .run_dir
-        .join(record::Stream::Trajectories.file_name());
-    let lines: Vec<Line> =
-        record::read_jsonl(&path).map_err(|e| VideoError::Input(format!("{e}")))?;
+    let lines = record::read_trajectories(&source.run_dir)
+        .map_err(|e| VideoError::Input(format!("{e}")))?;
     let torus = world::Torus::new(source.config.world.width, source.config.world.height)
         .map_err(|e| VideoError::Input(e.to_string()))?;
     let mut worst: Option<f64> = None;

@@ -148,17 +148,7 @@ fn escape(s: &str) -> String {
 /// A colour of hue `h` (turns, any real), fully saturated and bright: the
 /// lineage colours.
 pub fn hue(h: f64) -> [f32; 3] {
-    let h = h.rem_euclid(1.0) * 6.0;
-    let x = (1.0 - ((h % 2.0) - 1.0).abs()) as f32;
-    let (r, g, b) = match h as u32 {
-        0 => (1.0, x, 0.0),
-        1 => (x, 1.0, 0.0),
-        2 => (0.0, 1.0, x),
-        3 => (0.0, x, 1.0),
-        4 => (x, 0.0, 1.0),
-        _ => (1.0, 0.0, x),
-    };
-    [r, g, b]
+    record::hue_rgb(h).map(|c| c as f32)
 }
 
 /// The fitness colour of `u` in [0, 1]: blue (worst) through green to red

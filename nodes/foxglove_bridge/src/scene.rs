@@ -96,16 +96,7 @@ fn colour(r: f64, g: f64, b: f64, a: f64) -> Color {
 
 /// A hue per robot id, golden-ratio spaced (neighbouring ids far apart).
 pub fn robot_colour(id: u64) -> Color {
-    let h = (id as f64 * 0.618_033_988_749_895).rem_euclid(1.0) * 6.0;
-    let x = 1.0 - ((h % 2.0) - 1.0).abs();
-    let (r, g, b) = match h as u32 {
-        0 => (1.0, x, 0.0),
-        1 => (x, 1.0, 0.0),
-        2 => (0.0, 1.0, x),
-        3 => (0.0, x, 1.0),
-        4 => (x, 0.0, 1.0),
-        _ => (1.0, 0.0, x),
-    };
+    let [r, g, b] = record::hue_rgb(id as f64 * 0.618_033_988_749_895);
     colour(r, g, b, 1.0)
 }
 
@@ -298,7 +289,7 @@ mod tests {
         assert_eq!(s.entities[2].texts[0].text, "#7 1.25");
         assert_eq!(s.entities[3].texts[0].text, "#9");
         let t = transforms(&state, &[[1.0, 2.0, 0.5]], Timestamp::new(0, 0));
-        let q = t.transforms[0].rotation.clone().unwrap();
+        let q = t.transforms[0].rotation.unwrap();
         assert!((yaw_of(q.z, q.w) - 0.5).abs() < 1e-12);
     }
 }
