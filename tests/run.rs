@@ -82,6 +82,14 @@ fn assert_same_records(a: &Path, b: &Path) {
             b.display()
         );
     }
+    // The window starts `spatial-ee video` replays, byte for byte.
+    let windows = record::recorded_windows(a);
+    assert_eq!(windows, record::recorded_windows(b), "windows/ differs");
+    for g in windows {
+        let x = std::fs::read(record::window_path(a, g)).expect("window");
+        let y = std::fs::read(record::window_path(b, g)).expect("window");
+        assert!(x == y, "windows/ of generation {g} differs");
+    }
     let summary = |d: &Path| -> serde_json::Value {
         let mut v: serde_json::Value = serde_json::from_str(
             &std::fs::read_to_string(d.join("summary.json")).expect("summary"),

@@ -72,7 +72,9 @@ pub fn write_window(dir: impl AsRef<Path>, start: &WindowStart) -> Result<(), Re
     let name = window_file_name(start.generation);
     let mut bytes = serde_json::to_vec(start).map_err(RecordError::json(windows.join(&name)))?;
     bytes.push(b'\n');
-    crate::recorder::write_atomic(&windows, &name, &bytes)
+    crate::recorder::write_atomic(&windows, &name, &bytes)?;
+    crate::fault::wrote(WINDOWS_DIR);
+    Ok(())
 }
 
 /// The window start of `generation` in the run directory `dir`.
