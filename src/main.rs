@@ -7,6 +7,7 @@ mod bag_cmd;
 mod bench;
 mod bench_dds;
 mod bench_faults;
+mod bench_foxglove;
 mod bench_generation;
 mod bench_record;
 mod bench_sweep;
@@ -15,6 +16,7 @@ mod model;
 mod run;
 mod sweep;
 mod sweep_progress;
+mod video_cmd;
 
 /// Write `text` and a newline to stdout. A closed pipe (`| head`) ends the
 /// program quietly instead of panicking as `println!` would.
@@ -75,6 +77,9 @@ enum Command {
     /// Report one run folder: its curves, arena pictures, outcome and
     /// config in RUN_DIR/report/index.html.
     Report(analyze::ReportArgs),
+    /// An MP4 of one generation's mating window: simulated again from the
+    /// run's records, rendered offscreen by MuJoCo, encoded by ffmpeg.
+    Video(Box<video_cmd::VideoArgs>),
     /// Benchmarks; each prints one JSON object on stdout.
     Bench {
         #[command(subcommand)]
@@ -94,6 +99,7 @@ fn main() -> ExitCode {
         Command::Replay(args) => bag_cmd::replay_cmd(&args),
         Command::Analyze(args) => analyze::analyze(&args),
         Command::Report(args) => analyze::report(&args),
+        Command::Video(args) => video_cmd::run(&args),
         Command::Bench { which } => bench::run(&which),
     };
     match result {

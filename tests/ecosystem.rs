@@ -107,6 +107,20 @@ fn assert_same_records(local: &std::path::Path, dds: &std::path::Path, files: &[
             dds.display()
         );
     }
+    // The window starts `spatial-ee video` replays: the same in both.
+    let windows = record::recorded_windows(local);
+    assert!(!windows.is_empty(), "no windows/ in {}", local.display());
+    assert_eq!(windows, record::recorded_windows(dds), "windows/ differs");
+    for g in windows {
+        let a = std::fs::read(record::window_path(local, g)).expect("local window");
+        let b = std::fs::read(record::window_path(dds, g)).expect("dds window");
+        assert!(
+            a == b,
+            "window {g} differs between {} and {}",
+            local.display(),
+            dds.display()
+        );
+    }
 }
 
 const RECORDS: [&str; 4] = [

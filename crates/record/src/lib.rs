@@ -10,6 +10,7 @@
 //! | `checkpoint.json` | atomically, any serializable state plus the byte length of every record file ([`FileOffsets`]) |
 //! | `summary.json` | atomically, at the end ([`Summary`]) |
 //! | `pictures/gen_00012.svg` | a top-down picture of the arena per generation ([`render_arena_svg`], [`write_picture`]) |
+//! | `windows/gen_00012.json` | atomically, before the generation's CSV row: the start of its mating window ([`WindowStart`], [`write_window`]), what replaying the window needs besides the config and genomes |
 //!
 //! Durability: a generation's CSV row is its commit marker. Before the row
 //! is written every stream is flushed and synced, and the row itself is
@@ -38,6 +39,7 @@ mod summary;
 mod svg;
 #[cfg(test)]
 mod testdir;
+mod window;
 
 pub use checkpoint::{
     CHECKPOINT_CORRUPT_FILE, CHECKPOINT_FILE, CHECKPOINT_PREV_FILE, decode_checkpoint,
@@ -50,6 +52,10 @@ pub use jsonl::read_jsonl;
 pub use recorder::{CONFIG_FILE, FileOffsets, GENERATIONS_FILE, RunRecorder, Stream};
 pub use summary::{Outcome, SUMMARY_FILE, Summary, read_summary};
 pub use svg::{
-    ArenaScene, PICTURES_DIR, PX_PER_METRE, RobotTrace, ZoneMark, picture_path, render_arena_svg,
-    write_picture,
+    ArenaScene, PICTURES_DIR, PX_PER_METRE, RobotTrace, ZoneMark, hue_rgb, picture_path,
+    render_arena_svg, write_picture,
+};
+pub use window::{
+    TrajectoryLine, WINDOWS_DIR, WindowRobotStart, WindowStart, read_trajectories, read_window,
+    recorded_windows, window_path, write_window,
 };
