@@ -413,7 +413,7 @@ impl Default for DeathConfig {
 /// spatial, embodied population stable while fitness rises
 /// (configs/README.md, "Beyond the paper"). Each is off by default; they
 /// combine.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RegulationConfig {
     /// Zone carrying capacity: a zone hosts at most this many matings per
@@ -427,17 +427,6 @@ pub struct RegulationConfig {
     pub fecundity: FecundityConfig,
     /// PI control of the mating cost on the population size.
     pub homeostasis: HomeostasisConfig,
-}
-
-impl Default for RegulationConfig {
-    fn default() -> Self {
-        Self {
-            zone_capacity: 0,
-            foraging: ForagingConfig::default(),
-            fecundity: FecundityConfig::default(),
-            homeostasis: HomeostasisConfig::default(),
-        }
-    }
 }
 
 /// Foraging: each robot gains `gain_per_m` energy per metre it walked in

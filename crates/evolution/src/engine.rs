@@ -464,10 +464,7 @@ impl Engine {
                 .zip(&starts)
                 .zip(&trajectories)
                 .map(|((ind, &start), (_, samples))| {
-                    foraging_gain(
-                        &reg.foraging,
-                        walked(&torus, start, samples, ind.position),
-                    )
+                    foraging_gain(&reg.foraging, walked(&torus, start, samples, ind.position))
                 })
                 .collect()
         } else {
@@ -476,8 +473,7 @@ impl Engine {
         let eligible: Vec<usize> = (0..n)
             .filter(|&i| {
                 !reg.foraging.enabled
-                    || self.state.population[i].energy + foraged[i]
-                        >= reg.foraging.mating_threshold
+                    || self.state.population[i].energy + foraged[i] >= reg.foraging.mating_threshold
             })
             .collect();
         let all_eligible = eligible.len() == n;
@@ -640,7 +636,8 @@ impl Engine {
         for (i, ind) in self.state.population.iter_mut().enumerate() {
             ind.age += 1;
             if cfg.energy.enabled {
-                ind.energy += foraged[i] - cfg.energy.depletion - mating_cost * matings_of[i] as f64;
+                ind.energy +=
+                    foraged[i] - cfg.energy.depletion - mating_cost * matings_of[i] as f64;
             }
         }
 
@@ -657,7 +654,7 @@ impl Engine {
             self.state.population = everyone;
             self.state.generation = generation;
             self.state.outcome = Some(Outcome::Exploded);
-            let mut stats = self.stats(generation, births.len(), 0, &pairs, &positions);
+            let mut stats = self.stats(generation, births.len(), 0, &pairs, positions);
             stats.zone_occupancy = occupancy;
             stats.diverged = diverged.len();
             stats.arena_resets = outcome.arena_resets as usize;
@@ -723,7 +720,7 @@ impl Engine {
         };
         self.state.outcome = run_outcome;
 
-        let mut stats = self.stats(generation, births.len(), deaths.len(), &pairs, &positions);
+        let mut stats = self.stats(generation, births.len(), deaths.len(), &pairs, positions);
         stats.zone_occupancy = occupancy;
         stats.diverged = diverged.len();
         stats.arena_resets = outcome.arena_resets as usize;

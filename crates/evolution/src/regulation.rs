@@ -41,7 +41,13 @@ pub fn foraging_gain(cfg: &ForagingConfig, metres: f64) -> f64 {
 
 /// The zone a pair belongs to: the one it mated in, else the nearest zone
 /// whose disc (`radius`) holds the pair's midpoint.
-fn zone_of(torus: &Torus, p: &Pair, positions: &[Vec2], zones: &[Vec2], radius: f64) -> Option<usize> {
+fn zone_of(
+    torus: &Torus,
+    p: &Pair,
+    positions: &[Vec2],
+    zones: &[Vec2],
+    radius: f64,
+) -> Option<usize> {
     if p.zone.is_some() {
         return p.zone;
     }
@@ -96,7 +102,12 @@ pub fn offspring_count(cfg: &FecundityConfig, mean: usize, rho: f64, u: f64) -> 
 /// The homeostat after a death selection left `size` robots: the mating
 /// cost of the next generation (`base` is `energy.mating_cost`). The sum of
 /// errors does not grow while the cost is clamped (no wind-up).
-pub fn homeostat(cfg: &HomeostasisConfig, base: f64, size: usize, state: &mut RegulationState) -> f64 {
+pub fn homeostat(
+    cfg: &HomeostasisConfig,
+    base: f64,
+    size: usize,
+    state: &mut RegulationState,
+) -> f64 {
     let error = cfg.target as f64 - size as f64;
     let raw = |integral: f64| base - cfg.kp * error - cfg.ki * integral;
     let integral = state.integral + error;
@@ -132,7 +143,12 @@ mod tests {
         // 3 m east, then 4 m north across the boundary (24.0 -> 3.0 is
         // 4 m the short way), then back 5 m on the diagonal.
         let t = torus();
-        let d = walked(&t, [1.0, 24.0], &[[4.0, 24.0], [4.0, 3.0]], [1.0, -1.0 + 0.0]);
+        let d = walked(
+            &t,
+            [1.0, 24.0],
+            &[[4.0, 24.0], [4.0, 3.0]],
+            [1.0, -1.0 + 0.0],
+        );
         assert!((d - (3.0 + 4.0 + 5.0)).abs() < 1e-12, "{d}");
         assert_eq!(walked(&t, [2.0, 2.0], &[], [2.0, 2.0]), 0.0);
     }
@@ -157,12 +173,7 @@ mod tests {
         // Pairs 0..3 mated in zone 0 (zone pairing), pair 3 has its
         // midpoint (across the boundary, at (0, 20)) in no zone, pairs 4
         // and 5 have theirs at (20, 20.5) in zone 1.
-        let positions = [
-            [24.0, 20.0],
-            [1.0, 20.0],
-            [19.0, 20.5],
-            [21.0, 20.5],
-        ];
+        let positions = [[24.0, 20.0], [1.0, 20.0], [19.0, 20.5], [21.0, 20.5]];
         let pairs = vec![
             pair(0, 1, Some(0)),
             pair(2, 3, Some(0)),
@@ -175,7 +186,10 @@ mod tests {
         assert_eq!(kept, vec![pairs[0], pairs[1], pairs[3], pairs[4], pairs[5]]);
         let kept = cap_zone_matings(&t, pairs.clone(), &positions, &zones, 3.0, 1);
         assert_eq!(kept, vec![pairs[0], pairs[3], pairs[4]]);
-        assert_eq!(cap_zone_matings(&t, pairs.clone(), &positions, &zones, 3.0, 0), pairs);
+        assert_eq!(
+            cap_zone_matings(&t, pairs.clone(), &positions, &zones, 3.0, 0),
+            pairs
+        );
     }
 
     #[test]

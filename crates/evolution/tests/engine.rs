@@ -569,10 +569,18 @@ fn foraging_feeds_walkers_and_only_the_fed_mate() {
         )
         .expect("step");
     let mated: Vec<u64> = r.matings.iter().flat_map(|m| [m.0, m.1]).collect();
-    assert!(!mated.contains(&ids[0]) && !mated.contains(&ids[1]), "{mated:?}");
+    assert!(
+        !mated.contains(&ids[0]) && !mated.contains(&ids[1]),
+        "{mated:?}"
+    );
     assert_eq!(r.stats.matings, 2, "robots 2..5 pair up");
     for (k, id) in ids.iter().enumerate() {
-        let ind = e.state().population.iter().find(|i| i.id == *id).expect("alive");
+        let ind = e
+            .state()
+            .population
+            .iter()
+            .find(|i| i.id == *id)
+            .expect("alive");
         let gain = (10.0 * k as f64).min(30.0);
         let cost = if mated.contains(id) { 10.0 } else { 0.0 };
         assert!(
@@ -596,7 +604,13 @@ fn a_zone_with_capacity_one_hosts_one_mating() {
     };
     let (mut free, _) = Engine::new(config(yaml), &mut FakeEval).expect("init");
     let mut w = at_zone(&free);
-    assert_eq!(free.step(&mut FakeEval, &mut w).expect("step").stats.matings, 4);
+    assert_eq!(
+        free.step(&mut FakeEval, &mut w)
+            .expect("step")
+            .stats
+            .matings,
+        4
+    );
     let capped = format!("{yaml}regulation: {{zone_capacity: 1}}\n");
     let (mut e, _) = Engine::new(config(&capped), &mut FakeEval).expect("init");
     let mut w = at_zone(&e);

@@ -144,19 +144,34 @@ fn the_regulation_grids_are_the_issues_scales() {
         let small = grid(&format!("regulation_{op}"));
         let c = &small.base_config;
         assert_eq!(
-            (c.population.initial, c.window.duration_s, c.evaluation.duration_s, c.generations, small.seeds.len()),
+            (
+                c.population.initial,
+                c.window.duration_s,
+                c.evaluation.duration_s,
+                c.generations,
+                small.seeds.len()
+            ),
             (20, 20.0, 20.0, 40, 6),
             "regulation_{op}"
         );
         let full = grid(&format!("regulation_{op}_full"));
         let c = &full.base_config;
         assert_eq!(
-            (c.population.initial, c.window.duration_s, c.evaluation.duration_s, c.generations, full.seeds.len()),
+            (
+                c.population.initial,
+                c.window.duration_s,
+                c.evaluation.duration_s,
+                c.generations,
+                full.seeds.len()
+            ),
             (30, 60.0, 60.0, 100, 48),
             "regulation_{op}_full"
         );
     }
-    let h = grid("regulation_homeostasis").base_config.regulation.homeostasis;
+    let h = grid("regulation_homeostasis")
+        .base_config
+        .regulation
+        .homeostasis;
     assert!(h.enabled && h.target == 20);
     let z = grid("regulation_reference_event_zones_full").base_config;
     assert_eq!((z.zones.count, z.energy.mating_cost), (15, 25.0));

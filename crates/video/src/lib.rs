@@ -229,14 +229,18 @@ impl Video {
                 ColourBy::Fitness => "fitness (blue worst, red best)",
             }
         );
-        let mut encoder = encode::Encoder::start(&o.out, o.width, o.height, o.fps, &title)?;
         let mut runner =
             runner::WindowRunner::new(&config).map_err(|e| VideoError::Simulate(e.to_string()))?;
         let substrate = config
             .substrate
             .validate()
             .map_err(|e| VideoError::Input(format!("the run's substrate: {e}")))?;
-        let mut control = runner::LocalControl::new(substrate);
+        // Open-loop slots run their gait again; a window with external
+        // slots (driven by some ROS 2 node) cannot be simulated again.
+        let mut control = runner::LocalControl::new(substrate, &config.slots).map_err(|e| {
+            VideoError::Input(format!("this run's window cannot be simulated again: {e}"))
+        })?;
+        let mut encoder = encode::Encoder::start(&o.out, o.width, o.height, o.fps, &title)?;
         let robots: Vec<evolution::WindowRobot<'_>> = self
             .source
             .start
