@@ -636,8 +636,12 @@ impl Engine {
         for (i, ind) in self.state.population.iter_mut().enumerate() {
             ind.age += 1;
             if cfg.energy.enabled {
-                ind.energy +=
-                    foraged[i] - cfg.energy.depletion - mating_cost * matings_of[i] as f64;
+                // The paper's bookkeeping first, bit for bit; then what
+                // foraging brought.
+                ind.energy -= cfg.energy.depletion + mating_cost * matings_of[i] as f64;
+                if reg.foraging.enabled {
+                    ind.energy += foraged[i];
+                }
             }
         }
 
