@@ -340,14 +340,7 @@ fn assert_pace(run_s: f64, replay_s: f64, rate: f64) {
 /// Waits (bounded) until the recorder writing `bag` has stored `sent`
 /// messages (its metadata.yaml is rewritten at every flush, 1 s).
 fn wait_stored(rec: &mut Proc, bag: &Path, sent: u64) {
-    let stored = || {
-        std::fs::read_to_string(bag.join("metadata.yaml"))
-            .unwrap_or_default()
-            .lines()
-            .find_map(|l| l.trim().strip_prefix("message_count: "))
-            .and_then(|n| n.parse::<u64>().ok())
-            .unwrap_or(0)
-    };
+    let stored = || support::bag_metadata_count(bag, None).unwrap_or(0);
     let t0 = Instant::now();
     while stored() < sent && t0.elapsed() < Duration::from_secs(20) {
         rec.assert_running();
@@ -460,16 +453,8 @@ fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
     // generations' ends (its metadata.yaml is rewritten at every chunk
     // boundary).
     let t0 = Instant::now();
-    let generations_in_bag = || {
-        let text = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap_or_default();
-        let mut lines = text
-            .lines()
-            .skip_while(|l| !l.contains("name: /evolution/generation"));
-        lines
-            .find_map(|l| l.trim().strip_prefix("message_count: "))
-            .and_then(|n| n.parse::<u64>().ok())
-            .unwrap_or(0)
-    };
+    let generations_in_bag =
+        || support::bag_metadata_count(&bag, Some("/evolution/generation")).unwrap_or(0);
     while generations_in_bag() < 2 {
         assert!(
             t0.elapsed() < Duration::from_secs(120),
@@ -483,12 +468,8 @@ fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
     let killed_at = now_ns();
     rec.kill();
     // What metadata.yaml said at the last chunk boundary before the kill.
-    let stale = std::fs::read_to_string(bag.join("metadata.yaml")).expect("metadata");
-    let stale_count: u64 = stale
-        .lines()
-        .find_map(|l| l.trim().strip_prefix("message_count: "))
-        .and_then(|n| n.parse().ok())
-        .expect("message_count in metadata.yaml");
+    let stale_count =
+        support::bag_metadata_count(&bag, None).expect("message_count in metadata.yaml");
     assert!(stale_count > 0, "chunks were closed before the kill");
     let status = eco.wait(Duration::from_secs(180));
     assert!(

@@ -31,8 +31,6 @@ mod support;
 use support::Proc;
 
 /// Programs ecosystem.sh starts for a run without a recorder.
-const NODES: [&str; 3] = ["physics_node", "controller_node", "evolution_manager"];
-
 /// The experiment of every test: 6 robots, short evaluations and windows.
 fn config(generations: u32) -> String {
     format!(
@@ -96,11 +94,6 @@ fn reference() -> &'static Path {
     })
 }
 
-fn rows(dir: &Path) -> usize {
-    std::fs::read_to_string(dir.join("generations.csv"))
-        .map_or(0, |s| s.lines().count().saturating_sub(1))
-}
-
 /// Panics unless the records of `run` equal those of `reference`:
 /// generations.csv without wall_s, every JSON Lines stream, the summary
 /// without wall_s.
@@ -153,49 +146,6 @@ fn start(cfg: &Path, out: &Path, domain: &str, extra: &[&str]) -> Proc {
     ecosystem(&args, domain, &out.join("logs"))
 }
 
-/// Waits (bounded) until `out` holds `n` generations' rows.
-fn wait_rows(out: &Path, n: usize, eco: &mut Proc) {
-    let t0 = Instant::now();
-    while rows(out) < n {
-        assert!(
-            t0.elapsed() < Duration::from_secs(150),
-            "stuck before generation {n}\n{}",
-            eco.report()
-        );
-        eco.assert_running();
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-/// Every node process ecosystem.sh runs now: (pid, arguments).
-fn nodes(eco: &Proc) -> Vec<(u32, Vec<String>)> {
-    NODES
-        .iter()
-        .flat_map(|n| support::descendants_named(eco.id(), n))
-        .collect()
-}
-
-/// Waits (bounded) until none of `pids` is alive; returns those left
-/// (killed here, so nothing outlives the test).
-fn all_gone(pids: &[u32], limit: Duration) -> Vec<u32> {
-    let t0 = Instant::now();
-    loop {
-        let left: Vec<u32> = pids
-            .iter()
-            .copied()
-            .filter(|&p| support::alive(p))
-            .collect();
-        if left.is_empty() {
-            return left;
-        }
-        if t0.elapsed() > limit {
-            support::signal(&left, "KILL");
-            return left;
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    }
-}
-
 /// Kill -9 `program` (one of ecosystem.sh's nodes) once generation 1 is
 /// recorded plus a random part of a generation, check that ecosystem.sh
 /// stops everything and names it, then resume and compare with the
@@ -208,12 +158,12 @@ fn kill_and_resume(program: &str, slot: u32) {
     let out = dir.join("run");
     let d = domain(slot);
     let mut eco = start(&cfg, &out, &d, &[]);
-    wait_rows(&out, 2, &mut eco);
+    support::wait_rows(&out, 2, &mut eco, Duration::from_secs(150));
     // A generation takes about 0.2 s here.
     let delay = random_below(300);
     std::thread::sleep(Duration::from_millis(delay));
-    let at = rows(&out);
-    let running = nodes(&eco);
+    let at = support::generation_rows(&out);
+    let running = support::ecosystem_nodes(&eco);
     let (victim, _) = support::descendants_named(eco.id(), program)
         .first()
         .cloned()
@@ -241,7 +191,7 @@ fn kill_and_resume(program: &str, slot: u32) {
     );
     let pids: Vec<u32> = running.iter().map(|(p, _)| *p).collect();
     assert_eq!(
-        all_gone(&pids, Duration::from_secs(10)),
+        support::all_gone(&pids, Duration::from_secs(10)),
         Vec::<u32>::new(),
         "left running"
     );
@@ -249,7 +199,7 @@ fn kill_and_resume(program: &str, slot: u32) {
         took < Duration::from_secs(20),
         "ecosystem.sh took {took:?} to stop"
     );
-    let lost = rows(&out);
+    let lost = support::generation_rows(&out);
     assert!(
         lost <= GENERATIONS as usize,
         "the run ended before the kill"
@@ -289,8 +239,8 @@ fn kill_9_ecosystem_sh_leaves_no_orphan() {
     let cfg = write_config(&dir, 30);
     let out = dir.join("run");
     let mut eco = start(&cfg, &out, &domain(2), &[]);
-    wait_rows(&out, 1, &mut eco);
-    let running = nodes(&eco);
+    support::wait_rows(&out, 1, &mut eco, Duration::from_secs(150));
+    let running = support::ecosystem_nodes(&eco);
     assert_eq!(
         running.len(),
         4,
@@ -299,7 +249,7 @@ fn kill_9_ecosystem_sh_leaves_no_orphan() {
     let pids: Vec<u32> = running.iter().map(|(p, _)| *p).collect();
     let killed = Instant::now();
     eco.signal("KILL");
-    let left = all_gone(&pids, Duration::from_secs(8));
+    let left = support::all_gone(&pids, Duration::from_secs(8));
     assert_eq!(
         left,
         Vec::<u32>::new(),
@@ -338,12 +288,12 @@ fn a_stopped_controller_times_out_holds_and_rejoins() {
             "1",
         ],
     );
-    wait_rows(&out, 2, &mut eco);
+    support::wait_rows(&out, 2, &mut eco, Duration::from_secs(150));
     let (victim, _) = support::descendants_named(eco.id(), "controller_node")
         .into_iter()
         .find(|(_, args)| args.windows(2).any(|w| w[0] == "--process" && w[1] == "1"))
         .expect("controller process 1");
-    let at = rows(&out);
+    let at = support::generation_rows(&out);
     let stopped = Instant::now();
     support::signal(&[victim], "STOP");
     // Stopped until the manager has seen a window with its slots timed
@@ -363,7 +313,7 @@ fn a_stopped_controller_times_out_holds_and_rejoins() {
         "no timeouts while stopped\n{}",
         eco.report()
     );
-    let back = rows(&out);
+    let back = support::generation_rows(&out);
     assert!(
         back < GENERATIONS as usize,
         "the run ended while the controller was stopped"
@@ -381,7 +331,7 @@ fn a_stopped_controller_times_out_holds_and_rejoins() {
         "not restarted"
     );
     assert_eq!(
-        rows(&out),
+        support::generation_rows(&out),
         GENERATIONS as usize + 1,
         "every generation recorded"
     );
@@ -437,7 +387,7 @@ fn a_second_ecosystem_on_the_same_domain_refuses_to_start() {
     let second_out = dir.join("second");
     let d = domain(4);
     let mut first = start(&cfg, &first_out, &d, &[]);
-    wait_rows(&first_out, 1, &mut first);
+    support::wait_rows(&first_out, 1, &mut first, Duration::from_secs(150));
     let t0 = Instant::now();
     let second = start(&cfg, &second_out, &d, &[]).output(Duration::from_secs(60));
     let took = t0.elapsed();
@@ -448,7 +398,11 @@ fn a_second_ecosystem_on_the_same_domain_refuses_to_start() {
             && stderr.contains("logs/physics.log"),
         "a clear message:\n{stderr}"
     );
-    assert_eq!(rows(&second_out), 0, "the second wrote no records");
+    assert_eq!(
+        support::generation_rows(&second_out),
+        0,
+        "the second wrote no records"
+    );
     let status = first.wait(Duration::from_secs(240));
     let logs = support::log_tails(&[first_out.join("logs")]);
     assert!(status.success(), "the first run failed\n{logs}");
@@ -591,30 +545,22 @@ fn kill_9_the_bag_recorder_the_run_goes_on_and_the_bag_is_reindexed() {
             "0",
         ],
     );
-    wait_rows(&out, 2, &mut eco);
+    support::wait_rows(&out, 2, &mut eco, Duration::from_secs(150));
     let (victim, _) = support::descendants_named(eco.id(), "bag_recorder")
         .first()
         .cloned()
         .expect("bag_recorder running");
     // Once the bag's metadata.yaml (rewritten at every chunk boundary,
     // each second) counts two generations.
-    let in_bag = || {
-        let text = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap_or_default();
-        let mut lines = text
-            .lines()
-            .skip_while(|l| !l.contains("name: /evolution/generation"));
-        lines
-            .find_map(|l| l.trim().strip_prefix("message_count: "))
-            .and_then(|n| n.parse::<u64>().ok())
-            .filter(|&n| n >= 2)
-    };
+    let in_bag =
+        || support::bag_metadata_count(&bag, Some("/evolution/generation")).filter(|&n| n >= 2);
     let chunked = support::poll(Duration::from_secs(60), Duration::from_millis(20), in_bag);
     assert!(
         chunked.is_some(),
         "no chunk with two generations\n{}",
         eco.report()
     );
-    let at = rows(&out);
+    let at = support::generation_rows(&out);
     support::signal(&[victim], "KILL");
     let result = eco.output(Duration::from_secs(240));
     let stderr = String::from_utf8_lossy(&result.stderr);
@@ -624,7 +570,7 @@ fn kill_9_the_bag_recorder_the_run_goes_on_and_the_bag_is_reindexed() {
             && stderr.contains("the run goes on unrecorded"),
         "the recorder's death is named:\n{stderr}"
     );
-    assert_eq!(rows(&out), 41);
+    assert_eq!(support::generation_rows(&out), 41);
     let o = support::output(
         Command::new(bins().join("spatial-ee"))
             .arg("bag")
@@ -741,7 +687,7 @@ fn a_second_evolution_manager_on_the_same_domain_refuses_to_start() {
     let out = dir.join("run");
     let d = domain(6);
     let mut eco = start(&cfg, &out, &d, &[]);
-    wait_rows(&out, 1, &mut eco);
+    support::wait_rows(&out, 1, &mut eco, Duration::from_secs(150));
     let o = support::output(
         Command::new(bins().join("evolution_manager"))
             .arg(&cfg)

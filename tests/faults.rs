@@ -15,11 +15,6 @@ mod support;
 
 use support::Proc;
 
-fn rows(dir: &std::path::Path) -> usize {
-    std::fs::read_to_string(dir.join("generations.csv"))
-        .map_or(0, |s| s.lines().count().saturating_sub(1))
-}
-
 #[test]
 fn a_killed_controller_is_survived_and_a_restarted_one_rejoins() {
     support::require_loopback_only();
@@ -90,31 +85,26 @@ fn a_killed_controller_is_survived_and_a_restarted_one_rejoins() {
     );
 
     let deadline = Instant::now() + Duration::from_secs(240);
-    let wait_rows = |n: usize, manager: &mut Proc| {
-        while rows(&out) < n {
-            assert!(
-                Instant::now() < deadline,
-                "stuck before generation {n}\n{}",
-                manager.report()
-            );
-            manager.assert_running();
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    };
+    // One deadline for the whole run.
+    let left = || deadline.saturating_duration_since(Instant::now());
     // Generations 0 and 1 done: kill controller process 1 (slots 1, 3, 5).
-    wait_rows(2, &mut manager);
-    let killed_at = rows(&out);
+    support::wait_rows(&out, 2, &mut manager, left());
+    let killed_at = support::generation_rows(&out);
     c1.kill();
     // Two more generations without it.
-    wait_rows(killed_at + 2, &mut manager);
-    let restarted_at = rows(&out);
+    support::wait_rows(&out, killed_at + 2, &mut manager, left());
+    let restarted_at = support::generation_rows(&out);
     let _c1 = controller(1, "c1-restarted.log");
-    let status = manager.wait(deadline.saturating_duration_since(Instant::now()));
+    let status = manager.wait(left());
     let log = std::fs::read_to_string(dir.join("manager.log")).unwrap_or_default();
     assert!(status.success(), "manager failed:\n{log}");
     let summary = std::fs::read_to_string(out.join("summary.json")).expect("summary");
     assert!(summary.contains("\"completed\""), "{summary}");
-    assert_eq!(rows(&out), 9, "generations 0..=8 recorded");
+    assert_eq!(
+        support::generation_rows(&out),
+        9,
+        "generations 0..=8 recorded"
+    );
 
     // The manager logged the late commands of the generations without the
     // process, and the last generations (after the restart) had none.
@@ -142,8 +132,6 @@ fn a_killed_controller_is_survived_and_a_restarted_one_rejoins() {
 }
 
 /// Programs ecosystem.sh starts for a run without a recorder.
-const NODES: [&str; 3] = ["physics_node", "controller_node", "evolution_manager"];
-
 /// A run of `generations` through `ecosystem.sh` with 2 controller
 /// processes and `extra` flags, its stdout and stderr captured.
 fn ecosystem(
@@ -152,7 +140,7 @@ fn ecosystem(
     domain: u32,
     extra: &[&str],
 ) -> (std::path::PathBuf, Proc) {
-    let bins = support::bin_dir(&NODES);
+    let bins = support::bin_dir(&support::ECOSYSTEM_NODES);
     let dir = support::tmp("faults", name);
     let cfg = dir.join("eco.yaml");
     std::fs::write(
@@ -182,50 +170,12 @@ fn ecosystem(
     (out, proc)
 }
 
-/// Waits (bounded) until `out` holds `n` generations' rows.
-fn wait_rows(out: &std::path::Path, n: usize, eco: &mut Proc) {
-    let t0 = Instant::now();
-    while rows(out) < n {
-        assert!(
-            t0.elapsed() < Duration::from_secs(120),
-            "stuck before generation {n}\n{}",
-            eco.report()
-        );
-        eco.assert_running();
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-/// Every node process ecosystem.sh runs now: (pid, arguments).
-fn nodes(eco: &Proc) -> Vec<(u32, Vec<String>)> {
-    NODES
-        .iter()
-        .flat_map(|n| support::descendants_named(eco.id(), n))
-        .collect()
-}
-
-/// Waits (bounded) until none of `pids` is alive.
-fn all_gone(pids: &[u32], limit: Duration) -> Vec<u32> {
-    let t0 = Instant::now();
-    loop {
-        let left: Vec<u32> = pids
-            .iter()
-            .copied()
-            .filter(|&p| support::alive(p))
-            .collect();
-        if left.is_empty() || t0.elapsed() > limit {
-            return left;
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    }
-}
-
 #[test]
 fn ecosystem_sh_stops_everything_when_physics_node_dies_and_names_it() {
     support::require_loopback_only();
     let (out, mut eco) = ecosystem("physics-dies", 30, 0, &[]);
-    wait_rows(&out, 2, &mut eco);
-    let running = nodes(&eco);
+    support::wait_rows(&out, 2, &mut eco, Duration::from_secs(120));
+    let running = support::ecosystem_nodes(&eco);
     assert_eq!(
         running.len(),
         4,
@@ -250,7 +200,7 @@ fn ecosystem_sh_stops_everything_when_physics_node_dies_and_names_it() {
     );
     let pids: Vec<u32> = running.iter().map(|(p, _)| *p).collect();
     assert_eq!(
-        all_gone(&pids, Duration::from_secs(10)),
+        support::all_gone(&pids, Duration::from_secs(10)),
         Vec::<u32>::new(),
         "left running"
     );
@@ -259,14 +209,14 @@ fn ecosystem_sh_stops_everything_when_physics_node_dies_and_names_it() {
         took < Duration::from_secs(20),
         "ecosystem.sh took {took:?} to stop"
     );
-    assert!(rows(&out) < 31, "the run did not go on");
+    assert!(support::generation_rows(&out) < 31, "the run did not go on");
 }
 
 #[test]
 fn ecosystem_sh_at_defaults_restarts_a_killed_controller_and_the_run_completes() {
     support::require_loopback_only();
     let (out, mut eco) = ecosystem("controller-restarted", 5, 20, &[]);
-    wait_rows(&out, 2, &mut eco);
+    support::wait_rows(&out, 2, &mut eco, Duration::from_secs(120));
     let (victim, _) = support::descendants_named(eco.id(), "controller_node")
         .into_iter()
         .find(|(_, args)| args.windows(2).any(|w| w[0] == "--process" && w[1] == "1"))
@@ -285,7 +235,11 @@ fn ecosystem_sh_at_defaults_restarts_a_killed_controller_and_the_run_completes()
             && stderr.contains("restarting it (restart 1 of 3"),
         "the dead controller is named, with its log, and restarted:\n{stderr}"
     );
-    assert_eq!(rows(&out), 6, "generations 0..=5 recorded");
+    assert_eq!(
+        support::generation_rows(&out),
+        6,
+        "generations 0..=5 recorded"
+    );
     let summary = std::fs::read_to_string(out.join("summary.json")).expect("summary");
     assert!(summary.contains("\"completed\""), "{summary}");
     // The restarted process joined the last window: no late commands there.
@@ -308,8 +262,8 @@ fn ecosystem_sh_at_defaults_restarts_a_killed_controller_and_the_run_completes()
 fn ecosystem_sh_without_restarts_stops_when_a_controller_dies() {
     support::require_loopback_only();
     let (out, mut eco) = ecosystem("controller-fatal", 30, 40, &["--controller-restarts", "0"]);
-    wait_rows(&out, 2, &mut eco);
-    let running = nodes(&eco);
+    support::wait_rows(&out, 2, &mut eco, Duration::from_secs(120));
+    let running = support::ecosystem_nodes(&eco);
     let (victim, _) = support::descendants_named(eco.id(), "controller_node")[0].clone();
     support::signal(&[victim], "KILL");
     let result = eco.output(Duration::from_secs(60));
@@ -325,7 +279,7 @@ fn ecosystem_sh_without_restarts_stops_when_a_controller_dies() {
     );
     let pids: Vec<u32> = running.iter().map(|(p, _)| *p).collect();
     assert_eq!(
-        all_gone(&pids, Duration::from_secs(10)),
+        support::all_gone(&pids, Duration::from_secs(10)),
         Vec::<u32>::new(),
         "left running"
     );
@@ -513,5 +467,5 @@ fn ecosystem_sh_passes_the_reply_timeout_and_names_a_failed_manager() {
             && stderr.contains("logs/evolution_manager.log"),
         "the manager refuses the value and ecosystem.sh names it:\n{stderr}"
     );
-    assert_eq!(rows(&out), 0, "no generation ran");
+    assert_eq!(support::generation_rows(&out), 0, "no generation ran");
 }

@@ -310,6 +310,73 @@ pub fn descendants_named(pid: u32, program: &str) -> Vec<(u32, Vec<String>)> {
         .collect()
 }
 
+/// The node programs `ecosystem.sh` starts.
+pub const ECOSYSTEM_NODES: [&str; 3] = ["physics_node", "controller_node", "evolution_manager"];
+
+/// Every node process the `ecosystem.sh` of `eco` runs now: (pid,
+/// arguments).
+pub fn ecosystem_nodes(eco: &Proc) -> Vec<(u32, Vec<String>)> {
+    ECOSYSTEM_NODES
+        .iter()
+        .flat_map(|n| descendants_named(eco.id(), n))
+        .collect()
+}
+
+/// Waits (bounded) until none of `pids` is alive; returns those left,
+/// killed here so that nothing outlives the test.
+pub fn all_gone(pids: &[u32], limit: Duration) -> Vec<u32> {
+    let t0 = Instant::now();
+    loop {
+        let left: Vec<u32> = pids.iter().copied().filter(|&p| alive(p)).collect();
+        if left.is_empty() {
+            return left;
+        }
+        if t0.elapsed() > limit {
+            signal(&left, "KILL");
+            return left;
+        }
+        std::thread::sleep(POLL);
+    }
+}
+
+/// Finished generations in the run folder `dir` (rows of its
+/// generations.csv below the header; 0 before the file exists).
+pub fn generation_rows(dir: &Path) -> usize {
+    std::fs::read_to_string(dir.join("generations.csv"))
+        .map_or(0, |s| s.lines().count().saturating_sub(1))
+}
+
+/// Waits at most `limit` until the run folder `out` holds `n`
+/// generations' rows, failing at once (with its report) if `eco` ends.
+pub fn wait_rows(out: &Path, n: usize, eco: &mut Proc, limit: Duration) {
+    let t0 = Instant::now();
+    while generation_rows(out) < n {
+        assert!(
+            t0.elapsed() < limit,
+            "stuck before generation {n}\n{}",
+            eco.report()
+        );
+        eco.assert_running();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// A message count of the bag folder `bag` as its metadata.yaml says it
+/// (the recorder rewrites it at every flush): the bag's own
+/// `message_count`, or with `topic` that topic's; None while it is not
+/// there.
+pub fn bag_metadata_count(bag: &Path, topic: Option<&str>) -> Option<u64> {
+    let text = std::fs::read_to_string(bag.join("metadata.yaml")).ok()?;
+    let mut lines = text.lines();
+    if let Some(t) = topic {
+        let name = format!("name: {t}");
+        lines.find(|l| l.trim() == name)?;
+    }
+    lines
+        .find_map(|l| l.trim().strip_prefix("message_count: "))
+        .and_then(|n| n.parse().ok())
+}
+
 /// Whether `pid` is a living (not zombie) process.
 pub fn alive(pid: u32) -> bool {
     std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| {
