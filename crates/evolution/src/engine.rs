@@ -476,56 +476,48 @@ impl Engine {
                     || self.state.population[i].energy + foraged[i] >= reg.foraging.mating_threshold
             })
             .collect();
-        let all_eligible = eligible.len() == n;
+        // Without foraging everyone is eligible: the pool is the
+        // population, in order, and the pairing is the paper's.
         let pool: Vec<Vec2> = eligible.iter().map(|&i| positions[i]).collect();
-        let pool_positions = if all_eligible { &positions } else { &pool };
 
-        // 3. Parent selection on the end positions.
+        // 3. Parent selection on the end positions (of the pool).
         let rng = &mut self.state.streams.pairing;
-        let positions_all = &positions;
-        let positions = pool_positions;
-        let n_pool = positions.len();
         let pairs: Vec<Pair> = match cfg.pairing.method {
             PairingMethod::Proximity => {
-                let all: Vec<usize> = (0..n_pool).collect();
+                let all: Vec<usize> = (0..pool.len()).collect();
                 pair_proximity(
                     &torus,
-                    positions,
+                    &pool,
                     &all,
                     cfg.pairing.radius,
-                    &mut vec![false; n_pool],
+                    &mut vec![false; pool.len()],
                     rng,
                 )
             }
-            PairingMethod::Random => pair_random(&torus, positions, rng),
+            PairingMethod::Random => pair_random(&torus, &pool, rng),
             PairingMethod::Zones => pair_zones(
                 &torus,
-                positions,
+                &pool,
                 &self.state.zones,
                 cfg.zones.radius,
                 cfg.pairing.radius,
                 rng,
             ),
         };
-        let positions = positions_all;
         // Pool indices back to population indices.
-        let pairs: Vec<Pair> = if all_eligible {
-            pairs
-        } else {
-            pairs
-                .into_iter()
-                .map(|p| Pair {
-                    a: eligible[p.a],
-                    b: eligible[p.b],
-                    ..p
-                })
-                .collect()
-        };
+        let pairs: Vec<Pair> = pairs
+            .into_iter()
+            .map(|p| Pair {
+                a: eligible[p.a],
+                b: eligible[p.b],
+                ..p
+            })
+            .collect();
         // Zone carrying capacity (regulation).
         let pairs = cap_zone_matings(
             &torus,
             pairs,
-            positions,
+            &positions,
             &self.state.zones,
             cfg.zones.radius,
             reg.zone_capacity,
@@ -569,8 +561,8 @@ impl Engine {
             let (a, b) = (&self.state.population[p.a], &self.state.population[p.b]);
             let offspring = if reg.fecundity.enabled {
                 let rho = 0.5
-                    * (density(&torus, positions, p.a, cfg.death.density.sigma)
-                        + density(&torus, positions, p.b, cfg.death.density.sigma));
+                    * (density(&torus, &positions, p.a, cfg.death.density.sigma)
+                        + density(&torus, &positions, p.b, cfg.death.density.sigma));
                 let u = streams.offspring.random::<f64>();
                 offspring_count(&reg.fecundity, cfg.reproduction.offspring_per_pair, rho, u)
             } else {
@@ -658,7 +650,7 @@ impl Engine {
             self.state.population = everyone;
             self.state.generation = generation;
             self.state.outcome = Some(Outcome::Exploded);
-            let mut stats = self.stats(generation, births.len(), 0, &pairs, positions);
+            let mut stats = self.stats(generation, births.len(), 0, &pairs, &positions);
             stats.zone_occupancy = occupancy;
             stats.diverged = diverged.len();
             stats.arena_resets = outcome.arena_resets as usize;
@@ -724,7 +716,7 @@ impl Engine {
         };
         self.state.outcome = run_outcome;
 
-        let mut stats = self.stats(generation, births.len(), deaths.len(), &pairs, positions);
+        let mut stats = self.stats(generation, births.len(), deaths.len(), &pairs, &positions);
         stats.zone_occupancy = occupancy;
         stats.diverged = diverged.len();
         stats.arena_resets = outcome.arena_resets as usize;
