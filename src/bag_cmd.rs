@@ -86,10 +86,29 @@ pub struct ReplayArgs {
     /// from the bag into DIR/pictures/ instead.
     #[arg(long, value_name = "DIR")]
     render: Option<PathBuf>,
+    /// Do not publish: write an MP4 of one generation's mating window,
+    /// simulated again from the bag's /evolution/config, roster and genomes
+    /// as `spatial-ee video` does from a run folder (prints its JSON
+    /// report).
+    #[arg(long, value_name = "OUT.mp4", conflicts_with = "render")]
+    video: Option<PathBuf>,
+    /// With --video: the generation whose window is shown (default: the
+    /// last the bag holds).
+    #[arg(long, requires = "video")]
+    generation: Option<u64>,
+    #[command(flatten)]
+    look: crate::video_cmd::VideoLook,
 }
 
 /// `spatial-ee replay`.
 pub fn replay_cmd(args: &ReplayArgs) -> anyhow::Result<()> {
+    if let Some(out) = &args.video {
+        return crate::video_cmd::from_bag(&args.bag, args.generation, &args.look, out);
+    }
+    anyhow::ensure!(
+        !args.look.any(),
+        "--seconds, --fps, --size, --camera and --colour are options of --video OUT.mp4"
+    );
     if let Some(dir) = &args.render {
         let files = bag_recorder::render::render(&args.bag, dir)
             .with_context(|| format!("drawing the pictures of {}", args.bag.display()))?;

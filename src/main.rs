@@ -69,7 +69,8 @@ enum Command {
         cmd: bag_cmd::BagCommand,
     },
     /// Republish a recorded bag on its original topics (with /clock) over
-    /// DDS, or draw the run's arena pictures from it (`--render DIR`).
+    /// DDS, or draw the run's arena pictures from it (`--render DIR`), or
+    /// make an MP4 of one generation's window from it (`--video OUT.mp4`).
     Replay(bag_cmd::ReplayArgs),
     /// Analyze a sweep folder: outcome tables per cell, the order parameter
     /// phi and its critical value, figures, and DIR/report/index.html.

@@ -1,7 +1,10 @@
 //! `spatial-ee video`: a short run's window rendered offscreen (MuJoCo
 //! through EGL, encoded by ffmpeg) decodes with the asked frame count and
 //! size, moves, and shows every robot where the run's records put it; bad
-//! input is refused at once, naming what is missing.
+//! input is refused at once, naming what is missing. `spatial-ee replay
+//! BAG --video`: the bag of an ecosystem run gives, frame for frame, the
+//! video of its run folder (a DDS test: run it inside
+//! `launch_scripts/loopback.sh`).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -49,8 +52,78 @@ fn video(args: &[&std::ffi::OsStr], env: &[(&str, &str)], limit: Duration) -> Ou
     support::output(&mut cmd, limit, &[])
 }
 
+/// `spatial-ee SUBCOMMAND ARGS` (with `env`) is refused within 10 s, its
+/// error naming every one of `needles`, and leaves no `out`.
+fn refused(
+    subcommand: &str,
+    args: &[&std::ffi::OsStr],
+    env: &[(&str, &str)],
+    out: &Path,
+    needles: &[&str],
+) {
+    let t = Instant::now();
+    let mut cmd = bin();
+    cmd.arg(subcommand).args(args);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let o = support::output(&mut cmd, Duration::from_secs(60), &[]);
+    let stderr = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!o.status.success(), "{subcommand} {args:?} succeeded");
+    for n in needles {
+        assert!(
+            stderr.contains(n),
+            "{subcommand} {args:?}: no `{n}` in:\n{stderr}"
+        );
+    }
+    assert!(
+        t.elapsed() < Duration::from_secs(10),
+        "{subcommand} {args:?}: refused only after {:?}",
+        t.elapsed()
+    );
+    assert!(
+        !out.exists(),
+        "{subcommand} {args:?} left {}",
+        out.display()
+    );
+    eprintln!("{subcommand} bad input: {}", stderr.trim());
+}
+
 fn os(s: &str) -> &std::ffi::OsStr {
     std::ffi::OsStr::new(s)
+}
+
+/// The JSON report of a video command that succeeded and logged no ERROR
+/// or WARN line.
+fn healthy_report(o: &Output, what: &str) -> serde_json::Value {
+    support::ok(o, what);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !stderr.contains("ERROR") && !stderr.contains("WARN"),
+        "{what}: a healthy video logs no ERROR or WARN:\n{stderr}"
+    );
+    serde_json::from_slice(&o.stdout).expect("JSON report")
+}
+
+/// ffprobe's JSON of `mp4` (frames counted by decoding) and its first
+/// video stream.
+fn probe(mp4: &Path) -> (serde_json::Value, serde_json::Value) {
+    let probe = support::output(
+        Command::new("ffprobe")
+            .args(["-v", "error", "-select_streams", "v:0", "-count_frames"])
+            .args([
+                "-show_entries",
+                "stream=nb_read_frames,width,height,codec_name",
+            ])
+            .args(["-of", "json"])
+            .arg(mp4),
+        Duration::from_secs(60),
+        &[],
+    );
+    support::ok(&probe, "ffprobe");
+    let p: serde_json::Value = serde_json::from_slice(&probe.stdout).expect("ffprobe JSON");
+    let s = p["streams"][0].clone();
+    (p, s)
 }
 
 /// Every decoded frame of `mp4` as RGB rows.
@@ -124,13 +197,7 @@ fn a_two_second_top_video_decodes_moves_and_shows_the_robots_on_their_trajectori
         &[],
         Duration::from_secs(180),
     );
-    support::ok(&o, "spatial-ee video");
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        !stderr.contains("ERROR") && !stderr.contains("WARN"),
-        "a healthy video logs no ERROR or WARN:\n{stderr}"
-    );
-    let report: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON report");
+    let report = healthy_report(&o, "spatial-ee video");
     eprintln!(
         "video: 20 frames of 6 robots at 640x480 in {:.1} s, {:.1} frames/s rendered",
         t.elapsed().as_secs_f64(),
@@ -144,21 +211,7 @@ fn a_two_second_top_video_decodes_moves_and_shows_the_robots_on_their_trajectori
     );
 
     // ffprobe decodes the file: 20 frames of 640x480.
-    let probe = support::output(
-        Command::new("ffprobe")
-            .args(["-v", "error", "-select_streams", "v:0", "-count_frames"])
-            .args([
-                "-show_entries",
-                "stream=nb_read_frames,width,height,codec_name",
-            ])
-            .args(["-of", "json"])
-            .arg(&mp4),
-        Duration::from_secs(60),
-        &[],
-    );
-    support::ok(&probe, "ffprobe");
-    let p: serde_json::Value = serde_json::from_slice(&probe.stdout).expect("ffprobe JSON");
-    let s = &p["streams"][0];
+    let (p, s) = probe(&mp4);
     assert_eq!(s["width"], 640, "{p}");
     assert_eq!(s["height"], 480, "{p}");
     assert_eq!(s["nb_read_frames"], "20", "{p}");
@@ -253,20 +306,7 @@ fn bad_input_is_refused_at_once_naming_what_is_missing() {
     let dir = run.parent().expect("tmp").to_path_buf();
     let out = dir.join("x.mp4");
     let expect = |args: Vec<&std::ffi::OsStr>, env: &[(&str, &str)], needles: &[&str]| {
-        let t = Instant::now();
-        let o = video(&args, env, Duration::from_secs(60));
-        let stderr = String::from_utf8_lossy(&o.stderr).to_string();
-        assert!(!o.status.success(), "{args:?} succeeded");
-        for n in needles {
-            assert!(stderr.contains(n), "{args:?}: no `{n}` in:\n{stderr}");
-        }
-        assert!(
-            t.elapsed() < Duration::from_secs(10),
-            "{args:?}: refused only after {:?}",
-            t.elapsed()
-        );
-        assert!(!out.exists(), "{args:?} left {}", out.display());
-        eprintln!("video bad input: {}", stderr.trim());
+        refused("video", &args, env, &out, needles);
     };
     let g = |n: &'static str| vec![run.as_os_str(), os("--generation"), os(n), out.as_os_str()];
     expect(
@@ -329,6 +369,165 @@ fn bad_input_is_refused_at_once_naming_what_is_missing() {
         g("1"),
         &[("__EGL_VENDOR_LIBRARY_FILENAMES", "/nonexistent/egl.json")],
         &["no offscreen OpenGL context", "EGL", "libegl1"],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `spatial-ee replay BAG --video`: a tiny ecosystem run recorded into a
+/// bag, whose window's video from the bag alone decodes with the asked
+/// frame count and size and is, frame for frame, the video `spatial-ee
+/// video` makes of the same window from the run folder; then the bag's
+/// bad input: a generation it does not hold, a bag without
+/// `/evolution/config` (recorded as an older version did, here by a second
+/// recorder with `--topics`), video options without `--video`.
+#[test]
+fn a_bag_makes_the_video_its_run_folder_makes() {
+    support::require_loopback_only();
+    let bins = support::bin_dir(&[
+        "spatial-ee",
+        "physics_node",
+        "controller_node",
+        "evolution_manager",
+        "bag_recorder",
+    ]);
+    let dir = support::tmp("video", "bag");
+    let cfg = dir.join("small.yaml");
+    std::fs::write(&cfg, SMALL).expect("config");
+    let (run, bag, old) = (dir.join("run"), dir.join("bag"), dir.join("old-bag"));
+    let domain = (180 + std::process::id() % 20).to_string();
+    // The older recording: every topic a video needs but the config.
+    let old_log = dir.join("old-recorder.log");
+    let mut old_recorder = support::Proc::spawn(
+        Command::new(bins.join("bag_recorder"))
+            .arg("--out")
+            .arg(&old)
+            .args([
+                "--topics",
+                "/evolution/roster,/evolution/genomes,/evolution/window_end",
+                "--robots",
+                "none",
+            ])
+            .env("ROS_DOMAIN_ID", &domain)
+            .env("ROS_LOCALHOST_ONLY", "1")
+            .stdout(std::process::Stdio::null())
+            .stderr(std::fs::File::create(&old_log).expect("log")),
+        &[&old_log],
+    );
+    let t = Instant::now();
+    let eco = support::output(
+        Command::new("bash")
+            .arg(support::root().join("launch_scripts/ecosystem.sh"))
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&run)
+            .arg("--record")
+            .arg(&bag)
+            .args(["--record-robots", "none"])
+            .env("SPATIAL_EE_BIN_DIR", &bins)
+            .env("ROS_DOMAIN_ID", &domain),
+        Duration::from_secs(240),
+        &[&run.join("logs")],
+    );
+    support::ok(&eco, "ecosystem.sh --record");
+    eprintln!(
+        "bag video: the recorded ecosystem run took {:.1} s",
+        t.elapsed().as_secs_f64()
+    );
+    old_recorder.signal("TERM");
+    let status = old_recorder.wait(Duration::from_secs(20));
+    assert!(status.success(), "{}", old_recorder.report());
+
+    let (w, h, fps) = (320usize, 240usize, 10u32);
+    let look = ["--seconds", "2", "--fps", "10", "--size", "320x240"];
+    let from_bag = dir.join("from-bag.mp4");
+    let t = Instant::now();
+    let o = support::output(
+        bin()
+            .arg("replay")
+            .arg(&bag)
+            .arg("--video")
+            .arg(&from_bag)
+            .args(look),
+        Duration::from_secs(180),
+        &[],
+    );
+    let bag_s = t.elapsed().as_secs_f64();
+    let report = healthy_report(&o, "spatial-ee replay --video");
+    assert_eq!(report["generation"], 2, "the last generation by default");
+    assert_eq!(report["frames"], 20);
+    assert_eq!(
+        report["replay_max_error_m"].as_f64(),
+        Some(0.0),
+        "the window replayed from the bag is the recorded one: {report}"
+    );
+    let (p, s) = probe(&from_bag);
+    assert_eq!(
+        (&s["width"], &s["height"], &s["nb_read_frames"]),
+        (&320.into(), &240.into(), &"20".into()),
+        "{p}"
+    );
+
+    let from_run = dir.join("from-run.mp4");
+    let t = Instant::now();
+    let o = video(
+        &[
+            run.as_os_str(),
+            os("--generation"),
+            os("2"),
+            os(look[0]),
+            os(look[1]),
+            os(look[2]),
+            os(look[3]),
+            os(look[4]),
+            os(look[5]),
+            from_run.as_os_str(),
+        ],
+        &[],
+        Duration::from_secs(180),
+    );
+    support::ok(&o, "spatial-ee video");
+    let run_report: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON report");
+    assert_eq!(report["frame_steps"], run_report["frame_steps"]);
+    assert_eq!(report["robots"], run_report["robots"]);
+    let (a, b) = (decode(&from_bag, w, h), decode(&from_run, w, h));
+    assert_eq!(a.len(), 20);
+    assert_eq!(a.len(), b.len());
+    for (k, (fa, fb)) in a.iter().zip(&b).enumerate() {
+        let differ = fa.iter().zip(fb).filter(|(x, y)| x != y).count();
+        assert_eq!(differ, 0, "frame {k}: {differ} bytes differ");
+    }
+    eprintln!(
+        "bag video: {} robots, {fps} fps {w}x{h}, 20 frames from the bag in {bag_s:.1} s and from the run folder in {:.1} s, every frame equal",
+        report["robots"],
+        t.elapsed().as_secs_f64()
+    );
+
+    // Bad input: refused at once, naming what is wrong, leaving no file.
+    let out = dir.join("x.mp4");
+    let refused = |args: &[&std::ffi::OsStr], needles: &[&str]| {
+        refused("replay", args, &[], &out, needles);
+    };
+    refused(
+        &[
+            bag.as_os_str(),
+            os("--video"),
+            out.as_os_str(),
+            os("--generation"),
+            os("9"),
+        ],
+        &["no window of generation 9", "generations 1 to 2"],
+    );
+    refused(
+        &[old.as_os_str(), os("--video"), out.as_os_str()],
+        &[
+            "/evolution/config",
+            "older spatial-ee",
+            "ecosystem.sh CONFIG --record BAG",
+        ],
+    );
+    refused(
+        &[bag.as_os_str(), os("--fps"), os("10")],
+        &["options of --video"],
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

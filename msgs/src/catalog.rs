@@ -47,6 +47,7 @@ pub fn global_topics() -> Vec<Entry> {
         topics::genomes(),
         topics::matings(),
         topics::generation(),
+        topics::run_config(),
     ] {
         all.push(Entry {
             spec,

@@ -30,6 +30,7 @@ const DEFINITIONS: &[(&str, &str)] = &[
         "std_msgs/msg/MultiArrayLayout",
         "std_msgs/MultiArrayDimension[] dim\nuint32 data_offset\n",
     ),
+    ("std_msgs/msg/String", "string data\n"),
     (
         "std_msgs/msg/Float64MultiArray",
         "std_msgs/MultiArrayLayout layout\nfloat64[] data\n",
@@ -248,7 +249,7 @@ mod tests {
             schema("spatial_ee_msgs/msg/Roster").expect("roster"),
             definition("spatial_ee_msgs/msg/Roster").expect("t")
         );
-        assert!(schema("std_msgs/msg/String").is_none());
+        assert!(schema("std_msgs/msg/Bool").is_none());
     }
 
     #[test]

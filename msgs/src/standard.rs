@@ -77,6 +77,14 @@ pub struct MultiArrayLayout {
     pub data_offset: u32,
 }
 
+/// std_msgs/String: `/evolution/config` carries the run's resolved config
+/// YAML in it.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct StringMsg {
+    /// The text.
+    pub data: String,
+}
+
 /// std_msgs/Float64MultiArray: joint position commands, as ros2_control's
 /// forward position controller takes them.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]

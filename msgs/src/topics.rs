@@ -19,6 +19,7 @@
 //! | `/evolution/genomes` | spatial_ee_msgs/Genome | manager -> recorders | [`evolution_qos`] |
 //! | `/evolution/matings` | spatial_ee_msgs/MatingEvent | manager -> recorders | [`evolution_qos`] |
 //! | `/evolution/generation` | spatial_ee_msgs/GenerationStats | manager -> recorders | [`evolution_qos`] |
+//! | `/evolution/config` | std_msgs/String | manager -> recorders | [`evolution_qos`] |
 
 use ros2_client::{
     MessageTypeName, Name, QosProfile,
@@ -182,6 +183,16 @@ pub fn matings() -> TopicSpec {
 pub fn generation() -> TopicSpec {
     evolution("generation", "GenerationStats")
 }
+/// `/evolution/config`: the run's resolved config YAML (what the run
+/// folder's `config.yaml` holds), published once when the manager starts,
+/// so a bag holds what replaying a window needs.
+pub fn run_config() -> TopicSpec {
+    TopicSpec {
+        namespace: "/evolution".into(),
+        name: "config",
+        type_name: ("std_msgs", "String"),
+    }
+}
 
 /// Lockstep control topics: reliable (a lost state or command would stall
 /// the lockstep), volatile, keep last 1 (only the newest step matters).
@@ -237,6 +248,8 @@ mod tests {
         assert_eq!(arena_markers().ros_name(), "/arena/markers");
         assert!(arena_markers().name().is_ok());
         assert_eq!(roster().ros_name(), "/evolution/roster");
+        assert_eq!(run_config().ros_name(), "/evolution/config");
+        assert_eq!(run_config().ros_type(), "std_msgs/msg/String");
         assert_eq!(lockstep_states().ros_name(), "/lockstep/states");
         assert_eq!(lockstep_commands().ros_name(), "/lockstep/commands");
         assert!(lockstep_commands().name().is_ok());

@@ -159,10 +159,14 @@ mod tests {
             type_hash("rosgraph_msgs/msg/Clock").as_deref(),
             Some("RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564")
         );
+        assert_eq!(
+            type_hash("std_msgs/msg/String").as_deref(),
+            Some("RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18")
+        );
         for t in crate::definitions::known_types() {
             let h = type_hash(t).unwrap_or_else(|| panic!("{t}"));
             assert!(h.starts_with("RIHS01_") && h.len() == 71, "{t}: {h}");
         }
-        assert!(type_hash("std_msgs/msg/String").is_none());
+        assert!(type_hash("std_msgs/msg/Bool").is_none());
     }
 }

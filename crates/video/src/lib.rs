@@ -1,7 +1,8 @@
 //! MP4 videos of a recorded mating window (`spatial-ee video`).
 //!
 //! The window of generation G is simulated again from the run's records
-//! (`config.yaml`, `windows/gen_NNNNN.json`, `genomes.jsonl`): the same
+//! (`config.yaml`, `windows/gen_NNNNN.json`, `genomes.jsonl`) or from the
+//! same data a bag holds (`spatial-ee replay BAG --video`): the same
 //! arena, controllers and movement bias as the run ([`runner::WindowRunner`]
 //! with [`runner::LocalControl`]), so the robots walk exactly as they did,
 //! which the replay checks against `trajectories.jsonl`. Frames are drawn
@@ -12,9 +13,9 @@
 //! ffmpeg ([`encode`]: H.264 MP4, generation and time overlaid).
 //!
 //! Every input is checked before anything is simulated ([`Video::prepare`]):
-//! the run folder and its layout, the generation, the output path, ffmpeg
-//! and the GL context, each failure naming what is missing and how to get
-//! it.
+//! the options, the source (the run folder and its layout, or the bag) and
+//! the generation, the output path, ffmpeg and the GL context, each failure
+//! naming what is missing and how to get it.
 //!
 //! What it does not do: it never writes into the run folder, and it draws
 //! nothing by hand (MuJoCo renders, ffmpeg draws the text).
@@ -30,7 +31,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 pub use render::{Camera, TopView};
-pub use source::WindowSource;
+pub use source::{Lineage, Recorded, WindowSource, check_generation};
 
 /// Errors of a video, by what is wrong.
 #[derive(Debug, thiserror::Error)]
@@ -68,13 +69,9 @@ pub enum ColourBy {
     Fitness,
 }
 
-/// The options of one video.
+/// The options of one video (the window shown is the source's).
 #[derive(Debug, Clone)]
 pub struct VideoOptions {
-    /// The run folder.
-    pub run_dir: PathBuf,
-    /// Generation whose window is shown.
-    pub generation: u64,
     /// Seconds of the window shown (from its start; at most the window).
     pub seconds: Option<f64>,
     /// Frames per second.
@@ -144,9 +141,13 @@ pub struct Video {
 pub const MAX_SIDE: u32 = 4096;
 
 impl Video {
-    /// Check everything before any long work: the run and generation, the
-    /// options, the output, ffmpeg, the GL context (a renderer is made).
-    pub fn prepare(options: VideoOptions) -> Result<Self, VideoError> {
+    /// Check everything before any long work: the options, then the
+    /// window `load` reads (a run folder's or a bag's, with its checks),
+    /// the output, ffmpeg, the GL context (a renderer is made).
+    pub fn prepare(
+        options: VideoOptions,
+        load: impl FnOnce() -> Result<WindowSource, VideoError>,
+    ) -> Result<Self, VideoError> {
         let (w, h) = (options.width, options.height);
         if w < 16 || h < 16 || w > MAX_SIDE || h > MAX_SIDE || w % 2 != 0 || h % 2 != 0 {
             return Err(VideoError::Input(format!(
@@ -166,7 +167,8 @@ impl Video {
                 "--seconds {s}: must be a positive number of seconds"
             )));
         }
-        let source = WindowSource::load(&options.run_dir, options.generation)?;
+        let source = load()?;
+        let generation = source.start.generation;
         let window_s = source.config.window.duration_s;
         let seconds = options.seconds.unwrap_or(window_s).min(window_s);
         if options.seconds.is_some_and(|s| s > window_s) {
@@ -178,8 +180,7 @@ impl Video {
         }
         if source.start.robots.len() > config::MAX_ROBOTS {
             return Err(VideoError::Input(format!(
-                "generation {}'s window had {} robots, more than one arena holds ({}): the run was exploding and that window was not simulated",
-                options.generation,
+                "generation {generation}'s window had {} robots, more than one arena holds ({}): the run was exploding and that window was not simulated",
                 source.start.robots.len(),
                 config::MAX_ROBOTS
             )));
@@ -189,8 +190,7 @@ impl Video {
         {
             let ids: Vec<String> = source.robots.iter().map(|r| r.id.to_string()).collect();
             return Err(VideoError::Input(format!(
-                "--camera follow:{id}: robot {id} is not in generation {}'s window; its robots are {}",
-                options.generation,
+                "--camera follow:{id}: robot {id} is not in generation {generation}'s window; its robots are {}",
                 ids.join(", ")
             )));
         }
@@ -209,6 +209,7 @@ impl Video {
     pub fn make(mut self) -> Result<VideoReport, VideoError> {
         let t0 = Instant::now();
         let o = &self.options;
+        let generation = self.source.start.generation;
         let frames = (self.seconds * f64::from(o.fps)).round().max(1.0) as u64;
         let steps_per_s = 1.0 / arena::TIMESTEP;
         // Frame k shows the arena after physics step round(k / fps / dt)
@@ -221,8 +222,7 @@ impl Video {
         // full window (nothing in a step depends on the window's length).
         config.window.duration_s = (*frame_steps.last().unwrap_or(&1) as f64 + 1.0) / steps_per_s;
         let title = format!(
-            "generation {}   {} robots   colour: {}",
-            o.generation,
+            "generation {generation}   {} robots   colour: {}",
             self.source.robots.len(),
             match o.colour {
                 ColourBy::Lineage => "lineage",
@@ -256,7 +256,7 @@ impl Video {
             })
             .collect();
         let spec = evolution::WindowSpec {
-            generation: u32::try_from(o.generation).unwrap_or(u32::MAX),
+            generation: u32::try_from(generation).unwrap_or(u32::MAX),
             robots,
             zones: &self.source.start.zones,
         };
@@ -296,7 +296,7 @@ impl Video {
         let wall_s = t0.elapsed().as_secs_f64();
         Ok(VideoReport {
             out,
-            generation: o.generation,
+            generation,
             robots: self.source.robots.len(),
             frames: written,
             fps: o.fps,
@@ -322,11 +322,15 @@ fn replay_error(
     source: &WindowSource,
     replayed: &[Vec<[f64; 2]>],
 ) -> Result<Option<f64>, VideoError> {
-    if !source.config.records.trajectories {
-        return Ok(None);
-    }
-    let lines = record::read_trajectories(&source.run_dir)
-        .map_err(|e| VideoError::Input(format!("{e}")))?;
+    let read;
+    let lines = match &source.recorded {
+        Recorded::Nothing => return Ok(None),
+        Recorded::Lines(lines) => lines,
+        Recorded::RunDir(dir) => {
+            read = record::read_trajectories(dir).map_err(|e| VideoError::Input(format!("{e}")))?;
+            &read
+        }
+    };
     let torus = world::Torus::new(source.config.world.width, source.config.world.height)
         .map_err(|e| VideoError::Input(e.to_string()))?;
     let mut worst: Option<f64> = None;

@@ -1,14 +1,16 @@
-//! What a window needs to be simulated again, read from a run folder:
-//! `config.yaml`, `windows/gen_NNNNN.json` and the roster's genomes from
-//! `genomes.jsonl` (with parents and fitness, for the colours). Every check
-//! here runs before any simulation or rendering starts.
+//! What a window needs to be simulated again: read from a run folder
+//! (`config.yaml`, `windows/gen_NNNNN.json` and the roster's genomes from
+//! `genomes.jsonl`, with parents and fitness for the colours) by
+//! [`WindowSource::load`], or made from the same parts read elsewhere (a
+//! bag) by [`WindowSource::new`]. Every check here runs before any
+//! simulation or rendering starts.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use config::ExperimentConfig;
 use neat::Genome;
-use record::WindowStart;
+use record::{TrajectoryLine, WindowStart};
 use serde::Deserialize;
 
 use crate::VideoError;
@@ -21,6 +23,15 @@ struct GenomeLine {
     /// NaN is written as null (a diverged evaluation).
     fitness: Option<f64>,
     genome: Genome,
+}
+
+/// Parents and fitness of an individual, for the colours and labels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lineage {
+    /// Its parents (None: the initial population).
+    pub parents: Option<[u64; 2]>,
+    /// Its fitness at birth (NaN: diverged or unknown).
+    pub fitness: f64,
 }
 
 /// One robot of the window with what colours and labels it.
@@ -37,17 +48,30 @@ pub struct SourceRobot {
     pub founder: u64,
 }
 
+/// The recorded trajectories the replayed window is compared with.
+#[derive(Debug, Clone)]
+pub enum Recorded {
+    /// The run folder's `trajectories.jsonl` (read after the video).
+    RunDir(PathBuf),
+    /// Lines read elsewhere (a bag's `/evolution/window_end`).
+    Lines(Vec<TrajectoryLine>),
+    /// None recorded.
+    Nothing,
+}
+
 /// A recorded window, ready to be simulated again.
 #[derive(Debug, Clone)]
 pub struct WindowSource {
-    /// The run folder.
-    pub run_dir: PathBuf,
+    /// Where it was read from (a run folder or a bag), for messages.
+    pub origin: PathBuf,
     /// The run's config.
     pub config: ExperimentConfig,
     /// The window's start.
     pub start: WindowStart,
     /// The robots, in the order of `start.robots`.
     pub robots: Vec<SourceRobot>,
+    /// What the replay is compared with.
+    pub recorded: Recorded,
 }
 
 impl WindowSource {
@@ -78,49 +102,111 @@ impl WindowSource {
                 config_path.display()
             )));
         }
-        if !recorded.contains(&generation) {
-            let (first, last) = (recorded[0], recorded[recorded.len() - 1]);
-            let zero = if generation == 0 {
-                " (generation 0 is the initial population: it has no mating window)"
-            } else {
-                ""
-            };
-            return Err(VideoError::Input(format!(
-                "{} holds no window of generation {generation}{zero}; it holds generations {first} to {last}{}",
-                run_dir.display(),
-                if recorded.len() as u64 == last - first + 1 {
-                    String::new()
-                } else {
-                    format!(" ({} of them)", recorded.len())
-                }
-            )));
-        }
+        check_generation(run_dir, &recorded, generation)?;
         let start = record::read_window(run_dir, generation)
             .map_err(|e| VideoError::Input(format!("{e}: {}", error_chain(&e))))?;
         let lines = read_genomes(run_dir)?;
-        let mut robots = Vec::with_capacity(start.robots.len());
-        for r in &start.robots {
-            let line = lines.get(&r.id).ok_or_else(|| {
-                VideoError::Input(format!(
-                    "{}: the genome of robot {} (in generation {generation}'s window) is missing; the run folder is incomplete",
-                    run_dir.join(record::Stream::Genomes.file_name()).display(),
-                    r.id
-                ))
-            })?;
-            robots.push(SourceRobot {
-                id: r.id,
-                genome: line.genome.clone(),
-                fitness: line.fitness.unwrap_or(f64::NAN),
-                founder: founder(&lines, r.id),
-            });
+        let genomes = start
+            .robots
+            .iter()
+            .map(|r| {
+                lines.get(&r.id).map(|l| l.genome.clone()).ok_or_else(|| {
+                    VideoError::Input(format!(
+                        "{}: the genome of robot {} (in generation {generation}'s window) is missing; the run folder is incomplete",
+                        run_dir.join(record::Stream::Genomes.file_name()).display(),
+                        r.id
+                    ))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let lineage = lines
+            .iter()
+            .map(|(&id, l)| {
+                (
+                    id,
+                    Lineage {
+                        parents: l.parents,
+                        fitness: l.fitness.unwrap_or(f64::NAN),
+                    },
+                )
+            })
+            .collect();
+        let recorded = if config.records.trajectories {
+            Recorded::RunDir(run_dir.to_path_buf())
+        } else {
+            Recorded::Nothing
+        };
+        Self::new(run_dir, config, start, genomes, &lineage, recorded)
+    }
+
+    /// A window from its parts, wherever they were read: `genomes` in the
+    /// order of `start.robots`; `lineage` of as many individuals as known
+    /// (colours follow first parents through it; a robot missing from it
+    /// has its own colour and an unknown fitness).
+    pub fn new(
+        origin: &Path,
+        config: ExperimentConfig,
+        start: WindowStart,
+        genomes: Vec<Genome>,
+        lineage: &BTreeMap<u64, Lineage>,
+        recorded: Recorded,
+    ) -> Result<Self, VideoError> {
+        if genomes.len() != start.robots.len() {
+            return Err(VideoError::Input(format!(
+                "{}: generation {}'s window has {} robots but {} genomes",
+                origin.display(),
+                start.generation,
+                start.robots.len(),
+                genomes.len()
+            )));
         }
+        let robots = start
+            .robots
+            .iter()
+            .zip(genomes)
+            .map(|(r, genome)| SourceRobot {
+                id: r.id,
+                genome,
+                fitness: lineage.get(&r.id).map_or(f64::NAN, |l| l.fitness),
+                founder: founder(lineage, r.id),
+            })
+            .collect();
         Ok(Self {
-            run_dir: run_dir.to_path_buf(),
+            origin: origin.to_path_buf(),
             config,
             start,
             robots,
+            recorded,
         })
     }
+}
+
+/// Refuses a generation `origin` holds no window of, listing those it
+/// holds (`held`: ascending, not empty).
+pub fn check_generation(origin: &Path, held: &[u64], generation: u64) -> Result<(), VideoError> {
+    if held.contains(&generation) {
+        return Ok(());
+    }
+    let (Some(first), Some(last)) = (held.first(), held.last()) else {
+        return Err(VideoError::Input(format!(
+            "{} holds no finished mating window",
+            origin.display()
+        )));
+    };
+    let zero = if generation == 0 {
+        " (generation 0 is the initial population: it has no mating window)"
+    } else {
+        ""
+    };
+    Err(VideoError::Input(format!(
+        "{} holds no window of generation {generation}{zero}; it holds generations {first} to {last}{}",
+        origin.display(),
+        if held.len() as u64 == last - first + 1 {
+            String::new()
+        } else {
+            format!(" ({} of them)", held.len())
+        }
+    )))
 }
 
 fn error_chain(e: &dyn std::error::Error) -> String {
@@ -140,12 +226,13 @@ fn read_genomes(run_dir: &Path) -> Result<BTreeMap<u64, GenomeLine>, VideoError>
     Ok(lines.into_iter().map(|l| (l.id, l)).collect())
 }
 
-/// Follow first parents back to an individual without parents.
-fn founder(lines: &BTreeMap<u64, GenomeLine>, id: u64) -> u64 {
+/// Follow first parents back to an individual without parents (or the
+/// first whose parents are not known).
+fn founder(lineage: &BTreeMap<u64, Lineage>, id: u64) -> u64 {
     let mut seen = BTreeSet::new();
     let mut cur = id;
-    while let Some([first, _]) = lines.get(&cur).and_then(|l| l.parents) {
-        if !seen.insert(cur) || !lines.contains_key(&first) {
+    while let Some([first, _]) = lineage.get(&cur).and_then(|l| l.parents) {
+        if !seen.insert(cur) || !lineage.contains_key(&first) {
             break;
         }
         cur = first;

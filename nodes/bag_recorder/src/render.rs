@@ -57,13 +57,11 @@ pub fn render(bag_dir: &Path, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     let mut fitness: HashMap<u64, f64> = HashMap::new();
     let mut scenes: BTreeMap<u64, ArenaScene> = BTreeMap::new();
     let mut pending: Vec<(WindowEnd, HashMap<u64, f64>)> = Vec::new();
-    let mut skipped = 0u64;
-    for m in bag.messages() {
-        let m = m?;
+    // A message that does not decode is left out (and counted), never the
+    // end of the drawing.
+    types::read_each(&bag, |m| {
         let t = Some(m.topic);
-        // A message that does not decode is left out (and counted), never
-        // the end of the drawing.
-        let result = if t == roster_t {
+        if t == roster_t {
             types::decode::<Roster>(&m.data).map(|r| {
                 rosters.insert(r.window_seq, r);
             })
@@ -77,17 +75,8 @@ pub fn render(bag_dir: &Path, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
             types::decode::<MarkerArray>(&m.data).map(|a| read_markers(&mut view, &a))
         } else {
             Ok(())
-        };
-        if let Err(e) = result {
-            skipped += 1;
-            if skipped <= 5 {
-                tracing::warn!(topic = %bag.topics()[m.topic].name, error = %e, "a message does not decode: left out");
-            }
         }
-    }
-    if skipped > 0 {
-        tracing::warn!(skipped, "messages left out of the pictures");
-    }
+    })?;
     for (end, fitness_then) in pending {
         let roster = rosters.get(&end.window_seq).with_context(|| {
             format!(

@@ -6,7 +6,7 @@ use byteorder::LittleEndian;
 use msgs::{
     Clock, ControllersReady, EvalRequest, EvalResult, Float64MultiArray, GenerationStatsMsg,
     GenomeMsg, JointState, LockstepCommands, LockstepStates, MarkerArray, MatingEvent, PoseArray,
-    Roster, Vector3Stamped, WindowEnd, WindowStart,
+    Roster, StringMsg, Vector3Stamped, WindowEnd, WindowStart,
 };
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -49,6 +49,30 @@ pub fn decode<M: DeserializeOwned>(bytes: &[u8]) -> Result<M, String> {
         .map_err(|e| e.to_string())
 }
 
+/// Calls `read` with every message of `bag`, in order: a message it cannot
+/// decode (`Err`) is left out and counted, the first few and the count
+/// logged, never the end of the reading. Fails only when the bag itself
+/// cannot be read.
+pub fn read_each(
+    bag: &bag::Bag,
+    mut read: impl FnMut(&bag::BagMessage) -> Result<(), String>,
+) -> Result<(), bag::BagError> {
+    let mut skipped = 0u64;
+    for m in bag.messages() {
+        let m = m?;
+        if let Err(e) = read(&m) {
+            skipped += 1;
+            if skipped <= 5 {
+                tracing::warn!(topic = %bag.topics()[m.topic].name, error = %e, "a message does not decode: left out");
+            }
+        }
+    }
+    if skipped > 0 {
+        tracing::warn!(skipped, bag = %bag.dir().display(), "messages of the bag left out");
+    }
+    Ok(())
+}
+
 /// Something to do with a message type, chosen by name in [`dispatch`].
 pub trait Visit {
     /// The result.
@@ -64,6 +88,7 @@ pub fn dispatch<V: Visit>(ros_type: &str, v: V) -> Option<V::Out> {
         "rosgraph_msgs/msg/Clock" => v.visit::<Clock>(),
         "sensor_msgs/msg/JointState" => v.visit::<JointState>(),
         "std_msgs/msg/Float64MultiArray" => v.visit::<Float64MultiArray>(),
+        "std_msgs/msg/String" => v.visit::<StringMsg>(),
         "geometry_msgs/msg/Vector3Stamped" => v.visit::<Vector3Stamped>(),
         "geometry_msgs/msg/PoseArray" => v.visit::<PoseArray>(),
         "visualization_msgs/msg/MarkerArray" => v.visit::<MarkerArray>(),

@@ -16,7 +16,7 @@ use evolution::{
 use msgs::node::{publisher, spin, subscription};
 use msgs::{
     ControllersReady, EvalRequest, EvalResult, GenerationStatsMsg, GenomeMsg, MatingEvent, Roster,
-    WindowEnd, WindowStart, topics,
+    StringMsg, WindowEnd, WindowStart, topics,
 };
 use neat::Genome;
 use record::Summary;
@@ -170,6 +170,9 @@ pub struct Bus {
     genomes: Publisher<GenomeMsg>,
     matings: Publisher<MatingEvent>,
     generation: Publisher<GenerationStatsMsg>,
+    /// `/evolution/config`: the run's config, sent once at start and kept
+    /// (transient local) for late joiners such as a bag recorder.
+    _config: Publisher<StringMsg>,
     ready: Subscription<ControllersReady>,
     window_end: Subscription<WindowEnd>,
     eval_result: Subscription<EvalResult>,
@@ -259,6 +262,12 @@ impl Bus {
             )
             .map_err(|e| anyhow::anyhow!("creating the evolution_manager node: {e:?}"))?;
         let q = topics::evolution_qos();
+        let run_config = publisher(&mut node, &topics::run_config(), &q)?;
+        run_config
+            .publish(StringMsg {
+                data: config::to_yaml(config),
+            })
+            .map_err(|e| anyhow::anyhow!("publishing /evolution/config: {e:?}"))?;
         let bus = Self {
             roster: publisher(&mut node, &topics::roster(), &q)?,
             window_start: publisher(&mut node, &topics::window_start(), &q)?,
@@ -266,6 +275,7 @@ impl Bus {
             genomes: publisher(&mut node, &topics::genomes(), &q)?,
             matings: publisher(&mut node, &topics::matings(), &q)?,
             generation: publisher(&mut node, &topics::generation(), &q)?,
+            _config: run_config,
             ready: subscription(&mut node, &topics::controllers_ready(), &q)?,
             window_end: subscription(&mut node, &topics::window_end(), &q)?,
             eval_result: subscription(&mut node, &topics::eval_result(), &q)?,
