@@ -697,6 +697,11 @@ pub fn resume(dir: &Path, settings: &Settings) -> anyhow::Result<Summary> {
     let run = Run::resume(dir, &options, move |_| {
         Ok::<_, RunError>((DdsEval(e), DdsWindow(w)))
     })?;
+    // The living population again, for whoever joins this manager's topics
+    // (a bag recorder, the Foxglove bridge): their fitness and parents.
+    for ind in &run.engine().state().population {
+        bus.borrow().publish_individual(ind);
+    }
     drive(run, &bus)
 }
 

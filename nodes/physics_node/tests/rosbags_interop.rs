@@ -14,7 +14,7 @@ mod support;
 use msgs::{
     Clock, ColorRGBA, CompressedImage, Duration, Float64MultiArray, Header, JointState, Marker,
     MarkerArray, MeshFile, MultiArrayDimension, MultiArrayLayout, Point, Pose, PoseArray,
-    Quaternion, Time, UVCoordinate, Vector3, Vector3Stamped,
+    Quaternion, StringMsg, Time, UVCoordinate, Vector3, Vector3Stamped,
 };
 use serde_json::Value;
 use support::{case, rosbags};
@@ -194,6 +194,12 @@ fn every_standard_type_matches_rosbags_jazzy() {
             "visualization_msgs/msg/MarkerArray",
             &MarkerArray {
                 markers: Vec::new(),
+            },
+        ),
+        case(
+            "std_msgs/msg/String",
+            &StringMsg {
+                data: "name: x\nwindow: {duration_s: 3.0}\n".into(),
             },
         ),
     ];
