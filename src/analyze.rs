@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use analysis::{AnalysisError, AnalyzeOptions, DiversityConfig};
+use analysis::{AnalysisError, AnalyzeOptions, DiversityConfig, RegulationTest};
 use anyhow::Context;
 
 /// Options of `spatial-ee analyze`.
@@ -23,6 +23,15 @@ pub struct AnalyzeArgs {
     /// Skip genotype diversity (reading every genomes.jsonl).
     #[arg(long)]
     no_diversity: bool,
+    /// Add the success test of population regulation (configs/README.md,
+    /// "Beyond the paper") for target population N (N*): the report gets a
+    /// verdict per cell and regulation.csv|md; needs --reference.
+    #[arg(long, value_name = "N", requires = "reference")]
+    target: Option<f64>,
+    /// The reference sweep of the regulation test (fitness death at the
+    /// same scale, e.g. sweeps/regulation_reference_fitness).
+    #[arg(long, value_name = "DIR", requires = "target")]
+    reference: Option<PathBuf>,
 }
 
 /// Options of `spatial-ee report`.
@@ -74,6 +83,13 @@ pub fn analyze(args: &AnalyzeArgs) -> anyhow::Result<()> {
         out,
         axis: args.axis.clone(),
         diversity: (!args.no_diversity).then(DiversityConfig::default),
+        regulation: match (args.target, &args.reference) {
+            (Some(target), Some(reference)) => Some(RegulationTest {
+                target,
+                reference: reference.clone(),
+            }),
+            _ => None,
+        },
     };
     let r = analysis::analyze_sweep(&args.dir, &opts)
         .with_context(|| format!("analyzing the sweep in {}", args.dir.display()))?;
@@ -86,6 +102,16 @@ pub fn analyze(args: &AnalyzeArgs) -> anyhow::Result<()> {
         figures = r.figures.len(),
         "sweep analyzed"
     );
+    for c in &r.regulation {
+        eprintln!(
+            "regulation test, {}: {} ({} of {} runs pass, {} needed)",
+            c.cell,
+            if c.passes() { "pass" } else { "fail" },
+            c.passing(),
+            c.runs.len(),
+            c.needed()
+        );
+    }
     if let Some(axis) = &r.axis {
         for s in &r.phi {
             eprintln!(
@@ -137,6 +163,7 @@ pub fn bench(args: &BenchAnalyzeArgs) -> anyhow::Result<()> {
             out: dir.join("report"),
             axis: None,
             diversity: Some(DiversityConfig::default()),
+            regulation: None,
         },
     )?;
     let analyze_s = t.elapsed().as_secs_f64();
@@ -147,6 +174,7 @@ pub fn bench(args: &BenchAnalyzeArgs) -> anyhow::Result<()> {
             out: dir.join("report-nodiv"),
             axis: None,
             diversity: None,
+            regulation: None,
         },
     )?;
     let analyze_no_diversity_s = t.elapsed().as_secs_f64();

@@ -584,6 +584,90 @@ fn a_grid_without_axes_is_one_cell() {
     assert!(html.contains("phi over all 2 finished runs is -0.500"));
 }
 
+/// The regulation success test (`--target`, `--reference`): 5 of 6 runs
+/// in band, climbing and near the reference pass; one more failing run
+/// (a low gain) fails the cell; `--target` alone is refused.
+#[test]
+fn the_regulation_test_counts_runs_and_needs_five_of_six() {
+    let root = support::tmp("analyze", "regulation");
+    let seeds = [1, 2, 3, 4, 5, 6];
+    let runs: Vec<(Vec<&str>, u64)> = seeds.iter().map(|&s| (vec![], s)).collect();
+    let reference = root.join("reference");
+    for (d, &s) in write_sweep(&reference, &[], &seeds, &runs)
+        .iter()
+        .zip(&seeds)
+    {
+        write_run(d, s, r("completed", 10, 10, 1.0, 0.2));
+    }
+    let subject = |name: &str, last_gain: f64| {
+        let dir = root.join(name);
+        let dirs = write_sweep(&dir, &[], &seeds, &runs);
+        for (i, (d, &s)) in dirs.iter().zip(&seeds).enumerate() {
+            let spec = match i {
+                0 => r("extinct", 6, 0, 1.0, 0.5),
+                1 => r("completed", 10, 10, 1.0, last_gain),
+                _ => r("completed", 10, 10, 1.0, 0.5),
+            };
+            write_run(d, s, spec);
+        }
+        let out = spatial_ee(&[
+            "analyze",
+            dir.to_str().expect("utf-8"),
+            "--no-diversity",
+            "--target",
+            "10",
+            "--reference",
+            reference.to_str().expect("utf-8"),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let row = read_csv(&dir.join("report/regulation.csv")).remove(0);
+        let runs = read_csv(&dir.join("report/regulation_runs.csv"));
+        let html = std::fs::read_to_string(dir.join("report/index.html")).expect("html");
+        assert!(html.contains("Population regulation: the success test"));
+        (row, runs, String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let (row, runs, err) = subject("one_fails", 0.5);
+    assert_eq!(row["extinct"], "1");
+    assert_eq!(row["in_band"], "5");
+    assert_eq!(row["passing"], "5");
+    assert_eq!(row["needed"], "5");
+    assert_eq!(row["verdict"], "pass");
+    assert_close(
+        num(&runs[2], "gain"),
+        5.0,
+        "gain: 0.5 over generation 1's 0.1",
+    );
+    assert_close(
+        num(&runs[2], "best_ratio"),
+        1.0,
+        "best over the reference's",
+    );
+    assert!(
+        err.contains("regulation test, all runs: pass (5 of 6 runs pass, 5 needed)"),
+        "{err}"
+    );
+    let (row, runs, err) = subject("two_fail", 0.15);
+    assert_eq!(row["gain_ok"], "4");
+    assert_eq!(row["verdict"], "fail");
+    assert_eq!(runs[1]["passes"], "false");
+    assert!(err.contains("fail (4 of 6 runs pass, 5 needed)"), "{err}");
+    let out = spatial_ee(&[
+        "analyze",
+        reference.to_str().expect("utf-8"),
+        "--target",
+        "10",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("--reference"),
+        "{err}"
+    );
+}
+
 #[test]
 fn bad_input_is_a_clear_error() {
     let empty = support::tmp("analyze", "empty");

@@ -14,6 +14,7 @@ use crate::figures::Figure;
 use crate::html::Page;
 use crate::phi::{BOOTSTRAP_RESAMPLES, PhiSlice, critical_sentence, order_parameter, phi_table};
 use crate::records::RunData;
+use crate::regulation::{CellVerdict, Reference, run_verdict_table, verdict_table, verdicts};
 use crate::sweep::{RunStatus, Sweep};
 use crate::sweep_figures::{curves_figure, diversity_figure, pair_heatmaps};
 use crate::tables::{CellStats, Table, cell_stats, cell_table, run_table};
@@ -27,6 +28,17 @@ pub struct AnalyzeOptions {
     pub axis: Option<String>,
     /// How genotype diversity is measured (None: skipped).
     pub diversity: Option<DiversityConfig>,
+    /// The success test of population regulation (None: skipped).
+    pub regulation: Option<RegulationTest>,
+}
+
+/// The success test of population regulation ([`crate::regulation`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RegulationTest {
+    /// The target population N*.
+    pub target: f64,
+    /// The reference sweep folder (fitness death at the same scale).
+    pub reference: PathBuf,
 }
 
 /// What [`analyze_sweep`] made.
@@ -44,6 +56,8 @@ pub struct SweepReport {
     pub figures: Vec<String>,
     /// Runs listed, finished (counted), unfinished, unreadable.
     pub counts: [usize; 4],
+    /// The regulation test per cell, when asked for.
+    pub regulation: Vec<CellVerdict>,
 }
 
 pub(crate) fn write(path: &Path, text: &str) -> Result<(), AnalysisError> {
@@ -109,6 +123,27 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
             &phi_table(key, &phi, true),
         )?;
     }
+
+    let regulation = match &opts.regulation {
+        Some(test) => {
+            let reference = Reference::of(&Sweep::read(&test.reference, None)?);
+            let cells = verdicts(&sweep, test.target, &reference);
+            write_table(
+                out,
+                "regulation",
+                &verdict_table(&sweep.spec.name, &cells, false),
+                &verdict_table(&sweep.spec.name, &cells, true),
+            )?;
+            write_table(
+                out,
+                "regulation_runs",
+                &run_verdict_table(&cells, false),
+                &run_verdict_table(&cells, true),
+            )?;
+            Some((test, reference, cells))
+        }
+        None => None,
+    };
 
     let counts = [
         sweep.runs.len(),
@@ -264,7 +299,15 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
     }
     write_figures(out, &figures)?;
 
-    let page = sweep_page(&sweep, &cells, axis_key.as_deref(), &phi, &figures, counts);
+    let page = sweep_page(
+        &sweep,
+        &cells,
+        axis_key.as_deref(),
+        &phi,
+        &figures,
+        counts,
+        regulation.as_ref().map(|(t, r, v)| (*t, r, v.as_slice())),
+    );
     let index = out.join("index.html");
     write(&index, &page)?;
     Ok(SweepReport {
@@ -274,7 +317,35 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
         phi,
         figures: figures.iter().map(|f| f.name.clone()).collect(),
         counts,
+        regulation: regulation.map(|(_, _, v)| v).unwrap_or_default(),
     })
+}
+
+fn regulation_section(
+    page: &mut Page,
+    sweep: &Sweep,
+    test: &RegulationTest,
+    reference: &Reference,
+    cells: &[CellVerdict],
+) {
+    page.heading("Population regulation: the success test");
+    page.para(&format!(
+        "Target population N* = {}; reference: {} ({}). A run passes when every generation's population is within [N*/2, 2 N*] = [{}, {}] and the run completed, its last mean fitness is at least {} times generation 1's, and its last best fitness is at least {:.0}% of the reference's median best at the same generation. A cell passes when at least {:.0}% of its finished runs pass (5 of 6 seeds).",
+        test.target,
+        if reference.name.is_empty() { "the reference sweep" } else { &reference.name },
+        test.reference.display(),
+        test.target / 2.0,
+        2.0 * test.target,
+        crate::regulation::GAIN,
+        100.0 * crate::regulation::BEST_RATIO,
+        100.0 * crate::regulation::PASS_FRACTION,
+    ));
+    page.table(
+        "regulation",
+        &verdict_table(&sweep.spec.name, cells, true),
+        false,
+    );
+    page.table("regulation_runs", &run_verdict_table(cells, true), true);
 }
 
 fn sweep_page(
@@ -284,6 +355,7 @@ fn sweep_page(
     phi: &[PhiSlice],
     figures: &[Figure],
     counts: [usize; 4],
+    regulation: Option<(&RegulationTest, &Reference, &[CellVerdict])>,
 ) -> String {
     let name = if sweep.spec.name.is_empty() {
         "sweep".to_owned()
@@ -351,6 +423,9 @@ fn sweep_page(
     page.heading("Outcomes per cell");
     page.para("Counts and percentages are over the cell's finished, readable runs; unfinished and unreadable runs only appear in their own columns. Generations reached: last_generation; final fitness: fitness_mean of the last generation with a population; sd: sample standard deviation over runs.");
     page.table("cells", &cell_table(sweep, cells, true), false);
+    if let Some((test, reference, verdict)) = regulation {
+        regulation_section(&mut page, sweep, test, reference, verdict);
+    }
     if let Some(key) = axis_key {
         page.heading(&format!("Order parameter phi over {key}"));
         page.para(&format!(
