@@ -159,6 +159,20 @@ fn dds_run_equals_the_in_process_run() {
         "the manager's progress on stderr"
     );
     assert_same_records(&local, &dds, &RECORDS, &log_text);
+
+    // With the one-step actuation delay (the physics node steps while the
+    // controllers compute), at the paper's control rate: still the same.
+    let delayed = [
+        "window.actuation_delay_steps=1",
+        "window.decimation=1",
+        "generations=1",
+    ];
+    let local = dir.join("local-delayed");
+    run_in_process(&bins, &cfg, &local, &delayed);
+    let dds = dir.join("dds-delayed");
+    let sets: Vec<&str> = delayed.iter().flat_map(|s| ["--set", s]).collect();
+    let (_, log_text) = run_ecosystem(&bins, &cfg, &dds, &sets, domain);
+    assert_same_records(&local, &dds, &RECORDS, &log_text);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -211,6 +211,12 @@ pub struct WindowConfig {
     pub frame: DirectionFrame,
     /// Controllers step every `decimation` physics steps (targets held).
     pub decimation: u32,
+    /// Physics steps between sensing and actuation: 0 (a command computed
+    /// from the state at step t drives step t) or 1 (it drives from step
+    /// t + 1 on; step t still runs on the previous command). The
+    /// sensing-to-actuation latency every real robot has; it also holds in
+    /// the isolated evaluations, so fitness measures the same robot.
+    pub actuation_delay_steps: u32,
     /// Trajectory samples recorded every this many seconds.
     pub trajectory_interval_s: f64,
 }
@@ -222,6 +228,7 @@ impl Default for WindowConfig {
             bias: Bias::None,
             frame: DirectionFrame::World,
             decimation: 1,
+            actuation_delay_steps: 0,
             trajectory_interval_s: 1.0,
         }
     }
@@ -653,6 +660,12 @@ impl ExperimentConfig {
             "window.decimation",
             "an integer >= 1",
             w.decimation,
+        )?;
+        check(
+            w.actuation_delay_steps <= 1,
+            "window.actuation_delay_steps",
+            "0 (a command drives the physics step it was computed for) or 1 (it drives from the next physics step on)",
+            w.actuation_delay_steps,
         )?;
         positive("window.trajectory_interval_s", w.trajectory_interval_s)?;
         let sl = &self.slots;

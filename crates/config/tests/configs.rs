@@ -34,6 +34,7 @@ fn empty_config_is_the_spec_defaults() {
     assert_eq!(c.evaluation.frame, DirectionFrame::World);
     assert_eq!(c.evaluation.duration_s, 60.0);
     assert_eq!(c.variation.weight_limit, 3.0);
+    assert_eq!(c.window.actuation_delay_steps, 0);
 }
 
 #[test]
@@ -98,6 +99,16 @@ fn overrides_apply_before_validation() {
 /// (file text, overrides, a piece of text the error must contain)
 const BAD: &[(&str, &[&str], &str)] = &[
     (
+        "window: {actuation_delay_steps: 2}\n",
+        &[],
+        "`window.actuation_delay_steps` = 2 is not allowed: must be 0 (a command drives the physics step it was computed for) or 1 (it drives from the next physics step on)",
+    ),
+    (
+        "evaluation: {actuation_delay_steps: 1}\n",
+        &[],
+        "unknown key `evaluation.actuation_delay_steps`",
+    ),
+    (
         "population: {min: 0}\n",
         &[],
         "`population.min` = 0 is not allowed: must be an integer in [1, population.initial = 30]",
@@ -125,7 +136,7 @@ const BAD: &[(&str, &[&str], &str)] = &[
     (
         "window:\n  bais: none\n",
         &[],
-        "valid keys under `window`: duration_s, bias, frame, decimation, trajectory_interval_s",
+        "valid keys under `window`: duration_s, bias, frame, decimation, actuation_delay_steps, trajectory_interval_s",
     ),
     (
         "death:\n  density:\n    rho: 3\n",

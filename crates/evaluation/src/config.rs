@@ -45,6 +45,14 @@ pub struct EvalConfig {
     /// Control decimation k: the controller is stepped every k physics
     /// steps and its targets held in between (default 1: every step).
     pub decimation: u32,
+    /// Physics steps between sensing and actuation, 0 or 1 (default 0):
+    /// with 1 the targets computed from the state at step k drive the
+    /// robot from step k + 1 on (step k runs on the previous targets). Not
+    /// a key of its own: the runner sets it from the experiment's
+    /// `window.actuation_delay_steps`, so the evaluated robot is the one
+    /// of the mating window.
+    #[serde(skip)]
+    pub actuation_delay_steps: u32,
     /// Interval between trajectory samples, seconds (default 1.0). The
     /// torso position is recorded at t = 0 and every interval after,
     /// rounded to a whole number of physics steps.
@@ -60,6 +68,7 @@ impl Default for EvalConfig {
             target_offset: [5.0, 0.0],
             frame: DirectionFrame::World,
             decimation: 1,
+            actuation_delay_steps: 0,
             trajectory_interval_s: 1.0,
         }
     }
@@ -115,6 +124,13 @@ impl EvalConfig {
                 "decimation",
                 self.decimation,
                 "must be an integer >= 1 (physics steps per controller step)",
+            ));
+        }
+        if self.actuation_delay_steps > 1 {
+            return Err(bad(
+                "actuation_delay_steps",
+                self.actuation_delay_steps,
+                "must be 0 or 1 (physics steps between sensing and actuation)",
             ));
         }
         let i = self.trajectory_interval_s;

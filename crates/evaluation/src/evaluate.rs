@@ -47,7 +47,9 @@ fn finite_xy(world: &SoloWorld) -> Result<[f64; 2], EvalError> {
 /// simulation time as CPG time, and the direction inputs: (0, 0) for the
 /// distance fitness, for the directional fitness the unit vector from the
 /// current torso position toward start + `target_offset`, expressed in
-/// `cfg.frame`. Its targets are held until the next controller step.
+/// `cfg.frame`. Its targets are held until the next controller step; with
+/// `cfg.actuation_delay_steps` = 1 they take effect after that physics
+/// step (the robot starts on zero targets).
 /// Nothing is allocated inside the loop (the trajectory is reserved up
 /// front).
 pub fn evaluate(
@@ -98,8 +100,10 @@ fn run(
     let mut prev = start;
     let mut path_length = 0.0;
 
+    let delayed = cfg.actuation_delay_steps > 0;
     for k in 0..steps {
-        if k % decimation == 0 {
+        let control_now = k % decimation == 0;
+        if control_now {
             let s = world.state();
             let direction = if directional {
                 direction_input(direction_to_target([s.x, s.y], target), s.yaw, cfg.frame)
@@ -107,12 +111,17 @@ fn run(
                 [0.0, 0.0]
             };
             controller.step(&s.joints, world.time(), direction, &mut targets)?;
-            world.set_targets(&targets)?;
+            if !delayed {
+                world.set_targets(&targets)?;
+            }
         }
         if world.step_checked() {
             return Err(EvalError::Unstable {
                 time_s: world.time(),
             });
+        }
+        if control_now && delayed {
+            world.set_targets(&targets)?;
         }
         if fault.is_some_and(|f| f.at_step == k) {
             world.inject_instability();

@@ -31,17 +31,18 @@ impl LocalEvaluator {
     pub fn new(config: &ExperimentConfig, threads: usize) -> Result<Self, EngineError> {
         let model = SoloModel::new().map_err(port)?;
         let substrate = config.substrate.validate().map_err(port)?;
-        let incubation_cfg = EvalConfig {
-            fitness: FitnessKind::Directional,
+        // The robot evaluated is the robot of the window: the same
+        // sensing-to-actuation delay.
+        let birth_cfg = EvalConfig {
+            actuation_delay_steps: config.window.actuation_delay_steps,
             ..config.evaluation.clone()
         };
-        let mut birth = Evaluator::new(
-            model.clone(),
-            substrate.clone(),
-            config.evaluation.clone(),
-            threads,
-        )
-        .map_err(port)?;
+        let incubation_cfg = EvalConfig {
+            fitness: FitnessKind::Directional,
+            ..birth_cfg.clone()
+        };
+        let mut birth =
+            Evaluator::new(model.clone(), substrate.clone(), birth_cfg, threads).map_err(port)?;
         let mut incubation =
             Evaluator::new(model, substrate, incubation_cfg, threads).map_err(port)?;
         if let Some(every) = std::env::var(FAULT_DIVERGE_ENV)
@@ -90,22 +91,31 @@ impl Evaluate for LocalEvaluator {
 
 /// What drives the robots of a window: at every control step it gets each
 /// slot's joint angles (actuator order), the CPG time and the direction
-/// inputs (already in the configured frame) and fills each slot's joint
-/// targets. In-process the slots' decoded controllers answer directly
+/// inputs (already in the configured frame), and then fills each slot's
+/// joint targets. In-process the slots' decoded controllers answer directly
 /// ([`LocalControl`]); the physics node answers over DDS.
+///
+/// A control step is two calls so that a driver may overlap them with
+/// physics: with `window.actuation_delay_steps: 1` the window runner steps
+/// the arena between [`ControlPort::send`] and [`ControlPort::receive`]
+/// (the targets act from the next physics step on), with 0 it calls them
+/// back to back.
 pub trait ControlPort {
     /// A new window with these robots is about to start.
     fn begin(&mut self, spec: &WindowSpec<'_>) -> Result<(), EngineError>;
-    /// One control step of every slot. `step` counts physics steps from 0,
-    /// `t` is [`step_time`] of it.
-    fn control(
+    /// Hand out one control step's inputs of every slot. `step` counts
+    /// physics steps from 0, `t` is [`step_time`] of it.
+    fn send(
         &mut self,
         step: u64,
         t: f64,
         joints: &[[f64; N_JOINTS]],
         directions: &[[f64; 2]],
-        targets: &mut [[f64; N_JOINTS]],
     ) -> Result<(), EngineError>;
+    /// The answers to the last [`ControlPort::send`] (of physics step
+    /// `step`): each slot's targets; a slot without an answer keeps what
+    /// `targets` holds.
+    fn receive(&mut self, step: u64, targets: &mut [[f64; N_JOINTS]]) -> Result<(), EngineError>;
 }
 
 /// Simulation time of physics step `step`, s: integer nanoseconds / 1e9.
@@ -125,6 +135,8 @@ pub struct LocalControl {
     /// Per slot of the window: its decoded controller, `None` for an
     /// open-loop slot.
     controllers: Vec<Option<Controller>>,
+    /// Per slot: the targets of the last control step, until received.
+    targets: Vec<[f64; N_JOINTS]>,
 }
 
 impl LocalControl {
@@ -143,6 +155,7 @@ impl LocalControl {
             substrate,
             slots: slots.clone(),
             controllers: Vec::new(),
+            targets: Vec::new(),
         })
     }
 }
@@ -158,24 +171,29 @@ impl ControlPort for LocalControl {
         Ok(())
     }
 
-    fn control(
+    fn send(
         &mut self,
         _step: u64,
         t: f64,
         joints: &[[f64; N_JOINTS]],
         directions: &[[f64; 2]],
-        targets: &mut [[f64; N_JOINTS]],
     ) -> Result<(), EngineError> {
         // The CPG inputs depend on time alone: once per step for everyone.
         let cpg = controller::cpg_signals(self.substrate.cpg_omega(), t);
+        self.targets.resize(self.controllers.len(), [0.0; N_JOINTS]);
         for (i, c) in self.controllers.iter_mut().enumerate() {
             match c {
                 Some(c) => c
-                    .step_with_cpg(&joints[i], cpg, directions[i], &mut targets[i])
+                    .step_with_cpg(&joints[i], cpg, directions[i], &mut self.targets[i])
                     .map_err(port)?,
-                None => self.slots.gait.targets(t, &mut targets[i]),
+                None => self.slots.gait.targets(t, &mut self.targets[i]),
             }
         }
+        Ok(())
+    }
+
+    fn receive(&mut self, _step: u64, targets: &mut [[f64; N_JOINTS]]) -> Result<(), EngineError> {
+        targets[..self.targets.len()].copy_from_slice(&self.targets);
         Ok(())
     }
 }
@@ -256,6 +274,7 @@ impl WindowRunner {
         let w = &self.config.window;
         let steps = (w.duration_s / arena::TIMESTEP).round() as usize;
         let decimation = w.decimation.max(1) as usize;
+        let delayed = w.actuation_delay_steps > 0;
         let sample_every = ((w.trajectory_interval_s / arena::TIMESTEP).round() as usize).max(1);
         let record = self.config.records.trajectories;
         let mut trajectories: Vec<Vec<Vec2>> = (0..n)
@@ -295,21 +314,20 @@ impl WindowRunner {
                     );
                     *d = direction_input(world_dir, yaws[i], w.frame);
                 }
-                control.control(
-                    step as u64,
-                    step_time(step as u64),
-                    &joints,
-                    &directions,
-                    &mut targets,
-                )?;
-                for (i, t) in targets.iter().enumerate() {
-                    self.arena.set_targets(i, t).map_err(port)?;
+                control.send(step as u64, step_time(step as u64), &joints, &directions)?;
+                if !delayed {
+                    apply(&mut self.arena, control, step as u64, &mut targets)?;
                 }
             }
             if let Some(log) = &mut self.ctrl_log {
                 log.extend_from_slice(self.arena.data().ctrl());
             }
+            // Delayed: this step runs on the previous targets while the
+            // control port computes (or the network carries) the new ones.
             self.arena.step();
+            if control_now && delayed {
+                apply(&mut self.arena, control, step as u64, &mut targets)?;
+            }
             observe(step as u64 + 1, &self.arena);
         }
         self.last_steps = steps;
@@ -320,6 +338,20 @@ impl WindowRunner {
             arena_resets: u32::try_from(self.arena.resets()).unwrap_or(u32::MAX),
         })
     }
+}
+
+/// The answers of the control step of `step`, as the arena's targets.
+fn apply(
+    arena: &mut Arena,
+    control: &mut impl ControlPort,
+    step: u64,
+    targets: &mut [[f64; N_JOINTS]],
+) -> Result<(), EngineError> {
+    control.receive(step, targets)?;
+    for (i, t) in targets.iter().enumerate() {
+        arena.set_targets(i, t).map_err(port)?;
+    }
+    Ok(())
 }
 
 /// The in-process mating window: a [`WindowRunner`] driven by the slots'
@@ -344,5 +376,129 @@ impl LocalWindow {
 impl MatingWindow for LocalWindow {
     fn run(&mut self, spec: &WindowSpec<'_>) -> Result<WindowOutcome, EngineError> {
         self.runner.run(spec, &mut self.control, &mut |_, _| {})
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// Targets that depend on the step alone, so two windows that differ
+    /// only in the delay can be compared step by step.
+    struct Clocked {
+        step: u64,
+    }
+
+    impl ControlPort for Clocked {
+        fn begin(&mut self, _: &WindowSpec<'_>) -> Result<(), EngineError> {
+            Ok(())
+        }
+        fn send(
+            &mut self,
+            step: u64,
+            _: f64,
+            _: &[[f64; N_JOINTS]],
+            _: &[[f64; 2]],
+        ) -> Result<(), EngineError> {
+            self.step = step;
+            Ok(())
+        }
+        fn receive(&mut self, _: u64, targets: &mut [[f64; N_JOINTS]]) -> Result<(), EngineError> {
+            for (i, t) in targets.iter_mut().enumerate() {
+                *t = [0.05 * (self.step + 1) as f64 + 0.01 * i as f64; N_JOINTS];
+            }
+            Ok(())
+        }
+    }
+
+    fn genomes(n: usize) -> Vec<Genome> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut tracker = neat::InnovationTracker::new();
+        let variation = neat::VariationConfig::default();
+        (0..n)
+            .map(|_| Genome::random(&variation, &mut tracker, &mut rng))
+            .collect()
+    }
+
+    fn spec(genomes: &[Genome]) -> WindowSpec<'_> {
+        WindowSpec {
+            generation: 1,
+            robots: genomes
+                .iter()
+                .enumerate()
+                .map(|(i, g)| evolution::WindowRobot {
+                    id: i as u64,
+                    genome: g,
+                    position: [2.0 + 3.0 * i as f64, 5.0],
+                    yaw: 0.3 * i as f64,
+                    zone: None,
+                })
+                .collect(),
+            zones: &[],
+        }
+    }
+
+    fn config(delay: u32, window_s: f64) -> ExperimentConfig {
+        let mut c = ExperimentConfig::default();
+        c.window.duration_s = window_s;
+        c.window.actuation_delay_steps = delay;
+        c.window.bias = config::Bias::NearestNeighbor;
+        c.evaluation.duration_s = window_s;
+        c
+    }
+
+    #[test]
+    fn a_delay_of_one_step_applies_each_command_one_physics_step_later() {
+        let genomes = genomes(2);
+        let logs: Vec<Vec<f64>> = [0, 1]
+            .into_iter()
+            .map(|delay| {
+                let mut runner = WindowRunner::new(&config(delay, 0.02)).expect("runner");
+                runner.ctrl_log = Some(Vec::new());
+                runner
+                    .run(&spec(&genomes), &mut Clocked { step: 0 }, &mut |_, _| {})
+                    .expect("window");
+                runner.ctrl_log.take().expect("log")
+            })
+            .collect();
+        let nu = 2 * N_JOINTS;
+        let (now, delayed) = (&logs[0], &logs[1]);
+        assert_eq!(now.len(), 10 * nu, "10 physics steps of 2 robots");
+        assert_eq!(delayed.len(), now.len());
+        assert!(
+            delayed[..nu].iter().all(|&c| c == 0.0),
+            "step 0 on zero targets"
+        );
+        assert_eq!(
+            delayed[nu..],
+            now[..now.len() - nu],
+            "the rest one step later"
+        );
+    }
+
+    #[test]
+    fn a_delay_changes_the_window_and_the_evaluations() {
+        let genomes = genomes(3);
+        let refs: Vec<&Genome> = genomes.iter().collect();
+        let [(p0, f0), (p1, f1)] = [0, 1].map(|delay| {
+            let c = config(delay, 0.5);
+            let mut window = LocalWindow::new(&c).expect("window");
+            let out = window.run(&spec(&genomes)).expect("window runs");
+            let mut eval = LocalEvaluator::new(&c, 1).expect("evaluator");
+            let fitness = eval
+                .evaluate(&refs, EvalPurpose::Birth)
+                .expect("evaluations");
+            (out.positions, fitness)
+        });
+        assert_ne!(p0, p1, "the delay moves the robots differently");
+        assert_ne!(f0, f1, "the evaluated robot has the delay too");
+        // Deterministic all the same.
+        let c = config(1, 0.5);
+        let again = LocalWindow::new(&c)
+            .expect("window")
+            .run(&spec(&genomes))
+            .expect("window runs");
+        assert_eq!(again.positions, p1);
     }
 }

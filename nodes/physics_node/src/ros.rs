@@ -385,6 +385,9 @@ struct DdsControl<'a> {
     /// then are they published), and when that was last looked at.
     observed: Vec<[bool; 2]>,
     observed_at: Option<Instant>,
+    /// The stamp of the states last sent and when: the step whose
+    /// commands `receive` waits for.
+    sent: Option<(Time, Instant)>,
     timing: Timing,
     counters: Counters,
     names: Vec<String>,
@@ -420,6 +423,7 @@ impl<'a> DdsControl<'a> {
             external: &[],
             observed: Vec::new(),
             observed_at: None,
+            sent: None,
             timing: Timing::default(),
             counters: Counters::default(),
             names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
@@ -730,13 +734,12 @@ impl ControlPort for DdsControl<'_> {
         self.await_observers()
     }
 
-    fn control(
+    fn send(
         &mut self,
         step: u64,
         _t: f64,
         joints: &[[f64; N_JOINTS]],
         directions: &[[f64; 2]],
-        targets: &mut [[f64; N_JOINTS]],
     ) -> Result<(), EngineError> {
         self.stopped()?;
         let n = self.n;
@@ -818,8 +821,20 @@ impl ControlPort for DdsControl<'_> {
                 })?;
             }
         }
+        let sent = Instant::now();
+        self.timing.publish += sent - publish_start;
+        self.sent = Some((stamp, sent));
+        Ok(())
+    }
+
+    fn receive(&mut self, step: u64, targets: &mut [[f64; N_JOINTS]]) -> Result<(), EngineError> {
+        let n = self.n;
+        let (stamp, sent) = self.sent.take().ok_or_else(|| {
+            EngineError::Port(format!(
+                "step {step}: commands taken before states were sent"
+            ))
+        })?;
         let wait_start = Instant::now();
-        self.timing.publish += wait_start - publish_start;
         let expect: Vec<bool> = self.commanded[..n].to_vec();
         // Slots not waited for still take a command that is already there.
         for (k, target) in targets.iter_mut().enumerate().take(n) {
@@ -843,7 +858,8 @@ impl ControlPort for DdsControl<'_> {
                 }
             }
         }
-        let mut wait = StepWait::new(expect, Instant::now());
+        // The command timeout runs from when the states went out.
+        let mut wait = StepWait::new(expect, sent);
         while !wait.done() {
             self.take_batches(stamp, &mut wait, targets);
             for (k, target) in targets.iter_mut().enumerate().take(n) {
