@@ -53,6 +53,11 @@ pub enum Bench {
     /// the in-process window at control decimation 1 and 10. Starts DDS
     /// processes: run it inside launch_scripts/loopback.sh.
     Dds(crate::bench_dds::DdsArgs),
+    /// Whole generations as the ecosystem (physics_node, controller_node
+    /// processes, the manager over DDS) against `spatial-ee run` on the
+    /// same config, side by side: `generation_ratio`. Starts DDS
+    /// processes: run it inside launch_scripts/loopback.sh.
+    Ecosystem(crate::bench_ecosystem::EcosystemArgs),
     /// The bag recorder (a real bag_recorder process) under 30 robots'
     /// joint topics at full rate: messages per second stored, bytes per
     /// robot-second with and without zstd, and messages lost. Starts DDS:
@@ -99,6 +104,7 @@ pub fn run(which: &Bench) -> anyhow::Result<()> {
     match *which {
         Bench::Generation(ref args) => crate::bench_generation::run(args),
         Bench::Dds(ref args) => crate::bench_dds::run(args),
+        Bench::Ecosystem(ref args) => crate::bench_ecosystem::run(args),
         Bench::Record(ref args) => crate::bench_record::run(args),
         Bench::Sweep(ref args) => crate::bench_sweep::run(args),
         Bench::Faults(ref args) => crate::bench_faults::run(args),

@@ -116,7 +116,7 @@ impl Drop for RclpyObserver {
 }
 
 /// Child processes killed when dropped, whatever happens.
-struct Children(Vec<Child>);
+pub(crate) struct Children(Vec<Child>);
 
 impl Drop for Children {
     fn drop(&mut self) {
@@ -127,7 +127,7 @@ impl Drop for Children {
     }
 }
 
-fn spawn_nodes(
+pub(crate) fn spawn_nodes(
     bins: &Path,
     config: &Path,
     domain: u32,
@@ -305,6 +305,35 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
             local_rate,
             per_robot_out.positions == local_out.positions,
         );
+        if decimation == 1 {
+            // With the one-step actuation delay: physics steps while the
+            // controllers answer. Its own nodes (the config differs) and
+            // its own in-process window, next to it.
+            let mut delayed = config.clone();
+            delayed.window.actuation_delay_steps = 1;
+            let delayed_path = dir.join("bench-d1-delayed.yaml");
+            std::fs::write(&delayed_path, config::to_yaml(&delayed))?;
+            let mut local = LocalWindow::new(&delayed)?;
+            let t = Instant::now();
+            let local_out = local.run(&spec)?;
+            let local_rate = robot_steps_per_s(&delayed, args.robots, t.elapsed().as_secs_f64());
+            let domain = 150 + std::process::id() % 40 + 5;
+            let _children = spawn_nodes(
+                &bins,
+                &delayed_path,
+                domain,
+                args.controllers,
+                msgs::LockstepMode::Batched,
+            )?;
+            let (rate, out, _) = timed_window(&delayed, &settings, domain, &spec, args.robots)?;
+            insert_arm(
+                &mut results,
+                "decimation_1_delayed",
+                rate,
+                local_rate,
+                out.positions == local_out.positions,
+            );
+        }
         let domain = 150 + std::process::id() % 40 + decimation;
         let _children = spawn_nodes(
             &bins,
@@ -410,6 +439,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
         "arms".into(),
         json!({
             "dds": "one mating window run by physics_node in lockstep with controller_node processes over DDS (after a first, untimed window that matches every endpoint), timed from WindowStart to WindowEnd",
+            "decimation_1_delayed": "the dds arm at decimation 1 with window.actuation_delay_steps = 1 (physics_node steps the arena while the controllers answer), against the same delayed window in process",
             "per_robot": "the dds arm with --lockstep per-robot: each controller_<k> node on its own /robot_<k>/ topics (3 messages per robot and control step) instead of the batched /lockstep/* topics, on fresh nodes",
             "inprocess": "the same window (same genomes, poses and settings) run by LocalWindow in this process",
             "foxglove": "the dds arm with foxglove_bridge on the domain and one Foxglove WebSocket client (tests/interop/foxglove_client.py, receiving and counting every message without decoding it) connected and subscribed to every channel, alternating 3 times with windows where that client is gone (the bridge still there): foxglove_ratio = median with one client / median with none; one_client_vs_no_bridge compares with the dds arm's window (no bridge, measured earlier)",

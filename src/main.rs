@@ -6,6 +6,7 @@ mod analyze;
 mod bag_cmd;
 mod bench;
 mod bench_dds;
+mod bench_ecosystem;
 mod bench_faults;
 mod bench_foxglove;
 mod bench_generation;

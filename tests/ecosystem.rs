@@ -333,7 +333,8 @@ fn ecosystem_sh_on_sigint_and_sigterm_stops_every_process_it_started() {
 #[test]
 fn bench_dds_runs_the_same_window_over_dds_as_in_process() {
     support::require_loopback_only();
-    // Its DDS domains: 150 + pid % 40 + decimation (1, 10), + 2 per robot.
+    // Its DDS domains: 150 + pid % 40 + decimation (1, 10), + 2 per robot,
+    // 155 + pid % 40 delayed.
     let bins = bin_dir();
     let out = support::output(
         Command::new(bins.join("spatial-ee"))
@@ -347,6 +348,7 @@ fn bench_dds_runs_the_same_window_over_dds_as_in_process() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
     for d in [
         "decimation_1",
+        "decimation_1_delayed",
         "decimation_10",
         "per_robot_decimation_1",
         "per_robot_decimation_10",

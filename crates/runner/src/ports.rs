@@ -58,6 +58,11 @@ impl LocalEvaluator {
         }
         Ok(Self { birth, incubation })
     }
+
+    /// The threads each batch runs on (resolved: never 0).
+    pub fn threads(&self) -> usize {
+        self.birth.threads()
+    }
 }
 
 fn port(e: impl std::fmt::Display) -> EngineError {

@@ -641,22 +641,32 @@ impl Bus {
     }
 }
 
-/// The manager's bus on DDS (from the environment's settings), spinning,
-/// once the physics node is there.
-fn connect(config: &ExperimentConfig, settings: &Settings) -> anyhow::Result<Rc<RefCell<Bus>>> {
-    let bus = Rc::new(RefCell::new(Bus::new(
-        config,
-        settings,
-        DdsSettings::from_env()?,
-    )?));
+/// The manager's bus on DDS (`dds`), spinning, once the physics node is
+/// there.
+fn connect(
+    config: &ExperimentConfig,
+    settings: &Settings,
+    dds: DdsSettings,
+) -> anyhow::Result<Rc<RefCell<Bus>>> {
+    let bus = Rc::new(RefCell::new(Bus::new(config, settings, dds)?));
     bus.borrow_mut().spin()?;
     bus.borrow().wait_for_physics()?;
     Ok(bus)
 }
 
-/// A new run into `out`.
+/// A new run into `out`, on the DDS settings of the environment.
 pub fn start(config: ExperimentConfig, out: &Path, settings: &Settings) -> anyhow::Result<Summary> {
-    let bus = connect(&config, settings)?;
+    start_on(config, out, settings, DdsSettings::from_env()?)
+}
+
+/// A new run into `out`, on `dds` (benchmarks choose their domain).
+pub fn start_on(
+    config: ExperimentConfig,
+    out: &Path,
+    settings: &Settings,
+    dds: DdsSettings,
+) -> anyhow::Result<Summary> {
+    let bus = connect(&config, settings, dds)?;
     bus.borrow_mut().faults = Some(out.join(FAULTS_FILE));
     tracing::info!(out = %out.display(), seed = config.seed, "physics_node found; starting the run");
     let options = RunOptions {
@@ -678,7 +688,7 @@ pub fn start(config: ExperimentConfig, out: &Path, settings: &Settings) -> anyho
 /// Continue the run recorded in `dir`.
 pub fn resume(dir: &Path, settings: &Settings) -> anyhow::Result<Summary> {
     let config = config::load_file(&dir.join(record::CONFIG_FILE), &[])?;
-    let bus = connect(&config, settings)?;
+    let bus = connect(&config, settings, DdsSettings::from_env()?)?;
     bus.borrow_mut().faults = Some(dir.join(FAULTS_FILE));
     let options = RunOptions {
         pictures: settings.pictures,

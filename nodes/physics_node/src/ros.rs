@@ -964,6 +964,10 @@ fn node_options(settings: &Settings) -> NodeOptions {
         ),
         ("decimation", int(u64::from(c.window.decimation))),
         (
+            "actuation_delay_steps",
+            int(u64::from(c.window.actuation_delay_steps)),
+        ),
+        (
             "lockstep",
             ParameterValue::String(settings.lockstep.name().into()),
         ),
@@ -1259,6 +1263,8 @@ fn serve(
         policy = settings.rules.policy.name(),
         lockstep = %settings.lockstep,
         external_slots = ?config.slots.external,
+        evaluation_threads = evaluator.threads(),
+        actuation_delay_steps = config.window.actuation_delay_steps,
         "serving evaluations and windows"
     );
     while !stop.load(Ordering::Relaxed) {

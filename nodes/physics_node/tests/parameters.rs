@@ -141,6 +141,7 @@ fn parameter_services_list_the_node_settings() {
         "command_timeout_ms",
         "timeout_policy",
         "decimation",
+        "actuation_delay_steps",
         "lockstep",
         "external_slots",
     ] {
