@@ -369,3 +369,29 @@ fn bench_dds_runs_the_same_window_over_dds_as_in_process() {
         );
     }
 }
+
+#[test]
+fn bench_ecosystem_runs_the_same_generations_over_dds_as_in_process() {
+    support::require_loopback_only();
+    // Its DDS domains: 140 + pid % 10 + round.
+    let bins = bin_dir();
+    let out = support::output(
+        Command::new(bins.join("spatial-ee"))
+            .args(["bench", "ecosystem", "--robots", "4"])
+            .args(["--window-s", "0.3", "--eval-s", "0.3"])
+            .args(["--actuation-delay-steps", "1"])
+            .arg("--bin-dir")
+            .arg(&bins),
+        Duration::from_secs(120),
+        &[],
+    );
+    support::ok(&out, "spatial-ee bench ecosystem");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(v["identical_records"], true, "{v}");
+    for key in ["generation_ratio", "generation_0_ratio"] {
+        assert!(
+            v[key].as_f64().is_some_and(|x| x.is_finite() && x > 0.0),
+            "{key} in {v}"
+        );
+    }
+}
