@@ -27,6 +27,10 @@ pub struct DdsArgs {
     /// Controller processes.
     #[arg(long, default_value_t = 2)]
     controllers: u32,
+    /// Timed windows of each batched arm and of its in-process twin,
+    /// alternating; the ratios are of the medians.
+    #[arg(long, default_value_t = 3)]
+    rounds: usize,
     /// Folder of physics_node and controller_node (default: next to this
     /// binary).
     #[arg(long)]
@@ -200,6 +204,34 @@ fn insert_arm(
     results.insert(format!("ratio_{arm}"), json!(dds_rate / local_rate));
 }
 
+/// `rounds` more windows each of `local` and over `bus`, alternating
+/// (this machine is shared and noisy), their rates added to `local_rates`
+/// and `dds_rates`; whether every DDS window ended where the in-process
+/// one does.
+#[allow(clippy::too_many_arguments)]
+fn alternate(
+    config: &ExperimentConfig,
+    spec: &WindowSpec<'_>,
+    robots: usize,
+    rounds: usize,
+    local: &mut LocalWindow,
+    bus: &mut Bus,
+    local_rates: &mut Vec<f64>,
+    dds_rates: &mut Vec<f64>,
+) -> anyhow::Result<bool> {
+    let mut identical = true;
+    for _ in 0..rounds {
+        let t = Instant::now();
+        let local_out = local.run(spec)?;
+        local_rates.push(robot_steps_per_s(config, robots, t.elapsed().as_secs_f64()));
+        let t = Instant::now();
+        let out = bus.window(spec)?;
+        dds_rates.push(robot_steps_per_s(config, robots, t.elapsed().as_secs_f64()));
+        identical &= out.positions == local_out.positions;
+    }
+    Ok(identical)
+}
+
 /// A first window over the nodes on `domain` (it matches every endpoint),
 /// then a timed one: its rate and outcome, and the manager's bus.
 fn timed_window(
@@ -325,13 +357,25 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
                 args.controllers,
                 msgs::LockstepMode::Batched,
             )?;
-            let (rate, out, _) = timed_window(&delayed, &settings, domain, &spec, args.robots)?;
+            let (rate, out, mut bus) =
+                timed_window(&delayed, &settings, domain, &spec, args.robots)?;
+            let (mut local_rates, mut dds_rates) = (vec![local_rate], vec![rate]);
+            let identical = alternate(
+                &delayed,
+                &spec,
+                args.robots,
+                args.rounds.saturating_sub(1),
+                &mut local,
+                &mut bus,
+                &mut local_rates,
+                &mut dds_rates,
+            )? && out.positions == local_out.positions;
             insert_arm(
                 &mut results,
                 "decimation_1_delayed",
-                rate,
-                local_rate,
-                out.positions == local_out.positions,
+                median(&mut dds_rates),
+                median(&mut local_rates),
+                identical,
             );
         }
         let domain = 150 + std::process::id() % 40 + decimation;
@@ -344,12 +388,24 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
         )?;
         let (dds_rate, dds_out, mut bus) =
             timed_window(&config, &settings, domain, &spec, args.robots)?;
+        let (mut local_rates, mut dds_rates) = (vec![local_rate], vec![dds_rate]);
+        let identical = alternate(
+            &config,
+            &spec,
+            args.robots,
+            args.rounds.saturating_sub(1),
+            &mut local,
+            &mut bus,
+            &mut local_rates,
+            &mut dds_rates,
+        )? && dds_out.positions == local_out.positions;
+        let (dds_rate, local_rate) = (median(&mut dds_rates), median(&mut local_rates));
         insert_arm(
             &mut results,
             &format!("decimation_{decimation}"),
             dds_rate,
             local_rate,
-            dds_out.positions == local_out.positions,
+            identical,
         );
         if args.rclpy_python.exists() && args.rclpy_peer.exists() {
             let mut observer = RclpyObserver::start(args, domain)?;
@@ -435,13 +491,22 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
     results.insert("robots".into(), json!(args.robots));
     results.insert("window_simulated_s".into(), json!(args.window_s));
     results.insert("controller_processes".into(), json!(args.controllers));
+    results.insert("rounds".into(), json!(args.rounds));
+    results.insert(
+        "load_average".into(),
+        json!(
+            std::fs::read_to_string("/proc/loadavg")
+                .unwrap_or_default()
+                .trim()
+        ),
+    );
     results.insert(
         "arms".into(),
         json!({
             "dds": "one mating window run by physics_node in lockstep with controller_node processes over DDS (after a first, untimed window that matches every endpoint), timed from WindowStart to WindowEnd",
             "decimation_1_delayed": "the dds arm at decimation 1 with window.actuation_delay_steps = 1 (physics_node steps the arena while the controllers answer), against the same delayed window in process",
             "per_robot": "the dds arm with --lockstep per-robot: each controller_<k> node on its own /robot_<k>/ topics (3 messages per robot and control step) instead of the batched /lockstep/* topics, on fresh nodes",
-            "inprocess": "the same window (same genomes, poses and settings) run by LocalWindow in this process",
+            "inprocess": "the same window (same genomes, poses and settings) run by LocalWindow in this process; for the batched arms (decimation_*) --rounds windows each, alternating with the DDS ones, and the ratio of the medians",
             "foxglove": "the dds arm with foxglove_bridge on the domain and one Foxglove WebSocket client (tests/interop/foxglove_client.py, receiving and counting every message without decoding it) connected and subscribed to every channel, alternating 3 times with windows where that client is gone (the bridge still there): foxglove_ratio = median with one client / median with none; one_client_vs_no_bridge compares with the dds arm's window (no bridge, measured earlier)",
             "rclpy_observer": "the dds arm again with an rclpy (ROS 2 Jazzy, rmw_fastrtps_cpp) node subscribed to every /robot_<k>/joint_states, as a stock ROS 2 tool would be (after an untimed window that matches it): lockstep rate, ratios and the joint states it received per wall second of the timed window (counted over the timed window only)",
         }),
