@@ -159,6 +159,20 @@ fn dds_run_equals_the_in_process_run() {
         "the manager's progress on stderr"
     );
     assert_same_records(&local, &dds, &RECORDS, &log_text);
+
+    // With the one-step actuation delay (the physics node steps while the
+    // controllers compute), at the paper's control rate: still the same.
+    let delayed = [
+        "window.actuation_delay_steps=1",
+        "window.decimation=1",
+        "generations=1",
+    ];
+    let local = dir.join("local-delayed");
+    run_in_process(&bins, &cfg, &local, &delayed);
+    let dds = dir.join("dds-delayed");
+    let sets: Vec<&str> = delayed.iter().flat_map(|s| ["--set", s]).collect();
+    let (_, log_text) = run_ecosystem(&bins, &cfg, &dds, &sets, domain);
+    assert_same_records(&local, &dds, &RECORDS, &log_text);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -319,7 +333,8 @@ fn ecosystem_sh_on_sigint_and_sigterm_stops_every_process_it_started() {
 #[test]
 fn bench_dds_runs_the_same_window_over_dds_as_in_process() {
     support::require_loopback_only();
-    // Its DDS domains: 150 + pid % 40 + decimation (1, 10), + 2 per robot.
+    // Its DDS domains: 150 + pid % 40 + decimation (1, 10), + 2 per robot,
+    // 155 + pid % 40 delayed.
     let bins = bin_dir();
     let out = support::output(
         Command::new(bins.join("spatial-ee"))
@@ -333,6 +348,7 @@ fn bench_dds_runs_the_same_window_over_dds_as_in_process() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
     for d in [
         "decimation_1",
+        "decimation_1_delayed",
         "decimation_10",
         "per_robot_decimation_1",
         "per_robot_decimation_10",
@@ -350,6 +366,32 @@ fn bench_dds_runs_the_same_window_over_dds_as_in_process() {
         assert!(
             v[format!("ratio_{d}")].as_f64().is_some_and(|x| x > 0.0),
             "ratio_{d} in {v}"
+        );
+    }
+}
+
+#[test]
+fn bench_ecosystem_runs_the_same_generations_over_dds_as_in_process() {
+    support::require_loopback_only();
+    // Its DDS domains: 140 + pid % 10 + round.
+    let bins = bin_dir();
+    let out = support::output(
+        Command::new(bins.join("spatial-ee"))
+            .args(["bench", "ecosystem", "--robots", "4"])
+            .args(["--window-s", "0.3", "--eval-s", "0.3"])
+            .args(["--actuation-delay-steps", "1"])
+            .arg("--bin-dir")
+            .arg(&bins),
+        Duration::from_secs(120),
+        &[],
+    );
+    support::ok(&out, "spatial-ee bench ecosystem");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(v["identical_records"], true, "{v}");
+    for key in ["generation_ratio", "generation_0_ratio"] {
+        assert!(
+            v[key].as_f64().is_some_and(|x| x.is_finite() && x > 0.0),
+            "{key} in {v}"
         );
     }
 }
