@@ -175,4 +175,31 @@ fn the_regulation_grids_are_the_issues_scales() {
     assert!(h.enabled && h.target == 20);
     let z = grid("regulation_reference_event_zones_full").base_config;
     assert_eq!((z.zones.count, z.energy.mating_cost), (15, 25.0));
+    // The 30-zone twins: the same grid but for the zones.
+    for op in [
+        "zone_capacity",
+        "foraging",
+        "fecundity",
+        "homeostasis",
+        "reference_event_zones",
+    ] {
+        let small = grid(&format!("regulation_{op}")).base_config;
+        let z30 = grid(&format!("regulation_{op}_z30")).base_config;
+        assert_eq!(
+            (
+                z30.zones.count,
+                z30.zones.min_distance,
+                z30.energy.mating_cost
+            ),
+            (30, 3.5, 25.0),
+            "regulation_{op}_z30"
+        );
+        let mut back = z30.clone();
+        back.name.clone_from(&small.name);
+        back.zones = small.zones.clone();
+        assert_eq!(
+            back, small,
+            "regulation_{op}_z30 differs from regulation_{op} beyond the zones"
+        );
+    }
 }
