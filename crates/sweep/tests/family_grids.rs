@@ -196,7 +196,7 @@ fn the_regulation_grids_are_the_issues_scales() {
         );
         let mut back = z30.clone();
         back.name.clone_from(&small.name);
-        back.zones = small.zones.clone();
+        back.zones = small.zones;
         assert_eq!(
             back, small,
             "regulation_{op}_z30 differs from regulation_{op} beyond the zones"
