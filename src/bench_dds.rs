@@ -232,6 +232,73 @@ fn alternate(
     Ok(identical)
 }
 
+/// The in-process twin: a new window, its first run's outcome and rate.
+fn first_local_window(
+    config: &ExperimentConfig,
+    spec: &WindowSpec<'_>,
+    robots: usize,
+) -> anyhow::Result<(LocalWindow, evolution::WindowOutcome, f64)> {
+    let mut local = LocalWindow::new(config)?;
+    let t = Instant::now();
+    let out = local.run(spec)?;
+    let rate = robot_steps_per_s(config, robots, t.elapsed().as_secs_f64());
+    Ok((local, out, rate))
+}
+
+/// What a batched arm measured, with its nodes and bus still up.
+struct BatchedArm {
+    _children: Children,
+    bus: Bus,
+    /// Median rates over the arm's windows.
+    dds_rate: f64,
+    local_rate: f64,
+    /// Whether every DDS window ended where the in-process one does.
+    identical: bool,
+}
+
+/// A batched arm: the nodes for `path` on `domain`, a timed window, then
+/// `--rounds` - 1 more alternating with `local` (whose first window is
+/// `first`: its rate and outcome); the medians of both.
+#[allow(clippy::too_many_arguments)]
+fn batched_arm(
+    bins: &Path,
+    path: &Path,
+    config: &ExperimentConfig,
+    settings: &Settings,
+    domain: u32,
+    spec: &WindowSpec<'_>,
+    args: &DdsArgs,
+    local: &mut LocalWindow,
+    first: (f64, &evolution::WindowOutcome),
+) -> anyhow::Result<BatchedArm> {
+    let children = spawn_nodes(
+        bins,
+        path,
+        domain,
+        args.controllers,
+        msgs::LockstepMode::Batched,
+    )?;
+    let (dds_rate, dds_out, mut bus) = timed_window(config, settings, domain, spec, args.robots)?;
+    let (mut local_rates, mut dds_rates) = (vec![first.0], vec![dds_rate]);
+    let identical = alternate(
+        config,
+        spec,
+        args.robots,
+        args.rounds.saturating_sub(1),
+        local,
+        &mut bus,
+        &mut local_rates,
+        &mut dds_rates,
+    )? && dds_out.positions == first.1.positions;
+    Ok(BatchedArm {
+        _children: children,
+        bus,
+        dds_rate: median(&mut dds_rates),
+        local_rate: median(&mut local_rates),
+        identical,
+    })
+}
+
 /// A first window over the nodes on `domain` (it matches every endpoint),
 /// then a timed one: its rate and outcome, and the manager's bus.
 fn timed_window(
@@ -305,10 +372,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
         let path = dir.join(format!("bench-d{decimation}.yaml"));
         std::fs::write(&path, config::to_yaml(&config))?;
 
-        let mut local = LocalWindow::new(&config)?;
-        let t = Instant::now();
-        let local_out = local.run(&spec)?;
-        let local_rate = robot_steps_per_s(&config, args.robots, t.elapsed().as_secs_f64());
+        let (mut local, local_out, local_rate) = first_local_window(&config, &spec, args.robots)?;
 
         let settings = Settings {
             processes: args.controllers,
@@ -345,61 +409,46 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
             delayed.window.actuation_delay_steps = 1;
             let delayed_path = dir.join("bench-d1-delayed.yaml");
             std::fs::write(&delayed_path, config::to_yaml(&delayed))?;
-            let mut local = LocalWindow::new(&delayed)?;
-            let t = Instant::now();
-            let local_out = local.run(&spec)?;
-            let local_rate = robot_steps_per_s(&delayed, args.robots, t.elapsed().as_secs_f64());
-            let domain = 150 + std::process::id() % 40 + 5;
-            let _children = spawn_nodes(
+            let (mut local, local_out, local_rate) =
+                first_local_window(&delayed, &spec, args.robots)?;
+            let arm = batched_arm(
                 &bins,
                 &delayed_path,
-                domain,
-                args.controllers,
-                msgs::LockstepMode::Batched,
-            )?;
-            let (rate, out, mut bus) =
-                timed_window(&delayed, &settings, domain, &spec, args.robots)?;
-            let (mut local_rates, mut dds_rates) = (vec![local_rate], vec![rate]);
-            let identical = alternate(
                 &delayed,
+                &settings,
+                150 + std::process::id() % 40 + 5,
                 &spec,
-                args.robots,
-                args.rounds.saturating_sub(1),
+                args,
                 &mut local,
-                &mut bus,
-                &mut local_rates,
-                &mut dds_rates,
-            )? && out.positions == local_out.positions;
+                (local_rate, &local_out),
+            )?;
             insert_arm(
                 &mut results,
                 "decimation_1_delayed",
-                median(&mut dds_rates),
-                median(&mut local_rates),
-                identical,
+                arm.dds_rate,
+                arm.local_rate,
+                arm.identical,
             );
         }
         let domain = 150 + std::process::id() % 40 + decimation;
-        let _children = spawn_nodes(
+        // Its nodes and bus stay up for the rclpy and Foxglove arms.
+        let BatchedArm {
+            _children,
+            mut bus,
+            dds_rate,
+            local_rate,
+            identical,
+        } = batched_arm(
             &bins,
             &path,
-            domain,
-            args.controllers,
-            msgs::LockstepMode::Batched,
-        )?;
-        let (dds_rate, dds_out, mut bus) =
-            timed_window(&config, &settings, domain, &spec, args.robots)?;
-        let (mut local_rates, mut dds_rates) = (vec![local_rate], vec![dds_rate]);
-        let identical = alternate(
             &config,
+            &settings,
+            domain,
             &spec,
-            args.robots,
-            args.rounds.saturating_sub(1),
+            args,
             &mut local,
-            &mut bus,
-            &mut local_rates,
-            &mut dds_rates,
-        )? && dds_out.positions == local_out.positions;
-        let (dds_rate, local_rate) = (median(&mut dds_rates), median(&mut local_rates));
+            (local_rate, &local_out),
+        )?;
         insert_arm(
             &mut results,
             &format!("decimation_{decimation}"),
