@@ -141,29 +141,25 @@ fn the_regulation_grids_are_the_issues_scales() {
         "reference_fitness",
         "reference_event_zones",
     ] {
-        let small = grid(&format!("regulation_{op}"));
-        let c = &small.base_config;
-        assert_eq!(
+        // Robots, window and evaluation seconds, generations, seeds.
+        let scale = |name: String| {
+            let p = grid(&name);
+            let c = &p.base_config;
             (
                 c.population.initial,
                 c.window.duration_s,
                 c.evaluation.duration_s,
                 c.generations,
-                small.seeds.len()
-            ),
+                p.seeds.len(),
+            )
+        };
+        assert_eq!(
+            scale(format!("regulation_{op}")),
             (20, 20.0, 20.0, 40, 6),
             "regulation_{op}"
         );
-        let full = grid(&format!("regulation_{op}_full"));
-        let c = &full.base_config;
         assert_eq!(
-            (
-                c.population.initial,
-                c.window.duration_s,
-                c.evaluation.duration_s,
-                c.generations,
-                full.seeds.len()
-            ),
+            scale(format!("regulation_{op}_full")),
             (30, 60.0, 60.0, 100, 48),
             "regulation_{op}_full"
         );
