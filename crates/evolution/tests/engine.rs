@@ -592,6 +592,63 @@ fn foraging_feeds_walkers_and_only_the_fed_mate() {
 }
 
 #[test]
+fn foraging_with_fecundity_keeps_the_walkers_and_no_births_in_a_crowd() {
+    // configs/regulation_foraging_fecundity.yaml's rules on 8 robots in
+    // one crowd (rho ~ 7 > K = 2.5: no pair has offspring): energy 20 at
+    // birth, depletion 5, 5 a mating, 20 per metre up to 10, no threshold.
+    let yaml = "population: {initial: 8, min: 1, max: 100}\ngenerations: 5\n\
+         energy: {enabled: true, initial: 20, depletion: 5, mating_cost: 5}\n\
+         death: {method: energy, density: {sigma: 3}}\npairing: {method: proximity, radius: 30}\n\
+         regulation: {foraging: {enabled: true, gain_per_m: 20, max_gain: 10, mating_threshold: 0},\n\
+         fecundity: {enabled: true, capacity: 2.5}}\n";
+    let (mut e, _) = Engine::new(config(yaml), &mut FakeEval).expect("init");
+    let ids: Vec<u64> = e.state().population.iter().map(|i| i.id).collect();
+    let energies = |e: &Engine| -> Vec<(u64, f64)> {
+        e.state()
+            .population
+            .iter()
+            .map(|i| (i.id, i.energy))
+            .collect()
+    };
+    // Generation 1: everyone walks to one spot, at least 0.5 m for all
+    // (the full 10), and mates: 20 - 5 - 5 + 10.
+    let spot = [5.0, 5.0];
+    let torus = world::Torus::default();
+    assert!(
+        e.state()
+            .population
+            .iter()
+            .all(|i| torus.distance(i.position, spot) >= 0.5)
+    );
+    let r = e
+        .step(
+            &mut FakeEval,
+            &mut FakeWindow(move |i, _: &WindowSpec<'_>| [spot[0] + 0.01 * i as f64, spot[1]]),
+        )
+        .expect("step");
+    assert_eq!((r.stats.matings, r.stats.births), (4, 0));
+    assert!(energies(&e).iter().all(|&(_, en)| en == 20.0));
+    // Then the even robots walk 1 m a window (there and back), the odd
+    // stand: walkers keep 20, the idle lose 10 a generation and die in
+    // the second; births stay 0 in the crowd.
+    let mut walk = FakeWindow(|i, spec: &WindowSpec<'_>| {
+        let p = spec.robots[i].position;
+        let dx = if spec.generation % 2 == 0 { 1.0 } else { -1.0 };
+        if i % 2 == 0 { [p[0] + dx, p[1]] } else { p }
+    });
+    let r = e.step(&mut FakeEval, &mut walk).expect("step");
+    assert_eq!((r.stats.births, r.stats.deaths), (0, 0));
+    for (k, &(id, en)) in energies(&e).iter().enumerate() {
+        assert_eq!(id, ids[k]);
+        assert_eq!(en, if k % 2 == 0 { 20.0 } else { 10.0 }, "robot {k}");
+    }
+    let r = e.step(&mut FakeEval, &mut walk).expect("step");
+    assert_eq!((r.stats.births, r.stats.deaths), (0, 4));
+    let walkers: Vec<(u64, f64)> = ids.iter().step_by(2).map(|&id| (id, 20.0)).collect();
+    assert_eq!(energies(&e), walkers);
+}
+
+#[test]
 fn a_zone_with_capacity_one_hosts_one_mating() {
     // Everyone at the one zone's centre: zone pairing would make 4 pairs;
     // the capacity lets the first only.

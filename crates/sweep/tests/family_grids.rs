@@ -138,6 +138,7 @@ fn the_regulation_grids_are_the_issues_scales() {
         "foraging",
         "fecundity",
         "homeostasis",
+        "foraging_fecundity",
         "reference_fitness",
         "reference_event_zones",
     ] {
@@ -169,6 +170,28 @@ fn the_regulation_grids_are_the_issues_scales() {
         .regulation
         .homeostasis;
     assert!(h.enabled && h.target == 20);
+    // Foraging + fecundity: the machine grid sets the values measured at
+    // its scale, which the paper-scale base holds rescaled (60 s windows
+    // walk 3x the metres, 30 robots are 1.5x as dense); its ablation grid
+    // is the same runs with one operator or both off.
+    let small = grid("regulation_foraging_fecundity").base_config;
+    let full = grid("regulation_foraging_fecundity_full").base_config;
+    let (f, k) = (small.regulation.foraging, small.regulation.fecundity);
+    assert!(f.enabled && k.enabled && f.mating_threshold == 0.0);
+    assert_eq!((f.gain_per_m, k.capacity), (20.0, 2.5));
+    let (ff, fk) = (full.regulation.foraging, full.regulation.fecundity);
+    assert!((ff.gain_per_m * 3.0 - f.gain_per_m).abs() < 1e-9);
+    assert!((fk.capacity / 1.5 - k.capacity).abs() < 1e-9);
+    let ablation = grid("regulation_foraging_fecundity_ablation");
+    assert_eq!(ablation.base_config, small);
+    assert_eq!(
+        axes(&ablation),
+        vec![
+            ax("regulation.foraging.enabled", &["false", "true"]),
+            ax("regulation.fecundity.enabled", &["false", "true"]),
+        ]
+    );
+    assert_eq!(ablation.cells.len(), 3, "both on is the main grid");
     let z = grid("regulation_reference_event_zones_full").base_config;
     assert_eq!((z.zones.count, z.energy.mating_cost), (15, 25.0));
     // The 30-zone twins: the same grid but for the zones.
