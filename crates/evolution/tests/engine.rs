@@ -633,14 +633,26 @@ fn foraging_with_fecundity_keeps_the_walkers_and_no_births_in_a_crowd() {
     // the second; births stay 0 in the crowd.
     let mut walk = FakeWindow(|i, spec: &WindowSpec<'_>| {
         let p = spec.robots[i].position;
-        let dx = if spec.generation % 2 == 0 { 1.0 } else { -1.0 };
-        if i % 2 == 0 { [p[0] + dx, p[1]] } else { p }
+        let dx = if spec.generation.is_multiple_of(2) {
+            1.0
+        } else {
+            -1.0
+        };
+        if i.is_multiple_of(2) {
+            [p[0] + dx, p[1]]
+        } else {
+            p
+        }
     });
     let r = e.step(&mut FakeEval, &mut walk).expect("step");
     assert_eq!((r.stats.births, r.stats.deaths), (0, 0));
     for (k, &(id, en)) in energies(&e).iter().enumerate() {
         assert_eq!(id, ids[k]);
-        assert_eq!(en, if k % 2 == 0 { 20.0 } else { 10.0 }, "robot {k}");
+        assert_eq!(
+            en,
+            if k.is_multiple_of(2) { 20.0 } else { 10.0 },
+            "robot {k}"
+        );
     }
     let r = e.step(&mut FakeEval, &mut walk).expect("step");
     assert_eq!((r.stats.births, r.stats.deaths), (0, 4));
