@@ -699,15 +699,17 @@ impl ExperimentConfig {
         self.evaluation
             .validate()
             .map_err(|e| ConfigError::Section("evaluation".into(), e.to_string()))?;
-        self.substrate
-            .validate()
-            .map_err(|e| ConfigError::Section("substrate".into(), e.to_string()))?;
+        // The joint count first: the substrate's layout allocates per
+        // joint, so a huge value must be refused before it is laid out.
         check(
             self.substrate.n_joints == arena_joints(),
             "substrate.n_joints",
             "8 (the gecko has 8 actuated hinges)",
             self.substrate.n_joints,
         )?;
+        self.substrate
+            .validate()
+            .map_err(|e| ConfigError::Section("substrate".into(), e.to_string()))?;
         self.variation
             .validate()
             .map_err(|e| ConfigError::Section("variation".into(), e.to_string()))?;

@@ -233,6 +233,13 @@ const BAD: &[(&str, &[&str], &str)] = &[
         &[],
         "`substrate.n_joints` = 6 is not allowed: must be 8",
     ),
+    (
+        // Found by tests/properties.rs: laid out before this check, it
+        // asked the allocator for 5e18 joints and aborted.
+        "",
+        &["substrate.n_joints=5423353306814599648"],
+        "`substrate.n_joints` = 5423353306814599648 is not allowed: must be 8",
+    ),
     ("variation:\n  crossover_prob: 2\n", &[], "`variation`:"),
     ("evaluation:\n  duration_s: -3\n", &[], "`evaluation`:"),
     ("window: [1, 2\n", &[], "not valid YAML"),
