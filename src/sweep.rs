@@ -82,7 +82,7 @@ struct ExecArgs {
     controllers: usize,
     /// With --driver ecosystem, each worker (or SLURM task) leases the
     /// first ROS_DOMAIN_ID from this one up that no other ecosystem of this
-    /// machine holds (a pid file in the temp dir per domain).
+    /// machine holds (a locked file in the temp dir per domain).
     #[arg(long, default_value_t = 20)]
     domain_base: u32,
     /// launch_scripts/ecosystem.sh (default: found from the current

@@ -464,6 +464,11 @@ fn summaries(dir: &Path) -> usize {
             if run.path().join("summary.json").exists() {
                 n += 1;
             }
+            // A run of an array task that failed never writes its summary:
+            // say why now rather than wait out the limit.
+            if let Ok(failed) = std::fs::read_to_string(run.path().join("sweep-failed.json")) {
+                panic!("{} failed:\n{failed}", run.path().display());
+            }
         }
     }
     n

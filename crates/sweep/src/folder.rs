@@ -5,7 +5,7 @@
 //! ```text
 //! DIR/sweep.yaml                     version, name, grid_file, base, base_config, axes, seeds, runs
 //! DIR/base.yaml                      the base config with the grid's `set`, fully resolved
-//! DIR/sweep.lock                     pid of the process running the sweep
+//! DIR/sweep.lock                     held (flock) by the process running the sweep; its pid inside
 //! DIR/<cell>/seed-007/               a run folder of `spatial-ee run`
 //!     summary.json                   the run finished (the only "done" test)
 //!     sweep-running.json             {pid, started, host, attempt} while a worker runs it

@@ -1,10 +1,10 @@
 //! `DIR/sweep.lock`: one sweep process per folder.
 
 use std::io::Write;
+use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 
 use crate::error::SweepError;
-use crate::folder::pid_alive;
 
 /// The lock file's name.
 pub const LOCK_FILE: &str = "sweep.lock";
@@ -12,61 +12,89 @@ pub const LOCK_FILE: &str = "sweep.lock";
 /// Held while this process runs the sweep; removed on drop.
 #[derive(Debug)]
 pub struct SweepLock {
-    path: PathBuf,
+    _held: HeldFile,
 }
 
-/// A file holding its owner's pid, created exclusively: `Ok(Ok(path))`
-/// when taken, `Ok(Err(pid))` while the live process `pid` holds it. A
-/// file whose owner is gone is cleared and taken; one naming this process
-/// counts as held when `own_holds` (a second lease of one process), as
-/// stale otherwise (a pid reused after a reboot).
-fn take_pid_file(path: &Path, own_holds: bool) -> Result<Result<PathBuf, u32>, SweepError> {
-    let me = std::process::id();
-    for _ in 0..3 {
-        match std::fs::OpenOptions::new()
+/// A lock file this process holds: an exclusive `flock` on it (the kernel
+/// drops it when the process dies, however it dies), and the holder's pid
+/// inside for the messages of whoever is refused.
+#[derive(Debug)]
+struct HeldFile {
+    path: PathBuf,
+    /// Open while held: closing it releases the lock.
+    file: std::fs::File,
+}
+
+/// Take the lock file `path`: `Ok(Ok(held))` when taken, `Ok(Err(pid))`
+/// while another open file (another process, or another lease of this
+/// one) holds it, `pid` being what the holder wrote (0 if not yet).
+///
+/// Liveness is the lock itself, never the pid in the file: two processes
+/// starting together cannot both take it (a pid file written after its
+/// creation can be read empty and cleared by the second), and a file left
+/// by a killed owner is simply free. After locking, the file must still be
+/// the one at `path` (a holder removes it on release, and a file opened
+/// just before that removal is locked in vain), else it is tried again.
+fn take_lock_file(path: &Path) -> Result<Result<HeldFile, u32>, SweepError> {
+    for _ in 0..10 {
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
             .write(true)
-            .create_new(true)
+            .create(true)
+            .truncate(false)
             .open(path)
-        {
-            Ok(mut f) => {
-                f.write_all(format!("{me}\n").as_bytes())
-                    .and_then(|()| f.sync_all())
-                    .map_err(SweepError::io(path))?;
-                return Ok(Ok(path.to_path_buf()));
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+            .map_err(SweepError::io(path))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
                 let owner = std::fs::read_to_string(path)
                     .ok()
-                    .and_then(|t| t.trim().parse::<u32>().ok());
-                match owner {
-                    Some(pid) if (pid != me || own_holds) && pid_alive(pid) => {
-                        return Ok(Err(pid));
-                    }
-                    _ => {
-                        tracing::debug!(lock = %path.display(), ?owner, "clearing a stale lock");
-                        match std::fs::remove_file(path) {
-                            Ok(()) => {}
-                            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-                            Err(e) => return Err(SweepError::io(path)(e)),
-                        }
-                    }
-                }
+                    .and_then(|t| t.trim().parse::<u32>().ok())
+                    .unwrap_or(0);
+                return Ok(Err(owner));
             }
-            Err(e) => return Err(SweepError::io(path)(e)),
+            Err(std::fs::TryLockError::Error(e)) => return Err(SweepError::io(path)(e)),
         }
+        let still_there = match (file.metadata(), std::fs::metadata(path)) {
+            (Ok(held), Ok(now)) => held.dev() == now.dev() && held.ino() == now.ino(),
+            _ => false,
+        };
+        if !still_there {
+            continue;
+        }
+        file.set_len(0)
+            .and_then(|()| file.write_all(format!("{}\n", std::process::id()).as_bytes()))
+            .and_then(|()| file.sync_all())
+            .map_err(SweepError::io(path))?;
+        return Ok(Ok(HeldFile {
+            path: path.to_path_buf(),
+            file,
+        }));
     }
     Err(SweepError::Folder {
         dir: path.parent().unwrap_or(path).to_path_buf(),
-        message: format!("could not take {} (it keeps reappearing)", path.display()),
+        message: format!(
+            "could not take {} (it keeps being replaced)",
+            path.display()
+        ),
     })
 }
 
+impl Drop for HeldFile {
+    fn drop(&mut self) {
+        // Removed while still locked, then unlocked by the close: a
+        // process that opened it meanwhile finds it gone and tries again.
+        let _ = std::fs::remove_file(&self.path);
+        let _ = self.file.unlock();
+    }
+}
+
 impl SweepLock {
-    /// Take the lock of the sweep folder `dir`. Refused while another live
-    /// process holds it; a lock whose owner is gone is cleared.
+    /// Take the lock of the sweep folder `dir`. Refused while another
+    /// process holds it; a lock file left by a process that is gone is free.
     pub fn acquire(dir: &Path) -> Result<Self, SweepError> {
-        match take_pid_file(&dir.join(LOCK_FILE), false)? {
-            Ok(path) => Ok(Self { path }),
+        match take_lock_file(&dir.join(LOCK_FILE))? {
+            Ok(held) => Ok(Self { _held: held }),
             Err(pid) => Err(SweepError::Locked {
                 dir: dir.to_path_buf(),
                 lock: dir.join(LOCK_FILE),
@@ -78,12 +106,12 @@ impl SweepLock {
 
 /// A ROS_DOMAIN_ID this process holds on this machine, so that concurrent
 /// ecosystems (SLURM array tasks on one node, two sweeps) never share one:
-/// a pid file per domain in `lease_dir` (the temp dir), removed on drop.
+/// a locked file per domain in `lease_dir` (the temp dir), removed on drop.
 #[derive(Debug)]
 pub struct DomainLease {
     /// The domain.
     pub domain: u32,
-    path: PathBuf,
+    _held: HeldFile,
 }
 
 /// The highest ROS_DOMAIN_ID (ROS 2's port mapping allows 0..=232 on Linux).
@@ -94,8 +122,11 @@ impl DomainLease {
     pub fn acquire(lease_dir: &Path, base: u32) -> Result<Self, SweepError> {
         for domain in base..=MAX_DOMAIN {
             let file = lease_dir.join(format!("spatial-ee-domain-{domain}.lock"));
-            if let Ok(path) = take_pid_file(&file, true)? {
-                return Ok(Self { domain, path });
+            if let Ok(held) = take_lock_file(&file)? {
+                return Ok(Self {
+                    domain,
+                    _held: held,
+                });
             }
         }
         Err(SweepError::Folder {
@@ -104,18 +135,6 @@ impl DomainLease {
                 "every ROS_DOMAIN_ID from {base} to {MAX_DOMAIN} is held by a running ecosystem (spatial-ee-domain-*.lock)"
             ),
         })
-    }
-}
-
-impl Drop for DomainLease {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.path);
-    }
-}
-
-impl Drop for SweepLock {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.path);
     }
 }
 
@@ -130,34 +149,60 @@ mod tests {
         let a = DomainLease::acquire(d.path(), 230).unwrap();
         let b = DomainLease::acquire(d.path(), 230).unwrap();
         assert_eq!((a.domain, b.domain), (230, 231));
-        // A lease of a dead process is taken over.
-        std::fs::write(d.path().join("spatial-ee-domain-232.lock"), "999999999\n").unwrap();
+        // A file left by a killed owner (no lock on it) is free.
+        std::fs::write(d.path().join("spatial-ee-domain-232.lock"), "1\n").unwrap();
         let c = DomainLease::acquire(d.path(), 230).unwrap();
         assert_eq!(c.domain, 232);
         let e = DomainLease::acquire(d.path(), 230).unwrap_err().to_string();
         assert!(e.contains("230") && e.contains("232"), "{e}");
         drop(b);
+        assert!(!d.path().join("spatial-ee-domain-231.lock").exists());
         assert_eq!(DomainLease::acquire(d.path(), 230).unwrap().domain, 231);
     }
 
     #[test]
-    fn a_live_owner_refuses_a_second_sweep_and_a_stale_lock_is_cleared() {
+    fn leases_taken_at_the_same_moment_are_all_distinct() {
+        // The SLURM array's tasks start together: with the pid written
+        // after the file's creation, a second task read it empty, cleared
+        // it and took the same domain.
+        let d = TestDir::new("lease-race");
+        for _ in 0..20 {
+            let start = std::sync::Barrier::new(8);
+            let mut domains: Vec<u32> = std::thread::scope(|s| {
+                let hands: Vec<_> = (0..8)
+                    .map(|_| {
+                        s.spawn(|| {
+                            start.wait();
+                            DomainLease::acquire(d.path(), 100).unwrap()
+                        })
+                    })
+                    .collect();
+                let leases: Vec<DomainLease> =
+                    hands.into_iter().map(|h| h.join().unwrap()).collect();
+                leases.iter().map(|l| l.domain).collect()
+            });
+            domains.sort_unstable();
+            assert_eq!(domains, (100..108).collect::<Vec<_>>());
+        }
+    }
+
+    #[test]
+    fn a_held_lock_refuses_a_second_sweep_and_a_left_file_is_free() {
         let d = TestDir::new("lock");
         let path = d.path().join(LOCK_FILE);
-        // pid 1 always lives.
-        std::fs::write(&path, "1\n").unwrap();
-        let e = SweepLock::acquire(d.path()).unwrap_err().chain();
-        assert!(e.contains("in use by the sweep of process 1"), "{e}");
-        // A pid that cannot exist (above pid_max) is stale.
-        std::fs::write(&path, "2147483647\n").unwrap();
         let lock = SweepLock::acquire(d.path()).unwrap();
         assert_eq!(
             std::fs::read_to_string(&path).unwrap().trim(),
             std::process::id().to_string()
         );
+        let e = SweepLock::acquire(d.path()).unwrap_err().chain();
+        let me = format!("in use by the sweep of process {}", std::process::id());
+        assert!(e.contains(&me), "{e}");
         drop(lock);
         assert!(!path.exists(), "the lock goes with its owner");
-        // Garbage is stale too.
+        // What a killed sweep leaves (its pid, or garbage) holds nothing.
+        std::fs::write(&path, "1\n").unwrap();
+        drop(SweepLock::acquire(d.path()).unwrap());
         std::fs::write(&path, "not a pid").unwrap();
         SweepLock::acquire(d.path()).unwrap();
     }
