@@ -434,6 +434,48 @@ pub struct RegulationConfig {
     pub fecundity: FecundityConfig,
     /// PI control of the mating cost on the population size.
     pub homeostasis: HomeostasisConfig,
+    /// Contest competition: in a crowd, who walked least dies.
+    pub contest: ContestConfig,
+}
+
+/// Contest competition, after death selection: the survivors are taken in
+/// order of their score `by` (lowest first, ties: lower id first), and
+/// each dies when its local density rho (over those still alive, the
+/// newborns included, kernel width `death.density.sigma`) is above
+/// `capacity`. Scored by the metres walked, newborns (who have not walked
+/// yet) never lose a contest.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContestConfig {
+    /// Whether it applies.
+    pub enabled: bool,
+    /// Density K a robot may live at.
+    pub capacity: f64,
+    /// What a contest compares.
+    pub by: ContestScore,
+}
+
+/// What decides a contest.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContestScore {
+    /// Metres walked in the mating window (the robot's own odometry).
+    Walked,
+    /// Energy after this generation's bookkeeping (requires
+    /// `energy.enabled`).
+    Energy,
+    /// Fitness (the isolated evaluation at birth).
+    Fitness,
+}
+
+impl Default for ContestConfig {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            capacity: 2.0,
+            by: ContestScore::Walked,
+        }
+    }
 }
 
 /// Foraging: each robot gains `gain_per_m` energy per metre it walked in
@@ -817,6 +859,18 @@ impl ExperimentConfig {
         if g.fecundity.enabled {
             positive("regulation.fecundity.capacity", g.fecundity.capacity)?;
             positive("death.density.sigma", d.density.sigma)?;
+        }
+        if g.contest.enabled {
+            positive("regulation.contest.capacity", g.contest.capacity)?;
+            positive("death.density.sigma", d.density.sigma)?;
+            if g.contest.by == ContestScore::Energy {
+                check(
+                    e.enabled,
+                    "energy.enabled",
+                    "true when regulation.contest.by is energy",
+                    e.enabled,
+                )?;
+            }
         }
         let h = &g.homeostasis;
         if h.enabled {

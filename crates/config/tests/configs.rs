@@ -240,6 +240,21 @@ const BAD: &[(&str, &[&str], &str)] = &[
         &["substrate.n_joints=5423353306814599648"],
         "`substrate.n_joints` = 5423353306814599648 is not allowed: must be 8",
     ),
+    (
+        "regulation:\n  contest: {enabled: true, by: luck}\n",
+        &[],
+        "`regulation.contest.by`: unknown variant `luck`, expected one of `walked`, `energy`, `fitness`",
+    ),
+    (
+        "regulation:\n  contest: {enabled: true, capacity: 0}\n",
+        &[],
+        "`regulation.contest.capacity` = 0 is not allowed: must be a finite number > 0",
+    ),
+    (
+        "regulation:\n  contest: {enabled: true, by: energy}\n",
+        &[],
+        "`energy.enabled` = false is not allowed: must be true when regulation.contest.by is energy",
+    ),
     ("variation:\n  crossover_prob: 2\n", &[], "`variation`:"),
     ("evaluation:\n  duration_s: -3\n", &[], "`evaluation`:"),
     ("window: [1, 2\n", &[], "not valid YAML"),

@@ -1,6 +1,6 @@
 //! The engine: state, ports and the generation loop of SPEC section 7.
 
-use config::{ExperimentConfig, PairingMethod, Relocation};
+use config::{ContestScore, ExperimentConfig, PairingMethod, Relocation};
 use neat::{Genome, InnovationTracker};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -10,7 +10,8 @@ use world::{Torus, Vec2};
 use crate::death::{Mortal, density, select_deaths};
 use crate::pairing::{Pair, pair_proximity, pair_random, pair_zones};
 use crate::regulation::{
-    RegulationState, cap_zone_matings, foraging_gain, homeostat, offspring_count, walked,
+    RegulationState, cap_zone_matings, contest_losers, foraging_gain, homeostat, offspring_count,
+    walked,
 };
 use crate::stats::{GenerationStats, dispersion, summary, zone_occupancy};
 use crate::zones::{place_zones, relocate_zone};
@@ -457,15 +458,23 @@ impl Engine {
         // Foraging (regulation): energy for the metres walked, and only
         // robots with enough energy take part in pairing.
         let reg = &cfg.regulation;
-        let foraged: Vec<f64> = if reg.foraging.enabled {
+        // Metres walked in the window (what foraging pays for and what a
+        // contest compares), only when an operator needs them.
+        let metres: Vec<f64> = if reg.foraging.enabled || reg.contest.enabled {
             self.state
                 .population
                 .iter()
                 .zip(&starts)
                 .zip(&trajectories)
-                .map(|((ind, &start), (_, samples))| {
-                    foraging_gain(&reg.foraging, walked(&torus, start, samples, ind.position))
-                })
+                .map(|((ind, &start), (_, samples))| walked(&torus, start, samples, ind.position))
+                .collect()
+        } else {
+            vec![0.0; n]
+        };
+        let foraged: Vec<f64> = if reg.foraging.enabled {
+            metres
+                .iter()
+                .map(|&m| foraging_gain(&reg.foraging, m))
                 .collect()
         } else {
             vec![0.0; n]
@@ -681,7 +690,36 @@ impl Engine {
                 parent: i < n && is_parent[i],
             })
             .collect();
-        let dead = select_deaths(&cfg.death, &torus, &mortals, cfg.population.initial, rng);
+        let mut dead = select_deaths(&cfg.death, &torus, &mortals, cfg.population.initial, rng);
+        if reg.contest.enabled {
+            // Contest competition among the survivors; newborns (index n
+            // on) did not walk.
+            let mut is_dead = vec![false; everyone.len()];
+            for &d in &dead {
+                is_dead[d] = true;
+            }
+            let living: Vec<usize> = (0..everyone.len()).filter(|&i| !is_dead[i]).collect();
+            let losers = contest_losers(
+                &reg.contest,
+                &torus,
+                &living
+                    .iter()
+                    .map(|&i| everyone[i].position)
+                    .collect::<Vec<_>>(),
+                &living
+                    .iter()
+                    .map(|&i| match reg.contest.by {
+                        ContestScore::Walked => (i < n).then(|| metres[i]),
+                        ContestScore::Energy => Some(everyone[i].energy),
+                        ContestScore::Fitness => Some(everyone[i].fitness),
+                    })
+                    .collect::<Vec<_>>(),
+                &living.iter().map(|&i| everyone[i].id).collect::<Vec<_>>(),
+                cfg.death.density.sigma,
+            );
+            dead.extend(losers.into_iter().map(|k| living[k]));
+            dead.sort_unstable();
+        }
         let mut dead_mask = vec![false; everyone.len()];
         for &d in &dead {
             dead_mask[d] = true;

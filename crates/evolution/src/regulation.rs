@@ -1,9 +1,9 @@
 //! Population regulation beyond the paper (`regulation` in the config):
-//! the rules of the four operators as pure functions, applied by the
+//! the rules of its operators as pure functions, applied by the
 //! engine in its generation step. With every operator off the engine draws
 //! and computes exactly what it did without them.
 
-use config::{FecundityConfig, ForagingConfig, HomeostasisConfig};
+use config::{ContestConfig, FecundityConfig, ForagingConfig, HomeostasisConfig};
 use serde::{Deserialize, Serialize};
 use world::{Torus, Vec2};
 
@@ -97,6 +97,46 @@ pub fn offspring_count(cfg: &FecundityConfig, mean: usize, rho: f64, u: f64) -> 
     let f = mean as f64 * (1.0 - rho / cfg.capacity).max(0.0);
     let whole = f.floor();
     whole as usize + usize::from(u < f - whole)
+}
+
+/// Contest competition: the indices (into `positions`, sorted) of the
+/// robots that lose. `scores[i]` is robot i's score (metres walked,
+/// energy or fitness), None for one that cannot lose (a newborn scored by
+/// metres walked), which still takes up room. The others are taken lowest
+/// score first (NaN lowest; ties: lower `ids` first); each dies when its
+/// density over those still alive is above `cfg.capacity`, so a crowd
+/// thins from its weakest until every robot left in it has room.
+pub fn contest_losers(
+    cfg: &ContestConfig,
+    torus: &Torus,
+    positions: &[Vec2],
+    scores: &[Option<f64>],
+    ids: &[u64],
+    sigma: f64,
+) -> Vec<usize> {
+    let n = positions.len();
+    let key = |i: usize| {
+        scores[i]
+            .filter(|s| !s.is_nan())
+            .unwrap_or(f64::NEG_INFINITY)
+    };
+    let mut order: Vec<usize> = (0..n).filter(|&i| scores[i].is_some()).collect();
+    order.sort_by(|&a, &b| key(a).total_cmp(&key(b)).then(ids[a].cmp(&ids[b])));
+    let mut alive = vec![true; n];
+    let kernel = |i: usize, j: usize| {
+        let d = torus.distance(positions[i], positions[j]);
+        (-d * d / (2.0 * sigma * sigma)).exp()
+    };
+    for i in order {
+        let rho: f64 = (0..n)
+            .filter(|&j| j != i && alive[j])
+            .map(|j| kernel(i, j))
+            .sum();
+        if rho > cfg.capacity {
+            alive[i] = false;
+        }
+    }
+    (0..n).filter(|&i| !alive[i]).collect()
 }
 
 /// The homeostat after a death selection left `size` robots: the mating
@@ -210,6 +250,70 @@ mod tests {
             .map(|i| offspring_count(&cfg, 2, 1.0, (i as f64 + 0.5) / n as f64))
             .sum();
         assert_eq!(total, 1500);
+    }
+
+    #[test]
+    fn a_contest_thins_a_crowd_from_its_weakest_walker_and_spares_newborns() {
+        let t = torus();
+        let cfg = ContestConfig {
+            enabled: true,
+            capacity: 1.5,
+            ..ContestConfig::default()
+        };
+        let k = |d: f64| (-d * d / 18.0_f64).exp();
+        // A crowd of four at one spot (0..3, one of them a newborn), a
+        // pair 10 m away (4, 5) and a loner across the boundary (6).
+        let positions = [
+            [5.0, 5.0],
+            [5.0, 5.0],
+            [5.0, 5.0],
+            [5.0, 5.0],
+            [15.0, 5.0],
+            [15.0, 6.0],
+            [24.5, 24.5],
+        ];
+        let walked = [
+            Some(2.0),
+            Some(0.5),
+            None,
+            Some(0.5),
+            Some(0.1),
+            Some(3.0),
+            Some(0.0),
+        ];
+        let ids = [10, 11, 12, 9, 20, 21, 30];
+        // In the crowd rho = 3 (plus the far ones' tails): 3 (id 9) and 1
+        // (id 11) walked least, 3 first by id; after both, robot 0 and the
+        // newborn have rho = 1 + tails < 1.5 and stay. The pair has rho
+        // k(1) + tails < 1.5 and the loner none to speak of.
+        assert_eq!(
+            contest_losers(&cfg, &t, &positions, &walked, &ids, 3.0),
+            vec![1, 3]
+        );
+        assert!(k(1.0) < 1.5 && k(10.0) < 0.01);
+        // A newborn never loses: a crowd of newborns stays whole, and the
+        // walker among them goes.
+        let walked = [None, None, None, Some(5.0), None, None, None];
+        assert_eq!(
+            contest_losers(&cfg, &t, &positions, &walked, &ids, 3.0),
+            vec![3]
+        );
+        // With room for all (K = 10) nobody dies.
+        let roomy = ContestConfig {
+            enabled: true,
+            capacity: 10.0,
+            ..ContestConfig::default()
+        };
+        assert!(contest_losers(&roomy, &t, &positions, &[Some(0.0); 7], &ids, 3.0).is_empty());
+        // A NaN score is the lowest: it goes before a walker of 0 m.
+        let walked = [Some(0.0), Some(f64::NAN), None, None, None, None, None];
+        let crowd = [[5.0, 5.0]; 7];
+        let k4 = ContestConfig {
+            enabled: true,
+            capacity: 5.5,
+            ..ContestConfig::default()
+        };
+        assert_eq!(contest_losers(&k4, &t, &crowd, &walked, &ids, 3.0), vec![1]);
     }
 
     #[test]

@@ -661,6 +661,53 @@ fn foraging_with_fecundity_keeps_the_walkers_and_no_births_in_a_crowd() {
 }
 
 #[test]
+fn a_contest_in_a_crowd_kills_who_walked_least_until_the_rest_have_room() {
+    // Contest competition, K = 2.5, sigma 3 m, no matings (radius 1 mm)
+    // and no starvation (E0 1000): generation 1 spreads the 8 robots on
+    // a spiral around a spot (robot i at 4 + i metres, 45 degrees apart);
+    // generation 2 brings them all to the spot, robot i walking 4 + i
+    // metres. In the crowd rho ~ 7: the 5 that walked least die (4 left
+    // would still have rho ~ 3 > 2.5), the 3 that walked most stay.
+    let yaml = "population: {initial: 8, min: 1, max: 100}\ngenerations: 5\n\
+         energy: {enabled: true, initial: 1000, depletion: 5, mating_cost: 5}\n\
+         death: {method: energy, density: {sigma: 3}}\npairing: {method: proximity, radius: 0.001}\n";
+    let spot = [12.5, 12.5];
+    let window = || {
+        FakeWindow(move |i, spec: &WindowSpec<'_>| {
+            let r = 4.0 + i as f64;
+            let a = std::f64::consts::FRAC_PI_4 * i as f64;
+            if spec.generation == 1 {
+                [spot[0] + r * a.cos(), spot[1] + r * a.sin()]
+            } else {
+                [spot[0] + 0.01 * i as f64, spot[1]]
+            }
+        })
+    };
+    let contest = format!("{yaml}regulation: {{contest: {{enabled: true, capacity: 2.5}}}}\n");
+    let (mut e, _) = Engine::new(config(&contest), &mut FakeEval).expect("init");
+    let ids: Vec<u64> = e.state().population.iter().map(|i| i.id).collect();
+    let mut w = window();
+    let r = e.step(&mut FakeEval, &mut w).expect("step");
+    assert_eq!(
+        (r.stats.matings, r.stats.deaths),
+        (0, 0),
+        "spread out: room for all"
+    );
+    let r = e.step(&mut FakeEval, &mut w).expect("step");
+    assert_eq!(r.deaths, ids[..5].to_vec());
+    let left: Vec<u64> = e.state().population.iter().map(|i| i.id).collect();
+    assert_eq!(left, ids[5..].to_vec());
+    // Energy is untouched by a contest: 1000 - 2 x 5 for the survivors.
+    assert!(e.state().population.iter().all(|i| i.energy == 990.0));
+    // Without the contest the crowd lives.
+    let (mut free, _) = Engine::new(config(yaml), &mut FakeEval).expect("init");
+    let mut w = window();
+    free.step(&mut FakeEval, &mut w).expect("step");
+    let r = free.step(&mut FakeEval, &mut w).expect("step");
+    assert_eq!(r.stats.deaths, 0);
+}
+
+#[test]
 fn a_zone_with_capacity_one_hosts_one_mating() {
     // Everyone at the one zone's centre: zone pairing would make 4 pairs;
     // the capacity lets the first only.

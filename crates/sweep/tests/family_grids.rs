@@ -5,6 +5,7 @@
 
 use std::path::PathBuf;
 
+use config::ContestScore;
 use sweep::Plan;
 
 fn grid(name: &str) -> Plan {
@@ -139,6 +140,7 @@ fn the_regulation_grids_are_the_issues_scales() {
         "fecundity",
         "homeostasis",
         "foraging_fecundity",
+        "foraging_contest",
         "reference_fitness",
         "reference_event_zones",
     ] {
@@ -192,6 +194,25 @@ fn the_regulation_grids_are_the_issues_scales() {
         ]
     );
     assert_eq!(ablation.cells.len(), 3, "both on is the main grid");
+    // Foraging + contest: the same, K rescaled alike; the contest is by
+    // fitness, its scores grid the same runs by the two embodied scores.
+    let small = grid("regulation_foraging_contest").base_config;
+    let full = grid("regulation_foraging_contest_full").base_config;
+    let (f, c) = (small.regulation.foraging, small.regulation.contest);
+    assert!(f.enabled && c.enabled && !small.regulation.fecundity.enabled);
+    assert_eq!(
+        (f.gain_per_m, c.capacity, c.by),
+        (20.0, 2.0, ContestScore::Fitness)
+    );
+    let (ff, fc) = (full.regulation.foraging, full.regulation.contest);
+    assert!((ff.gain_per_m * 3.0 - f.gain_per_m).abs() < 1e-9);
+    assert!((fc.capacity / 1.5 - c.capacity).abs() < 1e-9);
+    let scores = grid("regulation_foraging_contest_scores");
+    assert_eq!(scores.base_config, small);
+    assert_eq!(
+        axes(&scores),
+        vec![ax("regulation.contest.by", &["walked", "energy"])]
+    );
     let z = grid("regulation_reference_event_zones_full").base_config;
     assert_eq!((z.zones.count, z.energy.mating_cost), (15, 25.0));
     // The 30-zone twins: the same grid but for the zones.
