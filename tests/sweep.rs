@@ -607,11 +607,15 @@ fn the_smoke_sweep_as_a_slurm_job_array_equals_direct_runs() {
     let _ = std::fs::remove_dir_all(&work);
 }
 
-/// A short config with zones, a bias and energy, quick over DDS.
+/// A short config with a bias, energy and two regulation operators that
+/// read the window's trajectories (foraging, a contest by metres walked),
+/// quick over DDS.
 const ECO_BASE: &str = "name: eco\ngenerations: 2\npopulation: {initial: 6, min: 2, max: 60}\n\
     evaluation: {duration_s: 0.5}\nwindow: {duration_s: 0.6, bias: nearest_neighbor, decimation: 2}\n\
     pairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
-    energy: {enabled: true}\ndeath: {method: fitness}\n";
+    energy: {enabled: true}\ndeath: {method: fitness}\n\
+    regulation: {foraging: {enabled: true, gain_per_m: 20, max_gain: 10, mating_threshold: 0},\n\
+    contest: {enabled: true, capacity: 1.0, by: walked}}\n";
 
 /// Writes a grid of two ecosystem runs (ECO_BASE, seeds 11 and 12) into
 /// `work`; returns its path.
