@@ -213,6 +213,12 @@ fn the_regulation_grids_are_the_issues_scales() {
         axes(&scores),
         vec![ax("regulation.contest.by", &["walked", "energy"])]
     );
+    let ablation = grid("regulation_foraging_contest_ablation");
+    assert_eq!(ablation.base_config, small);
+    assert_eq!(
+        axes(&ablation),
+        vec![ax("regulation.foraging.enabled", &["false"])]
+    );
     let z = grid("regulation_reference_event_zones_full").base_config;
     assert_eq!((z.zones.count, z.energy.mating_cost), (15, 25.0));
     // The 30-zone twins: the same grid but for the zones.
