@@ -651,6 +651,15 @@ fn assert_eco_equals_in_process(grid: &str, eco: &Path, work: &Path) -> Vec<u32>
     for s in ["seed-011", "seed-012"] {
         let rel = Path::new("energy.mating_cost=10").join(s);
         assert_same_records(&eco.join(&rel), &local.join(&rel));
+        // Fitness death keeps 6: fewer after it means the contest acted.
+        let csv = std::fs::read_to_string(local.join(&rel).join("generations.csv")).expect("csv");
+        assert!(
+            csv.lines()
+                .skip(1)
+                .filter_map(|l| l.split(',').nth(1)?.parse::<usize>().ok())
+                .any(|p| p < 6),
+            "no contest death in {s}:\n{csv}"
+        );
         let log =
             std::fs::read_to_string(eco.join(&rel).join("sweep-stderr.log")).expect("stderr log");
         let domain = log

@@ -459,7 +459,7 @@ pub struct ContestConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ContestScore {
-    /// Metres walked in the mating window (the robot's own odometry).
+    /// Metres walked in the mating window (its sampled path).
     Walked,
     /// Energy after this generation's bookkeeping (requires
     /// `energy.enabled`).

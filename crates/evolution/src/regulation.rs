@@ -105,7 +105,8 @@ pub fn offspring_count(cfg: &FecundityConfig, mean: usize, rho: f64, u: f64) -> 
 /// metres walked), which still takes up room. The others are taken lowest
 /// score first (NaN lowest; ties: lower `ids` first); each dies when its
 /// density over those still alive is above `cfg.capacity`, so a crowd
-/// thins from its weakest until every robot left in it has room.
+/// thins from its weakest until every robot left in it that can lose has
+/// room.
 pub fn contest_losers(
     cfg: &ContestConfig,
     torus: &Torus,
@@ -305,6 +306,24 @@ mod tests {
             ..ContestConfig::default()
         };
         assert!(contest_losers(&roomy, &t, &positions, &[Some(0.0); 7], &ids, 3.0).is_empty());
+        // Equal scores: the lower id goes first. Two at one spot with
+        // K = 0.5: only id 9 (index 1) dies; with K = 1 (rho = 1, not
+        // above it) neither does.
+        let two = [[5.0, 5.0], [5.0, 5.0]];
+        let half = ContestConfig {
+            enabled: true,
+            capacity: 0.5,
+            ..ContestConfig::default()
+        };
+        assert_eq!(
+            contest_losers(&half, &t, &two, &[Some(1.0); 2], &[11, 9], 3.0),
+            vec![1]
+        );
+        let one = ContestConfig {
+            capacity: 1.0,
+            ..half
+        };
+        assert!(contest_losers(&one, &t, &two, &[Some(1.0); 2], &[11, 9], 3.0).is_empty());
         // A NaN score is the lowest: it goes before a walker of 0 m.
         let walked = [Some(0.0), Some(f64::NAN), None, None, None, None, None];
         let crowd = [[5.0, 5.0]; 7];

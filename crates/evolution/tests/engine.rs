@@ -708,6 +708,48 @@ fn a_contest_in_a_crowd_kills_who_walked_least_until_the_rest_have_room() {
 }
 
 #[test]
+fn a_contest_by_fitness_or_energy_weighs_the_newborns_too() {
+    // All 8 robots meet at one spot and mate (4 pairs, 8 newborns within
+    // 1 cm): 16 robots at rho ~ 15. With K = 2.5 a crowd keeps 3 (rho ~ 2;
+    // 4 would have rho ~ 3). By fitness the 3 fittest of all 16 stay,
+    // newborns included; by energy the newborns (1000, against 1000 - 5 -
+    // 5 for their parents) outlast the old, ties going lower id first.
+    let yaml = |by: &str| {
+        format!(
+            "population: {{initial: 8, min: 1, max: 100}}\ngenerations: 5\n\
+             energy: {{enabled: true, initial: 1000, depletion: 5, mating_cost: 5}}\n\
+             death: {{method: energy, density: {{sigma: 3}}}}\npairing: {{method: proximity, radius: 30}}\n\
+             reproduction: {{spawn_radius: 0.01}}\n\
+             regulation: {{contest: {{enabled: true, capacity: 2.5, by: {by}}}}}\n"
+        )
+    };
+    let crowd = || FakeWindow(|i, _: &WindowSpec<'_>| [5.0 + 0.001 * i as f64, 5.0]);
+    let (mut e, _) = Engine::new(config(&yaml("fitness")), &mut FakeEval).expect("init");
+    let mut all: Vec<(f64, u64)> = e
+        .state()
+        .population
+        .iter()
+        .map(|i| (i.fitness, i.id))
+        .collect();
+    let r = e.step(&mut FakeEval, &mut crowd()).expect("step");
+    assert_eq!(r.births.len(), 8);
+    all.extend(r.births.iter().map(|b| (b.fitness, b.id)));
+    all.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut fittest: Vec<u64> = all[..3].iter().map(|&(_, id)| id).collect();
+    fittest.sort_unstable();
+    let left: Vec<u64> = e.state().population.iter().map(|i| i.id).collect();
+    assert_eq!(left, fittest);
+
+    let (mut e, _) = Engine::new(config(&yaml("energy")), &mut FakeEval).expect("init");
+    let r = e.step(&mut FakeEval, &mut crowd()).expect("step");
+    let mut newest: Vec<u64> = r.births.iter().map(|b| b.id).collect();
+    newest.sort_unstable();
+    let left: Vec<u64> = e.state().population.iter().map(|i| i.id).collect();
+    assert_eq!(left, newest[5..].to_vec());
+    assert!(e.state().population.iter().all(|i| i.energy == 1000.0));
+}
+
+#[test]
 fn a_zone_with_capacity_one_hosts_one_mating() {
     // Everyone at the one zone's centre: zone pairing would make 4 pairs;
     // the capacity lets the first only.

@@ -58,8 +58,9 @@ pub enum SweepError {
     },
     /// Another live process owns the sweep.
     #[error(
-        "{} is in use by the sweep of process {pid} (its lock {} exists); wait for it or stop it first",
+        "{} is in use by {} (it holds the lock {}); wait for it or stop it first",
         dir.display(),
+        holder(*pid),
         lock.display()
     )]
     Locked {
@@ -113,5 +114,14 @@ impl SweepError {
     pub(crate) fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> Self {
         let path = path.into();
         move |source| Self::Io { path, source }
+    }
+}
+
+/// Who holds a lock, from the pid it wrote (0: not readable yet).
+fn holder(pid: u32) -> String {
+    if pid == 0 {
+        "another sweep".to_string()
+    } else {
+        format!("the sweep of process {pid}")
     }
 }

@@ -25,9 +25,17 @@ struct HeldFile {
     file: std::fs::File,
 }
 
-/// Take the lock file `path`: `Ok(Ok(held))` when taken, `Ok(Err(pid))`
-/// while another open file (another process, or another lease of this
-/// one) holds it, `pid` being what the holder wrote (0 if not yet).
+/// What taking a lock file found.
+enum Take {
+    /// Taken (locked, or a plain marker where the file system has no
+    /// `flock` and the caller allows it).
+    Taken(HeldFile),
+    /// Another open file (another process, or another lease of this one)
+    /// holds it; the pid its holder wrote, 0 if not (yet) readable.
+    Held(u32),
+}
+
+/// Take the lock file `path`.
 ///
 /// Liveness is the lock itself, never the pid in the file: two processes
 /// starting together cannot both take it (a pid file written after its
@@ -35,15 +43,17 @@ struct HeldFile {
 /// by a killed owner is simply free. After locking, the file must still be
 /// the one at `path` (a holder removes it on release, and a file opened
 /// just before that removal is locked in vain), else it is tried again.
-fn take_lock_file(path: &Path) -> Result<Result<HeldFile, u32>, SweepError> {
+/// `unlocked_ok`: on a file system without `flock` (Lustre mounted without
+/// it, some NFS setups) the file is taken as a plain marker instead of
+/// failing.
+fn take_lock_file(path: &Path, unlocked_ok: bool) -> std::io::Result<Take> {
     for _ in 0..10 {
         let mut file = std::fs::OpenOptions::new()
             .read(true)
             .write(true)
             .create(true)
             .truncate(false)
-            .open(path)
-            .map_err(SweepError::io(path))?;
+            .open(path)?;
         match file.try_lock() {
             Ok(()) => {}
             Err(std::fs::TryLockError::WouldBlock) => {
@@ -51,33 +61,44 @@ fn take_lock_file(path: &Path) -> Result<Result<HeldFile, u32>, SweepError> {
                     .ok()
                     .and_then(|t| t.trim().parse::<u32>().ok())
                     .unwrap_or(0);
-                return Ok(Err(owner));
+                return Ok(Take::Held(owner));
             }
-            Err(std::fs::TryLockError::Error(e)) => return Err(SweepError::io(path)(e)),
+            Err(std::fs::TryLockError::Error(e)) if unlocked_ok && no_flock(&e) => {
+                tracing::info!(
+                    lock = %path.display(),
+                    "this file system has no flock: the lock file is a marker only, so keep a second sweep off this folder yourself"
+                );
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(e),
         }
-        let still_there = match (file.metadata(), std::fs::metadata(path)) {
-            (Ok(held), Ok(now)) => held.dev() == now.dev() && held.ino() == now.ino(),
-            _ => false,
+        let held = file.metadata()?;
+        let now = match std::fs::metadata(path) {
+            Ok(m) => m,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+            Err(e) => return Err(e),
         };
-        if !still_there {
+        if held.dev() != now.dev() || held.ino() != now.ino() {
             continue;
         }
-        file.set_len(0)
-            .and_then(|()| file.write_all(format!("{}\n", std::process::id()).as_bytes()))
-            .and_then(|()| file.sync_all())
-            .map_err(SweepError::io(path))?;
-        return Ok(Ok(HeldFile {
+        file.set_len(0)?;
+        file.write_all(format!("{}\n", std::process::id()).as_bytes())?;
+        file.sync_all()?;
+        return Ok(Take::Taken(HeldFile {
             path: path.to_path_buf(),
             file,
         }));
     }
-    Err(SweepError::Folder {
-        dir: path.parent().unwrap_or(path).to_path_buf(),
-        message: format!(
-            "could not take {} (it keeps being replaced)",
-            path.display()
-        ),
-    })
+    Err(std::io::Error::other(format!(
+        "could not take {} (it keeps being replaced)",
+        path.display()
+    )))
+}
+
+/// Whether `e` says the file system cannot `flock` (ENOSYS, EOPNOTSUPP,
+/// ENOLCK).
+fn no_flock(e: &std::io::Error) -> bool {
+    e.kind() == std::io::ErrorKind::Unsupported
+        || e.raw_os_error() == Some(nix::errno::Errno::ENOLCK as i32)
 }
 
 impl Drop for HeldFile {
@@ -93,11 +114,12 @@ impl SweepLock {
     /// Take the lock of the sweep folder `dir`. Refused while another
     /// process holds it; a lock file left by a process that is gone is free.
     pub fn acquire(dir: &Path) -> Result<Self, SweepError> {
-        match take_lock_file(&dir.join(LOCK_FILE))? {
-            Ok(held) => Ok(Self { _held: held }),
-            Err(pid) => Err(SweepError::Locked {
+        let path = dir.join(LOCK_FILE);
+        match take_lock_file(&path, true).map_err(SweepError::io(&path))? {
+            Take::Taken(held) => Ok(Self { _held: held }),
+            Take::Held(pid) => Err(SweepError::Locked {
                 dir: dir.to_path_buf(),
-                lock: dir.join(LOCK_FILE),
+                lock: path,
                 pid,
             }),
         }
@@ -118,15 +140,22 @@ pub struct DomainLease {
 pub const MAX_DOMAIN: u32 = 232;
 
 impl DomainLease {
-    /// The first free domain of `base..=MAX_DOMAIN`.
+    /// The first free domain of `base..=MAX_DOMAIN`. A lease file this
+    /// process may not open (another user's, in a shared temp dir) counts
+    /// as held.
     pub fn acquire(lease_dir: &Path, base: u32) -> Result<Self, SweepError> {
         for domain in base..=MAX_DOMAIN {
             let file = lease_dir.join(format!("spatial-ee-domain-{domain}.lock"));
-            if let Ok(held) = take_lock_file(&file)? {
-                return Ok(Self {
-                    domain,
-                    _held: held,
-                });
+            match take_lock_file(&file, false) {
+                Ok(Take::Taken(held)) => {
+                    return Ok(Self {
+                        domain,
+                        _held: held,
+                    });
+                }
+                Ok(Take::Held(_)) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::PermissionDenied => {}
+                Err(e) => return Err(SweepError::io(&file)(e)),
             }
         }
         Err(SweepError::Folder {
@@ -184,6 +213,31 @@ mod tests {
             domains.sort_unstable();
             assert_eq!(domains, (100..108).collect::<Vec<_>>());
         }
+    }
+
+    #[test]
+    fn leases_taken_and_released_over_and_over_are_never_shared() {
+        // Releasing removes the file while others open it: a lease
+        // locked on a file just removed must not count (the inode check).
+        let d = TestDir::new("lease-churn");
+        let in_use = std::sync::Mutex::new(std::collections::HashSet::new());
+        std::thread::scope(|s| {
+            for _ in 0..6 {
+                s.spawn(|| {
+                    for _ in 0..200 {
+                        let lease = DomainLease::acquire(d.path(), 100).unwrap();
+                        assert!(
+                            in_use.lock().unwrap().insert(lease.domain),
+                            "domain {} taken twice",
+                            lease.domain
+                        );
+                        std::thread::yield_now();
+                        in_use.lock().unwrap().remove(&lease.domain);
+                        drop(lease);
+                    }
+                });
+            }
+        });
     }
 
     #[test]
