@@ -434,7 +434,7 @@ pub struct RegulationConfig {
     pub fecundity: FecundityConfig,
     /// PI control of the mating cost on the population size.
     pub homeostasis: HomeostasisConfig,
-    /// Contest competition: in a crowd, who walked least dies.
+    /// Contest competition: in a crowd, the lowest score dies first.
     pub contest: ContestConfig,
 }
 

@@ -21,17 +21,20 @@ pub struct Mortal {
     pub parent: bool,
 }
 
-/// Local density rho_i = sum over j != i of exp(-d_ij^2 / (2 sigma^2)),
-/// with periodic distances.
+/// What robot `b` adds to robot `a`'s local density: exp(-d^2 / (2
+/// sigma^2)), d their periodic distance.
+pub fn kernel(torus: &Torus, a: Vec2, b: Vec2, sigma: f64) -> f64 {
+    let d = torus.distance(a, b);
+    (-d * d / (2.0 * sigma * sigma)).exp()
+}
+
+/// Local density rho_i = sum over j != i of [`kernel`] (i, j).
 pub fn density(torus: &Torus, positions: &[Vec2], i: usize, sigma: f64) -> f64 {
     positions
         .iter()
         .enumerate()
         .filter(|(j, _)| *j != i)
-        .map(|(_, &p)| {
-            let d = torus.distance(positions[i], p);
-            (-d * d / (2.0 * sigma * sigma)).exp()
-        })
+        .map(|(_, &p)| kernel(torus, positions[i], p, sigma))
         .sum()
 }
 

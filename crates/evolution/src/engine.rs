@@ -691,14 +691,14 @@ impl Engine {
             })
             .collect();
         let mut dead = select_deaths(&cfg.death, &torus, &mortals, cfg.population.initial, rng);
+        let mut dead_mask = vec![false; everyone.len()];
+        for &d in &dead {
+            dead_mask[d] = true;
+        }
         if reg.contest.enabled {
             // Contest competition among the survivors; newborns (index n
             // on) did not walk.
-            let mut is_dead = vec![false; everyone.len()];
-            for &d in &dead {
-                is_dead[d] = true;
-            }
-            let living: Vec<usize> = (0..everyone.len()).filter(|&i| !is_dead[i]).collect();
+            let living: Vec<usize> = (0..everyone.len()).filter(|&i| !dead_mask[i]).collect();
             let losers = contest_losers(
                 &reg.contest,
                 &torus,
@@ -717,12 +717,10 @@ impl Engine {
                 &living.iter().map(|&i| everyone[i].id).collect::<Vec<_>>(),
                 cfg.death.density.sigma,
             );
-            dead.extend(losers.into_iter().map(|k| living[k]));
-            dead.sort_unstable();
-        }
-        let mut dead_mask = vec![false; everyone.len()];
-        for &d in &dead {
-            dead_mask[d] = true;
+            for k in losers {
+                dead_mask[living[k]] = true;
+            }
+            dead = (0..everyone.len()).filter(|&i| dead_mask[i]).collect();
         }
         let deaths: Vec<u64> = dead.iter().map(|&d| everyone[d].id).collect();
         self.state.population = everyone

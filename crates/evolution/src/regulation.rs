@@ -7,6 +7,7 @@ use config::{ContestConfig, FecundityConfig, ForagingConfig, HomeostasisConfig};
 use serde::{Deserialize, Serialize};
 use world::{Torus, Vec2};
 
+use crate::death::kernel;
 use crate::pairing::Pair;
 
 /// What regulation carries from one generation to the next (in
@@ -124,14 +125,10 @@ pub fn contest_losers(
     let mut order: Vec<usize> = (0..n).filter(|&i| scores[i].is_some()).collect();
     order.sort_by(|&a, &b| key(a).total_cmp(&key(b)).then(ids[a].cmp(&ids[b])));
     let mut alive = vec![true; n];
-    let kernel = |i: usize, j: usize| {
-        let d = torus.distance(positions[i], positions[j]);
-        (-d * d / (2.0 * sigma * sigma)).exp()
-    };
     for i in order {
         let rho: f64 = (0..n)
             .filter(|&j| j != i && alive[j])
-            .map(|j| kernel(i, j))
+            .map(|j| kernel(torus, positions[i], positions[j], sigma))
             .sum();
         if rho > cfg.capacity {
             alive[i] = false;

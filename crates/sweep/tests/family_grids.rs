@@ -132,6 +132,17 @@ fn every_grid_file_loads() {
     assert!(n >= 20, "{n} grid files");
 }
 
+/// The paper-scale value of each (machine, full) pair: 60 s windows walk
+/// 3x the metres of 20 s ones (a third of the energy per metre), and 30
+/// robots are 1.5x as dense as 20 (a capacity 1.5x as high).
+fn assert_rescaled(gain_per_m: (f64, f64), capacity: (f64, f64)) {
+    assert!(
+        (gain_per_m.1 * 3.0 - gain_per_m.0).abs() < 1e-9,
+        "{gain_per_m:?}"
+    );
+    assert!((capacity.1 / 1.5 - capacity.0).abs() < 1e-9, "{capacity:?}");
+}
+
 #[test]
 fn the_regulation_grids_are_the_issues_scales() {
     for op in [
@@ -181,9 +192,10 @@ fn the_regulation_grids_are_the_issues_scales() {
     let (f, k) = (small.regulation.foraging, small.regulation.fecundity);
     assert!(f.enabled && k.enabled && f.mating_threshold == 0.0);
     assert_eq!((f.gain_per_m, k.capacity), (20.0, 2.5));
-    let (ff, fk) = (full.regulation.foraging, full.regulation.fecundity);
-    assert!((ff.gain_per_m * 3.0 - f.gain_per_m).abs() < 1e-9);
-    assert!((fk.capacity / 1.5 - k.capacity).abs() < 1e-9);
+    assert_rescaled(
+        (f.gain_per_m, full.regulation.foraging.gain_per_m),
+        (k.capacity, full.regulation.fecundity.capacity),
+    );
     let ablation = grid("regulation_foraging_fecundity_ablation");
     assert_eq!(ablation.base_config, small);
     assert_eq!(
@@ -204,9 +216,10 @@ fn the_regulation_grids_are_the_issues_scales() {
         (f.gain_per_m, c.capacity, c.by),
         (20.0, 2.0, ContestScore::Fitness)
     );
-    let (ff, fc) = (full.regulation.foraging, full.regulation.contest);
-    assert!((ff.gain_per_m * 3.0 - f.gain_per_m).abs() < 1e-9);
-    assert!((fc.capacity / 1.5 - c.capacity).abs() < 1e-9);
+    assert_rescaled(
+        (f.gain_per_m, full.regulation.foraging.gain_per_m),
+        (c.capacity, full.regulation.contest.capacity),
+    );
     let scores = grid("regulation_foraging_contest_scores");
     assert_eq!(scores.base_config, small);
     assert_eq!(
