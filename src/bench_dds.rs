@@ -47,6 +47,11 @@ pub struct DdsArgs {
     /// or foxglove_bridge is not there.
     #[arg(long, default_value = "tests/interop/foxglove_client.py")]
     foxglove_client: PathBuf,
+    /// Only the batched arms (`decimation_1`, `decimation_1_delayed`,
+    /// `decimation_10`): no per-robot, rclpy or Foxglove arm. A quicker
+    /// call when only the lockstep's ratios are wanted.
+    #[arg(long)]
+    batched_only: bool,
 }
 
 /// An rclpy node subscribed to every `/robot_<k>/joint_states` (what
@@ -143,7 +148,7 @@ pub(crate) fn spawn_nodes(
         let mut c = Command::new(bins.join(name));
         c.env("ROS_DOMAIN_ID", domain.to_string())
             .env("ROS_LOCALHOST_ONLY", "1")
-            .env("RUST_LOG", "warn")
+            .env("RUST_LOG", msgs::BENCH_NODE_FILTER)
             .stdout(Stdio::null())
             .stderr(Stdio::null());
         c
@@ -254,6 +259,20 @@ struct BatchedArm {
     local_rate: f64,
     /// Whether every DDS window ended where the in-process one does.
     identical: bool,
+    /// Every window's rate, in the order they ran (alternating).
+    dds_rounds: Vec<f64>,
+    local_rounds: Vec<f64>,
+}
+
+impl BatchedArm {
+    /// The arm as `ARM` (with every window's rate) and `ratio_ARM`.
+    fn insert(&self, results: &mut serde_json::Map<String, serde_json::Value>, arm: &str) {
+        insert_arm(results, arm, self.dds_rate, self.local_rate, self.identical);
+        if let Some(serde_json::Value::Object(o)) = results.get_mut(arm) {
+            o.insert("dds_rounds".into(), json!(self.dds_rounds));
+            o.insert("inprocess_rounds".into(), json!(self.local_rounds));
+        }
+    }
 }
 
 /// A batched arm: the nodes for `path` on `domain`, a timed window, then
@@ -290,12 +309,15 @@ fn batched_arm(
         &mut local_rates,
         &mut dds_rates,
     )? && dds_out.positions == first.1.positions;
+    let (dds_rounds, local_rounds) = (dds_rates.clone(), local_rates.clone());
     Ok(BatchedArm {
         _children: children,
         bus,
         dds_rate: median(&mut dds_rates),
         local_rate: median(&mut local_rates),
         identical,
+        dds_rounds,
+        local_rounds,
     })
 }
 
@@ -384,23 +406,25 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
         // The per-robot lockstep first, on its own domain, then the
         // batched one (whose nodes the rclpy arm below reuses).
         let per_robot_domain = 150 + std::process::id() % 40 + decimation + 2;
-        let (per_robot_rate, per_robot_out, _) = {
-            let _children = spawn_nodes(
-                &bins,
-                &path,
-                per_robot_domain,
-                args.controllers,
-                msgs::LockstepMode::PerRobot,
-            )?;
-            timed_window(&config, &settings, per_robot_domain, &spec, args.robots)?
-        };
-        insert_arm(
-            &mut results,
-            &format!("per_robot_decimation_{decimation}"),
-            per_robot_rate,
-            local_rate,
-            per_robot_out.positions == local_out.positions,
-        );
+        if !args.batched_only {
+            let (per_robot_rate, per_robot_out, _) = {
+                let _children = spawn_nodes(
+                    &bins,
+                    &path,
+                    per_robot_domain,
+                    args.controllers,
+                    msgs::LockstepMode::PerRobot,
+                )?;
+                timed_window(&config, &settings, per_robot_domain, &spec, args.robots)?
+            };
+            insert_arm(
+                &mut results,
+                &format!("per_robot_decimation_{decimation}"),
+                per_robot_rate,
+                local_rate,
+                per_robot_out.positions == local_out.positions,
+            );
+        }
         if decimation == 1 {
             // With the one-step actuation delay: physics steps while the
             // controllers answer. Its own nodes (the config differs) and
@@ -422,23 +446,11 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
                 &mut local,
                 (local_rate, &local_out),
             )?;
-            insert_arm(
-                &mut results,
-                "decimation_1_delayed",
-                arm.dds_rate,
-                arm.local_rate,
-                arm.identical,
-            );
+            arm.insert(&mut results, "decimation_1_delayed");
         }
         let domain = 150 + std::process::id() % 40 + decimation;
         // Its nodes and bus stay up for the rclpy and Foxglove arms.
-        let BatchedArm {
-            _children,
-            mut bus,
-            dds_rate,
-            local_rate,
-            identical,
-        } = batched_arm(
+        let mut arm = batched_arm(
             &bins,
             &path,
             &config,
@@ -449,14 +461,10 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
             &mut local,
             (local_rate, &local_out),
         )?;
-        insert_arm(
-            &mut results,
-            &format!("decimation_{decimation}"),
-            dds_rate,
-            local_rate,
-            identical,
-        );
-        if args.rclpy_python.exists() && args.rclpy_peer.exists() {
+        arm.insert(&mut results, &format!("decimation_{decimation}"));
+        let (dds_rate, local_rate) = (arm.dds_rate, arm.local_rate);
+        let bus = &mut arm.bus;
+        if !args.batched_only && args.rclpy_python.exists() && args.rclpy_peer.exists() {
             let mut observer = RclpyObserver::start(args, domain)?;
             // An untimed window matches the observer's subscriptions.
             bus.window(&spec)?;
@@ -482,7 +490,8 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
                 }),
             );
         }
-        if args.rclpy_python.exists()
+        if !args.batched_only
+            && args.rclpy_python.exists()
             && args.foxglove_client.exists()
             && bins.join("foxglove_bridge").exists()
         {

@@ -134,7 +134,7 @@ fn run_phase(
             .args(["--compression", if zstd { "zstd" } else { "none" }])
             .env("ROS_DOMAIN_ID", domain)
             .env("ROS_LOCALHOST_ONLY", "1")
-            .env("RUST_LOG", "warn")
+            .env("RUST_LOG", msgs::BENCH_NODE_FILTER)
             .stdout(Stdio::null())
             .stderr(std::fs::File::create(dir.join(format!("{tag}.log")))?)
             .spawn()

@@ -25,7 +25,7 @@ mod type_hash;
 pub use context::{ContextError, DdsSettings, make_context};
 pub use ecosystem::*;
 pub use lockstep_mode::LockstepMode;
-pub use logging::{DEFAULT_FILTER, init_logging};
+pub use logging::{BENCH_NODE_FILTER, DEFAULT_FILTER, init_logging};
 pub use orphan::exit_when_orphaned;
 pub use rate_limit::RateLimit;
 pub use robots::Robots;

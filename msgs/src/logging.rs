@@ -20,6 +20,13 @@ pub const DEFAULT_FILTER: &str = "info,rustdds=error,ros2_client=warn";
 /// for Jazzy and run without a ROS installation.
 pub const UNSET_DISTRO_FILTER: &str = "ros2_client::distributions=error";
 
+/// `RUST_LOG` of the nodes a bench starts with their output thrown away:
+/// warnings only, with RustDDS kept at `error` as in [`DEFAULT_FILTER`].
+/// (A bare `warn` let RustDDS format and write a line for every datagram
+/// over 1500 bytes, i.e. for every 30-robot `/lockstep/states`: two lines
+/// per control step that slowed the very lockstep `bench dds` measures.)
+pub const BENCH_NODE_FILTER: &str = "warn,rustdds=error,ros2_client::distributions=error";
+
 /// The default filter for an environment where `ROS_DISTRO` is `distro`.
 pub fn default_filter(distro: Option<&str>) -> String {
     match distro {
@@ -54,7 +61,11 @@ mod tests {
         );
         assert_eq!(default_filter(Some("")), default_filter(None));
         assert_eq!(default_filter(Some("jazzy")), DEFAULT_FILTER);
-        for f in [default_filter(None), default_filter(Some("humble"))] {
+        for f in [
+            default_filter(None),
+            default_filter(Some("humble")),
+            BENCH_NODE_FILTER.to_owned(),
+        ] {
             tracing_subscriber::EnvFilter::try_new(&f).expect("a valid filter");
         }
     }

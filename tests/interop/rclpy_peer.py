@@ -152,6 +152,11 @@ def graph(node, args):
                       f"{topic}: {s.node_name} wants transient local, {p.node_name} offers volatile")
     log(f"graph: {len(expanded)} documented topics, each with its one documented type; "
         f"{len(topics)} topics in all, none with two types")
+    # The ecosystem's nodes do not use sim time, so (as rclcpp's time source)
+    # they do not subscribe to /clock, which physics publishes every step.
+    clock_subs = sorted(s.node_name for s in node.get_subscriptions_info_by_topic("/clock"))
+    ours = [n for n in clock_subs if n in ("physics", "evolution_manager") or n.startswith("controller")]
+    check(not ours, f"/clock: subscribed by {ours}, which do not use sim time")
     for t in ["/clock", "/robot_0/joint_states", "/evolution/roster"]:
         log(f"  {t}: publishers", sorted(p.node_name for p in node.get_publishers_info_by_topic(t)),
             "subscribers", sorted(s.node_name for s in node.get_subscriptions_info_by_topic(t)))

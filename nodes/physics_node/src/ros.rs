@@ -385,6 +385,13 @@ struct DdsControl<'a> {
     /// then are they published), and when that was last looked at.
     observed: Vec<[bool; 2]>,
     observed_at: Option<Instant>,
+    /// `/clock` has a subscriber (looked at with the slots' topics): only
+    /// then is it published at every control step. Nobody in the
+    /// ecosystem itself subscribes (its nodes do not use sim time), so a
+    /// run without a clock reader saves a write and a wake-up of the DDS
+    /// event loop per step; a window's last `/clock` is always published.
+    clock_observed: bool,
+    clock_known: Cell<bool>,
     /// The stamp of the states last sent and when: the step whose
     /// commands `receive` waits for.
     sent: Option<(Time, Instant)>,
@@ -423,6 +430,8 @@ impl<'a> DdsControl<'a> {
             external: &[],
             observed: Vec::new(),
             observed_at: None,
+            clock_observed: false,
+            clock_known: Cell::new(false),
             sent: None,
             timing: Timing::default(),
             counters: Counters::default(),
@@ -607,6 +616,16 @@ impl<'a> DdsControl<'a> {
             let [states, direction, _] = self.matched(k);
             self.observed[k] = [states, direction];
         }
+        self.clock_observed = matched_now(
+            &self.clock_known,
+            &|| self.clock.get_subscription_count(self.node),
+            &|| {
+                self.clock
+                    .wait_for_subscription(self.node)
+                    .now_or_never()
+                    .is_some()
+            },
+        );
         self.timing.observers += now.elapsed();
     }
 
@@ -919,7 +938,8 @@ impl ControlPort for DdsControl<'_> {
         }
         self.timing.wait += wait_start.elapsed();
         self.timing.steps += 1;
-        if let Err(e) = self.clock.publish(Clock { clock: stamp })
+        if self.clock_observed
+            && let Err(e) = self.clock.publish(Clock { clock: stamp })
             && self.clock_log.allow(Instant::now()).is_some()
         {
             warn!(error = %e, "publishing /clock");

@@ -135,7 +135,11 @@ pub struct Spinner {
   // Topic here and a Context-level reader made in spin()), so ROS 2 tools
   // see this /clock subscription as the node's and not as an endpoint of
   // an unknown node.
-  clock_reader: Subscription<builtin_interfaces::Time>,
+  // spatial-ee patch 6: only while `use_sim_time` is true, as rclcpp's
+  // TimeSource does (`None` when the node started without it; made in
+  // spin(), on the Context, once a parameter set turns it on).
+  clock_reader: Option<Subscription<builtin_interfaces::Time>>,
+  clock_topic: Topic,
 
   parameter_servers: Option<ParameterServers>,
   parameter_events_writer: Arc<Publisher<raw::ParameterEvent>>,
@@ -161,7 +165,7 @@ where
 }
 
 impl Spinner {
-  pub async fn spin(self) -> CreateResult<()> {
+  pub async fn spin(mut self) -> CreateResult<()> {
     info!("Starting Spinner for {}", self.fully_qualified_node_name);
     let dds_status_listener = self.ros_context.domain_participant().status_listener();
     let dds_status_stream = dds_status_listener.as_async_status_stream();
@@ -174,8 +178,20 @@ impl Spinner {
     let ros_discovery_stream = ros_discovery_reader.async_stream();
     pin_mut!(ros_discovery_stream);
 
-    let ros_clock_stream = self.clock_reader.async_stream();
-    pin_mut!(ros_clock_stream);
+    // spatial-ee patch 6: the /clock stream owns its reader, so a reader
+    // made later (use_sim_time set to true) can start one.
+    type ClockStream =
+      Pin<Box<dyn FusedStream<Item = crate::ReadResult<(builtin_interfaces::Time, crate::MessageInfo)>> + Send>>;
+    let clock_stream = |reader: Subscription<builtin_interfaces::Time>| -> ClockStream {
+      Box::pin(
+        stream::unfold(reader, |r| async move {
+          let sample = r.async_take().await;
+          Some((sample, r))
+        })
+        .fuse(),
+      )
+    };
+    let mut ros_clock_stream: Option<ClockStream> = self.clock_reader.take().map(clock_stream);
 
     // These are Option< impl Stream<_>>
     let mut get_parameters_stream_opt = self
@@ -206,12 +222,21 @@ impl Spinner {
     info!("Spinner {} initialized", self.fully_qualified_node_name);
 
     loop {
+      if ros_clock_stream.is_none() && self.parameters.use_sim_time() {
+        match self
+          .ros_context
+          .create_subscription::<builtin_interfaces::Time>(&self.clock_topic, None)
+        {
+          Ok(reader) => ros_clock_stream = Some(clock_stream(reader)),
+          Err(e) => warn!("use_sim_time: cannot subscribe to /clock: {e:?}"),
+        }
+      }
       futures::select! {
         _ = self.stop_spin_receiver.recv().fuse() => {
           break;
         }
 
-        clock_msg = ros_clock_stream.select_next_some() => {
+        clock_msg = next_if_some(&mut ros_clock_stream).fuse() => {
           match clock_msg {
             Ok((time,_msg_info)) => {
               // Simulated time is updated internally unconditionally.
@@ -732,7 +757,14 @@ impl Node {
       MessageTypeName::new("rosgraph_msgs", "Clock"),
       &DEFAULT_SUBSCRIPTION_QOS,
     )?;
-    let clock_reader = self.create_subscription::<builtin_interfaces::Time>(&clock_topic, None)?;
+    // spatial-ee patch 6: subscribed only when the node uses sim time (as
+    // rclcpp does): a node without it would otherwise take every /clock
+    // sample, which a simulator publishes at every step, for nothing.
+    let clock_reader = if self.parameters.use_sim_time() {
+      Some(self.create_subscription::<builtin_interfaces::Time>(&clock_topic, None)?)
+    } else {
+      None
+    };
 
     self.suppress_node_info_updates(false);
 
@@ -745,6 +777,7 @@ impl Node {
       status_event_senders: Arc::clone(&self.status_event_senders),
       sim_time: Arc::clone(&self.sim_time),
       clock_reader,
+      clock_topic,
       parameter_servers,
       parameter_events_writer: Arc::clone(&self.parameter_events_writer),
       parameters: Arc::clone(&self.parameters),

@@ -749,8 +749,8 @@ impl Writer {
         self.next_heartbeat_count(),
         self.endianness,
         EntityId::UNKNOWN, // to all readers
-        false,             // final_flag: request ACKNACK
-        false,             // liveliness_flag
+        self.piggyback_final(),
+        false, // liveliness_flag
       );
     }
 
@@ -1713,6 +1713,19 @@ impl Writer {
     self.send_buffer.remove_changes_before(first_keeper);
   }
 
+  // spatial-ee patch: the HEARTBEAT piggybacked on a user writer's DATA has
+  // its final flag set, so a reader answers it with an ACKNACK only when it
+  // misses a sample (RTPS 8.4.2.3.1: readers must answer a HEARTBEAT whose
+  // final flag is not set). Acknowledgements of what arrived come with the
+  // periodic HEARTBEAT (final flag not set; every HEARTBEAT_PERIOD_FAST while
+  // a reader is behind), which bounds the samples kept for repair. Upstream
+  // asked every reader for an ACKNACK of every sample: one more datagram per
+  // sample and reader, and a wake-up of the writer's event loop. Built-in
+  // (discovery) writers keep asking, so discovery settles as fast as before.
+  pub(crate) fn piggyback_final(&self) -> bool {
+    !self.my_guid.entity_id.kind().is_built_in()
+  }
+
   pub(crate) fn next_heartbeat_count(&self) -> i32 {
     self
       .heartbeat_message_counter
@@ -2505,7 +2518,7 @@ impl<'a> Iterator for FragmentationIter<'a> {
 
             // Add HEARTBEAT message if needed
             if send_heartbeat && !writer.like_stateless {
-              let final_flag = false; // false = request that readers acknowledge with ACKNACK.
+              let final_flag = writer.piggyback_final();
               let liveliness_flag = false; // This is not a manual liveliness assertion (DDS API call), but side-effect of
                                            // writing new data.
               let hb_msg = MessageBuilder::new()
@@ -2564,7 +2577,7 @@ impl<'a> Iterator for FragmentationIter<'a> {
 
         // Add HEARTBEAT if needed
         if send_heartbeat && !writer.like_stateless {
-          let final_flag = false; // false = request that readers acknowledge with ACKNACK.
+          let final_flag = writer.piggyback_final();
           let liveliness_flag = false; // This is not a manual liveliness assertion (DDS API call), but side-effect of
                                        // writing new data.
           message_builder = message_builder.heartbeat_msg(
