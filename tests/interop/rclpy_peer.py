@@ -338,6 +338,22 @@ def params(node, args):
         log(f"parameters {target}: {len(names)} listed, seed={args.seed}; set {read_only} refused: {res[0].reason!r}; "
             f"set use_sim_time accepted")
 
+    # use_sim_time turned on while running: the node subscribes to /clock
+    # then, as rclcpp's time source does (it did not before: see graph()).
+    def sim_time(on):
+        req = SetParameters.Request(parameters=[
+            P(name="use_sim_time", value=PV(type=ParameterType.PARAMETER_BOOL, bool_value=on))])
+        res = call(SetParameters, "/evolution_manager/set_parameters", req).results
+        check(res[0].successful, f"/evolution_manager: set use_sim_time {on} refused: {res[0].reason}")
+
+    before = len(node.get_subscriptions_info_by_topic("/clock"))
+    sim_time(True)
+    spin_until([node], lambda: len(node.get_subscriptions_info_by_topic("/clock")) > before, args.timeout / 6,
+               "a /clock subscriber once /evolution_manager has use_sim_time true")
+    sim_time(False)
+    log(f"use_sim_time true on /evolution_manager: /clock subscribers {before} -> "
+        f"{len(node.get_subscriptions_info_by_topic('/clock'))}")
+
 
 # ------------------------------------------------- generated custom types --
 

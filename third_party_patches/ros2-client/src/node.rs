@@ -192,6 +192,7 @@ impl Spinner {
       )
     };
     let mut ros_clock_stream: Option<ClockStream> = self.clock_reader.take().map(clock_stream);
+    let mut clock_subscribe_failed = false;
 
     // These are Option< impl Stream<_>>
     let mut get_parameters_stream_opt = self
@@ -222,13 +223,17 @@ impl Spinner {
     info!("Spinner {} initialized", self.fully_qualified_node_name);
 
     loop {
-      if ros_clock_stream.is_none() && self.parameters.use_sim_time() {
+      if ros_clock_stream.is_none() && !clock_subscribe_failed && self.parameters.use_sim_time() {
         match self
           .ros_context
           .create_subscription::<builtin_interfaces::Time>(&self.clock_topic, None)
         {
           Ok(reader) => ros_clock_stream = Some(clock_stream(reader)),
-          Err(e) => warn!("use_sim_time: cannot subscribe to /clock: {e:?}"),
+          Err(e) => {
+            // Once: the loop runs at every event.
+            warn!("use_sim_time: cannot subscribe to /clock: {e:?}");
+            clock_subscribe_failed = true;
+          }
         }
       }
       futures::select! {
