@@ -254,9 +254,6 @@ fn first_local_window(
 struct BatchedArm {
     _children: Children,
     bus: Bus,
-    /// Median rates over the arm's windows.
-    dds_rate: f64,
-    local_rate: f64,
     /// Whether every DDS window ended where the in-process one does.
     identical: bool,
     /// Every window's rate, in the order they ran (alternating).
@@ -265,9 +262,18 @@ struct BatchedArm {
 }
 
 impl BatchedArm {
+    /// The median rates over the arm's windows: over DDS, in process.
+    fn rates(&self) -> (f64, f64) {
+        (
+            median(&mut self.dds_rounds.clone()),
+            median(&mut self.local_rounds.clone()),
+        )
+    }
+
     /// The arm as `ARM` (with every window's rate) and `ratio_ARM`.
     fn insert(&self, results: &mut serde_json::Map<String, serde_json::Value>, arm: &str) {
-        insert_arm(results, arm, self.dds_rate, self.local_rate, self.identical);
+        let (dds_rate, local_rate) = self.rates();
+        insert_arm(results, arm, dds_rate, local_rate, self.identical);
         if let Some(serde_json::Value::Object(o)) = results.get_mut(arm) {
             o.insert("dds_rounds".into(), json!(self.dds_rounds));
             o.insert("inprocess_rounds".into(), json!(self.local_rounds));
@@ -277,7 +283,7 @@ impl BatchedArm {
 
 /// A batched arm: the nodes for `path` on `domain`, a timed window, then
 /// `--rounds` - 1 more alternating with `local` (whose first window is
-/// `first`: its rate and outcome); the medians of both.
+/// `first`: its rate and outcome); every window's rate of both.
 #[allow(clippy::too_many_arguments)]
 fn batched_arm(
     bins: &Path,
@@ -309,15 +315,12 @@ fn batched_arm(
         &mut local_rates,
         &mut dds_rates,
     )? && dds_out.positions == first.1.positions;
-    let (dds_rounds, local_rounds) = (dds_rates.clone(), local_rates.clone());
     Ok(BatchedArm {
         _children: children,
         bus,
-        dds_rate: median(&mut dds_rates),
-        local_rate: median(&mut local_rates),
         identical,
-        dds_rounds,
-        local_rounds,
+        dds_rounds: dds_rates,
+        local_rounds: local_rates,
     })
 }
 
@@ -462,7 +465,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
             (local_rate, &local_out),
         )?;
         arm.insert(&mut results, &format!("decimation_{decimation}"));
-        let (dds_rate, local_rate) = (arm.dds_rate, arm.local_rate);
+        let (dds_rate, local_rate) = arm.rates();
         let bus = &mut arm.bus;
         if !args.batched_only && args.rclpy_python.exists() && args.rclpy_peer.exists() {
             let mut observer = RclpyObserver::start(args, domain)?;

@@ -67,6 +67,20 @@ fn matched_now(known: &Cell<bool>, count: &dyn Fn() -> usize, probe: &dyn Fn() -
     }
 }
 
+/// Whether `publisher` has a matched subscriber now ([`matched_now`]).
+fn subscribed<M: serde::Serialize>(
+    known: &Cell<bool>,
+    publisher: &Publisher<M>,
+    node: &Node,
+) -> bool {
+    matched_now(known, &|| publisher.get_subscription_count(node), &|| {
+        publisher
+            .wait_for_subscription(node)
+            .now_or_never()
+            .is_some()
+    })
+}
+
 /// The endpoints of one arena slot.
 struct Slot {
     states: Publisher<JointState>,
@@ -81,28 +95,19 @@ struct Slot {
 impl Slot {
     /// Whether each of the slot's endpoints has a matched peer now.
     fn matched(&self, node: &Node) -> [bool; 3] {
-        let check = |i: usize, count: &dyn Fn() -> usize, probe: &dyn Fn() -> bool| {
-            matched_now(&self.known[i], count, probe)
-        };
         [
-            check(0, &|| self.states.get_subscription_count(node), &|| {
-                self.states
-                    .wait_for_subscription(node)
-                    .now_or_never()
-                    .is_some()
-            }),
-            check(1, &|| self.direction.get_subscription_count(node), &|| {
-                self.direction
-                    .wait_for_subscription(node)
-                    .now_or_never()
-                    .is_some()
-            }),
-            check(2, &|| self.commands.get_publisher_count(node), &|| {
-                self.commands
-                    .wait_for_publisher(node)
-                    .now_or_never()
-                    .is_some()
-            }),
+            subscribed(&self.known[0], &self.states, node),
+            subscribed(&self.known[1], &self.direction, node),
+            matched_now(
+                &self.known[2],
+                &|| self.commands.get_publisher_count(node),
+                &|| {
+                    self.commands
+                        .wait_for_publisher(node)
+                        .now_or_never()
+                        .is_some()
+                },
+            ),
         ]
     }
 }
@@ -616,16 +621,7 @@ impl<'a> DdsControl<'a> {
             let [states, direction, _] = self.matched(k);
             self.observed[k] = [states, direction];
         }
-        self.clock_observed = matched_now(
-            &self.clock_known,
-            &|| self.clock.get_subscription_count(self.node),
-            &|| {
-                self.clock
-                    .wait_for_subscription(self.node)
-                    .now_or_never()
-                    .is_some()
-            },
-        );
+        self.clock_observed = subscribed(&self.clock_known, self.clock, self.node);
         self.timing.observers += now.elapsed();
     }
 
