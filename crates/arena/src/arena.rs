@@ -96,6 +96,9 @@ pub struct Arena {
     before: Snapshot,
     /// Instabilities since the last rebuild.
     resets: u64,
+    /// The first half of the step in progress found the world unstable
+    /// ([`Arena::step_end`] undoes the step).
+    unstable_begun: bool,
 }
 
 /// The part of the state a reset must not lose.
@@ -127,6 +130,7 @@ impl Arena {
             before: Snapshot::sized(&sim),
             sim,
             resets: 0,
+            unstable_begun: false,
         })
     }
 
@@ -140,6 +144,7 @@ impl Arena {
         self.before = Snapshot::sized(&sim);
         self.sim = sim;
         self.resets = 0;
+        self.unstable_begun = false;
         self.xml = xml;
         self.ids.clear();
         self.ids.extend(roster.iter().map(|s| s.id));
@@ -218,7 +223,37 @@ impl Arena {
         self.state(index).map(|s| Pose::new(s.x, s.y, s.yaw))
     }
 
-    /// Advance physics by one timestep, then wrap robots that left the box.
+    /// Advance physics by one timestep, then wrap robots that left the box:
+    /// [`Arena::step_begin`] and [`Arena::step_end`] with the targets as
+    /// they are.
+    pub fn step(&mut self) {
+        self.step_begin();
+        self.step_end();
+    }
+
+    /// The first half of a step (`mj_step1`: kinematics, collisions and
+    /// constraints of the current positions and velocities), which does
+    /// not depend on the targets. Set the step's targets after it, then
+    /// call [`Arena::step_end`]: so a driver can compute this half while
+    /// the step's targets are still on their way (the DDS lockstep), and
+    /// the step is the same arithmetic as [`Arena::step`] with the targets
+    /// set first (MuJoCo runs the same stages in the same order).
+    pub fn step_begin(&mut self) {
+        let data = &self.sim.data;
+        self.before.qpos.copy_from_slice(data.qpos());
+        self.before.ctrl.copy_from_slice(data.ctrl());
+        self.before.time = self.sim.time();
+        self.unstable_begun = self.sim.step1_checked();
+        if self.unstable_begun {
+            // MuJoCo's reset zeroed every target: the robots keep theirs,
+            // and the targets set before step_end still go over them.
+            self.sim.data.ctrl_mut().copy_from_slice(&self.before.ctrl);
+        }
+    }
+
+    /// The rest of the step begun by [`Arena::step_begin`] (`mj_step2`:
+    /// actuation from the targets, the constraint solver, the integrator),
+    /// then the periodic wrap.
     ///
     /// When MuJoCo finds the state unstable (NaN, Inf or huge positions,
     /// velocities or accelerations) it resets the whole world to the
@@ -226,12 +261,10 @@ impl Arena {
     /// undone instead (every robot back where it stood before it, at rest,
     /// with its targets), time still advances by one step, and
     /// [`Arena::resets`] counts it for the caller to report.
-    pub fn step(&mut self) {
-        let data = &self.sim.data;
-        self.before.qpos.copy_from_slice(data.qpos());
-        self.before.ctrl.copy_from_slice(data.ctrl());
-        self.before.time = self.sim.time();
-        if self.sim.step_checked() {
+    pub fn step_end(&mut self) {
+        self.before.ctrl.copy_from_slice(self.sim.data.ctrl());
+        let begun_unstable = std::mem::take(&mut self.unstable_begun);
+        if self.sim.step2_checked() || begun_unstable {
             let data = &mut self.sim.data;
             data.qpos_mut().copy_from_slice(&self.before.qpos);
             data.qvel_mut().fill(0.0);

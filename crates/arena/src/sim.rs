@@ -154,6 +154,32 @@ impl Sim {
     /// initial state). The warnings are re-armed for the next step.
     pub fn step_checked(&mut self) -> bool {
         self.data.step();
+        self.unstable()
+    }
+
+    /// The first half of a step, `mj_step1`: everything that depends on
+    /// positions and velocities alone (kinematics, collisions, the
+    /// constraints, bias forces), none of it on the controls. The controls
+    /// may be set between it and [`Sim::step2_checked`]. `true` when
+    /// MuJoCo found the positions or velocities unstable and reset the
+    /// data (controls included), as [`Sim::step_checked`].
+    pub fn step1_checked(&mut self) -> bool {
+        self.data.step1();
+        self.unstable()
+    }
+
+    /// The second half, `mj_step2` (actuation, the constraint solver, the
+    /// integrator); with [`Sim::step1`] before it the same arithmetic as
+    /// one `mj_step` with the controls set first (MuJoCo runs the same
+    /// stages in the same order for the implicit and Euler integrators).
+    /// `true` when MuJoCo found the state unstable in this half.
+    pub fn step2_checked(&mut self) -> bool {
+        self.data.step2();
+        self.unstable()
+    }
+
+    /// Whether a reset warning fired since the last arming (re-arms them).
+    fn unstable(&mut self) -> bool {
         let warnings = self.data.warning();
         let unstable = RESET_WARNINGS
             .iter()

@@ -239,3 +239,92 @@ fn an_unstable_step_keeps_every_robot_where_it_stood() {
     a.rebuild(&roster(2)).expect("rebuild");
     assert_eq!(a.resets(), 0);
 }
+
+/// Targets that change every step and differ per robot and joint.
+fn moving_targets(step: usize, robot: usize) -> [f64; N_JOINTS] {
+    std::array::from_fn(|j| 0.8 * ((step as f64) * 0.02 + (robot * N_JOINTS + j) as f64).sin())
+}
+
+#[test]
+fn a_step_split_around_its_targets_is_one_step_with_them_set_first() {
+    // The window runner computes the first half of a step while the
+    // step's targets are on their way (the DDS lockstep): the records must
+    // be those of one mj_step with the targets set first, to the bit.
+    let mut whole = Arena::new(ArenaConfig::default()).expect("arena");
+    let mut split = Arena::new(ArenaConfig::default()).expect("arena");
+    whole.rebuild(&roster(30)).expect("rebuild");
+    split.rebuild(&roster(30)).expect("rebuild");
+    for step in 0..400 {
+        for i in 0..30 {
+            whole
+                .set_targets(i, &moving_targets(step, i))
+                .expect("targets");
+        }
+        whole.step();
+        let start: Vec<_> = (0..30).map(|i| split.state(i).expect("state")).collect();
+        split.step_begin();
+        // In between, the state is still the one the step starts from.
+        for (i, s) in start.iter().enumerate() {
+            assert_eq!(
+                &split.state(i).expect("state"),
+                s,
+                "robot {i} at step {step}"
+            );
+        }
+        for i in 0..30 {
+            split
+                .set_targets(i, &moving_targets(step, i))
+                .expect("targets");
+        }
+        split.step_end();
+        assert_eq!(split.time().to_bits(), whole.time().to_bits());
+        let (w, s) = (whole.data(), split.data());
+        assert!(
+            w.qpos() == s.qpos() && w.qvel() == s.qvel(),
+            "step {step}: the split step left another state"
+        );
+    }
+    assert_eq!((whole.resets(), split.resets()), (0, 0));
+    // The robots did walk: the comparison was not of a world at rest.
+    let moved = (0..30).any(|i| {
+        let (p, q) = (split.pose(i).expect("pose"), roster(30)[i].pose);
+        (p.x - q.x).abs() + (p.y - q.y).abs() > 1e-3
+    });
+    assert!(moved);
+}
+
+#[test]
+fn an_unstable_split_step_is_undone_with_the_targets_set_in_between() {
+    let mut a = Arena::new(ArenaConfig::default()).expect("arena");
+    a.rebuild(&roster(3)).expect("rebuild");
+    for step in 0..100 {
+        a.step_begin();
+        a.set_targets(1, &moving_targets(step, 1)).expect("targets");
+        a.step_end();
+    }
+    let before: Vec<Pose> = (0..3).map(|i| a.pose(i).expect("pose")).collect();
+    let t = a.time();
+    a.free_velocity_mut(0).expect("velocity")[0] = f64::NAN;
+    a.step_begin();
+    a.set_targets(2, &[0.25; N_JOINTS]).expect("targets");
+    a.step_end();
+    assert_eq!(a.resets(), 1);
+    assert!((a.time() - t - arena::TIMESTEP).abs() < 1e-12);
+    for (i, b) in before.iter().enumerate() {
+        let p = a.pose(i).expect("pose");
+        assert!(
+            (p.x - b.x).abs() < 1e-9 && (p.y - b.y).abs() < 1e-9,
+            "robot {i} moved from {b:?} to {p:?}"
+        );
+    }
+    // The undone step kept the targets set between its halves.
+    let ctrl = a.data().ctrl();
+    assert_eq!(&ctrl[2 * N_JOINTS..3 * N_JOINTS], &[0.25; N_JOINTS]);
+    assert_eq!(&ctrl[N_JOINTS..2 * N_JOINTS], &moving_targets(99, 1));
+    // The next steps are normal ones.
+    for _ in 0..10 {
+        a.step_begin();
+        a.step_end();
+    }
+    assert_eq!(a.resets(), 1);
+}

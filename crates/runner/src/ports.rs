@@ -103,8 +103,9 @@ impl Evaluate for LocalEvaluator {
 /// A control step is two calls so that a driver may overlap them with
 /// physics: with `window.actuation_delay_steps: 1` the window runner steps
 /// the arena between [`ControlPort::send`] and [`ControlPort::receive`]
-/// (the targets act from the next physics step on), with 0 it calls them
-/// back to back.
+/// (the targets act from the next physics step on); with 0 it runs the
+/// half of the step that does not depend on the targets between them
+/// ([`Arena::step_begin`]) and the rest after the targets are set.
 pub trait ControlPort {
     /// A new window with these robots is about to start.
     fn begin(&mut self, spec: &WindowSpec<'_>) -> Result<(), EngineError>;
@@ -320,16 +321,19 @@ impl WindowRunner {
                     *d = direction_input(world_dir, yaws[i], w.frame);
                 }
                 control.send(step as u64, step_time(step as u64), &joints, &directions)?;
-                if !delayed {
-                    apply(&mut self.arena, control, step as u64, &mut targets)?;
-                }
+            }
+            // The half of the step that does not depend on the targets runs
+            // while the control port computes (or the network carries) them.
+            self.arena.step_begin();
+            if control_now && !delayed {
+                apply(&mut self.arena, control, step as u64, &mut targets)?;
             }
             if let Some(log) = &mut self.ctrl_log {
                 log.extend_from_slice(self.arena.data().ctrl());
             }
             // Delayed: this step runs on the previous targets while the
             // control port computes (or the network carries) the new ones.
-            self.arena.step();
+            self.arena.step_end();
             if control_now && delayed {
                 apply(&mut self.arena, control, step as u64, &mut targets)?;
             }
