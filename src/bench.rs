@@ -77,6 +77,19 @@ pub enum Bench {
     Analyze(crate::analyze::BenchAnalyzeArgs),
 }
 
+/// The evolution manager's settings in a DDS bench: `processes`
+/// controller processes, 30 s for them and the physics node to come up,
+/// reply limits scaled by the work, no pictures.
+pub(crate) fn manager_settings(processes: u32) -> evolution_manager::ros::Settings {
+    evolution_manager::ros::Settings {
+        processes,
+        ready_timeout: std::time::Duration::from_secs(30),
+        physics_timeout: std::time::Duration::from_secs(30),
+        reply_timeout: None,
+        pictures: false,
+    }
+}
+
 /// The folder of the node binaries a DDS bench starts: `dir`, or the one
 /// this binary is in; each of `needed` must be there.
 pub(crate) fn node_bins(

@@ -333,10 +333,7 @@ fn timed_window(
     spec: &WindowSpec<'_>,
     robots: usize,
 ) -> anyhow::Result<(f64, evolution::WindowOutcome, Bus)> {
-    let dds = DdsSettings {
-        domain_id: domain as u16,
-        localhost_only: true,
-    };
+    let dds = DdsSettings::localhost(domain as u16);
     let mut bus = Bus::new(config, settings, dds)?;
     bus.spin()?;
     bus.wait_for_physics()?;
@@ -399,13 +396,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
 
         let (mut local, local_out, local_rate) = first_local_window(&config, &spec, args.robots)?;
 
-        let settings = Settings {
-            processes: args.controllers,
-            ready_timeout: std::time::Duration::from_secs(30),
-            physics_timeout: std::time::Duration::from_secs(30),
-            reply_timeout: None,
-            pictures: false,
-        };
+        let settings = crate::bench::manager_settings(args.controllers);
         // The per-robot lockstep first, on its own domain, then the
         // batched one (whose nodes the rclpy arm below reuses).
         let per_robot_domain = 150 + std::process::id() % 40 + decimation + 2;

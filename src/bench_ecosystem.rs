@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use config::ExperimentConfig;
-use evolution_manager::ros::{DdsSettings, Settings};
+use evolution_manager::ros::DdsSettings;
 use runner::{LocalEvaluator, LocalWindow, Run, RunOptions};
 use serde_json::json;
 
@@ -134,17 +134,8 @@ fn ecosystem(
         args.controllers,
         msgs::LockstepMode::Batched,
     )?;
-    let settings = Settings {
-        processes: args.controllers,
-        ready_timeout: std::time::Duration::from_secs(30),
-        physics_timeout: std::time::Duration::from_secs(30),
-        reply_timeout: None,
-        pictures: false,
-    };
-    let dds = DdsSettings {
-        domain_id: domain as u16,
-        localhost_only: true,
-    };
+    let settings = crate::bench::manager_settings(args.controllers);
+    let dds = DdsSettings::localhost(domain as u16);
     evolution_manager::ros::start_on(config.clone(), out, &settings, dds)?;
     Ok(())
 }

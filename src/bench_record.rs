@@ -83,10 +83,7 @@ struct Phase {
 type Publishers = Vec<(Publisher<JointState>, Publisher<Float64MultiArray>)>;
 
 fn publishers(robots: usize, domain: u16) -> anyhow::Result<(ros2_client::Node, Publishers)> {
-    let context = msgs::make_context(msgs::DdsSettings {
-        domain_id: domain,
-        localhost_only: true,
-    })?;
+    let context = msgs::make_context(msgs::DdsSettings::localhost(domain))?;
     let mut node = context
         .new_node(
             NodeName::new("/", "bench_record_publisher")?,

@@ -165,11 +165,7 @@ fn vec_of(rng: &mut rand_chacha::ChaCha8Rng, huge: bool) -> Vec<f64> {
 /// a NaN), since the writer pads a payload to 4 bytes with zeros and a
 /// cut inside the last field can come back whole.
 fn fuzz(domain: u16, stop: &AtomicBool, seed: u64) -> BTreeMap<String, Sent> {
-    let context = msgs::make_context(msgs::DdsSettings {
-        domain_id: domain,
-        localhost_only: true,
-    })
-    .expect("DDS context");
+    let context = msgs::make_context(msgs::DdsSettings::localhost(domain)).expect("DDS context");
     let mut node = context
         .new_node(
             NodeName::new("/", "fuzz_peer").expect("name"),

@@ -13,6 +13,17 @@ pub struct DdsSettings {
     pub localhost_only: bool,
 }
 
+impl DdsSettings {
+    /// Domain `domain_id` on 127.0.0.1 only: the DDS of the benches and
+    /// tests, which never leaves the machine.
+    pub fn localhost(domain_id: u16) -> Self {
+        Self {
+            domain_id,
+            localhost_only: true,
+        }
+    }
+}
+
 /// A bad ROS environment variable.
 #[derive(Debug, thiserror::Error)]
 pub enum ContextError {

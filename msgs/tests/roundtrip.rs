@@ -14,10 +14,7 @@ mod e2e;
 #[test]
 fn joint_state_and_command_round_trip() {
     e2e::require_loopback_only();
-    let settings = DdsSettings {
-        domain_id: 77,
-        localhost_only: true,
-    };
+    let settings = DdsSettings::localhost(77);
     let ctx = make_context(settings).expect("context");
     let mut a = ctx
         .new_node(

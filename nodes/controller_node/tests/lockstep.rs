@@ -104,11 +104,7 @@ struct Peer {
 
 impl Peer {
     fn new() -> Self {
-        let context = msgs::make_context(DdsSettings {
-            domain_id: domain(),
-            localhost_only: true,
-        })
-        .expect("DDS context");
+        let context = msgs::make_context(DdsSettings::localhost(domain())).expect("DDS context");
         let mut node = context
             .new_node(
                 NodeName::new("/", "fake_physics_manager").expect("name"),
@@ -275,11 +271,8 @@ fn lockstep_against_the_real_binary() {
 
     let peer = Peer::new();
     // An observer in a participant of its own, on slot 1's joint_commands.
-    let observer_context = msgs::make_context(DdsSettings {
-        domain_id: domain(),
-        localhost_only: true,
-    })
-    .expect("observer context");
+    let observer_context =
+        msgs::make_context(DdsSettings::localhost(domain())).expect("observer context");
     let mut observer_node = observer_context
         .new_node(
             NodeName::new("/", "observer").expect("name"),

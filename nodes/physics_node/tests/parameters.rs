@@ -98,11 +98,7 @@ fn parameter_services_list_the_node_settings() {
     );
     let deadline = Instant::now() + Duration::from_secs(20);
 
-    let context = msgs::make_context(DdsSettings {
-        domain_id: domain,
-        localhost_only: true,
-    })
-    .expect("DDS context");
+    let context = msgs::make_context(DdsSettings::localhost(domain)).expect("DDS context");
     let mut node = context
         .new_node(
             NodeName::new("/", "parameters_test").expect("name"),

@@ -44,11 +44,7 @@ pub fn start(domain: u16, args: &[&str]) -> Killed {
 /// checks that only `lo` is up.
 pub fn client(domain: u16, name: &str, options: NodeOptions) -> (Context, Node) {
     crate::e2e::require_loopback_only();
-    let context = msgs::make_context(DdsSettings {
-        domain_id: domain,
-        localhost_only: true,
-    })
-    .expect("DDS context");
+    let context = msgs::make_context(DdsSettings::localhost(domain)).expect("DDS context");
     let mut node = context
         .new_node(
             NodeName::new("/", name).expect("name"),
