@@ -81,6 +81,16 @@ fn subscribed<M: serde::Serialize>(
     })
 }
 
+/// Whether `subscription` has a matched publisher now ([`matched_now`]).
+fn published<M: 'static>(known: &Cell<bool>, subscription: &Subscription<M>, node: &Node) -> bool {
+    matched_now(known, &|| subscription.get_publisher_count(node), &|| {
+        subscription
+            .wait_for_publisher(node)
+            .now_or_never()
+            .is_some()
+    })
+}
+
 /// The endpoints of one arena slot.
 struct Slot {
     states: Publisher<JointState>,
@@ -98,16 +108,7 @@ impl Slot {
         [
             subscribed(&self.known[0], &self.states, node),
             subscribed(&self.known[1], &self.direction, node),
-            matched_now(
-                &self.known[2],
-                &|| self.commands.get_publisher_count(node),
-                &|| {
-                    self.commands
-                        .wait_for_publisher(node)
-                        .now_or_never()
-                        .is_some()
-                },
-            ),
+            published(&self.known[2], &self.commands, node),
         ]
     }
 }
@@ -124,25 +125,8 @@ struct Batch {
 impl Batch {
     /// Whether a controller process is matched on both topics.
     fn matched(&self, node: &Node) -> bool {
-        matched_now(
-            &self.known[0],
-            &|| self.states.get_subscription_count(node),
-            &|| {
-                self.states
-                    .wait_for_subscription(node)
-                    .now_or_never()
-                    .is_some()
-            },
-        ) && matched_now(
-            &self.known[1],
-            &|| self.commands.get_publisher_count(node),
-            &|| {
-                self.commands
-                    .wait_for_publisher(node)
-                    .now_or_never()
-                    .is_some()
-            },
-        )
+        subscribed(&self.known[0], &self.states, node)
+            && published(&self.known[1], &self.commands, node)
     }
 }
 
