@@ -3,7 +3,9 @@
 # unpaired neighbour within r_pair inside the mating zones (proximity pairing
 # restricted to zones: pairing.method zones). E0 = 100, depletion 5 per
 # generation, each parent pays 25 per mating; a robot dies at E <= 0.
-# Grid: pairing.radius in {1.5, 2.0} m x zones.count.
+# Grid: pairing.radius in {1.5, 2.0} m x zones.count; plain proximity
+# pairing without zones is the variant grid
+# sweeps/energy_proximity_nn_no_zones.yaml.
 name: energy_proximity_nn
 generations: 100
 population: {initial: 30, min: 1, max: 100}   # extinct at 0 after death, exploded at >= 100 after reproduction

@@ -17,9 +17,17 @@ pub struct AnalyzeArgs {
     /// The report folder (default DIR/report).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// The axis of the order parameter phi (default: the sweep's first).
+    /// The axis of the order parameter phi (default: the sweep's first
+    /// axis not pooled).
     #[arg(long, value_name = "KEY")]
     axis: Option<String>,
+    /// Pool the runs over this axis (repeatable), e.g.
+    /// energy.mating_cost: the report opens with the outcome table and
+    /// phi over the remaining axes, every value of the pooled axes counted
+    /// together (pooled_cells.csv|md, pooled_phi.csv|md); the unpooled
+    /// tables and figures follow. A key given twice is pooled once.
+    #[arg(long, value_name = "KEY")]
+    pool: Vec<String>,
     /// Skip genotype diversity (reading every genomes.jsonl).
     #[arg(long)]
     no_diversity: bool,
@@ -82,6 +90,7 @@ pub fn analyze(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let opts = AnalyzeOptions {
         out,
         axis: args.axis.clone(),
+        pool: args.pool.clone(),
         diversity: (!args.no_diversity).then(DiversityConfig::default),
         regulation: match (args.target, &args.reference) {
             (Some(target), Some(reference)) => Some(RegulationTest {
@@ -102,6 +111,11 @@ pub fn analyze(args: &AnalyzeArgs) -> anyhow::Result<()> {
         figures = r.figures.len(),
         "sweep analyzed"
     );
+    if let Some(p) = &r.pooled {
+        for s in &p.phi {
+            eprintln!("{}", analysis::pool::pooled_sentence(&p.keys, &p.axis, s));
+        }
+    }
     for c in &r.regulation {
         eprintln!(
             "regulation test, {}: {} ({} of {} runs pass, {} needed)",
@@ -162,6 +176,7 @@ pub fn bench(args: &BenchAnalyzeArgs) -> anyhow::Result<()> {
         &AnalyzeOptions {
             out: dir.join("report"),
             axis: None,
+            pool: Vec::new(),
             diversity: Some(DiversityConfig::default()),
             regulation: None,
         },
@@ -173,6 +188,7 @@ pub fn bench(args: &BenchAnalyzeArgs) -> anyhow::Result<()> {
         &AnalyzeOptions {
             out: dir.join("report-nodiv"),
             axis: None,
+            pool: Vec::new(),
             diversity: None,
             regulation: None,
         },

@@ -86,6 +86,8 @@ struct RunSpec {
     best: f64,
     /// fitness_mean of the last generation with a population.
     fitness: f64,
+    /// fitness_max of the last two generations (None: 1 in every row).
+    final_max: Option<f64>,
 }
 
 const fn r(outcome: &'static str, last: u64, final_pop: usize, best: f64, fitness: f64) -> RunSpec {
@@ -95,6 +97,18 @@ const fn r(outcome: &'static str, last: u64, final_pop: usize, best: f64, fitnes
         final_pop,
         best,
         fitness,
+        final_max: None,
+    }
+}
+
+impl RunSpec {
+    /// The final generation's best fitness (an extinct run's: of the
+    /// generation before its empty last one, whose fitness_max is empty).
+    const fn final_max(self, max: f64) -> Self {
+        RunSpec {
+            final_max: Some(max),
+            ..self
+        }
     }
 }
 
@@ -117,8 +131,13 @@ fn write_run(dir: &Path, seed: u64, s: RunSpec) {
         } else {
             "0.1".to_owned()
         };
+        let max = match s.final_max {
+            Some(_) if extinct_end => String::new(),
+            Some(m) if g + 1 >= s.last => m.to_string(),
+            _ => "1".to_owned(),
+        };
         csv.push_str(&format!(
-            "{g},{pop},2,2,1,1.5,0,{fit},1,0.1,,,,8,,0,0,0.5\n"
+            "{g},{pop},2,2,1,1.5,0,{fit},{max},0.1,,,,8,,0,0,0.5\n"
         ));
     }
     std::fs::write(dir.join("generations.csv"), csv).expect("csv");
@@ -399,7 +418,9 @@ fn a_crossing_between_two_values_and_every_table_cell_is_exact() {
         "heatmap_explosion_0_1",
         "heatmap_final_fitness_0_1",
         "heatmap_final_population_0_1",
+        "heatmap_final_best_fitness_0_1",
         "final_population_histogram",
+        "final_population_vs_final_best_fitness",
         "final_population_vs_best_fitness",
         "diversity",
         "curves_cell000",
@@ -449,6 +470,210 @@ fn a_crossing_between_two_values_and_every_table_cell_is_exact() {
         !bad.status.success() && err.contains("zones.count, energy.mating_cost"),
         "{err}"
     );
+}
+
+/// zones.count {9, 11, 13} x energy.mating_cost {10, 25, 50}, seeds {1,
+/// 2}. Pooled over the cost, per zone count 6 runs: 9: 3 extinct (phi
+/// -0.5); 11: 3 exploded (+0.5); 13: 4 exploded (+2/3): the critical value
+/// is exactly 10. Pooled over the zone count instead, phi per cost is
+/// +1/3, +1/6, +1/6 (no crossing). The runs of cell (9, 10) end with
+/// best fitness 0.617 (extinct: its last generation with a population)
+/// and 0.821.
+fn pooled_sweep(dir: &Path) {
+    let costs = ["10", "25", "50"];
+    let e = r("extinct", 4, 0, 0.5, 0.2);
+    let c = r("completed", 10, 12, 1.0, 0.5);
+    let x = r("exploded", 6, 100, 2.0, 0.9);
+    let plan: [(&str, [[RunSpec; 2]; 3]); 3] = [
+        (
+            "9",
+            [[e.final_max(0.617), c.final_max(0.821)], [e, c], [e, c]],
+        ),
+        ("11", [[x, c], [x, c], [x, c]]),
+        ("13", [[x, x], [x, c], [x, c]]),
+    ];
+    let mut runs = Vec::new();
+    let mut specs = Vec::new();
+    for (z, per_cost) in &plan {
+        for (cost, pair) in costs.iter().zip(per_cost) {
+            for (k, s) in pair.iter().enumerate() {
+                runs.push((vec![*z, *cost], k as u64 + 1));
+                specs.push(*s);
+            }
+        }
+    }
+    let dirs = write_sweep(
+        dir,
+        &[
+            ("zones.count", &["9", "11", "13"]),
+            ("energy.mating_cost", &costs),
+        ],
+        &[1, 2],
+        &runs,
+    );
+    for ((d, s), (_, seed)) in dirs.iter().zip(specs).zip(&runs) {
+        write_run(d, *seed, s);
+    }
+}
+
+#[test]
+fn pooling_over_the_mating_cost_puts_the_pooled_phi_first() {
+    let dir = support::tmp("analyze", "pooled");
+    pooled_sweep(&dir);
+    let d = dir.to_str().expect("utf-8");
+    let out = spatial_ee(&[
+        "analyze",
+        d,
+        "--no-diversity",
+        "--pool",
+        "energy.mating_cost",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let report = dir.join("report");
+
+    let phi = read_csv(&report.join("pooled_phi.csv"));
+    assert_eq!(phi.len(), 3, "one slice over the zone counts");
+    for (row, (z, ext, exp, p)) in phi.iter().zip([
+        ("9", 3.0, 0.0, -0.5),
+        ("11", 0.0, 3.0, 0.5),
+        ("13", 0.0, 4.0, 2.0 / 3.0),
+    ]) {
+        assert_eq!(
+            (row["held"].as_str(), row["zones.count"].as_str()),
+            ("all", z)
+        );
+        assert_close(num(row, "runs"), 6.0, "runs over the 3 costs");
+        assert_close(num(row, "extinctions"), ext, "extinctions");
+        assert_close(num(row, "explosions"), exp, "explosions");
+        assert_close(num(row, "phi"), p, &format!("pooled phi at {z}"));
+        assert_close(num(row, "critical_value"), 10.0, "n_c");
+    }
+    let cells = read_csv(&report.join("pooled_cells.csv"));
+    assert_eq!(cells.len(), 3);
+    assert!(
+        !cells[0].contains_key("energy.mating_cost"),
+        "{:?}",
+        cells[0]
+    );
+    assert_eq!(
+        (cells[0]["zones.count"].as_str(), cells[0]["runs"].as_str()),
+        ("9", "6")
+    );
+    assert_close(num(&cells[0], "extinct_pct"), 50.0, "9: extinct %");
+    assert!(report.join("pooled_phi.md").exists() && report.join("pooled_cells.md").exists());
+    // The unpooled tables are there as before: 3 cost slices x 3 counts.
+    assert_eq!(read_csv(&report.join("phi.csv")).len(), 9);
+    assert_eq!(read_csv(&report.join("cells.csv")).len(), 9);
+
+    let pooled_line = err
+        .find("pooled over energy.mating_cost: phi crosses 0 at zones.count = 10.00")
+        .unwrap_or_else(|| panic!("pooled critical sentence: {err}"));
+    let slice_line = err
+        .find("energy.mating_cost=10: phi")
+        .unwrap_or_else(|| panic!("per-slice sentence: {err}"));
+    assert!(pooled_line < slice_line, "pooled first: {err}");
+
+    let html = std::fs::read_to_string(report.join("index.html")).expect("html");
+    let at = |needle: &str| {
+        html.find(needle)
+            .unwrap_or_else(|| panic!("{needle:?} not on the page"))
+    };
+    let pooled = at("<h2>Pooled over energy.mating_cost</h2>");
+    assert!(pooled < at("<h2>Grid</h2>"), "the pooled section first");
+    assert!(pooled < at("<h2>Outcomes per cell</h2>"));
+    assert!(pooled < at("<h2>Order parameter phi over zones.count</h2>"));
+    assert!(pooled < at("id=\"pooled_cells\"") && at("id=\"pooled_phi\"") < at("id=\"cells\""));
+    assert!(at("id=\"fig-phi_pooled\"") < at("<h2>Grid</h2>"));
+    assert_eq!(html.matches("id=\"fig-phi_pooled\"").count(), 1);
+    assert!(
+        at("pooled over energy.mating_cost: phi crosses 0 at zones.count = 10.00")
+            < at("<h2>Grid</h2>")
+    );
+    assert!(report.join("figures/phi_pooled.svg").exists());
+
+    // The figures stay unpooled: the final best fitness heatmap's cell
+    // (9, 10) is the mean of 0.617 and 0.821; the final-generation scatter.
+    let heat = std::fs::read_to_string(report.join("figures/heatmap_final_best_fitness_0_1.svg"))
+        .expect("heatmap");
+    assert!(
+        heat.contains(">\n0.719\n<"),
+        "mean final best of cell (9, 10)"
+    );
+    assert!(
+        report
+            .join("figures/final_population_vs_final_best_fitness.svg")
+            .exists()
+    );
+    assert!(html.contains("best fitness of its final generation"));
+    assert!(html.contains("best fitness reached over the whole run"));
+
+    // Pooled over the zone count: phi over the cost is +1/3, +1/6, +1/6: no
+    // crossing, said on stderr and the page, and no n_c.
+    let out2 = dir.join("report-zones");
+    let o = out2.to_str().expect("utf-8");
+    let res = spatial_ee(&[
+        "analyze",
+        d,
+        "--no-diversity",
+        "--pool",
+        "zones.count",
+        "--out",
+        o,
+    ]);
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert!(res.status.success(), "{err}");
+    assert!(
+        err.contains(
+            "pooled over zones.count: phi does not cross 0 in the grid of energy.mating_cost"
+        ),
+        "{err}"
+    );
+    let phi = read_csv(&out2.join("pooled_phi.csv"));
+    for (row, p) in phi.iter().zip([1.0 / 3.0, 1.0 / 6.0, 1.0 / 6.0]) {
+        assert_close(num(row, "phi"), p, "pooled phi over the cost");
+        assert_eq!(row["critical_value"], "no crossing");
+    }
+    let html = std::fs::read_to_string(out2.join("index.html")).expect("html");
+    assert!(html.contains("<h2>Pooled over zones.count</h2>"));
+
+    // Bad input: refused before anything is written.
+    for (args, want) in [
+        (
+            vec!["--pool", "nope"],
+            "--pool nope: the sweep has no such axis (its axes: zones.count, energy.mating_cost)",
+        ),
+        (
+            vec!["--pool", "energy.mating_cost", "--pool", "zones.count"],
+            "--pool energy.mating_cost, zones.count pools every axis of the sweep: nothing is left to compare; keep at least one axis",
+        ),
+        (
+            vec![
+                "--axis",
+                "energy.mating_cost",
+                "--pool",
+                "energy.mating_cost",
+            ],
+            "--axis energy.mating_cost is also pooled",
+        ),
+    ] {
+        let bad_out = dir.join("report-bad");
+        let mut a = vec![
+            "analyze",
+            d,
+            "--no-diversity",
+            "--out",
+            bad_out.to_str().expect("utf-8"),
+        ];
+        a.extend(args.iter().copied());
+        let res = spatial_ee(&a);
+        let err = String::from_utf8_lossy(&res.stderr);
+        assert!(
+            !res.status.success() && err.contains(want),
+            "{args:?}: {err}"
+        );
+        assert!(!bad_out.exists(), "{args:?}: nothing written");
+    }
 }
 
 #[test]

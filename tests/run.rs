@@ -568,3 +568,55 @@ fn the_zone_count_leaves_the_initial_population_unchanged() {
     assert_eq!(initial[0].0, initial[1].0, "generation-0 genomes differ");
     assert_ne!(initial[0].1, initial[1].1);
 }
+
+/// Foraging pays for, and the contest compares, the metres walked along
+/// the path: small robots, a strong gain and a tight contest, so any
+/// change in the measured metres shows in energy, deaths and genomes.
+const WALKED: &str = "name: walked\nseed: 5\ngenerations: 3\npopulation: {initial: 8, min: 1, max: 60}\n\
+    evaluation: {duration_s: 1.0}\nwindow: {duration_s: 2.0, bias: nearest_neighbor, trajectory_interval_s: 0.25}\n\
+    pairing: {method: proximity, radius: 10}\nenergy: {enabled: true, initial: 20, depletion: 5, mating_cost: 5}\n\
+    death: {method: energy, density: {sigma: 3.0}}\n\
+    regulation:\n  foraging: {enabled: true, gain_per_m: 100, max_gain: 10, mating_threshold: 0}\n  \
+    contest: {enabled: true, capacity: 1.0, by: walked}\n";
+
+#[test]
+fn records_settings_never_change_the_dynamics() {
+    // With `records.trajectories: false` the window used to keep no path,
+    // so the metres walked fell back to the net displacement.
+    let dir = tmp("records-independence");
+    let cfg = dir.join("walked.yaml");
+    std::fs::write(&cfg, WALKED).expect("write config");
+    let (on, off) = (dir.join("on"), dir.join("off"));
+    for (out, flag) in [(&on, "true"), (&off, "false")] {
+        run_ok(&[
+            "run",
+            cfg.to_str().expect("utf-8"),
+            "--set",
+            &format!("records.trajectories={flag}"),
+            "--out",
+            out.to_str().expect("utf-8"),
+        ]);
+    }
+    assert_eq!(
+        support::rows_without_wall(&on),
+        support::rows_without_wall(&off),
+        "generations.csv depends on records.trajectories"
+    );
+    for f in ["genomes.jsonl", "matings.jsonl", "events.jsonl"] {
+        let a = std::fs::read(on.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let b = std::fs::read(off.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert!(a == b, "{f} depends on records.trajectories");
+    }
+    // The setting did take effect, and the runs did what the test needs.
+    let paths =
+        |d: &Path| std::fs::read_to_string(d.join("trajectories.jsonl")).unwrap_or_default();
+    assert!(paths(&off).is_empty(), "trajectories written while off");
+    assert!(!paths(&on).is_empty(), "no trajectories while on");
+    let rows = support::rows_without_wall(&on);
+    assert!(rows.lines().count() >= 3, "{rows}");
+    let matings = std::fs::read_to_string(on.join("matings.jsonl")).expect("matings");
+    assert!(
+        !matings.is_empty(),
+        "no mating: the energies would prove little"
+    );
+}

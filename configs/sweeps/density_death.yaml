@@ -1,5 +1,7 @@
-# Density death (SPEC section 9): zones {13, 15} x rho_c {3, 5, 7}, 45
-# seeds each: 2 x 3 x 45 = 270 runs.
+# Density death (SPEC section 9) on the event-zone setup (event zones,
+# assigned-zone bias, density death in place of energy death): zones
+# {13, 15} x rho_c {3, 5, 7}, 45 seeds each: 2 x 3 x 45 = 270 runs. The
+# nearest-zone bias is density_death_nearest_zone.yaml.
 name: density_death
 base: ../density_death.yaml
 axes:

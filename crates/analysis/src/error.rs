@@ -43,6 +43,28 @@ pub enum AnalysisError {
         /// The sweep's axes.
         axes: Vec<String>,
     },
+    /// `--pool` names no axis of the sweep.
+    #[error("--pool {axis}: the sweep has no such axis (its axes: {})", if axes.is_empty() { "none".to_owned() } else { axes.join(", ") })]
+    UnknownPoolAxis {
+        /// The axis asked for.
+        axis: String,
+        /// The sweep's axes.
+        axes: Vec<String>,
+    },
+    /// `--pool` names every axis of the sweep.
+    #[error("--pool {} pools every axis of the sweep: nothing is left to compare; keep at least one axis", keys.join(", "))]
+    PoolsEveryAxis {
+        /// The pooled axes (each once).
+        keys: Vec<String>,
+    },
+    /// `--axis K` with `--pool K`: phi's own axis pooled away.
+    #[error(
+        "--axis {axis} is also pooled (--pool {axis}): phi needs its axis kept; pool the other axes, or choose another --axis"
+    )]
+    PhiAxisPooled {
+        /// The axis.
+        axis: String,
+    },
     /// A figure could not be drawn (a plotters error).
     #[error("figure {name}: {message}")]
     Figure {

@@ -24,7 +24,7 @@ pub fn escape(s: &str) -> String {
 }
 
 const STYLE: &str = "body{font-family:sans-serif;margin:24px auto;max-width:1180px;color:#222;line-height:1.4}\
-h1{font-size:26px}h2{font-size:21px;margin-top:36px;border-bottom:1px solid #ccc}\
+h1{font-size:26px}h2{font-size:21px;margin-top:36px;border-bottom:1px solid #ccc}h3{font-size:17px;margin-top:24px}\
 table{border-collapse:collapse;font-size:13px;margin:8px 0}th,td{border:1px solid #ccc;padding:3px 6px;text-align:right}\
 th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}\
 figure{margin:16px 0;display:block}figure svg{max-width:100%;height:auto;border:1px solid #eee}\
@@ -74,6 +74,11 @@ impl Page {
     /// A section heading.
     pub fn heading(&mut self, text: &str) {
         let _ = writeln!(self.body, "<h2>{}</h2>", escape(text));
+    }
+
+    /// A heading inside a section.
+    pub fn subheading(&mut self, text: &str) {
+        let _ = writeln!(self.body, "<h3>{}</h3>", escape(text));
     }
 
     /// A paragraph of text.

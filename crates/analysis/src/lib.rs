@@ -4,7 +4,8 @@
 //! What it does: reads a sweep folder (`sweep.yaml` and its run folders,
 //! [`Sweep`]) or one run folder ([`RunData`]); computes the outcome table
 //! per cell ([`cell_stats`]), the order parameter phi with bootstrap
-//! intervals and its critical value ([`order_parameter`]), genotype
+//! intervals and its critical value ([`order_parameter`]), also on the
+//! sweep pooled over some axes ([`Sweep::pooled`]), genotype
 //! diversity and clustering from `genomes.jsonl` ([`diversity`]); draws the
 //! figures as SVG with `plotters`; writes CSV and Markdown tables and one
 //! self-contained HTML page ([`analyze_sweep`], [`report_run`]).
@@ -23,6 +24,7 @@ mod error;
 pub mod figures;
 pub mod html;
 pub mod phi;
+pub mod pool;
 pub mod records;
 pub mod regulation;
 mod run_report;
@@ -32,6 +34,8 @@ mod sweep_figures;
 mod sweep_report;
 pub mod synthetic;
 pub mod tables;
+#[cfg(test)]
+mod test_support;
 
 pub use diversity::{DiversityConfig, DiversityPoint};
 pub use error::AnalysisError;
@@ -39,5 +43,5 @@ pub use phi::{Critical, PhiPoint, PhiSlice, order_parameter};
 pub use records::{Generations, RunData, RunSummary};
 pub use run_report::{RunReport, report_run};
 pub use sweep::{Sweep, SweepSpec};
-pub use sweep_report::{AnalyzeOptions, RegulationTest, SweepReport, analyze_sweep};
+pub use sweep_report::{AnalyzeOptions, PooledReport, RegulationTest, SweepReport, analyze_sweep};
 pub use tables::{CellStats, cell_stats};

@@ -359,11 +359,71 @@ impl RunData {
             .find(|x| !x.is_nan())
             .unwrap_or(f64::NAN)
     }
+
+    /// The final generation's best fitness: `fitness_max` of the last
+    /// generation with a population, as [`RunData::final_mean_fitness`]
+    /// (an extinct run's last row has none), unlike `summary.json`'s
+    /// `best_fitness`, the best over the whole run. NaN when no generation
+    /// has one.
+    pub fn final_best_fitness(&self) -> f64 {
+        let pop = self.generations.column_or_nan("population");
+        let best = self.generations.column_or_nan("fitness_max");
+        pop.iter()
+            .zip(&best)
+            .rev()
+            .find(|(p, b)| **p != 0.0 && !b.is_nan())
+            .map_or(f64::NAN, |(_, b)| *b)
+    }
+
+    /// Matings per robot per generation: each mating counted for both
+    /// parents, over the robots that walked each window (generation g's
+    /// window holds generation g - 1's population): 2 sum_g matings_g /
+    /// sum_g population_{g-1}, g >= 1. With 2 offspring a pair, energy E0,
+    /// depletion d and mating cost c, a population grows only while this
+    /// stays above about d / (E0 - c). NaN without a window.
+    pub fn matings_per_robot(&self) -> f64 {
+        let pop = self.generations.column_or_nan("population");
+        let matings = self.generations.column_or_nan("matings");
+        let (mut m, mut robots) = (0.0, 0.0);
+        for g in 1..pop.len().min(matings.len()) {
+            if pop[g - 1].is_finite() && matings[g].is_finite() {
+                m += matings[g];
+                robots += pop[g - 1];
+            }
+        }
+        if robots > 0.0 {
+            2.0 * m / robots
+        } else {
+            f64::NAN
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn matings_per_robot_count_both_parents_over_the_window_populations() {
+        // Windows of 10, 12 and 8 robots with 1, 3 and 0 matings.
+        let text = "generation,population,matings\n0,10,0\n1,12,1\n2,8,3\n3,0,0\n";
+        let run = RunData {
+            dir: PathBuf::from("r"),
+            summary: None,
+            generations: Generations::parse(Path::new("g.csv"), text).unwrap(),
+            diversity: Vec::new(),
+        };
+        assert_eq!(run.matings_per_robot(), 2.0 * 4.0 / 30.0);
+        let none = RunData {
+            generations: Generations::parse(
+                Path::new("g.csv"),
+                "generation,population,matings\n0,10,0\n",
+            )
+            .unwrap(),
+            ..run
+        };
+        assert!(none.matings_per_robot().is_nan());
+    }
 
     #[test]
     fn columns_are_read_by_name_and_extra_columns_carried() {
@@ -375,6 +435,40 @@ mod tests {
         assert_eq!(g.last("diverged"), 2.0);
         assert!(g.column("fitness_mean").is_none());
         assert!(g.column_or_nan("fitness_mean").iter().all(|x| x.is_nan()));
+    }
+
+    #[test]
+    fn final_best_fitness_is_the_last_populated_generations_best() {
+        let run = |csv: &str| RunData {
+            dir: PathBuf::from("r"),
+            summary: None,
+            generations: Generations::parse(Path::new("g.csv"), csv).unwrap(),
+            diversity: Vec::new(),
+        };
+        // Completed: the last row's best (not the run's best, 2.0).
+        let r =
+            run("generation,population,fitness_mean,fitness_max\n0,10,0.5,2.0\n1,12,0.4,0.75\n");
+        assert_eq!(r.final_best_fitness(), 0.75);
+        // Extinct: the last row has no population; the one before counts,
+        // even if a writer left a number in the empty row.
+        let r = run(
+            "generation,population,fitness_mean,fitness_max\n0,10,0.5,2.0\n1,3,0.4,0.625\n2,0,,\n",
+        );
+        assert_eq!(r.final_best_fitness(), 0.625);
+        assert_eq!(r.final_mean_fitness(), 0.4);
+        let r = run("generation,population,fitness_mean,fitness_max\n0,10,0.5,2.0\n1,0,,9\n");
+        assert_eq!(r.final_best_fitness(), 2.0);
+        // No fitness_max column, or no row with a population: NaN.
+        assert!(
+            run("generation,population\n0,10\n")
+                .final_best_fitness()
+                .is_nan()
+        );
+        assert!(
+            run("generation,population,fitness_max\n0,0,\n")
+                .final_best_fitness()
+                .is_nan()
+        );
     }
 
     #[test]

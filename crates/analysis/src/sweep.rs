@@ -218,8 +218,15 @@ impl Sweep {
                 ));
             }
         }
-        let cells = cells_of(&spec);
         let statuses = read_runs(dir, &spec.runs, diversity);
+        Ok(Self::assemble(dir, spec, statuses))
+    }
+
+    /// The sweep of `spec` (its runs' values already checked against its
+    /// axes) with the runs' statuses in `spec.runs` order: cells in grid
+    /// order, each run mapped to its cell.
+    pub(crate) fn assemble(dir: &Path, spec: SweepSpec, statuses: Vec<RunStatus>) -> Self {
+        let cells = cells_of(&spec);
         let runs = spec
             .runs
             .iter()
@@ -238,12 +245,12 @@ impl Sweep {
                 }
             })
             .collect();
-        Ok(Self {
+        Self {
             dir: dir.to_path_buf(),
             spec,
             cells,
             runs,
-        })
+        }
     }
 
     /// The runs of cell `c`.

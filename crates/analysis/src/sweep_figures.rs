@@ -210,23 +210,12 @@ type HeatmapMetric<'a> = (
     usize,
 );
 
-/// Five heatmaps over axes `i` (x) and `j` (y).
-pub(crate) fn pair_heatmaps(
-    sweep: &Sweep,
-    i: usize,
-    j: usize,
-) -> Result<Vec<Figure>, AnalysisError> {
+/// The heatmaps' metrics over axes `i` (x) and `j` (y), each a grid of
+/// rows (one per value of `j`) of cells (one per value of `i`), NaN where
+/// no run finished; the other axes pooled.
+fn heatmap_metrics(sweep: &Sweep, i: usize, j: usize) -> [HeatmapMetric<'static>; 6] {
     let axes = &sweep.spec.axes;
-    let xl: Vec<String> = axes[i]
-        .values
-        .iter()
-        .map(crate::sweep::value_label)
-        .collect();
-    let yl: Vec<String> = axes[j]
-        .values
-        .iter()
-        .map(crate::sweep::value_label)
-        .collect();
+    let (nx, ny) = (axes[i].values.len(), axes[j].values.len());
     let runs_at = |x: usize, y: usize| -> Vec<&RunData> {
         (0..sweep.cells.len())
             .filter(|&c| sweep.cells[c].positions[i] == x && sweep.cells[c].positions[j] == y)
@@ -234,9 +223,9 @@ pub(crate) fn pair_heatmaps(
             .collect()
     };
     let grid = |f: &dyn Fn(&[&RunData]) -> f64| -> Vec<Vec<f64>> {
-        (0..yl.len())
+        (0..ny)
             .map(|y| {
-                (0..xl.len())
+                (0..nx)
                     .map(|x| {
                         let r = runs_at(x, y);
                         if r.is_empty() { f64::NAN } else { f(&r) }
@@ -256,7 +245,7 @@ pub(crate) fn pair_heatmaps(
         ""
     };
     let (kx, ky) = (&axes[i].key, &axes[j].key);
-    let metrics: [HeatmapMetric; 5] = [
+    [
         (
             "completion",
             format!("Fraction of finished runs that completed, over {kx} and {ky}{pooled}."),
@@ -305,8 +294,40 @@ pub(crate) fn pair_heatmaps(
             None,
             1,
         ),
-    ];
-    metrics
+        (
+            "final_best_fitness",
+            format!(
+                "Best fitness of the final generation (fitness_max of the last generation with a population; mean over runs), over {kx} and {ky}{pooled}."
+            ),
+            grid(&|r: &[&RunData]| {
+                stats::mean(&r.iter().map(|d| d.final_best_fitness()).collect::<Vec<_>>())
+            }),
+            "final generation's best fitness (m)",
+            None,
+            3,
+        ),
+    ]
+}
+
+/// The heatmaps over axes `i` (x) and `j` (y): completion, extinction and
+/// explosion rates, final mean fitness, final population, the final
+/// generation's best fitness.
+pub(crate) fn pair_heatmaps(
+    sweep: &Sweep,
+    i: usize,
+    j: usize,
+) -> Result<Vec<Figure>, AnalysisError> {
+    let axes = &sweep.spec.axes;
+    let label = |a: usize| -> Vec<String> {
+        axes[a]
+            .values
+            .iter()
+            .map(crate::sweep::value_label)
+            .collect()
+    };
+    let (xl, yl) = (label(i), label(j));
+    let (kx, ky) = (&axes[i].key, &axes[j].key);
+    heatmap_metrics(sweep, i, j)
         .iter()
         .map(|(what, caption, values, scale, range, digits)| {
             heatmap(&Heatmap {
@@ -359,5 +380,78 @@ mod tests {
         assert_eq!(s[1], (1.0, 20.0, 10.0, 30.0));
         assert_eq!(s[2], (2.0, 40.0, 35.0, 45.0));
         assert_eq!(s.len(), 3);
+    }
+
+    #[test]
+    fn heatmaps_of_final_population_and_final_best_fitness_are_means_over_runs() {
+        use crate::test_support::{run as finished, sweep};
+        use Outcome::{Completed, Extinct};
+        let nan = f64::NAN;
+        // zones.count {9, 11} x energy.mating_cost {10, 25}, two runs in
+        // (9, 10): final bests 0.617 and 0.821 (the extinct run's from its
+        // last generation with a population), mean 0.719; whole-run bests
+        // 2.0 do not count.
+        let runs = vec![
+            (
+                vec!["9", "10"],
+                finished(Completed, 12, &[(10.0, 0.5, 2.0), (12.0, 0.5, 0.617)]),
+            ),
+            (
+                vec!["9", "10"],
+                finished(
+                    Extinct,
+                    0,
+                    &[(10.0, 0.5, 2.0), (4.0, 0.5, 0.821), (0.0, nan, nan)],
+                ),
+            ),
+            (
+                vec!["11", "10"],
+                finished(Completed, 30, &[(10.0, 0.5, 0.25)]),
+            ),
+            (
+                vec!["9", "25"],
+                finished(Completed, 20, &[(10.0, 0.5, 1.5)]),
+            ),
+        ];
+        let s = sweep(
+            &[
+                ("zones.count", &["9", "11"]),
+                ("energy.mating_cost", &["10", "25"]),
+            ],
+            runs,
+        );
+        let metrics = heatmap_metrics(&s, 0, 1);
+        let grid = |name: &str| {
+            metrics
+                .iter()
+                .find(|m| m.0 == name)
+                .map(|m| m.2.clone())
+                .unwrap()
+        };
+        let best = grid("final_best_fitness");
+        assert!((best[0][0] - 0.719).abs() < 1e-12, "{best:?}");
+        assert_eq!((best[0][1], best[1][0]), (0.25, 1.5));
+        assert!(best[1][1].is_nan(), "no run at (11, 25)");
+        let pop = grid("final_population");
+        assert_eq!((pop[0][0], pop[0][1], pop[1][0]), (6.0, 30.0, 20.0));
+        let figures = pair_heatmaps(&s, 0, 1).unwrap();
+        let names: Vec<&str> = figures.iter().map(|f| f.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "heatmap_completion_0_1",
+                "heatmap_extinction_0_1",
+                "heatmap_explosion_0_1",
+                "heatmap_final_fitness_0_1",
+                "heatmap_final_population_0_1",
+                "heatmap_final_best_fitness_0_1",
+            ]
+        );
+        let svg = &figures[5].svg;
+        assert!(
+            svg.contains(">\n0.719\n<") && svg.contains(">\n1.500\n<"),
+            "the cells' values"
+        );
+        assert!(figures[5].caption.contains("final generation"));
     }
 }

@@ -1,7 +1,11 @@
 //! `analyze`: the report of a sweep folder. Writes into the report folder
 //! `index.html` (everything, self-contained), `cells.csv|md` (the outcome
 //! table per cell), `phi.csv|md` (the order parameter), `runs.csv|md` (every
-//! run and its status) and `figures/*.svg`.
+//! run and its status) and `figures/*.svg`. Pooled over some axes
+//! (`--pool`, [`AnalyzeOptions::pool`]), also `pooled_cells.csv|md` and
+//! `pooled_phi.csv|md` (the outcome table and phi of the pooled sweep,
+//! [`Sweep::pooled`]), shown first on the page with their phi chart
+//! `phi_pooled`; every other table and figure stays the unpooled one.
 
 use std::path::{Path, PathBuf};
 
@@ -13,6 +17,7 @@ use crate::error::AnalysisError;
 use crate::figures::Figure;
 use crate::html::Page;
 use crate::phi::{BOOTSTRAP_RESAMPLES, PhiSlice, critical_sentence, order_parameter, phi_table};
+use crate::pool::{phi_axis, pooled_sentence, unique_keys};
 use crate::records::RunData;
 use crate::regulation::{CellVerdict, Reference, run_verdict_table, verdict_table, verdicts};
 use crate::sweep::{RunStatus, Sweep};
@@ -24,8 +29,10 @@ use crate::tables::{CellStats, Table, cell_stats, cell_table, run_table};
 pub struct AnalyzeOptions {
     /// The report folder (created).
     pub out: PathBuf,
-    /// The axis of phi (default: the first).
+    /// The axis of phi (default: the first axis not pooled).
     pub axis: Option<String>,
+    /// Axes to pool over (none: no pooled section); see [`Sweep::pooled`].
+    pub pool: Vec<String>,
     /// How genotype diversity is measured (None: skipped).
     pub diversity: Option<DiversityConfig>,
     /// The success test of population regulation (None: skipped).
@@ -39,6 +46,21 @@ pub struct RegulationTest {
     pub target: f64,
     /// The reference sweep folder (fitness death at the same scale).
     pub reference: PathBuf,
+}
+
+/// The outcome table and phi of the sweep pooled over some axes.
+#[derive(Debug, Clone)]
+pub struct PooledReport {
+    /// The pooled axes, each once, in the order given.
+    pub keys: Vec<String>,
+    /// The axis of phi.
+    pub axis: String,
+    /// The cell table of the pooled sweep (one row per combination of the
+    /// remaining axes).
+    pub cells: Vec<CellStats>,
+    /// phi along `axis` per combination of the remaining other axes (one
+    /// slice when only `axis` remains).
+    pub phi: Vec<PhiSlice>,
 }
 
 /// What [`analyze_sweep`] made.
@@ -58,6 +80,8 @@ pub struct SweepReport {
     pub counts: [usize; 4],
     /// The regulation test per cell, when asked for.
     pub regulation: Vec<CellVerdict>,
+    /// The pooled outcome table and phi, with `--pool`.
+    pub pooled: Option<PooledReport>,
 }
 
 pub(crate) fn write(path: &Path, text: &str) -> Result<(), AnalysisError> {
@@ -88,17 +112,21 @@ pub(crate) fn write_figures(out: &Path, figures: &[Figure]) -> Result<(), Analys
 pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, AnalysisError> {
     let sweep = Sweep::read(dir, opts.diversity.as_ref())?;
     let axes = &sweep.spec.axes;
-    let axis = match &opts.axis {
-        Some(key) => Some(axes.iter().position(|a| a.key == *key).ok_or_else(|| {
-            AnalysisError::UnknownAxis {
-                axis: key.clone(),
-                axes: axes.iter().map(|a| a.key.clone()).collect(),
-            }
-        })?),
-        None => (!axes.is_empty()).then_some(0),
+    let keys = unique_keys(&opts.pool);
+    // Checked before anything is written.
+    let pooled_sweep = if keys.is_empty() {
+        None
+    } else {
+        Some(sweep.pooled(&keys)?)
     };
+    let axis = phi_axis(axes, opts.axis.as_deref(), &keys)?;
     let out = &opts.out;
     std::fs::create_dir_all(out).map_err(AnalysisError::io(out))?;
+
+    let pooled = match (&pooled_sweep, axis) {
+        (Some(ps), Some(a)) => Some(pooled_report(out, ps, &keys, &axes[a].key)?),
+        _ => None,
+    };
 
     let cells = cell_stats(&sweep);
     write_table(
@@ -164,6 +192,18 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
             .count(),
     ];
 
+    // Shown in the pooled section, not among the other figures.
+    let mut pooled_figures: Vec<Figure> = Vec::new();
+    if let Some(p) = &pooled
+        && p.phi.iter().any(|s| !s.points.is_empty())
+    {
+        pooled_figures.push(phi_chart(
+            "phi_pooled",
+            &format!("Order parameter phi = (explosions - extinctions) / runs against {}, pooled over {}: each value's finished runs of every {} counted together; bars: 95% bootstrap intervals ({BOOTSTRAP_RESAMPLES} resamples); dashed: the critical value, with its interval on phi = 0.", p.axis, p.keys.join(", "), p.keys.join(" and ")),
+            &p.axis,
+            &p.phi,
+        )?);
+    }
     let mut figures: Vec<Figure> = Vec::new();
     let all: Vec<&RunData> = sweep.runs.iter().filter_map(|r| r.status.data()).collect();
     if !all.is_empty() {
@@ -238,11 +278,19 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
             })
             .collect();
         figures.push(outcome_scatter(
-            "final_population_vs_best_fitness",
-            "Each finished run: final population against the best fitness it reached, coloured by outcome.",
-            "final population vs best fitness",
+            "final_population_vs_final_best_fitness",
+            "Each finished run: final population against the best fitness of its final generation (fitness_max of the last generation with a population, as an extinct run's last has none), coloured by outcome.",
+            "final population vs the final generation's best fitness",
             "final population (robots)",
-            "best fitness (m)",
+            "final generation's best fitness (m)",
+            &final_best_points(&all),
+        )?);
+        figures.push(outcome_scatter(
+            "final_population_vs_best_fitness",
+            "Each finished run: final population against the best fitness reached over the whole run (summary.json's best_fitness, any generation, not only the final one), coloured by outcome.",
+            "final population vs best fitness over the whole run",
+            "final population (robots)",
+            "best fitness over the whole run (m)",
             &pts,
         )?);
     }
@@ -297,6 +345,7 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
             )?);
         }
     }
+    write_figures(out, &pooled_figures)?;
     write_figures(out, &figures)?;
 
     let page = sweep_page(
@@ -307,6 +356,10 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
         &figures,
         counts,
         regulation.as_ref().map(|(t, r, v)| (*t, r, v.as_slice())),
+        pooled_sweep
+            .as_ref()
+            .zip(pooled.as_ref())
+            .map(|(s, p)| (s, p, pooled_figures.as_slice())),
     );
     let index = out.join("index.html");
     write(&index, &page)?;
@@ -315,10 +368,99 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
         cells,
         axis: axis_key,
         phi,
-        figures: figures.iter().map(|f| f.name.clone()).collect(),
+        figures: pooled_figures
+            .iter()
+            .chain(&figures)
+            .map(|f| f.name.clone())
+            .collect(),
         counts,
         regulation: regulation.map(|(_, _, v)| v).unwrap_or_default(),
+        pooled,
     })
+}
+
+/// The pooled sweep's outcome table and phi along `axis`, written as
+/// `pooled_cells.csv|md` and `pooled_phi.csv|md`.
+fn pooled_report(
+    out: &Path,
+    pooled: &Sweep,
+    keys: &[String],
+    axis: &str,
+) -> Result<PooledReport, AnalysisError> {
+    let a = pooled
+        .spec
+        .axes
+        .iter()
+        .position(|x| x.key == axis)
+        .ok_or_else(|| AnalysisError::PhiAxisPooled {
+            axis: axis.to_owned(),
+        })?;
+    let cells = cell_stats(pooled);
+    write_table(
+        out,
+        "pooled_cells",
+        &cell_table(pooled, &cells, false),
+        &cell_table(pooled, &cells, true),
+    )?;
+    let phi = order_parameter(pooled, a);
+    write_table(
+        out,
+        "pooled_phi",
+        &phi_table(axis, &phi, false),
+        &phi_table(axis, &phi, true),
+    )?;
+    Ok(PooledReport {
+        keys: keys.to_vec(),
+        axis: axis.to_owned(),
+        cells,
+        phi,
+    })
+}
+
+/// Each run's final population against its final generation's best
+/// fitness (runs without one left out).
+fn final_best_points(runs: &[&RunData]) -> Vec<(f64, f64, Outcome)> {
+    runs.iter()
+        .filter_map(|r| {
+            let s = r.summary.as_ref()?;
+            let best = r.final_best_fitness();
+            (!best.is_nan()).then_some((s.final_population as f64, best, s.outcome))
+        })
+        .collect()
+}
+
+/// The pooled section: what is pooled, the pooled outcome table, phi with
+/// its critical value(s) and chart.
+fn pooled_section(page: &mut Page, pooled: &Sweep, report: &PooledReport, figures: &[Figure]) {
+    let keys = report.keys.join(", ");
+    let axis = &report.axis;
+    page.heading(&format!("Pooled over {keys}"));
+    page.para(&format!(
+        "Every finished run of each value of {keys} counted together (the paper's phi is averaged across energy cost conditions this way): the outcome table per combination of the remaining axes and phi over {axis}. The unpooled tables and figures follow below."
+    ));
+    page.subheading(&format!("Outcomes, pooled over {keys}"));
+    page.table(
+        "pooled_cells",
+        &cell_table(pooled, &report.cells, true),
+        false,
+    );
+    page.subheading(&format!(
+        "Order parameter phi over {axis}, pooled over {keys}"
+    ));
+    page.para(&format!(
+        "phi = (explosions - extinctions) / runs per value of {axis} over the pooled runs; 95% percentile bootstrap intervals resampling the runs of each value ({BOOTSTRAP_RESAMPLES} resamples, seeded); the critical value n_c by linear interpolation between the two values where phi first changes sign (never extrapolated beyond the grid)."
+    ));
+    page.list(
+        &report
+            .phi
+            .iter()
+            .map(|s| pooled_sentence(&report.keys, axis, s))
+            .collect::<Vec<_>>(),
+    );
+    page.table("pooled_phi", &phi_table(axis, &report.phi, true), false);
+    for f in figures {
+        page.figure(f);
+    }
 }
 
 fn regulation_section(
@@ -348,6 +490,7 @@ fn regulation_section(
     page.table("regulation_runs", &run_verdict_table(cells, true), true);
 }
 
+#[allow(clippy::too_many_arguments)] // the page's parts, each made once
 fn sweep_page(
     sweep: &Sweep,
     cells: &[CellStats],
@@ -356,6 +499,7 @@ fn sweep_page(
     figures: &[Figure],
     counts: [usize; 4],
     regulation: Option<(&RegulationTest, &Reference, &[CellVerdict])>,
+    pooled: Option<(&Sweep, &PooledReport, &[Figure])>,
 ) -> String {
     let name = if sweep.spec.name.is_empty() {
         "sweep".to_owned()
@@ -364,6 +508,9 @@ fn sweep_page(
     };
     let mut page = Page::new(&format!("Sweep report: {name}"));
     page.para(&format!("Sweep folder: {}", sweep.dir.display()));
+    if let Some((pooled, report, figures)) = pooled {
+        pooled_section(&mut page, pooled, report, figures);
+    }
     page.heading("Grid");
     let mut items: Vec<String> = sweep
         .spec
@@ -421,7 +568,7 @@ fn sweep_page(
         page.list(&bad);
     }
     page.heading("Outcomes per cell");
-    page.para("Counts and percentages are over the cell's finished, readable runs; unfinished and unreadable runs only appear in their own columns. Generations reached: last_generation; final fitness: fitness_mean of the last generation with a population; sd: sample standard deviation over runs.");
+    page.para("Counts and percentages are over the cell's finished, readable runs; unfinished and unreadable runs only appear in their own columns. Generations reached: last_generation; final fitness: fitness_mean of the last generation with a population; sd: sample standard deviation over runs; matings_per_robot: matings per robot per generation (each mating counted for both parents, over the robots of each window), mean over runs: with 2 offspring a pair an energy population grows only while it stays above about depletion / (E0 - mating cost).");
     page.table("cells", &cell_table(sweep, cells, true), false);
     if let Some((test, reference, verdict)) = regulation {
         regulation_section(&mut page, sweep, test, reference, verdict);

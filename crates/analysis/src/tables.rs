@@ -5,7 +5,9 @@
 //! their own columns. Generations reached is `last_generation` of
 //! `summary.json`; final mean fitness is `fitness_mean` of the last
 //! generation with a population (an extinct run's last row has none);
-//! final population is `final_population` of `summary.json`.
+//! final population is `final_population` of `summary.json`; matings per
+//! robot per generation count each mating for both parents, over the
+//! robots of each window.
 
 use std::fmt::Write as _;
 
@@ -51,6 +53,9 @@ pub struct CellStats {
     pub final_population_min: f64,
     /// Final population: max over runs.
     pub final_population_max: f64,
+    /// Mean over runs of the matings per robot per generation
+    /// ([`crate::records::RunData::matings_per_robot`]).
+    pub matings_per_robot_mean: f64,
 }
 
 impl CellStats {
@@ -103,6 +108,13 @@ pub fn cell_stats(sweep: &Sweep) -> Vec<CellStats> {
                 final_population_sd: stats::sd(&pop),
                 final_population_min: stats::min(&pop),
                 final_population_max: stats::max(&pop),
+                matings_per_robot_mean: stats::mean(
+                    &done
+                        .iter()
+                        .map(|d| d.matings_per_robot())
+                        .filter(|r| !r.is_nan())
+                        .collect::<Vec<_>>(),
+                ),
             }
         })
         .collect()
@@ -207,6 +219,7 @@ pub fn cell_table(sweep: &Sweep, cells: &[CellStats], human: bool) -> Table {
         "final_population_sd",
         "final_population_min",
         "final_population_max",
+        "matings_per_robot",
     ] {
         header.push(h.to_owned());
     }
@@ -239,6 +252,7 @@ pub fn cell_table(sweep: &Sweep, cells: &[CellStats], human: bool) -> Table {
                 f(c.final_population_sd, 1),
                 f(c.final_population_min, 0),
                 f(c.final_population_max, 0),
+                f(c.matings_per_robot_mean, 4),
             ]);
             row
         })

@@ -53,6 +53,34 @@ pub struct ExperimentConfig {
     /// config when unused, so the records of runs without it are as before.
     #[serde(skip_serializing_if = "SlotsConfig::is_unused")]
     pub slots: SlotsConfig,
+    /// Reproductions of other implementations' choices, for ablations;
+    /// never the method. Left out of the resolved config when unused.
+    #[serde(skip_serializing_if = "CompatConfig::is_unused")]
+    pub compat: CompatConfig,
+}
+
+/// Opt-in reproductions of the authors' published implementation, to find
+/// out which of its differences from the method move an outcome
+/// (docs/reproduction.md). Off by default; not the method.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CompatConfig {
+    /// The authors' generation order: the mating window's arena holds one
+    /// body per individual of the previous generation before its death
+    /// selection (survivors, then newborns, at their positions); survivor
+    /// k drives body k (its place in the list, not its own body), bodies
+    /// past the survivors stand idle (every joint held at 0 rad); pairing
+    /// reads body k's end position for survivor k, while the position an
+    /// individual carries on (and its offspring spawn near) is its own
+    /// body's.
+    pub reference_loop: bool,
+}
+
+impl CompatConfig {
+    /// Whether every setting is at its default (nothing to record).
+    pub fn is_unused(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 /// Arena slots whose robot is not driven by its genome's controller.
@@ -136,6 +164,7 @@ impl Default for ExperimentConfig {
             incubation: IncubationConfig::default(),
             records: RecordsConfig::default(),
             slots: SlotsConfig::default(),
+            compat: CompatConfig::default(),
         }
     }
 }
@@ -163,7 +192,8 @@ impl Default for WorldConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PopulationConfig {
-    /// Robots at generation 0; also the N that fitness and age death keep.
+    /// Robots at generation 0; also the N that fitness and age death keep
+    /// (unless `death.keep` says otherwise).
     pub initial: usize,
     /// Extinction (SPEC 7.7): the run stops when fewer than this many
     /// robots live after death selection (default 1: an empty population).
@@ -404,6 +434,20 @@ pub struct DeathConfig {
     pub age_max: f64,
     /// Density death parameters.
     pub density: DensityConfig,
+    /// How many fitness and age death keep; absent: `population.initial`.
+    /// (Set it to hold plain truncation at another size than the start,
+    /// e.g. at the size a regulation operator settles at.) Left out of the
+    /// resolved config when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub keep: Option<usize>,
+}
+
+impl DeathConfig {
+    /// How many fitness and age death keep out of a population that
+    /// started with `initial`.
+    pub fn kept(&self, initial: usize) -> usize {
+        self.keep.unwrap_or(initial)
+    }
 }
 
 impl Default for DeathConfig {
@@ -412,6 +456,7 @@ impl Default for DeathConfig {
             method: DeathMethod::Fitness,
             age_max: 10.0,
             density: DensityConfig::default(),
+            keep: None,
         }
     }
 }
@@ -822,8 +867,27 @@ impl ExperimentConfig {
         )?;
 
         let d = &self.death;
+        check(
+            d.keep.is_none() || matches!(d.method, DeathMethod::Fitness | DeathMethod::Age),
+            "death.keep",
+            "absent unless death.method is fitness or age (the only rules that keep a count)",
+            d.keep.map_or_else(String::new, |k| k.to_string()),
+        )?;
         match d.method {
             DeathMethod::ProbabilisticAge => positive("death.age_max", d.age_max)?,
+            DeathMethod::Fitness | DeathMethod::Age => {
+                if let Some(keep) = d.keep {
+                    check(
+                        keep >= 1 && keep < self.population.max,
+                        "death.keep",
+                        &format!(
+                            "an integer in [1, population.max - 1 = {}]",
+                            self.population.max.saturating_sub(1)
+                        ),
+                        keep,
+                    )?;
+                }
+            }
             DeathMethod::Energy => check(
                 e.enabled,
                 "energy.enabled",

@@ -83,6 +83,14 @@ fn defaults_tree() -> Value {
             serde_yaml::to_value(crate::experiment::SlotsConfig::default())
                 .expect("the slots section serializes to YAML"),
         );
+        if let Some(Value::Mapping(death)) = top.get_mut("death") {
+            death.insert(Value::String("keep".into()), Value::Number(0.into()));
+        }
+        top.insert(
+            Value::String("compat".into()),
+            serde_yaml::to_value(crate::experiment::CompatConfig::default())
+                .expect("the compat section serializes to YAML"),
+        );
     }
     tree
 }

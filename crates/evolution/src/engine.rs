@@ -9,6 +9,7 @@ use world::{Torus, Vec2};
 
 use crate::death::{Mortal, density, select_deaths};
 use crate::pairing::{Pair, pair_proximity, pair_random, pair_zones};
+use crate::reference::{ReferenceBodies, idle_genome};
 use crate::regulation::{
     RegulationState, cap_zone_matings, contest_losers, foraging_gain, homeostat, offspring_count,
     walked,
@@ -167,6 +168,10 @@ pub struct EngineState {
     /// Population regulation's state (default when it is off).
     #[serde(default)]
     pub regulation: RegulationState,
+    /// `compat.reference_loop`: the next window's bodies (the population
+    /// before the last death selection); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference_bodies: Option<ReferenceBodies>,
 }
 
 /// The seeded random streams of a run, one per kind of random decision
@@ -263,6 +268,8 @@ pub struct Engine {
     /// Ids of the initial individuals whose evaluation diverged (for the
     /// generation-0 row of a new run; empty after a resume).
     initial_diverged: Vec<u64>,
+    /// What drives an idle body of `compat.reference_loop`.
+    idle_genome: Genome,
 }
 
 impl Engine {
@@ -329,6 +336,7 @@ impl Engine {
             next_id: n as u64,
             outcome: None,
             regulation: RegulationState::default(),
+            reference_bodies: None,
         };
         Ok((
             Self {
@@ -336,6 +344,7 @@ impl Engine {
                 torus,
                 state,
                 initial_diverged,
+                idle_genome: idle_genome(),
             },
             reports,
         ))
@@ -357,6 +366,7 @@ impl Engine {
             torus,
             state,
             initial_diverged: Vec::new(),
+            idle_genome: idle_genome(),
         })
     }
 
@@ -407,53 +417,69 @@ impl Engine {
         let torus = self.torus;
         let generation = self.state.generation + 1;
 
-        // 2. Mating window.
-        let outcome = {
-            let spec = WindowSpec {
-                generation,
-                robots: self
-                    .state
-                    .population
-                    .iter()
-                    .map(|i| WindowRobot {
-                        id: i.id,
-                        genome: &i.genome,
-                        position: i.position,
-                        yaw: i.yaw,
-                        zone: i.zone,
-                    })
-                    .collect(),
-                zones: &self.state.zones,
-            };
-            window.run(&spec)?
-        };
+        // 2. Mating window. Under `compat.reference_loop` its arena holds
+        // the bodies of the population before the last death selection.
         let n = self.state.population.len();
-        if outcome.positions.len() != n || outcome.yaws.len() != n {
+        let bodies = match self.state.reference_bodies.take() {
+            Some(b) if cfg.compat.reference_loop => {
+                if !b.fits(&self.state.population) {
+                    return Err(EngineError::Checkpoint(format!(
+                        "the reference loop's {} bodies do not fit the {n} survivors",
+                        b.len()
+                    )));
+                }
+                Some(b)
+            }
+            _ if cfg.compat.reference_loop => {
+                Some(ReferenceBodies::identity(&self.state.population))
+            }
+            _ => None,
+        };
+        let robots: Vec<WindowRobot> = match &bodies {
+            Some(b) => b.window_robots(&self.state.population, &self.idle_genome),
+            None => self
+                .state
+                .population
+                .iter()
+                .map(|i| WindowRobot {
+                    id: i.id,
+                    genome: &i.genome,
+                    position: i.position,
+                    yaw: i.yaw,
+                    zone: i.zone,
+                })
+                .collect(),
+        };
+        let ids: Vec<u64> = robots.iter().map(|r| r.id).collect();
+        let starts: Vec<Vec2> = robots.iter().take(n).map(|r| r.position).collect();
+        let outcome = window.run(&WindowSpec {
+            generation,
+            robots,
+            zones: &self.state.zones,
+        })?;
+        let m = ids.len();
+        if outcome.positions.len() != m || outcome.yaws.len() != m {
             return Err(EngineError::PortLength {
                 port: "mating window",
-                expected: n,
+                expected: m,
                 got: outcome.positions.len().min(outcome.yaws.len()),
             });
         }
-        let starts: Vec<Vec2> = self.state.population.iter().map(|i| i.position).collect();
-        for (ind, (&p, &yaw)) in self
-            .state
-            .population
-            .iter_mut()
-            .zip(outcome.positions.iter().zip(&outcome.yaws))
-        {
-            ind.position = torus.wrap(p);
-            ind.yaw = yaw;
+        // Where each individual goes on from: its own body's end (body i
+        // without the reference loop).
+        for (i, ind) in self.state.population.iter_mut().enumerate() {
+            let own = bodies.as_ref().map_or(i, |b| b.own[i]);
+            ind.position = torus.wrap(outcome.positions[own]);
+            ind.yaw = outcome.yaws[own];
         }
-        let positions: Vec<Vec2> = self.state.population.iter().map(|i| i.position).collect();
-        let occupancy = zone_occupancy(&torus, &positions, &self.state.zones, cfg.zones.radius);
-        let trajectories: Vec<(u64, Vec<Vec2>)> = self
-            .state
-            .population
+        // What pairing reads: the end of the body each individual drove.
+        let positions: Vec<Vec2> = outcome.positions[..n]
             .iter()
-            .zip(outcome.trajectories)
-            .map(|(i, t)| (i.id, t))
+            .map(|&p| torus.wrap(p))
             .collect();
+        let occupancy = zone_occupancy(&torus, &positions, &self.state.zones, cfg.zones.radius);
+        let trajectories: Vec<(u64, Vec<Vec2>)> =
+            ids.into_iter().zip(outcome.trajectories).collect();
 
         // Foraging (regulation): energy for the metres walked, and only
         // robots with enough energy take part in pairing.
@@ -461,12 +487,11 @@ impl Engine {
         // Metres walked in the window (what foraging pays for and what a
         // contest compares), only when an operator needs them.
         let metres: Vec<f64> = if reg.foraging.enabled || reg.contest.enabled {
-            self.state
-                .population
+            positions
                 .iter()
                 .zip(&starts)
                 .zip(&trajectories)
-                .map(|((ind, &start), (_, samples))| walked(&torus, start, samples, ind.position))
+                .map(|((&end, &start), (_, samples))| walked(&torus, start, samples, end))
                 .collect()
         } else {
             vec![0.0; n]
@@ -690,7 +715,13 @@ impl Engine {
                 parent: i < n && is_parent[i],
             })
             .collect();
-        let mut dead = select_deaths(&cfg.death, &torus, &mortals, cfg.population.initial, rng);
+        let mut dead = select_deaths(
+            &cfg.death,
+            &torus,
+            &mortals,
+            cfg.death.kept(cfg.population.initial),
+            rng,
+        );
         let mut dead_mask = vec![false; everyone.len()];
         for &d in &dead {
             dead_mask[d] = true;
@@ -723,6 +754,10 @@ impl Engine {
             dead = (0..everyone.len()).filter(|&i| dead_mask[i]).collect();
         }
         let deaths: Vec<u64> = dead.iter().map(|&d| everyone[d].id).collect();
+        if cfg.compat.reference_loop {
+            self.state.reference_bodies =
+                Some(ReferenceBodies::before_death(&everyone, &dead_mask));
+        }
         self.state.population = everyone
             .into_iter()
             .zip(dead_mask)

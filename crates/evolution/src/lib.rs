@@ -16,6 +16,7 @@ mod bias;
 mod death;
 mod engine;
 mod pairing;
+mod reference;
 mod regulation;
 mod stats;
 mod zones;
@@ -27,6 +28,7 @@ pub use engine::{
     Individual, MatingWindow, Outcome, Streams, WindowOutcome, WindowRobot, WindowSpec,
 };
 pub use pairing::{Pair, pair_proximity, pair_random, pair_zones};
+pub use reference::{ReferenceBodies, idle_genome};
 pub use regulation::{
     RegulationState, cap_zone_matings, foraging_gain, homeostat, offspring_count, walked,
 };

@@ -842,3 +842,122 @@ fn the_homeostat_lowers_the_mating_cost_below_target_and_checkpoints_it() {
     let old: EngineState = serde_json::from_value(v).expect("old checkpoint");
     assert_eq!(old.regulation, evolution::RegulationState::default());
 }
+
+/// The reference-loop test's scripted window: in generation 1 robots 0
+/// and 1 meet at (5, 5) and 2 and 3 stand far apart; later everyone stays
+/// where it starts. Records every spec's (id, start, idle) rows.
+type WindowRows = Vec<Vec<(u64, [f64; 2], bool)>>;
+
+fn reference_script(
+    seen: &mut WindowRows,
+) -> FakeWindow<impl FnMut(usize, &WindowSpec<'_>) -> [f64; 2] + '_> {
+    FakeWindow(move |i, spec: &WindowSpec<'_>| {
+        if i == 0 {
+            seen.push(
+                spec.robots
+                    .iter()
+                    .map(|r| (r.id, r.position, r.genome.conns().is_empty()))
+                    .collect(),
+            );
+        }
+        match (spec.generation, i) {
+            (1, 0) => [5.0, 5.0],
+            (1, 1) => [5.3, 5.0],
+            (1, 2) => [15.0, 15.0],
+            (1, 3) => [20.0, 20.0],
+            _ => spec.robots[i].position,
+        }
+    })
+}
+
+#[test]
+fn the_reference_loop_drives_bodies_by_list_place_and_pairs_on_them() {
+    // Energy 10, depletion 5, cost 10: who mates in generation 1 (0 and 1)
+    // dies; 2, 3 and the newborns 4, 5 live on.
+    let yaml = "population: {initial: 4, min: 1, max: 100}\ngenerations: 3\n\
+                pairing: {method: proximity, radius: 1.0}\n\
+                reproduction: {offspring_per_pair: 2, spawn_radius: 0.5}\n\
+                energy: {enabled: true, initial: 10, depletion: 5, mating_cost: 10}\n\
+                death: {method: energy}\n";
+    let run = |reference: bool| {
+        let mut c = config(yaml);
+        c.compat.reference_loop = reference;
+        let (mut e, _) = Engine::new(c.clone(), &mut FakeEval).expect("init");
+        let mut seen = Vec::new();
+        let r1 = e
+            .step(&mut FakeEval, &mut reference_script(&mut seen))
+            .expect("generation 1");
+        assert_eq!(
+            r1.matings.iter().map(|m| (m.0, m.1)).collect::<Vec<_>>(),
+            vec![(0, 1)]
+        );
+        assert_eq!(r1.deaths, vec![0, 1]);
+        // The checkpoint carries the bodies: a resumed engine goes on alike.
+        let saved: EngineState =
+            serde_json::from_str(&serde_json::to_string(e.state()).expect("json")).expect("parse");
+        assert_eq!(saved.reference_bodies.is_some(), reference);
+        let mut resumed = Engine::from_state(c, saved).expect("from state");
+        let spawn: Vec<[f64; 2]> = r1.births.iter().map(|b| b.position).collect();
+        let r2 = e
+            .step(&mut FakeEval, &mut reference_script(&mut seen))
+            .expect("generation 2");
+        let mut again = Vec::new();
+        let r2b = resumed
+            .step(&mut FakeEval, &mut reference_script(&mut again))
+            .expect("resumed generation 2");
+        assert_eq!(format!("{:?}", r2.stats), format!("{:?}", r2b.stats));
+        assert_eq!(r2.matings, r2b.matings);
+        (seen, spawn, r2)
+    };
+
+    let (seen, spawn, r2) = run(true);
+    // Generation 2's arena: the six bodies of the population before death
+    // selection (0, 1, 2, 3 where the window left them, then the newborns
+    // where they spawned); survivors 2, 3, 4, 5 drive bodies 0..3, the
+    // bodies of 4 and 5 stand idle under the ids of the dead 0 and 1.
+    let ids: Vec<u64> = seen[1].iter().map(|r| r.0).collect();
+    assert_eq!(ids, vec![2, 3, 4, 5, 0, 1]);
+    let starts: Vec<[f64; 2]> = seen[1].iter().map(|r| r.1).collect();
+    assert_eq!(
+        starts,
+        vec![
+            [5.0, 5.0],
+            [5.3, 5.0],
+            [15.0, 15.0],
+            [20.0, 20.0],
+            spawn[0],
+            spawn[1]
+        ]
+    );
+    let idle: Vec<bool> = seen[1].iter().map(|r| r.2).collect();
+    assert_eq!(idle, vec![false, false, false, false, true, true]);
+    // Pairing reads the bodies 2 and 3 drove (0 and 1's, side by side),
+    // though their own bodies stand 7 m apart: they mate.
+    assert_eq!(r2.matings.len(), 1, "{:?}", r2.matings);
+    let (a, b, distance, _) = r2.matings[0];
+    assert_eq!((a.min(b), a.max(b)), (2, 3));
+    assert!((distance - 0.3).abs() < 1e-9, "{:?}", r2.matings);
+    // Their offspring spawn near their own bodies (the first child near
+    // the first parent), where each goes on from.
+    let own = |id: u64| if id == 2 { [15.0, 15.0] } else { [20.0, 20.0] };
+    let torus = world::Torus::new(25.0, 25.0).expect("torus");
+    for (child, near) in r2.births.iter().zip([own(a), own(b)]) {
+        assert!(
+            torus.distance(child.position, near) <= 0.5 + 1e-9,
+            "{child:?}"
+        );
+    }
+    // Trajectories name every body, idle ones included.
+    assert_eq!(r2.trajectories.len(), 6);
+
+    // The method: generation 2's window holds the four survivors, each in
+    // its own body; 2 and 3 are far apart and do not mate.
+    let (seen, _, r2) = run(false);
+    let ids: Vec<u64> = seen[1].iter().map(|r| r.0).collect();
+    assert_eq!(ids, vec![2, 3, 4, 5]);
+    assert!(
+        !r2.matings.iter().any(|m| (m.0, m.1) == (2, 3)),
+        "{:?}",
+        r2.matings
+    );
+}

@@ -282,9 +282,12 @@ impl WindowRunner {
         let decimation = w.decimation.max(1) as usize;
         let delayed = w.actuation_delay_steps > 0;
         let sample_every = ((w.trajectory_interval_s / arena::TIMESTEP).round() as usize).max(1);
-        let record = self.config.records.trajectories;
+        // Sampled whatever `records.trajectories` says: the path is what
+        // foraging and the contest measure the metres walked on, and the
+        // records settings must never change the dynamics (the writer
+        // alone skips them when they are off).
         let mut trajectories: Vec<Vec<Vec2>> = (0..n)
-            .map(|_| Vec::with_capacity(if record { steps / sample_every + 2 } else { 0 }))
+            .map(|_| Vec::with_capacity(steps / sample_every + 2))
             .collect();
         let mut positions: Vec<Vec2> = spec.robots.iter().map(|r| r.position).collect();
         let mut yaws: Vec<f64> = spec.robots.iter().map(|r| r.yaw).collect();
@@ -292,7 +295,7 @@ impl WindowRunner {
         let mut directions = vec![[0.0; 2]; n];
         let mut targets = vec![[0.0; N_JOINTS]; n];
         for step in 0..=steps {
-            let sample = record && step % sample_every == 0;
+            let sample = step % sample_every == 0;
             let control_now = step < steps && step % decimation == 0;
             if sample || control_now || step == steps {
                 for i in 0..n {

@@ -49,7 +49,7 @@ fn every_family_grid_is_the_papers() {
             "zones_probabilistic_age",
             vec![
                 ax("zones.count", &["5", "10", "15", "20"]),
-                ax("death.age_max", &["4", "6", "8", "10"]),
+                ax("death.age_max", &["10", "20", "35", "50"]),
             ],
             48,
             768,
@@ -101,6 +101,64 @@ fn every_family_grid_is_the_papers() {
 }
 
 #[test]
+fn the_families_are_set_up_as_the_paper_ran_them() {
+    use config::{Bias, DeathMethod, PairingMethod, Relocation};
+    // Density death on the event-zone setup: event zones, assigned-zone
+    // bias, zone pairing, density death in place of energy death.
+    let d = grid("density_death").base_config;
+    assert_eq!(d.window.bias, Bias::AssignedZone);
+    assert_eq!(d.pairing.method, PairingMethod::Zones);
+    assert_eq!(d.zones.relocation, Relocation::Event);
+    assert_eq!(d.death.method, DeathMethod::Density);
+    assert!(!d.energy.enabled, "density death replaces energy death");
+    let e = grid("event_zones_assigned_energy").base_config;
+    assert_eq!(
+        (d.zones.radius, d.zones.min_distance, d.window.duration_s),
+        (e.zones.radius, e.zones.min_distance, e.window.duration_s)
+    );
+    // Its nearest-zone variant: the same grid, only the bias differs.
+    let v = grid("density_death_nearest_zone");
+    assert_eq!(v.base_config.window.bias, Bias::NearestZone);
+    assert_eq!(axes(&v), axes(&grid("density_death")));
+    assert_eq!((v.seeds.len(), v.run_count()), (45, 270));
+    let mut same = v.base_config.clone();
+    same.window.bias = Bias::AssignedZone;
+    same.name = d.name.clone();
+    assert_eq!(
+        same, d,
+        "the variant differs from the family in the bias only"
+    );
+    // Probabilistic age: the authors' own age_max (35) is in the grid and
+    // is the config's value.
+    let a = grid("zones_probabilistic_age");
+    assert_eq!(a.base_config.death.method, DeathMethod::ProbabilisticAge);
+    assert_eq!(a.base_config.death.age_max, 35.0);
+    // Energy + nearest-neighbour bias: zone-restricted proximity pairing
+    // over the zone axis, and plain proximity (no zones) at both radii.
+    let n = grid("energy_proximity_nn").base_config;
+    assert_eq!(n.pairing.method, PairingMethod::Zones);
+    assert_eq!(n.window.bias, Bias::NearestNeighbor);
+    assert_eq!(n.death.method, DeathMethod::Energy);
+    let p = grid("energy_proximity_nn_no_zones");
+    assert_eq!(p.base_config.pairing.method, PairingMethod::Proximity);
+    assert_eq!(p.base_config.zones.count, 0);
+    assert_eq!(p.base_config.window.bias, Bias::NearestNeighbor);
+    assert_eq!(axes(&p), vec![ax("pairing.radius", &["1.5", "2.0"])]);
+    assert_eq!((p.seeds.len(), p.run_count()), (48, 96));
+    // Zones are spaced two radii apart in every zone family.
+    for name in [
+        "zones_probabilistic_age",
+        "energy_proximity_nn",
+        "event_zones_assigned_energy",
+        "phase_transition",
+        "density_death",
+    ] {
+        let z = grid(name).base_config.zones;
+        assert_eq!((z.radius, z.min_distance), (2.0, 4.0), "{name}");
+    }
+}
+
+#[test]
 fn the_phase_transition_grid_fixes_the_mating_cost_at_25() {
     let p = grid("phase_transition");
     assert_eq!(p.base_config.energy.mating_cost, 25.0);
@@ -121,7 +179,12 @@ fn every_grid_file_loads() {
     // key or value the config refuses fails here, not on a cluster.
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../configs/sweeps");
     let mut n = 0;
-    for e in std::fs::read_dir(&dir).expect("configs/sweeps").flatten() {
+    let scaled = std::fs::read_dir(dir.join("paper_scaled")).expect("configs/sweeps/paper_scaled");
+    for e in std::fs::read_dir(&dir)
+        .expect("configs/sweeps")
+        .chain(scaled)
+        .flatten()
+    {
         let path = e.path();
         if path.extension().is_some_and(|x| x == "yaml") {
             let p = Plan::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -129,7 +192,7 @@ fn every_grid_file_loads() {
             n += 1;
         }
     }
-    assert!(n >= 20, "{n} grid files");
+    assert!(n >= 26, "{n} grid files");
 }
 
 /// The paper-scale value of each (machine, full) pair: 60 s windows walk
@@ -261,4 +324,124 @@ fn the_regulation_grids_are_the_issues_scales() {
             "regulation_{op}_z30 differs from regulation_{op} beyond the zones"
         );
     }
+}
+
+fn scaled(name: &str) -> Plan {
+    grid(&format!("paper_scaled/{name}"))
+}
+
+#[test]
+fn the_paper_scaled_grids_keep_what_decides_the_dynamics() {
+    // (grid, window s, generations, cells, seeds): 30 robots and the
+    // family's own window, evaluation and generations; fewer seeds.
+    for (name, window, generations, cells, seeds) in [
+        ("baseline", 30.0, 50, 2, 3),
+        ("zones_probabilistic_age", 60.0, 100, 4, 1),
+        ("energy_proximity_nn", 60.0, 100, 4, 1),
+        ("event_zones", 60.0, 100, 9, 2),
+        ("phase_transition", 60.0, 100, 12, 1),
+        ("density_death", 60.0, 100, 4, 1),
+    ] {
+        let p = scaled(name);
+        let c = &p.base_config;
+        assert_eq!(c.population.initial, 30, "{name}");
+        assert_eq!((c.population.min, c.population.max), (1, 100), "{name}");
+        assert_eq!(c.window.duration_s, window, "{name}");
+        assert_eq!(c.evaluation.duration_s, window, "{name}");
+        assert_eq!(c.generations, generations, "{name}");
+        assert_eq!((p.cells.len(), p.seeds.len()), (cells, seeds), "{name}");
+        if c.zones.count > 0 {
+            assert_eq!((c.zones.radius, c.zones.min_distance), (2.0, 4.0), "{name}");
+        }
+    }
+    // The event-zone grid: the paper's three costs at zone counts 9..17.
+    assert_eq!(
+        axes(&scaled("event_zones")),
+        vec![
+            ax("zones.count", &["9", "13", "17"]),
+            ax("energy.mating_cost", &["10", "25", "50"]),
+        ]
+    );
+    // The phase-transition grid: the method and three arms that each
+    // change one thing (the authors' loop, their 2.5 m radius, free
+    // placement), each over zones 9, 13, 17 at cost 25.
+    let p = scaled("phase_transition");
+    assert_eq!(p.base_config.energy.mating_cost, 25.0);
+    let arms: Vec<Vec<String>> = p.cells.iter().map(|c| c.sets[1..].to_vec()).collect();
+    let mut arms_once = arms.clone();
+    arms_once.dedup();
+    arms_once.sort();
+    arms_once.dedup();
+    assert_eq!(
+        arms_once,
+        vec![
+            vec![
+                "compat.reference_loop=false".to_owned(),
+                "zones.radius=2.0".to_owned(),
+                "zones.min_distance=0.0".to_owned()
+            ],
+            vec![
+                "compat.reference_loop=false".to_owned(),
+                "zones.radius=2.0".to_owned(),
+                "zones.min_distance=4.0".to_owned()
+            ],
+            vec![
+                "compat.reference_loop=false".to_owned(),
+                "zones.radius=2.5".to_owned(),
+                "zones.min_distance=4.0".to_owned()
+            ],
+            vec![
+                "compat.reference_loop=true".to_owned(),
+                "zones.radius=2.0".to_owned(),
+                "zones.min_distance=4.0".to_owned()
+            ],
+        ]
+    );
+    // Its method arm is the event-zone grid's cost-25 column, run for run.
+    let mut method = p.base_config.clone();
+    method.name = scaled("event_zones").base_config.name;
+    let mut ez = scaled("event_zones").base_config;
+    ez.energy.mating_cost = 25.0;
+    assert_eq!(method, ez);
+    for name in [
+        "baseline",
+        "zones_probabilistic_age",
+        "energy_proximity_nn",
+        "density_death",
+    ] {
+        let p = scaled(name);
+        let family = grid(name);
+        for a in &p.axes {
+            let full = family
+                .axes
+                .iter()
+                .find(|f| f.key == a.key)
+                .unwrap_or_else(|| panic!("{name}: axis {} not in the family's grid", a.key));
+            for v in &a.values {
+                assert!(full.values.contains(v), "{name}: {} = {v:?}", a.key);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_contest_is_held_against_truncation_on_its_own_grid() {
+    let contest = grid("regulation_foraging_contest").base_config;
+    let t = grid("regulation_foraging_contest_truncation");
+    let c = &t.base_config;
+    assert_eq!(c.death.method, config::DeathMethod::Fitness);
+    assert!(!c.regulation.contest.enabled && c.regulation.foraging.enabled);
+    let mut same = c.clone();
+    same.death = contest.death;
+    same.regulation.contest = contest.regulation.contest;
+    same.name = contest.name.clone();
+    assert_eq!(same, contest, "only the death rule differs");
+    assert_eq!(t.seeds, grid("regulation_foraging_contest").seeds);
+    let a = grid("regulation_foraging_contest_arena50").base_config;
+    assert_eq!((a.world.width, a.world.height), (50.0, 50.0));
+    let at = grid("regulation_foraging_contest_arena50_truncation").base_config;
+    assert_eq!(
+        (at.world.width, at.death.method),
+        (50.0, config::DeathMethod::Fitness)
+    );
 }

@@ -151,6 +151,13 @@ impl WindowSource {
         lineage: &BTreeMap<u64, Lineage>,
         recorded: Recorded,
     ) -> Result<Self, VideoError> {
+        if config.compat.reference_loop {
+            // Its window records do not say which bodies stood idle.
+            return Err(VideoError::Input(format!(
+                "{}: a run with compat.reference_loop (the authors' generation order, an ablation) cannot be replayed as a video: its windows hold idle bodies that the records name by the ids of individuals who died",
+                origin.display()
+            )));
+        }
         if genomes.len() != start.robots.len() {
             return Err(VideoError::Input(format!(
                 "{}: generation {}'s window has {} robots but {} genomes",
