@@ -417,8 +417,9 @@ impl Engine {
         let torus = self.torus;
         let generation = self.state.generation + 1;
 
-        // 2. Mating window. Under `compat.reference_loop` its arena holds
-        // the bodies of the population before the last death selection.
+        // 2. Mating window: each individual in its own body, or under
+        // `compat.reference_loop` (after its first generation) the bodies
+        // of the population before the last death selection.
         let n = self.state.population.len();
         let bodies = match self.state.reference_bodies.take() {
             Some(b) if cfg.compat.reference_loop => {
@@ -428,28 +429,11 @@ impl Engine {
                         b.len()
                     )));
                 }
-                Some(b)
+                b
             }
-            _ if cfg.compat.reference_loop => {
-                Some(ReferenceBodies::identity(&self.state.population))
-            }
-            _ => None,
+            _ => ReferenceBodies::identity(&self.state.population),
         };
-        let robots: Vec<WindowRobot> = match &bodies {
-            Some(b) => b.window_robots(&self.state.population, &self.idle_genome),
-            None => self
-                .state
-                .population
-                .iter()
-                .map(|i| WindowRobot {
-                    id: i.id,
-                    genome: &i.genome,
-                    position: i.position,
-                    yaw: i.yaw,
-                    zone: i.zone,
-                })
-                .collect(),
-        };
+        let robots = bodies.window_robots(&self.state.population, &self.idle_genome);
         let ids: Vec<u64> = robots.iter().map(|r| r.id).collect();
         let starts: Vec<Vec2> = robots.iter().take(n).map(|r| r.position).collect();
         let outcome = window.run(&WindowSpec {
@@ -465,10 +449,8 @@ impl Engine {
                 got: outcome.positions.len().min(outcome.yaws.len()),
             });
         }
-        // Where each individual goes on from: its own body's end (body i
-        // without the reference loop).
-        for (i, ind) in self.state.population.iter_mut().enumerate() {
-            let own = bodies.as_ref().map_or(i, |b| b.own[i]);
+        // Where each individual goes on from: its own body's end.
+        for (ind, &own) in self.state.population.iter_mut().zip(&bodies.own) {
             ind.position = torus.wrap(outcome.positions[own]);
             ind.yaw = outcome.yaws[own];
         }

@@ -35,8 +35,8 @@ pub struct ReferenceBodies {
 }
 
 impl ReferenceBodies {
-    /// One body per individual, each its own (the first generation, which
-    /// follows no death selection).
+    /// One body per individual, each its own: the method's window, and the
+    /// reference loop's first (which follows no death selection).
     pub fn identity(population: &[Individual]) -> Self {
         Self {
             positions: population.iter().map(|i| i.position).collect(),
@@ -92,12 +92,16 @@ impl ReferenceBodies {
         population: &'a [Individual],
         idle: &'a Genome,
     ) -> Vec<WindowRobot<'a>> {
+        let mut owned = vec![false; self.len()];
+        for &b in &self.own {
+            owned[b] = true;
+        }
         let mut dead = self
             .ids
             .iter()
-            .enumerate()
-            .filter(|(b, _)| !self.own.contains(b))
-            .map(|(_, &id)| id);
+            .zip(owned)
+            .filter(|(_, owned)| !owned)
+            .map(|(&id, _)| id);
         (0..self.len())
             .map(|k| match population.get(k) {
                 Some(ind) => WindowRobot {
