@@ -1,21 +1,20 @@
-//! The engine: state, ports and the generation loop of SPEC section 7.
+//! The engine: its state, its two ports and a run's start (the initial
+//! population, after incubation when enabled). One generation of SPEC
+//! section 7, phase by phase, is `generation.rs`.
 
-use config::{ContestScore, ExperimentConfig, PairingMethod, Relocation};
+use config::ExperimentConfig;
 use neat::{Genome, InnovationTracker};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use world::{Torus, Vec2};
 
-use crate::death::{Mortal, density, select_deaths};
-use crate::pairing::{Pair, pair_proximity, pair_random, pair_zones};
+use crate::incubation::incubate;
+use crate::pairing::Pair;
 use crate::reference::{ReferenceBodies, idle_genome};
-use crate::regulation::{
-    RegulationState, cap_zone_matings, contest_losers, foraging_gain, homeostat, offspring_count,
-    walked,
-};
+use crate::regulation::RegulationState;
 use crate::stats::{GenerationStats, dispersion, summary, zone_occupancy};
-use crate::zones::{place_zones, relocate_zone};
+use crate::zones::place_zones;
 
 /// One individual of the population.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -262,14 +261,14 @@ pub struct IncubationReport {
 /// The spatial evolution engine.
 #[derive(Debug)]
 pub struct Engine {
-    config: ExperimentConfig,
-    torus: Torus,
-    state: EngineState,
+    pub(crate) config: ExperimentConfig,
+    pub(crate) torus: Torus,
+    pub(crate) state: EngineState,
     /// Ids of the initial individuals whose evaluation diverged (for the
     /// generation-0 row of a new run; empty after a resume).
     initial_diverged: Vec<u64>,
     /// What drives an idle body of `compat.reference_loop`.
-    idle_genome: Genome,
+    pub(crate) idle_genome: Genome,
 }
 
 impl Engine {
@@ -399,394 +398,7 @@ impl Engine {
         self.state.outcome
     }
 
-    /// Run one generation: mating window, parent selection, zone
-    /// relocation, reproduction (with fitness at birth), energy, then
-    /// termination by explosion (parents plus offspring >= `population.max`:
-    /// the run stops before death selection), death selection, and
-    /// termination by extinction (fewer than `population.min` left) or by
-    /// the generation count.
-    pub fn step(
-        &mut self,
-        eval: &mut impl Evaluate,
-        window: &mut impl MatingWindow,
-    ) -> Result<GenerationReport, EngineError> {
-        if let Some(o) = self.state.outcome {
-            return Err(EngineError::Finished(o));
-        }
-        let cfg = self.config.clone();
-        let torus = self.torus;
-        let generation = self.state.generation + 1;
-
-        // 2. Mating window: each individual in its own body, or under
-        // `compat.reference_loop` (after its first generation) the bodies
-        // of the population before the last death selection.
-        let n = self.state.population.len();
-        let bodies = match self.state.reference_bodies.take() {
-            Some(b) if cfg.compat.reference_loop => {
-                if !b.fits(&self.state.population) {
-                    return Err(EngineError::Checkpoint(format!(
-                        "the reference loop's {} bodies do not fit the {n} survivors",
-                        b.len()
-                    )));
-                }
-                b
-            }
-            _ => ReferenceBodies::identity(&self.state.population),
-        };
-        let robots = bodies.window_robots(&self.state.population, &self.idle_genome);
-        let ids: Vec<u64> = robots.iter().map(|r| r.id).collect();
-        let starts: Vec<Vec2> = robots.iter().take(n).map(|r| r.position).collect();
-        let outcome = window.run(&WindowSpec {
-            generation,
-            robots,
-            zones: &self.state.zones,
-        })?;
-        let m = ids.len();
-        if outcome.positions.len() != m || outcome.yaws.len() != m {
-            return Err(EngineError::PortLength {
-                port: "mating window",
-                expected: m,
-                got: outcome.positions.len().min(outcome.yaws.len()),
-            });
-        }
-        // Where each individual goes on from: its own body's end.
-        for (ind, &own) in self.state.population.iter_mut().zip(&bodies.own) {
-            ind.position = torus.wrap(outcome.positions[own]);
-            ind.yaw = outcome.yaws[own];
-        }
-        // What pairing reads: the end of the body each individual drove.
-        let positions: Vec<Vec2> = outcome.positions[..n]
-            .iter()
-            .map(|&p| torus.wrap(p))
-            .collect();
-        let occupancy = zone_occupancy(&torus, &positions, &self.state.zones, cfg.zones.radius);
-        let trajectories: Vec<(u64, Vec<Vec2>)> =
-            ids.into_iter().zip(outcome.trajectories).collect();
-
-        // Foraging (regulation): energy for the metres walked, and only
-        // robots with enough energy take part in pairing.
-        let reg = &cfg.regulation;
-        // Metres walked in the window (what foraging pays for and what a
-        // contest compares), only when an operator needs them.
-        let metres: Vec<f64> = if reg.foraging.enabled || reg.contest.enabled {
-            positions
-                .iter()
-                .zip(&starts)
-                .zip(&trajectories)
-                .map(|((&end, &start), (_, samples))| walked(&torus, start, samples, end))
-                .collect()
-        } else {
-            vec![0.0; n]
-        };
-        let foraged: Vec<f64> = if reg.foraging.enabled {
-            metres
-                .iter()
-                .map(|&m| foraging_gain(&reg.foraging, m))
-                .collect()
-        } else {
-            vec![0.0; n]
-        };
-        let eligible: Vec<usize> = (0..n)
-            .filter(|&i| {
-                !reg.foraging.enabled
-                    || self.state.population[i].energy + foraged[i] >= reg.foraging.mating_threshold
-            })
-            .collect();
-        // Without foraging everyone is eligible: the pool is the
-        // population, in order, and the pairing is the paper's.
-        let pool: Vec<Vec2> = eligible.iter().map(|&i| positions[i]).collect();
-
-        // 3. Parent selection on the end positions (of the pool).
-        let rng = &mut self.state.streams.pairing;
-        let pairs: Vec<Pair> = match cfg.pairing.method {
-            PairingMethod::Proximity => {
-                let all: Vec<usize> = (0..pool.len()).collect();
-                pair_proximity(
-                    &torus,
-                    &pool,
-                    &all,
-                    cfg.pairing.radius,
-                    &mut vec![false; pool.len()],
-                    rng,
-                )
-            }
-            PairingMethod::Random => pair_random(&torus, &pool, rng),
-            PairingMethod::Zones => pair_zones(
-                &torus,
-                &pool,
-                &self.state.zones,
-                cfg.zones.radius,
-                cfg.pairing.radius,
-                rng,
-            ),
-        };
-        // Pool indices back to population indices.
-        let pairs: Vec<Pair> = pairs
-            .into_iter()
-            .map(|p| Pair {
-                a: eligible[p.a],
-                b: eligible[p.b],
-                ..p
-            })
-            .collect();
-        // Zone carrying capacity (regulation).
-        let pairs = cap_zone_matings(
-            &torus,
-            pairs,
-            &positions,
-            &self.state.zones,
-            cfg.zones.radius,
-            reg.zone_capacity,
-        );
-
-        // Zone relocation: event-driven zones move right after a mating in
-        // them; interval zones all move every `interval` generations.
-        let mut moved_zones: Vec<usize> = match cfg.zones.relocation {
-            Relocation::Static => Vec::new(),
-            Relocation::Event => pairs.iter().filter_map(|p| p.zone).collect(),
-            Relocation::Interval => {
-                if generation.is_multiple_of(cfg.zones.interval.max(1)) {
-                    (0..self.state.zones.len()).collect()
-                } else {
-                    Vec::new()
-                }
-            }
-        };
-        moved_zones.sort_unstable();
-        moved_zones.dedup();
-        for &k in &moved_zones {
-            relocate_zone(
-                &torus,
-                &mut self.state.zones,
-                k,
-                cfg.zones.min_distance,
-                &mut self.state.streams.zones,
-            );
-        }
-
-        // 4. Reproduction.
-        let mut births = Vec::new();
-        let mut is_parent = vec![false; n];
-        let mut matings_of = vec![0usize; n];
-        let streams = &mut self.state.streams;
-        for p in &pairs {
-            is_parent[p.a] = true;
-            is_parent[p.b] = true;
-            matings_of[p.a] += 1;
-            matings_of[p.b] += 1;
-            let (a, b) = (&self.state.population[p.a], &self.state.population[p.b]);
-            let offspring = if reg.fecundity.enabled {
-                let rho = 0.5
-                    * (density(&torus, &positions, p.a, cfg.death.density.sigma)
-                        + density(&torus, &positions, p.b, cfg.death.density.sigma));
-                let u = streams.offspring.random::<f64>();
-                offspring_count(&reg.fecundity, cfg.reproduction.offspring_per_pair, rho, u)
-            } else {
-                cfg.reproduction.offspring_per_pair
-            };
-            for k in 0..offspring {
-                let genome = neat::vary(
-                    &a.genome,
-                    a.fitness,
-                    &b.genome,
-                    b.fitness,
-                    &cfg.variation,
-                    &mut self.state.tracker,
-                    &mut streams.variation,
-                );
-                let near = if k % 2 == 0 { a.position } else { b.position };
-                let spawn = &mut streams.offspring;
-                let r = cfg.reproduction.spawn_radius * spawn.random::<f64>().sqrt();
-                let theta = spawn.random_range(0.0..std::f64::consts::TAU);
-                let position = torus.wrap([near[0] + r * theta.cos(), near[1] + r * theta.sin()]);
-                let yaw = spawn.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-                let zone = (!self.state.zones.is_empty())
-                    .then(|| streams.zones.random_range(0..self.state.zones.len()));
-                births.push(Individual {
-                    id: self.state.next_id,
-                    genome,
-                    fitness: f64::NAN,
-                    birth_generation: generation,
-                    parents: Some([a.id, b.id]),
-                    age: 0,
-                    energy: cfg.energy.initial,
-                    position,
-                    yaw,
-                    zone,
-                });
-                self.state.next_id += 1;
-            }
-        }
-        // Fitness at birth, once; a diverged evaluation scores 0.
-        let mut diverged = Vec::new();
-        if !births.is_empty() {
-            let refs: Vec<&Genome> = births.iter().map(|b| &b.genome).collect();
-            let mut fitness = checked(
-                eval.evaluate(&refs, EvalPurpose::Birth)?,
-                births.len(),
-                "evaluate",
-            )?;
-            diverged = zero_diverged(&mut fitness)
-                .into_iter()
-                .map(|i| births[i].id)
-                .collect();
-            for (b, f) in births.iter_mut().zip(fitness) {
-                b.fitness = f;
-            }
-        }
-
-        // 5. Energy and ageing of those who lived through the window.
-        let mating_cost = self
-            .state
-            .regulation
-            .mating_cost
-            .unwrap_or(cfg.energy.mating_cost);
-        for (i, ind) in self.state.population.iter_mut().enumerate() {
-            ind.age += 1;
-            if cfg.energy.enabled {
-                // The paper's bookkeeping first, bit for bit; then what
-                // foraging brought.
-                ind.energy -= cfg.energy.depletion + mating_cost * matings_of[i] as f64;
-                if reg.foraging.enabled {
-                    ind.energy += foraged[i];
-                }
-            }
-        }
-
-        let mut everyone = std::mem::take(&mut self.state.population);
-        everyone.extend(births.iter().cloned());
-        let matings: Vec<(u64, u64, f64, Option<usize>)> = pairs
-            .iter()
-            .map(|p| (everyone[p.a].id, everyone[p.b].id, p.distance, p.zone))
-            .collect();
-
-        // 7a. Explosion (SPEC 7.7): parents plus offspring, before death
-        // selection, reach N_max; the run stops here, nobody dies.
-        if everyone.len() >= cfg.population.max {
-            self.state.population = everyone;
-            self.state.generation = generation;
-            self.state.outcome = Some(Outcome::Exploded);
-            let mut stats = self.stats(generation, births.len(), 0, &pairs, &positions);
-            stats.zone_occupancy = occupancy;
-            stats.diverged = diverged.len();
-            stats.arena_resets = outcome.arena_resets as usize;
-            return Ok(GenerationReport {
-                stats,
-                births,
-                deaths: Vec::new(),
-                matings,
-                trajectories,
-                zones: self.state.zones.clone(),
-                moved_zones,
-                diverged,
-                outcome: Some(Outcome::Exploded),
-            });
-        }
-
-        // 6. Death selection over the old population and the newborns.
-        let rng = &mut self.state.streams.death;
-        let mortals: Vec<Mortal> = everyone
-            .iter()
-            .enumerate()
-            .map(|(i, ind)| Mortal {
-                id: ind.id,
-                fitness: ind.fitness,
-                age: ind.age,
-                energy: ind.energy,
-                position: ind.position,
-                parent: i < n && is_parent[i],
-            })
-            .collect();
-        let mut dead = select_deaths(
-            &cfg.death,
-            &torus,
-            &mortals,
-            cfg.death.kept(cfg.population.initial),
-            rng,
-        );
-        let mut dead_mask = vec![false; everyone.len()];
-        for &d in &dead {
-            dead_mask[d] = true;
-        }
-        if reg.contest.enabled {
-            // Contest competition among the survivors; newborns (index n
-            // on) did not walk.
-            let living: Vec<usize> = (0..everyone.len()).filter(|&i| !dead_mask[i]).collect();
-            let losers = contest_losers(
-                &reg.contest,
-                &torus,
-                &living
-                    .iter()
-                    .map(|&i| everyone[i].position)
-                    .collect::<Vec<_>>(),
-                &living
-                    .iter()
-                    .map(|&i| match reg.contest.by {
-                        ContestScore::Walked => (i < n).then(|| metres[i]),
-                        ContestScore::Energy => Some(everyone[i].energy),
-                        ContestScore::Fitness => Some(everyone[i].fitness),
-                    })
-                    .collect::<Vec<_>>(),
-                &living.iter().map(|&i| everyone[i].id).collect::<Vec<_>>(),
-                cfg.death.density.sigma,
-            );
-            for k in losers {
-                dead_mask[living[k]] = true;
-            }
-            dead = (0..everyone.len()).filter(|&i| dead_mask[i]).collect();
-        }
-        let deaths: Vec<u64> = dead.iter().map(|&d| everyone[d].id).collect();
-        if cfg.compat.reference_loop {
-            self.state.reference_bodies =
-                Some(ReferenceBodies::before_death(&everyone, &dead_mask));
-        }
-        self.state.population = everyone
-            .into_iter()
-            .zip(dead_mask)
-            .filter(|(_, d)| !d)
-            .map(|(i, _)| i)
-            .collect();
-        self.state.generation = generation;
-
-        let size = self.state.population.len();
-        if reg.homeostasis.enabled {
-            homeostat(
-                &reg.homeostasis,
-                cfg.energy.mating_cost,
-                size,
-                &mut self.state.regulation,
-            );
-        }
-
-        // 7b. Extinction (fewer than N_min after death selection) or the
-        // last generation.
-        let run_outcome = if size < cfg.population.min {
-            Some(Outcome::Extinct)
-        } else if generation >= cfg.generations {
-            Some(Outcome::Completed)
-        } else {
-            None
-        };
-        self.state.outcome = run_outcome;
-
-        let mut stats = self.stats(generation, births.len(), deaths.len(), &pairs, &positions);
-        stats.zone_occupancy = occupancy;
-        stats.diverged = diverged.len();
-        stats.arena_resets = outcome.arena_resets as usize;
-        Ok(GenerationReport {
-            stats,
-            matings,
-            births,
-            deaths,
-            trajectories,
-            zones: self.state.zones.clone(),
-            moved_zones,
-            diverged,
-            outcome: run_outcome,
-        })
-    }
-
-    fn stats(
+    pub(crate) fn stats(
         &self,
         generation: u32,
         births: usize,
@@ -842,7 +454,7 @@ impl Engine {
 
 /// Sets every non-finite fitness (a diverged isolated evaluation) to 0 and
 /// returns the indices it changed (SPEC Revisions 2026-12-16).
-fn zero_diverged(fitness: &mut [f64]) -> Vec<usize> {
+pub(crate) fn zero_diverged(fitness: &mut [f64]) -> Vec<usize> {
     let mut changed = Vec::new();
     for (i, f) in fitness.iter_mut().enumerate() {
         if !f.is_finite() {
@@ -893,7 +505,11 @@ fn place_initial(
     Ok(placed)
 }
 
-fn checked(v: Vec<f64>, expected: usize, port: &'static str) -> Result<Vec<f64>, EngineError> {
+pub(crate) fn checked(
+    v: Vec<f64>,
+    expected: usize,
+    port: &'static str,
+) -> Result<Vec<f64>, EngineError> {
     if v.len() == expected {
         Ok(v)
     } else {
@@ -903,89 +519,4 @@ fn checked(v: Vec<f64>, expected: usize, port: &'static str) -> Result<Vec<f64>,
             got: v.len(),
         })
     }
-}
-
-/// The panmictic incubation EA: tournament selection (k), elitism, variation,
-/// on directional fitness. Returns the final population, best first.
-fn incubate(
-    config: &ExperimentConfig,
-    mut genomes: Vec<Genome>,
-    tracker: &mut InnovationTracker,
-    rng: &mut ChaCha8Rng,
-    eval: &mut impl Evaluate,
-    reports: &mut Vec<IncubationReport>,
-) -> Result<Vec<Genome>, EngineError> {
-    let inc = &config.incubation;
-    let n = genomes.len();
-    let refs: Vec<&Genome> = genomes.iter().collect();
-    let mut fitness = checked(
-        eval.evaluate(&refs, EvalPurpose::Incubation)?,
-        n,
-        "evaluate",
-    )?;
-    zero_diverged(&mut fitness);
-    for g in 1..=inc.generations {
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&a, &b| rank(fitness[b], fitness[a]).then(a.cmp(&b)));
-        let elites: Vec<usize> = order.iter().copied().take(inc.elitism.min(n)).collect();
-        let mut next: Vec<Genome> = elites.iter().map(|&i| genomes[i].clone()).collect();
-        let mut next_fitness: Vec<f64> = elites.iter().map(|&i| fitness[i]).collect();
-        let mut children = Vec::new();
-        while next.len() + children.len() < n {
-            let a = tournament(&fitness, inc.tournament, rng);
-            let b = tournament(&fitness, inc.tournament, rng);
-            children.push(neat::vary(
-                &genomes[a],
-                fitness[a],
-                &genomes[b],
-                fitness[b],
-                &config.variation,
-                tracker,
-                rng,
-            ));
-        }
-        let refs: Vec<&Genome> = children.iter().collect();
-        let mut child_fitness = checked(
-            eval.evaluate(&refs, EvalPurpose::Incubation)?,
-            children.len(),
-            "evaluate",
-        )?;
-        zero_diverged(&mut child_fitness);
-        next.extend(children);
-        next_fitness.extend(child_fitness);
-        genomes = next;
-        fitness = next_fitness;
-        let finite: Vec<f64> = fitness.iter().copied().filter(|f| f.is_finite()).collect();
-        let (_, mean, best, _) = summary(&finite);
-        reports.push(IncubationReport {
-            generation: g,
-            best,
-            mean,
-        });
-    }
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| rank(fitness[b], fitness[a]).then(a.cmp(&b)));
-    Ok(order.into_iter().map(|i| genomes[i].clone()).collect())
-}
-
-/// Ordering of fitness values with NaN lowest.
-fn rank(a: f64, b: f64) -> std::cmp::Ordering {
-    match (a.is_nan(), b.is_nan()) {
-        (true, true) => std::cmp::Ordering::Equal,
-        (true, false) => std::cmp::Ordering::Less,
-        (false, true) => std::cmp::Ordering::Greater,
-        _ => a.total_cmp(&b),
-    }
-}
-
-/// Index of the fittest of `k` uniform draws (with replacement).
-fn tournament(fitness: &[f64], k: usize, rng: &mut impl Rng) -> usize {
-    let mut best = rng.random_range(0..fitness.len());
-    for _ in 1..k.max(1) {
-        let c = rng.random_range(0..fitness.len());
-        if rank(fitness[c], fitness[best]) == std::cmp::Ordering::Greater {
-            best = c;
-        }
-    }
-    best
 }

@@ -15,6 +15,8 @@
 mod bias;
 mod death;
 mod engine;
+mod generation;
+mod incubation;
 mod pairing;
 mod reference;
 mod regulation;
