@@ -12,6 +12,9 @@
 
 mod experiment;
 mod load;
+mod regulation;
+mod validate;
 
 pub use experiment::*;
 pub use load::{ConfigError, apply_override, from_yaml, load_file, to_yaml};
+pub use regulation::*;
