@@ -1,7 +1,7 @@
 //! The controllers of one process's slots across windows: which roster to
 //! act on, decoding each owned slot's genome, answering each control
 //! step's `LockstepStates` for the owned slots. Plain code: the DDS side
-//! lives in `ros.rs`.
+//! lives in `ros/`.
 
 use std::collections::BTreeMap;
 

@@ -1,7 +1,7 @@
 //! The transport-free bookkeeping of one lockstep control step: checking a
 //! joint command, deciding when a missing command is late (counted) and
 //! when its slot gives up and holds its last targets, and the window's
-//! timeout and drop counters. `ros.rs` feeds it what DDS delivers.
+//! timeout and drop counters. `ros/` feeds it what DDS delivers.
 
 use std::time::{Duration, Instant};
 
@@ -88,6 +88,39 @@ pub fn check_command(data: &[f64]) -> Result<[f64; N_JOINTS], CommandError> {
         return Err(CommandError::NotFinite { index, value });
     }
     Ok(targets)
+}
+
+/// What a sample on a slot's own `joint_commands` is to the control step
+/// stamped `stamp`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SlotCommand {
+    /// A copy of an answer the slot gave on `/lockstep/commands` (its
+    /// controller publishes it for observers): not an answer.
+    Copy,
+    /// Stamped for another step (an earlier one that timed out).
+    Stale,
+    /// This step's targets.
+    Answer([f64; N_JOINTS]),
+    /// Dropped: not one finite target per joint.
+    Malformed(CommandError),
+}
+
+/// Classifies a command sample of a slot's own topic: `answered` is the
+/// stamp it carries (none for an unstamped command), `batched` whether the
+/// slot answered on `/lockstep/commands` in this window. A malformed
+/// sample is malformed whichever way the slot answers.
+pub fn classify_slot_command<T: PartialEq>(
+    data: &[f64],
+    answered: Option<T>,
+    stamp: &T,
+    batched: bool,
+) -> SlotCommand {
+    match check_command(data) {
+        Ok(_) if batched => SlotCommand::Copy,
+        Ok(_) if answered.is_some_and(|s| &s != stamp) => SlotCommand::Stale,
+        Ok(t) => SlotCommand::Answer(t),
+        Err(e) => SlotCommand::Malformed(e),
+    }
 }
 
 /// Why a `/lockstep/commands` sample was dropped whole.
@@ -225,6 +258,47 @@ mod tests {
             timeout: 10 * MS,
             policy,
             wait_limit: 100 * MS,
+        }
+    }
+
+    #[test]
+    fn a_slot_command_is_a_copy_stale_an_answer_or_malformed() {
+        let good = [0.5; N_JOINTS];
+        // Batched slots: a well-formed sample on the own topic is the copy.
+        assert_eq!(
+            classify_slot_command(&good, Some(3), &4, true),
+            SlotCommand::Copy
+        );
+        assert_eq!(
+            classify_slot_command(&good, None::<u32>, &4, true),
+            SlotCommand::Copy
+        );
+        // Own topic: another step's stamp is stale, this step's or none an
+        // answer.
+        assert_eq!(
+            classify_slot_command(&good, Some(3), &4, false),
+            SlotCommand::Stale
+        );
+        assert_eq!(
+            classify_slot_command(&good, Some(4), &4, false),
+            SlotCommand::Answer(good)
+        );
+        assert_eq!(
+            classify_slot_command(&good, None::<u32>, &4, false),
+            SlotCommand::Answer(good)
+        );
+        // Malformed either way, stamp or not.
+        for batched in [false, true] {
+            assert_eq!(
+                classify_slot_command(&good[..5], Some(4), &4, batched),
+                SlotCommand::Malformed(CommandError::Length(5))
+            );
+            let mut nan = good;
+            nan[0] = f64::NAN;
+            assert!(matches!(
+                classify_slot_command(&nan, Some(3), &4, batched),
+                SlotCommand::Malformed(CommandError::NotFinite { index: 0, .. })
+            ));
         }
     }
 

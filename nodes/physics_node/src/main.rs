@@ -10,8 +10,8 @@
 //! drive `/robot_<k>/joint_commands`.
 //!
 //! This file parses and validates the command line, installs logging
-//! (stderr), traps SIGINT/SIGTERM and hands over to `ros::run`, the one
-//! module that touches DDS. The lockstep bookkeeping (`lockstep`), the
+//! (stderr), traps SIGINT/SIGTERM and hands over to `ros::run`; the `ros`
+//! folder is the one that touches DDS. The lockstep bookkeeping (`lockstep`), the
 //! message conversions (`protocol`) and the arena view of `/arena/markers`
 //! (`markers`) are plain, unit-tested code.
 

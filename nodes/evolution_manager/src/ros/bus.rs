@@ -1,0 +1,255 @@
+//! The manager's [`Bus`]: its node, parameters and endpoints, the check
+//! that no other manager runs on the domain, and waiting for the physics
+//! node.
+
+use std::time::{Duration, Instant};
+
+use anyhow::Context as _;
+use config::ExperimentConfig;
+use evolution::EngineError;
+use msgs::node::{publisher, spin, subscription};
+use msgs::{
+    ControllersReady, EvalRequest, EvalResult, GenerationStatsMsg, GenomeMsg, MatingEvent, Roster,
+    StringMsg, WindowEnd, WindowStart, topics,
+};
+use ros2_client::dds::{Context, Node, Publisher, Subscription};
+use ros2_client::{NodeName, NodeOptions, ParameterValue};
+
+pub use msgs::DdsSettings;
+
+use super::{ReplyLimit, Settings};
+
+/// Samples the manager dropped because they did not deserialize, per
+/// topic (well-formed ones of other requests or windows are ignored, as
+/// transient local redelivers old ones); logged at most once a second, the
+/// totals with every generation.
+#[derive(Debug)]
+pub(super) struct BadSamples {
+    pub(super) counts: std::collections::BTreeMap<&'static str, u64>,
+    pub(super) log: msgs::RateLimit,
+}
+
+impl Default for BadSamples {
+    fn default() -> Self {
+        Self {
+            counts: Default::default(),
+            log: msgs::RateLimit::new(Duration::from_secs(1)),
+        }
+    }
+}
+
+impl BadSamples {
+    pub(super) fn count(&mut self, topic: &'static str, why: &dyn std::fmt::Debug) {
+        let n = self.counts.entry(topic).or_default();
+        *n += 1;
+        let n = *n;
+        if let Some(held_back) = self.log.allow(Instant::now()) {
+            tracing::warn!(topic, dropped = n, held_back, error = ?why, "bad sample dropped");
+        }
+    }
+
+    pub(super) fn total(&self) -> u64 {
+        self.counts.values().sum()
+    }
+}
+
+/// How long a starting manager looks for another one on its domain.
+pub(super) const CLASH_WAIT: Duration = Duration::from_millis(1000);
+
+/// Fails when another evolution manager runs on this DDS domain (a
+/// publisher of `/evolution/roster` is discovered within `wait`, before
+/// this one creates any endpoint): two managers would drive one physics
+/// node with two runs' windows. (`spatial-ee replay` of a bag publishes
+/// rosters too: replay into another domain.)
+pub(super) fn refuse_a_second_manager(
+    context: &Context,
+    wait: Duration,
+    domain: u16,
+) -> anyhow::Result<()> {
+    let rosters = format!("rt{}", topics::roster().ros_name());
+    let t0 = Instant::now();
+    loop {
+        if context
+            .domain_participant()
+            .discovered_writers()
+            .iter()
+            .any(|w| w.publication_topic_data.topic_name == rosters)
+        {
+            anyhow::bail!(
+                "another evolution manager already runs on ROS_DOMAIN_ID={domain} (a publisher of \
+                 {} was discovered): refusing to start a second one, which would drive its physics \
+                 node too; stop it or choose another ROS_DOMAIN_ID",
+                topics::roster().ros_name()
+            );
+        }
+        if t0.elapsed() >= wait {
+            return Ok(());
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Every endpoint of the manager: the engine's two ports over DDS.
+pub struct Bus {
+    pub(super) node: Node,
+    pub(super) roster: Publisher<Roster>,
+    pub(super) window_start: Publisher<WindowStart>,
+    pub(super) eval_request: Publisher<EvalRequest>,
+    pub(super) genomes: Publisher<GenomeMsg>,
+    pub(super) matings: Publisher<MatingEvent>,
+    pub(super) generation: Publisher<GenerationStatsMsg>,
+    /// `/evolution/config`: the run's config, sent once at start and kept
+    /// (transient local) for late joiners such as a bag recorder.
+    pub(super) _config: Publisher<StringMsg>,
+    pub(super) ready: Subscription<ControllersReady>,
+    pub(super) window_end: Subscription<WindowEnd>,
+    pub(super) eval_result: Subscription<EvalResult>,
+    pub(super) settings: Settings,
+    pub(super) reply_limit: ReplyLimit,
+    pub(super) window_s: f64,
+    pub(super) eval_s: f64,
+    /// The config's external slots: no controller process answers for
+    /// them, so the window does not wait for their ControllersReady (the
+    /// physics node waits for their own endpoints instead).
+    pub(super) external: Vec<usize>,
+    /// Unique per manager process, so window sequence numbers of a resumed
+    /// run never repeat ones a long-lived physics node already ran.
+    pub(super) nonce: u64,
+    pub(super) next_request: u64,
+    pub(super) next_window: u64,
+    /// Samples dropped because they did not deserialize, per topic.
+    pub(super) bad: BadSamples,
+    /// `OUT/faults.jsonl`, once the run's folder is known.
+    pub(super) faults: Option<std::path::PathBuf>,
+    /// Last: fields drop in order, and the endpoints must go before the
+    /// DDS participant they live in.
+    pub(super) _context: Context,
+}
+
+/// The manager's parameters report the run's config, fixed at start: a set
+/// over the parameter services to another value is refused with the reason
+/// (ros2-client checks the standard `use_sim_time` itself).
+pub(super) fn read_only(
+    fixed: &[(String, ParameterValue)],
+    name: &str,
+    value: &ParameterValue,
+) -> Result<(), String> {
+    if fixed.iter().any(|(n, v)| n == name && v == value) {
+        return Ok(());
+    }
+    Err(format!(
+        "parameter '{name}' is read-only: it reports the run's config, fixed when the run \
+         started (records in its output folder)"
+    ))
+}
+
+pub(super) fn port(e: impl std::fmt::Display) -> EngineError {
+    EngineError::Port(e.to_string())
+}
+
+impl Bus {
+    /// Join DDS (`dds`: domain, localhost-only) with the manager node and
+    /// its endpoints.
+    pub fn new(
+        config: &ExperimentConfig,
+        settings: &Settings,
+        dds: DdsSettings,
+    ) -> anyhow::Result<Self> {
+        let context = msgs::make_context(dds)?;
+        refuse_a_second_manager(&context, CLASH_WAIT, dds.domain_id)?;
+        let params = vec![
+            ("seed", ParameterValue::Integer(config.seed as i64)),
+            (
+                "generations",
+                ParameterValue::Integer(config.generations as i64),
+            ),
+            (
+                "population",
+                ParameterValue::Integer(config.population.initial as i64),
+            ),
+            (
+                "processes",
+                ParameterValue::Integer(settings.processes as i64),
+            ),
+            ("experiment", ParameterValue::String(config.name.clone())),
+        ];
+        let fixed: Vec<(String, ParameterValue)> = params
+            .iter()
+            .map(|(n, v)| ((*n).to_owned(), v.clone()))
+            .collect();
+        let options = params
+            .into_iter()
+            .fold(NodeOptions::new().enable_rosout(true), |o, (n, v)| {
+                o.declare_parameter(n, v)
+            })
+            .parameter_validator(Box::new(move |name, value| read_only(&fixed, name, value)));
+        let mut node = context
+            .new_node(
+                NodeName::new("/", "evolution_manager").context("node name")?,
+                options,
+            )
+            .map_err(|e| anyhow::anyhow!("creating the evolution_manager node: {e:?}"))?;
+        let q = topics::evolution_qos();
+        let run_config = publisher(&mut node, &topics::run_config(), &q)?;
+        run_config
+            .publish(StringMsg {
+                data: config::to_yaml(config),
+            })
+            .map_err(|e| anyhow::anyhow!("publishing /evolution/config: {e:?}"))?;
+        let bus = Self {
+            roster: publisher(&mut node, &topics::roster(), &q)?,
+            window_start: publisher(&mut node, &topics::window_start(), &q)?,
+            eval_request: publisher(&mut node, &topics::eval_request(), &q)?,
+            genomes: publisher(&mut node, &topics::genomes(), &q)?,
+            matings: publisher(&mut node, &topics::matings(), &q)?,
+            generation: publisher(&mut node, &topics::generation(), &q)?,
+            _config: run_config,
+            ready: subscription(&mut node, &topics::controllers_ready(), &q)?,
+            window_end: subscription(&mut node, &topics::window_end(), &q)?,
+            eval_result: subscription(&mut node, &topics::eval_result(), &q)?,
+            settings: settings.clone(),
+            reply_limit: settings
+                .reply_timeout
+                .map_or(ReplyLimit::Scaled, ReplyLimit::Fixed),
+            window_s: config.window.duration_s,
+            eval_s: config.evaluation.duration_s,
+            external: config.slots.external.clone(),
+            nonce: (std::process::id() as u64) << 32
+                ^ std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map_or(0, |d| d.as_secs() & 0xffff_ffff),
+            next_request: 0,
+            next_window: 0,
+            bad: BadSamples::default(),
+            faults: None,
+            _context: context,
+            node,
+        };
+        Ok(bus)
+    }
+
+    /// Wait until the physics node's endpoints matched ours.
+    pub fn wait_for_physics(&self) -> anyhow::Result<()> {
+        let deadline = Instant::now() + self.settings.physics_timeout;
+        loop {
+            let matched = self.eval_request.get_subscription_count(&self.node) > 0
+                && self.eval_result.get_publisher_count(&self.node) > 0
+                && self.window_end.get_publisher_count(&self.node) > 0;
+            if matched {
+                return Ok(());
+            }
+            anyhow::ensure!(
+                Instant::now() < deadline,
+                "no physics_node answered within {:?} (is it running, on the same ROS_DOMAIN_ID?)",
+                self.settings.physics_timeout
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// Run the node's spinner (parameter services, graph) on a thread.
+    pub fn spin(&mut self) -> anyhow::Result<()> {
+        spin(&mut self.node)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,308 @@
+//! Serving the evolution manager: rosters and window starts in, window
+//! ends out; evaluation requests answered with isolated evaluations; bad
+//! samples counted per topic.
+
+use std::collections::HashSet;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::Context as _;
+use evolution::Evaluate;
+use msgs::topics::{self, evolution_qos};
+use msgs::{EvalRequest, EvalResult, Roster, WindowEnd, WindowStart};
+use neat::Genome;
+use ros2_client::{Node, Publisher, Subscription};
+use runner::{LocalEvaluator, WindowRunner};
+use tracing::{debug, error, info, warn};
+
+use crate::Settings;
+use crate::lockstep::RateLimit;
+use crate::protocol::{Gate, ParsedRoster, WindowGate, parse_eval_request, window_end};
+
+use super::control::Lockstep;
+
+/// How long the idle serving loop sleeps between looks at its topics.
+const IDLE: Duration = Duration::from_millis(2);
+use super::endpoints::Physics;
+
+/// The evolution topics of the serving loop.
+pub(super) struct EvolutionTopics {
+    pub(super) roster: Subscription<Roster>,
+    pub(super) window_start: Subscription<WindowStart>,
+    pub(super) eval_request: Subscription<EvalRequest>,
+    /// Read to learn which requests are answered already (transient local
+    /// hands a restarted node old requests).
+    pub(super) eval_seen: Subscription<EvalResult>,
+    pub(super) window_end: Publisher<WindowEnd>,
+    pub(super) eval_result: Publisher<EvalResult>,
+}
+
+impl EvolutionTopics {
+    pub(super) fn new(node: &mut Node) -> anyhow::Result<Self> {
+        let q = evolution_qos();
+        Ok(Self {
+            roster: msgs::node::subscription(node, &topics::roster(), &q)?,
+            window_start: msgs::node::subscription(node, &topics::window_start(), &q)?,
+            eval_request: msgs::node::subscription(node, &topics::eval_request(), &q)?,
+            eval_seen: msgs::node::subscription(node, &topics::eval_result(), &q)?,
+            window_end: msgs::node::publisher(node, &topics::window_end(), &q)?,
+            eval_result: msgs::node::publisher(node, &topics::eval_result(), &q)?,
+        })
+    }
+}
+
+/// Samples of the evolution topics that were dropped, per topic: those
+/// that do not deserialize and malformed ones (a warning at most once a
+/// second), and apart from them well-formed ones of old windows (stale:
+/// transient local redelivers them, so only at debug level); totals with
+/// each window end and at stop.
+pub(super) struct BadSamples {
+    pub(super) counts: std::collections::BTreeMap<&'static str, u64>,
+    pub(super) stale: std::collections::BTreeMap<&'static str, u64>,
+    pub(super) log: RateLimit,
+}
+
+impl BadSamples {
+    pub(super) fn new() -> Self {
+        Self {
+            counts: Default::default(),
+            stale: Default::default(),
+            log: RateLimit::new(Duration::from_secs(1)),
+        }
+    }
+
+    pub(super) fn stale(&mut self, topic: &'static str, window: u64) {
+        *self.stale.entry(topic).or_default() += 1;
+        debug!(topic, window, "sample of an old window ignored");
+    }
+
+    pub(super) fn count(&mut self, topic: &'static str, why: &dyn std::fmt::Display) {
+        let n = self.counts.entry(topic).or_default();
+        *n += 1;
+        let n = *n;
+        if let Some(held_back) = self.log.allow(Instant::now()) {
+            warn!(topic, dropped = n, held_back, "bad sample dropped: {why}");
+        }
+    }
+
+    pub(super) fn total(&self) -> u64 {
+        self.counts.values().sum()
+    }
+}
+
+/// Every message waiting on `sub`; samples that do not deserialize are
+/// counted in `bad` and skipped (each one is consumed by the take that
+/// fails, so the next take goes on with the next sample).
+pub(super) fn take_all<M: 'static + serde::de::DeserializeOwned>(
+    sub: &Subscription<M>,
+    topic: &'static str,
+    bad: &mut BadSamples,
+) -> Vec<M> {
+    let mut out = Vec::new();
+    // Bounded: a flood cannot hold the serving loop here for ever.
+    for _ in 0..4096 {
+        match sub.take() {
+            Ok(Some((m, _))) => out.push(m),
+            Ok(None) => break,
+            Err(e) => bad.count(topic, &e),
+        }
+    }
+    out
+}
+
+/// Serve the manager: evaluations and windows, until `stop`.
+pub(super) fn serve(
+    physics: &mut Physics,
+    runner: &mut WindowRunner,
+    settings: &Settings,
+    stop: &AtomicBool,
+) -> anyhow::Result<()> {
+    let config = &settings.config;
+    let mut evaluator =
+        LocalEvaluator::new(config, config.threads).context("building the evaluator")?;
+    let evo = EvolutionTopics::new(&mut physics.node)?;
+    let mut answered: HashSet<u64> = HashSet::new();
+    let mut gate = WindowGate::default();
+    let mut bad = BadSamples::new();
+    let lockstep = Lockstep {
+        rules: settings.rules,
+        match_timeout: settings.match_timeout,
+        await_observers: settings.await_observers.clone(),
+        only_attended: false,
+        drop_stale: true,
+        mode: settings.lockstep,
+    };
+    info!(
+        config = %settings.config_path,
+        timeout_ms = settings.rules.timeout.as_millis() as u64,
+        policy = settings.rules.policy.name(),
+        lockstep = %settings.lockstep,
+        external_slots = ?config.slots.external,
+        evaluation_threads = evaluator.threads(),
+        actuation_delay_steps = config.window.actuation_delay_steps,
+        "serving evaluations and windows"
+    );
+    while !stop.load(Ordering::Relaxed) {
+        let mut busy = false;
+        for r in take_all(&evo.eval_seen, "/evolution/eval_result", &mut bad) {
+            answered.insert(r.request_id);
+        }
+        for req in take_all(&evo.eval_request, "/evolution/eval_request", &mut bad) {
+            busy = true;
+            if !answered.insert(req.request_id) {
+                debug!(request = req.request_id, "request answered already");
+                continue;
+            }
+            let result = evaluate(&mut evaluator, &req);
+            if !result.error.is_empty() {
+                bad.count("/evolution/eval_request", &result.error);
+            }
+            if let Err(e) = evo.eval_result.publish(result) {
+                error!(request = req.request_id, error = %e, "publishing the eval result");
+            }
+        }
+        for roster in take_all(&evo.roster, "/evolution/roster", &mut bad) {
+            busy = true;
+            let seq = roster.window_seq;
+            if (roster.duration_s - config.window.duration_s).abs() > 1e-9 {
+                warn!(
+                    window = seq,
+                    roster_s = roster.duration_s,
+                    config_s = config.window.duration_s,
+                    "roster window length differs from the config's: running the config's"
+                );
+            }
+            match ParsedRoster::parse(roster) {
+                Ok(parsed) => {
+                    let n = parsed.len();
+                    // Endpoints now, so they match while controllers get
+                    // ready (a failure here fails the window, reported in
+                    // its WindowEnd).
+                    if let Err(e) = physics.ensure_slots(n) {
+                        error!(window = seq, "creating slot endpoints: {e:#}");
+                    }
+                    if gate.roster(parsed) == Gate::Stale {
+                        bad.stale("/evolution/roster", seq);
+                    } else {
+                        info!(window = seq, robots = n, "roster stored");
+                    }
+                }
+                Err(e) => bad.count("/evolution/roster", &format!("window {seq}: {e}")),
+            }
+        }
+        for start in take_all(&evo.window_start, "/evolution/window_start", &mut bad) {
+            busy = true;
+            if gate.start(start.window_seq) == Gate::Stale {
+                bad.stale("/evolution/window_start", start.window_seq);
+            }
+        }
+        if let Some(parsed) = gate.take_ready() {
+            busy = true;
+            let end = serve_window(physics, runner, settings, lockstep.clone(), parsed, stop);
+            info!(
+                window = end.window_seq,
+                bad_samples = bad.total(),
+                per_topic = ?bad.counts,
+                stale = ?bad.stale,
+                "bad samples on the evolution topics so far"
+            );
+            if let Err(e) = evo.window_end.publish(end) {
+                error!(error = %e, "publishing the window end");
+            }
+        }
+        if !busy {
+            std::thread::sleep(IDLE);
+        }
+    }
+    info!(
+        bad_samples = bad.total(),
+        per_topic = ?bad.counts,
+        stale = ?bad.stale,
+        "stopped"
+    );
+    Ok(())
+}
+
+pub(super) fn evaluate(evaluator: &mut LocalEvaluator, req: &EvalRequest) -> EvalResult {
+    let t0 = Instant::now();
+    let outcome = parse_eval_request(req).and_then(|(genomes, purpose)| {
+        let refs: Vec<&Genome> = genomes.iter().collect();
+        evaluator
+            .evaluate(&refs, purpose)
+            .map_err(|e| format!("request {}: {e}", req.request_id))
+    });
+    match outcome {
+        Ok(fitness) => {
+            info!(
+                request = req.request_id,
+                purpose = req.purpose,
+                genomes = fitness.len(),
+                s = t0.elapsed().as_secs_f64(),
+                "evaluated"
+            );
+            EvalResult {
+                request_id: req.request_id,
+                fitness,
+                error: String::new(),
+            }
+        }
+        Err(e) => {
+            warn!(request = req.request_id, "evaluation refused: {e}");
+            EvalResult {
+                request_id: req.request_id,
+                fitness: Vec::new(),
+                error: e,
+            }
+        }
+    }
+}
+
+/// Run the window of a ready roster and say how it ended (a failed window
+/// is reported in its `WindowEnd`, not an error of the node).
+fn serve_window(
+    physics: &mut Physics,
+    runner: &mut WindowRunner,
+    settings: &Settings,
+    lockstep: Lockstep,
+    parsed: &ParsedRoster,
+    stop: &AtomicBool,
+) -> WindowEnd {
+    let r = &parsed.roster;
+    info!(
+        window = r.window_seq,
+        generation = r.generation,
+        robots = parsed.len(),
+        "window start"
+    );
+    let wall = Instant::now();
+    let spec = parsed.spec();
+    let (result, counters) =
+        physics.run_window(runner, &spec, &settings.config, lockstep, false, stop);
+    let end = result
+        .map_err(|e| e.to_string())
+        .and_then(|outcome| window_end(r, &outcome, &counters));
+    let wall_s = wall.elapsed().as_secs_f64();
+    let steps = runner.last_steps;
+    match end {
+        Ok(end) => {
+            info!(
+                window = r.window_seq,
+                generation = r.generation,
+                robots = parsed.len(),
+                steps,
+                wall_s,
+                steps_per_s = steps as f64 / wall_s.max(1e-9),
+                timeouts = counters.timeouts,
+                holds = counters.holds,
+                dropped = counters.dropped,
+                stale = counters.stale,
+                "window end"
+            );
+            end
+        }
+        Err(e) => {
+            error!(window = r.window_seq, "window failed: {e}");
+            crate::protocol::window_failed(r, &counters, e)
+        }
+    }
+}
