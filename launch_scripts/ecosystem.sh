@@ -171,7 +171,7 @@ started() { pids+=("$!"); name_of[$!]="$1"; log_of[$!]="$2"; }
 
 recorder=""
 if [ -n "$record" ]; then
-  "$bin/bag_recorder" --out "$record" --robots "$record_robots" --compression "$record_compression" >>"$logs/bag_recorder.log" 2>&1 &
+  "$bin/bag_recorder" --out "$record" --robots "$record_robots" --compression "$record_compression" --until-outcome >>"$logs/bag_recorder.log" 2>&1 &
   recorder=$!
   started bag_recorder "$logs/bag_recorder.log"
   echo "ecosystem: recording into $record" >&2
@@ -240,7 +240,7 @@ started evolution_manager "$manager_log"
 watched=("$physics" "$manager" "${!controller_of[@]}")
 [ -z "$recorder" ] || watched+=("$recorder")
 [ -z "$bridge" ] || watched+=("$bridge")
-restarts=0 status=0
+restarts=0 status=0 recorder_done=""
 while :; do
   died="" code=0
   wait -n -p died "${watched[@]}" || code=$?
@@ -253,6 +253,9 @@ while :; do
     status=$code
     [ "$code" = 0 ] || echo "ecosystem.sh: $what failed with status $code; its log: ${log_of[$died]}; stopping the others" >&2
     break
+  elif [ "$died" = "$recorder" ] && [ "$code" = 0 ]; then
+    # It stored the run's outcome and finished the bag (--until-outcome).
+    recorder_done=1
   elif [ "$died" = "$recorder" ]; then
     echo "ecosystem.sh: $what died with status $code; its log: ${log_of[$died]}; the run goes on unrecorded (\`spatial-ee bag reindex $record\` recovers the bag)" >&2
     recorder=""
@@ -278,11 +281,18 @@ while :; do
   fi
 done
 if [ -n "$recorder" ] && [ "$status" = 0 ]; then
-  # Let the last messages arrive, then have the recorder finish the bag.
-  sleep 0.5
-  kill -TERM "$recorder" 2>/dev/null || true
-  for _ in $(seq 100); do kill -0 "$recorder" 2>/dev/null || break; sleep 0.1; done
-  wait "$recorder" || echo "ecosystem.sh: bag_recorder failed; see $logs/bag_recorder.log" >&2
+  # The barrier: the recorder finishes the bag by itself once it has stored
+  # the run's outcome (--until-outcome: the manager's last message, on
+  # /evolution/generation). Bounded: after 30 s it is told to finish.
+  if [ -z "$recorder_done" ]; then
+    for _ in $(seq 300); do kill -0 "$recorder" 2>/dev/null || break; sleep 0.1; done
+    if kill -0 "$recorder" 2>/dev/null; then
+      echo "ecosystem.sh: bag_recorder did not see the run's outcome within 30 s; finishing the bag now" >&2
+      kill -TERM "$recorder" 2>/dev/null || true
+      for _ in $(seq 100); do kill -0 "$recorder" 2>/dev/null || break; sleep 0.1; done
+    fi
+    wait "$recorder" || echo "ecosystem.sh: bag_recorder failed; see $logs/bag_recorder.log" >&2
+  fi
   echo "ecosystem: bag in $record" >&2
 fi
 exit "$status"

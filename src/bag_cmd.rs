@@ -131,9 +131,9 @@ pub fn replay_cmd(args: &ReplayArgs) -> anyhow::Result<()> {
         wait_subscribers: Duration::from_secs_f64(args.wait_subscribers_s),
         topics: args.topics.clone(),
     };
-    let stop = bag_recorder::stop_on_signal()?;
-    let dds = msgs::DdsSettings::from_env()?;
-    let context = msgs::make_context(dds)?;
+    let stop = node_support::stop_on_signals(None)?;
+    let dds = node_support::DdsSettings::from_env()?;
+    let context = node_support::make_context(dds)?;
     let report = replay(&options, &context, &stop)?;
     crate::emit(
         &json!({

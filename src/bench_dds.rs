@@ -148,7 +148,7 @@ pub(crate) fn spawn_nodes(
         let mut c = Command::new(bins.join(name));
         c.env("ROS_DOMAIN_ID", domain.to_string())
             .env("ROS_LOCALHOST_ONLY", "1")
-            .env("RUST_LOG", msgs::BENCH_NODE_FILTER)
+            .env("RUST_LOG", node_support::BENCH_NODE_FILTER)
             .stdout(Stdio::null())
             .stderr(Stdio::null());
         c

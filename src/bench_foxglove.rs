@@ -32,7 +32,7 @@ impl FoxgloveView {
             .arg(config)
             .env("ROS_DOMAIN_ID", domain.to_string())
             .env("ROS_LOCALHOST_ONLY", "1")
-            .env("RUST_LOG", msgs::BENCH_NODE_FILTER)
+            .env("RUST_LOG", node_support::BENCH_NODE_FILTER)
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .stderr(Stdio::piped())

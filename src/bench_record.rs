@@ -83,7 +83,7 @@ struct Phase {
 type Publishers = Vec<(Publisher<JointState>, Publisher<Float64MultiArray>)>;
 
 fn publishers(robots: usize, domain: u16) -> anyhow::Result<(ros2_client::Node, Publishers)> {
-    let context = msgs::make_context(msgs::DdsSettings::localhost(domain))?;
+    let context = node_support::make_context(node_support::DdsSettings::localhost(domain))?;
     let mut node = context
         .new_node(
             NodeName::new("/", "bench_record_publisher")?,
@@ -91,13 +91,13 @@ fn publishers(robots: usize, domain: u16) -> anyhow::Result<(ros2_client::Node, 
         )
         .map_err(|e| anyhow::anyhow!("creating the publisher node: {e:?}"))?;
     // The spinner keeps the node's view of matched readers.
-    msgs::node::spin(&mut node)?;
+    node_support::node::spin(&mut node)?;
     let qos = msgs::topics::control_qos();
     let publishers = (0..robots)
         .map(|k| {
             Ok((
-                msgs::node::publisher(&mut node, &msgs::topics::joint_states(k), &qos)?,
-                msgs::node::publisher(&mut node, &msgs::topics::joint_commands(k), &qos)?,
+                node_support::node::publisher(&mut node, &msgs::topics::joint_states(k), &qos)?,
+                node_support::node::publisher(&mut node, &msgs::topics::joint_commands(k), &qos)?,
             ))
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
@@ -131,7 +131,7 @@ fn run_phase(
             .args(["--compression", if zstd { "zstd" } else { "none" }])
             .env("ROS_DOMAIN_ID", domain)
             .env("ROS_LOCALHOST_ONLY", "1")
-            .env("RUST_LOG", msgs::BENCH_NODE_FILTER)
+            .env("RUST_LOG", node_support::BENCH_NODE_FILTER)
             .stdout(Stdio::null())
             .stderr(std::fs::File::create(dir.join(format!("{tag}.log")))?)
             .spawn()

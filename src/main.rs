@@ -90,7 +90,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    msgs::init_logging();
+    node_support::init_logging();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model { robots, save_xml } => model::run(robots, save_xml.as_deref()),

@@ -328,15 +328,24 @@ fn span(report: &Value, topic: &str) -> f64 {
 
 /// A replay at `rate` spans the run's span divided by `rate`: never less
 /// (replay waits for each message's time), and not much more (a loaded
-/// machine delays deliveries, so the upper bound is loose). The run must
-/// span a measurable time: its 3 windows take 0.8-1.2 s of wall time on
-/// these 2 cores (750 control steps of 6 robots over DDS, and the
-/// generations between them), so more than 0.3 s.
+/// machine delays deliveries). The bounds tell rates apart: the upper one
+/// stays below the span at half this rate's speed and the lower one above
+/// the span at twice it (both a factor sqrt 2 from the expected span at
+/// most), so a replay that ignored the rate fails at any rate but 1. The
+/// run must span a measurable time: its 3 windows take 0.8-1.2 s of wall
+/// time on these 2 cores (750 control steps of 6 robots over DDS, and the
+/// generations between them), so more than 0.5 s.
 fn assert_pace(run_s: f64, replay_s: f64, rate: f64) {
     let want = run_s / rate;
+    let apart = std::f64::consts::SQRT_2;
+    let (low, high) = (
+        (want * 0.97 - 0.02).max(want / apart),
+        (want * 1.25 + 0.1).min(want * apart),
+    );
     assert!(
-        run_s > 0.3 && replay_s >= want * 0.97 - 0.02 && replay_s <= want * 1.25 + 1.0,
-        "replay at rate {rate} spans {replay_s:.3} s; the run spans {run_s:.3} s, so about {want:.3} s"
+        run_s > 0.5 && (low..=high).contains(&replay_s),
+        "replay at rate {rate} spans {replay_s:.3} s, outside [{low:.3}, {high:.3}]; the run spans \
+         {run_s:.3} s, so about {want:.3} s"
     );
 }
 

@@ -57,9 +57,19 @@ fn domain(slot: u32) -> String {
     (150 + slot * 10 + std::process::id() % 10).to_string()
 }
 
-/// A pseudo-random number in [0, n) from the clock (printed by the tests
-/// that use it, so a failure names the moment).
+/// The environment variable that replays a kill moment: its value, in
+/// milliseconds, instead of a random one.
+const KILL_DELAY_VAR: &str = "SPATIAL_EE_KILL_DELAY_MS";
+
+/// A pseudo-random number in [0, n) from the clock, or the value of
+/// [`KILL_DELAY_VAR`] when set (to replay a failure, whose message names
+/// the moment and the variable).
 fn random_below(n: u64) -> u64 {
+    if let Some(v) = std::env::var(KILL_DELAY_VAR).ok().filter(|v| !v.is_empty()) {
+        return v
+            .parse()
+            .unwrap_or_else(|_| panic!("{KILL_DELAY_VAR}={v:?} is not a number of milliseconds"));
+    }
     let t = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.subsec_nanos() as u64);
@@ -161,6 +171,10 @@ fn kill_and_resume(program: &str, slot: u32) {
     support::wait_rows(&out, 2, &mut eco, Duration::from_secs(150));
     // A generation takes about 0.2 s here.
     let delay = random_below(300);
+    // Printed first, so that any failure below shows how to replay it.
+    eprintln!(
+        "fault-matrix: kill -9 {program} {delay} ms after generation 1 (replay: {KILL_DELAY_VAR}={delay})"
+    );
     std::thread::sleep(Duration::from_millis(delay));
     let at = support::generation_rows(&out);
     let running = support::ecosystem_nodes(&eco);

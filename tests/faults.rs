@@ -446,6 +446,19 @@ fn a_held_slot_holds_its_last_targets() {
         end < start - 0.05 && worst < start + 0.02,
         "the held slot does not approach its last targets {target:.3?}: {start:.3} -> {end:.3}, worst {worst:.3}"
     );
+    // And it holds those targets, not a reset: the joints do not approach
+    // zero meanwhile, and end nearer the targets than zero (told apart
+    // only when the targets are not near zero themselves).
+    let apart = off(&target, &zero);
+    if apart > 0.2 {
+        assert!(
+            zero_end > zero_start - 0.02 && end < zero_end,
+            "the held slot approaches zero (a reset), not its last targets {target:.3?} ({apart:.3} \
+             from zero): off zero {zero_start:.3} -> {zero_end:.3}, off the targets {end:.3}"
+        );
+    } else {
+        eprintln!("the last targets are {apart:.3} from zero: a hold and a reset look alike");
+    }
     let log = std::fs::read_to_string(&physics_log).unwrap_or_default();
     assert!(
         log.contains("holding the last targets"),

@@ -89,8 +89,8 @@ impl<M: Serialize> Target<M> {
         absurd: impl Fn(&mut rand_chacha::ChaCha8Rng) -> M + Send + 'static,
     ) -> Self {
         Self {
-            raw: msgs::node::publisher(node, spec, qos).expect("raw publisher"),
-            typed: msgs::node::publisher(node, spec, qos).expect("typed publisher"),
+            raw: node_support::node::publisher(node, spec, qos).expect("raw publisher"),
+            typed: node_support::node::publisher(node, spec, qos).expect("typed publisher"),
             valid: cdr(valid),
             absurd: Box::new(absurd),
         }
@@ -165,7 +165,8 @@ fn vec_of(rng: &mut rand_chacha::ChaCha8Rng, huge: bool) -> Vec<f64> {
 /// a NaN), since the writer pads a payload to 4 bytes with zeros and a
 /// cut inside the last field can come back whole.
 fn fuzz(domain: u16, stop: &AtomicBool, seed: u64) -> BTreeMap<String, Sent> {
-    let context = msgs::make_context(msgs::DdsSettings::localhost(domain)).expect("DDS context");
+    let context = node_support::make_context(node_support::DdsSettings::localhost(domain))
+        .expect("DDS context");
     let mut node = context
         .new_node(
             NodeName::new("/", "fuzz_peer").expect("name"),
@@ -516,7 +517,15 @@ fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
         std::thread::sleep(Duration::from_millis(20));
     }
     let stop = Arc::new(AtomicBool::new(false));
-    let seed = support::now_s().to_bits();
+    // A new seed per run, or the one to replay; printed first, so that any
+    // failure below shows it.
+    let seed = match std::env::var("SPATIAL_EE_FUZZ_SEED") {
+        Ok(v) if !v.is_empty() => v
+            .parse()
+            .unwrap_or_else(|_| panic!("SPATIAL_EE_FUZZ_SEED={v:?} is not a u64")),
+        _ => support::now_s().to_bits(),
+    };
+    eprintln!("fuzz: seed {seed} (replay: SPATIAL_EE_FUZZ_SEED={seed})");
     let peer = {
         let stop = Arc::clone(&stop);
         std::thread::spawn(move || fuzz(domain, &stop, seed))

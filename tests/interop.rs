@@ -67,16 +67,53 @@ fn cyclonedds_peer_talks_to_the_physics_node() {
         still_running,
         "physics_node died during the test (a malformed command must not crash it)"
     );
-    for line in [
-        "cyclonedds config: loopback-only",
-        "joint_states:",
-        "clock:",
-        "command applied:",
-        "nodes:",
-        "ok",
-    ] {
-        assert!(stdout.contains(line), "missing `{line}` in:\n{stdout}");
-    }
+    let said = |prefix: &str| {
+        stdout
+            .lines()
+            .find_map(|l| l.strip_prefix(prefix))
+            .unwrap_or_else(|| panic!("missing `{prefix}` in:\n{stdout}"))
+            .trim()
+            .to_owned()
+    };
+    assert_eq!(said("cyclonedds config:"), "loopback-only");
+    // The joint names, all eight in the arena's order, as Cyclone decoded
+    // them from the node's sensor_msgs/JointState.
+    let names = said("joint_states:");
+    let names = names.split(" at t=").next().expect("names");
+    let want: Vec<String> = arena::JOINT_NAMES
+        .iter()
+        .map(|n| format!("'{n}'"))
+        .collect();
+    assert_eq!(names, format!("[{}]", want.join(", ")), "{stdout}");
+    // /clock advanced over the peer's 0.3 s wait (the demo runs in real
+    // time: simulated time moves with the wall clock, never faster).
+    let clock = said("clock:");
+    let ts: Vec<f64> = clock
+        .split(" s")
+        .filter_map(|t| t.trim_start_matches(" ->").trim().parse().ok())
+        .collect();
+    assert!(
+        ts.len() == 2 && ts[1] - ts[0] >= 0.25 && ts[1] - ts[0] <= 0.3 + 15.0,
+        "/clock {clock}"
+    );
+    // The command moved robot 0's spine toward 0.6; robot 1 stayed.
+    let applied = said("command applied:");
+    let spines: Vec<f64> = applied
+        .split(", ")
+        .filter_map(|p| p.rsplit(" = ").next()?.parse().ok())
+        .collect();
+    assert!(
+        spines.len() == 2 && spines[0] >= 0.18 && spines[1].abs() < 0.1,
+        "{applied}"
+    );
+    assert!(said("nodes:").contains("'/physics'"), "{stdout}");
+    assert!(stdout.lines().any(|l| l == "ok"), "{stdout}");
+    // The malformed command before it was dropped and logged, not applied.
+    let log = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(
+        log.contains("command dropped: command has 7 values, expected 8"),
+        "physics_node log:\n{log}"
+    );
     assert!(started.elapsed() < Duration::from_secs(90));
     let _ = std::fs::remove_dir_all(&dir);
 }

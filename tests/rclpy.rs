@@ -147,6 +147,7 @@ fn bad_lines(text: &str) -> Vec<String> {
 
 #[test]
 fn healthy_main_job_prints_no_error_or_warn_line() {
+    support::require_loopback_only();
     let _one = serial();
     let dir = support::tmp("rclpy", "healthy");
     let out = dir.join("run");
@@ -198,6 +199,7 @@ const SETS: &[&str] = &[
 
 #[test]
 fn rclpy_sees_echoes_and_queries_the_ecosystem() {
+    support::require_loopback_only();
     let _one = serial();
     let py = python();
     let install = colcon_install();
@@ -274,6 +276,7 @@ fn rclpy_sees_echoes_and_queries_the_ecosystem() {
 
 #[test]
 fn rclpy_drives_the_demo() {
+    support::require_loopback_only();
     let _one = serial();
     let py = python();
     let dir = support::tmp("rclpy", "drive");
@@ -348,6 +351,7 @@ fn rosidl_type_hashes_equal_the_projects() {
 
 #[test]
 fn bench_dds_measures_an_rclpy_observer() {
+    support::require_loopback_only();
     let _one = serial();
     let py = python();
     let dir = support::tmp("rclpy", "bench");

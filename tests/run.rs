@@ -207,12 +207,18 @@ fn a_killed_run_resumes_to_the_records_of_an_uninterrupted_one() {
         !killed.join("summary.json").exists(),
         "killed before the end"
     );
-    // Every finished generation is readable as it stands.
+    // Every finished generation is readable as it stands: the records of
+    // the killed run are a prefix of the whole run's, rows 0 and 1 at least.
     let rows = std::fs::read_to_string(killed.join("generations.csv")).expect("csv");
-    assert!(rows.lines().count() >= 3);
+    assert!(rows.lines().count() >= 3, "{rows}");
+    assert_prefix_records(&full, &killed, "after the kill");
 
     let out = run_ok(&["run", "--resume", killed.to_str().expect("utf-8")]);
-    assert!(out.contains("\"outcome\""), "{out}");
+    let resumed: serde_json::Value = serde_json::from_str(&out).expect("summary JSON");
+    let whole: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(full.join("summary.json")).expect("summary"))
+            .expect("summary JSON");
+    assert_eq!(resumed["outcome"], whole["outcome"], "{out}");
     assert_same_records(&full, &killed);
     let rows = std::fs::read_to_string(killed.join("generations.csv")).expect("csv");
     assert_eq!(rows.lines().count(), 1 + 13, "generations 0..=12");
@@ -374,9 +380,18 @@ fn pictures_are_written_on_request() {
         "--pictures",
     ]);
     let svg = std::fs::read_to_string(out.join("pictures/gen_00001.svg")).expect("picture");
-    assert!(svg.starts_with("<svg") || svg.contains("<svg"), "{svg}");
-    assert!(svg.contains("stroke-dasharray"), "zones as dashed circles");
+    assert!(svg.starts_with("<svg"), "{svg}");
     assert!(svg.trim_end().ends_with("</svg>"));
+    // Generation 1's window: the 8 initial robots, each once by its id,
+    // and the 2 zones as dashed circles (and their periodic copies).
+    let ids: Vec<&str> = svg
+        .split(r#"<circle class="robot" data-robot=""#)
+        .skip(1)
+        .filter_map(|rest| rest.split('"').next())
+        .collect();
+    assert_eq!(ids, ["0", "1", "2", "3", "4", "5", "6", "7"], "{svg}");
+    assert!(svg.contains("stroke-dasharray"), "zones as dashed circles");
+    assert!(svg.matches(r#"<circle class="zone""#).count() >= 2, "{svg}");
 }
 
 #[test]

@@ -53,6 +53,11 @@ struct Args {
     /// Stop after this many seconds (default: at SIGINT/SIGTERM).
     #[arg(long)]
     duration_s: Option<f64>,
+    /// Stop by itself once the run ended: after storing the
+    /// `/evolution/generation` sample with the run's outcome (the
+    /// manager's last publication) and what arrived before it.
+    #[arg(long)]
+    until_outcome: bool,
     /// Only check the arguments, then exit.
     #[arg(long)]
     check: bool,
@@ -84,15 +89,16 @@ fn run(args: Args) -> anyhow::Result<()> {
             .duration_s
             .map(|d| positive("--duration-s", d))
             .transpose()?,
+        until_outcome: args.until_outcome,
     };
     options.check()?;
     bag::ensure_new_folder(&options.out)?;
     if args.check {
         return Ok(());
     }
-    let stop = bag_recorder::stop_on_signal()?;
-    let dds = msgs::DdsSettings::from_env()?;
-    let context = msgs::make_context(dds)?;
+    let stop = node_support::stop_on_signals(None)?;
+    let dds = node_support::DdsSettings::from_env()?;
+    let context = node_support::make_context(dds)?;
     let report = record(&options, &context, &stop)?;
     eprintln!(
         "bag_recorder: {} messages on {} topics, {} bytes in {}",
@@ -105,8 +111,8 @@ fn run(args: Args) -> anyhow::Result<()> {
 }
 
 fn main() -> ExitCode {
-    msgs::init_logging();
-    msgs::exit_when_orphaned("bag_recorder");
+    node_support::init_logging();
+    node_support::exit_when_orphaned("bag_recorder");
     match run(Args::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -16,7 +16,8 @@ use anyhow::Context;
 use bag::{BagWriter, TopicHandle, TopicSpec};
 use futures::StreamExt;
 use msgs::catalog::{self, Entry};
-use msgs::{RateLimit, Roster};
+use msgs::{GenerationStatsMsg, Roster};
+use node_support::RateLimit;
 use ros2_client::{Node, NodeName, NodeOptions, ParameterValue};
 use tokio::sync::mpsc;
 use tracing::{info, warn};
@@ -43,6 +44,10 @@ pub struct RecordOptions {
     pub flush_every: Duration,
     /// Stop after this long (None: until `stop`).
     pub duration: Option<Duration>,
+    /// Stop once the run ended: right after storing the
+    /// `/evolution/generation` sample that carries the run's outcome (the
+    /// manager's last publication), with what arrived before it.
+    pub until_outcome: bool,
 }
 
 impl RecordOptions {
@@ -56,6 +61,11 @@ impl RecordOptions {
                 catalog::known_names()
             );
         }
+        let generation = msgs::topics::generation().ros_name();
+        anyhow::ensure!(
+            !self.until_outcome || self.topics.is_empty() || self.topics.contains(&generation),
+            "--until-outcome reads the run's outcome on {generation}: record it too (add it to --topics)"
+        );
         for k in &self.robot_topics {
             anyhow::ensure!(
                 catalog::ROBOT_TOPICS.contains(&k.as_str()),
@@ -91,6 +101,9 @@ struct Sample {
 
 enum Event {
     Sample(Sample),
+    /// The run's outcome, from the `/evolution/generation` sample just
+    /// sent (non-empty: the run ended).
+    Outcome(String),
     /// A roster (for robots `all`), already decoded.
     Roster(usize),
     Malformed(String, String),
@@ -124,12 +137,13 @@ impl Visit for Tap<'_> {
     type Out = anyhow::Result<()>;
     fn visit<M: Message>(self) -> Self::Out {
         let name = self.entry.spec.ros_name();
-        let sub = msgs::node::subscription::<M>(
+        let sub = node_support::node::subscription::<M>(
             self.node,
             &self.entry.spec,
             &reader_qos(&self.entry.qos),
         )?;
         let (topic, watch, tx) = (self.topic, self.watch_roster, self.tx);
+        let generation_topic = msgs::topics::generation().ros_name();
         tokio::task::spawn_local(async move {
             let stream = sub.async_stream();
             futures::pin_mut!(stream);
@@ -143,13 +157,27 @@ impl Visit for Tap<'_> {
                             return;
                         }
                         let Some(topic) = topic else { continue };
-                        Event::Sample(Sample {
+                        let outcome = (name == generation_topic)
+                            .then(|| types::decode::<GenerationStatsMsg>(&data).ok())
+                            .flatten()
+                            .map(|g| g.outcome)
+                            .filter(|o| !o.is_empty());
+                        let sample = Event::Sample(Sample {
                             topic,
                             publish_ns: info
                                 .source_timestamp()
                                 .map_or(0, |t| t.to_nanos().max(0) as u64),
                             data,
-                        })
+                        });
+                        match outcome {
+                            Some(o) => {
+                                if tx.send(sample).is_err() {
+                                    return;
+                                }
+                                Event::Outcome(o)
+                            }
+                            None => sample,
+                        }
                     }
                     Ok((Err(e), _)) => Event::Malformed(name.clone(), e),
                     Err(e) => Event::Malformed(name.clone(), format!("{e:?}")),
@@ -264,7 +292,7 @@ async fn record_async(
             node_options(options),
         )
         .map_err(|e| anyhow::anyhow!("creating node /bag_recorder: {e:?}"))?;
-    let _spinner = msgs::node::spin(&mut node)?;
+    let _spinner = node_support::node::spin(&mut node)?;
     let writer = BagWriter::create(&options.out, options.bag)
         .with_context(|| format!("creating the bag {}", options.out.display()))?;
     let (tx, mut rx) = mpsc::unbounded_channel::<Event>();
@@ -322,11 +350,14 @@ async fn record_async(
     let mut flush = tokio::time::interval(options.flush_every);
     flush.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let mut poll_stop = tokio::time::interval(Duration::from_millis(50));
+    let mut ended: Option<String> = None;
     let mut handle = |rec: &mut Recorder<'_>,
                       event: Event,
-                      malformed: &mut u64|
+                      malformed: &mut u64,
+                      ended: &mut Option<String>|
      -> anyhow::Result<()> {
         match event {
+            Event::Outcome(o) => *ended = Some(o),
             Event::Sample(s) => {
                 // Log times never go back, so storage order is time order.
                 last_log_time = last_log_time.max(now_ns());
@@ -353,7 +384,12 @@ async fn record_async(
     loop {
         tokio::select! {
             event = rx.recv() => match event {
-                Some(event) => handle(&mut rec, event, &mut malformed)?,
+                Some(event) => {
+                    handle(&mut rec, event, &mut malformed, &mut ended)?;
+                    if options.until_outcome && ended.is_some() {
+                        break;
+                    }
+                }
                 None => break,
             },
             _ = flush.tick() => rec.writer.flush()?,
@@ -367,7 +403,12 @@ async fn record_async(
     }
     // What has arrived already is stored too.
     while let Ok(event) = rx.try_recv() {
-        handle(&mut rec, event, &mut malformed)?;
+        handle(&mut rec, event, &mut malformed, &mut ended)?;
+    }
+    if let Some(outcome) = &ended
+        && options.until_outcome
+    {
+        info!(%outcome, "the run ended: finishing the bag");
     }
     let path = rec.writer.storage_path().to_path_buf();
     let metadata = rec.writer.finish()?;

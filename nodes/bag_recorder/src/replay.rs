@@ -9,7 +9,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use msgs::{Clock, RateLimit, Time};
+use msgs::{Clock, Time};
+use node_support::RateLimit;
 use ros2_client::{MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher};
 use tracing::{info, warn};
 
@@ -140,7 +141,7 @@ pub fn replay(
             NodeOptions::new().enable_rosout(true),
         )
         .map_err(|e| anyhow::anyhow!("creating node /bag_replay: {e:?}"))?;
-    let _spinner = msgs::node::spin(&mut node)?;
+    let _spinner = node_support::node::spin(&mut node)?;
     let mut report = ReplayReport::default();
     let mut publishers: Vec<Option<Box<dyn Republish>>> = Vec::new();
     for topic in bag.topics() {
@@ -168,7 +169,7 @@ pub fn replay(
     let clock_name = msgs::topics::clock().ros_name();
     let own_clock: Option<Publisher<Clock>> = if bag.topic(&clock_name).is_none() {
         report.own_clock = true;
-        Some(msgs::node::publisher(
+        Some(node_support::node::publisher(
             &mut node,
             &msgs::topics::clock(),
             &msgs::topics::stream_qos(),

@@ -18,8 +18,6 @@ mod ros;
 mod slots;
 
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context as _, Result, bail};
 use clap::Parser;
@@ -60,8 +58,8 @@ struct Args {
 }
 
 fn main() -> std::process::ExitCode {
-    msgs::init_logging();
-    msgs::exit_when_orphaned("controller_node");
+    node_support::init_logging();
+    node_support::exit_when_orphaned("controller_node");
     match run(Args::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
@@ -88,7 +86,7 @@ fn run(args: Args) -> Result<()> {
         .substrate
         .validate()
         .context("the config's substrate")?;
-    let settings = msgs::DdsSettings::from_env().context("the ROS 2 environment")?;
+    let settings = node_support::DdsSettings::from_env().context("the ROS 2 environment")?;
     if args.check {
         println!(
             "ok: process {} of {}, {} joints, domain {}",
@@ -109,8 +107,7 @@ fn run(args: Args) -> Result<()> {
         config::MAX_ROBOTS,
         config.slots.clone(),
     );
-    let stop = Arc::new(AtomicBool::new(false));
-    install_stop_on_signals(Arc::clone(&stop))?;
+    let stop = node_support::stop_on_signals(None)?;
     let params = ros::NodeParams {
         config: args.config.display().to_string(),
         process: args.process,
@@ -126,35 +123,4 @@ fn run(args: Args) -> Result<()> {
         "starting"
     );
     ros::run(settings, &params, host, &stop)
-}
-
-/// Set `stop` on SIGINT or SIGTERM. The handlers are registered before
-/// this returns, so a signal sent right after start is not missed.
-fn install_stop_on_signals(stop: Arc<AtomicBool>) -> Result<()> {
-    use tokio::signal::unix::{SignalKind, signal};
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .context("building the signal runtime")?;
-    let (mut term, mut int) = runtime
-        .block_on(async {
-            Ok::<_, std::io::Error>((
-                signal(SignalKind::terminate())?,
-                signal(SignalKind::interrupt())?,
-            ))
-        })
-        .context("installing the SIGINT/SIGTERM handlers")?;
-    std::thread::Builder::new()
-        .name("signals".into())
-        .spawn(move || {
-            runtime.block_on(async {
-                tokio::select! {
-                    _ = term.recv() => tracing::info!("SIGTERM: stopping"),
-                    _ = int.recv() => tracing::info!("SIGINT: stopping"),
-                }
-            });
-            stop.store(true, Ordering::Relaxed);
-        })
-        .context("starting the signal thread")?;
-    Ok(())
 }

@@ -111,7 +111,7 @@ impl ReadyGate {
     }
 }
 
-pub use msgs::RateLimit;
+pub use node_support::RateLimit;
 
 #[cfg(test)]
 mod tests {

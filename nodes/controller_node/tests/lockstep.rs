@@ -15,12 +15,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use msgs::node::{publisher, spin, subscription};
 use msgs::topics;
-use msgs::{
-    ControllersReady, DdsSettings, Float64MultiArray, LockstepCommands, LockstepStates, Roster,
-    Time,
-};
+use msgs::{ControllersReady, Float64MultiArray, LockstepCommands, LockstepStates, Roster, Time};
+use node_support::DdsSettings;
+use node_support::node::{publisher, spin, subscription};
 use rand::SeedableRng;
 use ros2_client::dds::{Node, NodeEvent, Publisher, Subscription};
 use ros2_client::{NodeName, NodeOptions};
@@ -104,7 +102,8 @@ struct Peer {
 
 impl Peer {
     fn new() -> Self {
-        let context = msgs::make_context(DdsSettings::localhost(domain())).expect("DDS context");
+        let context =
+            node_support::make_context(DdsSettings::localhost(domain())).expect("DDS context");
         let mut node = context
             .new_node(
                 NodeName::new("/", "fake_physics_manager").expect("name"),
@@ -272,7 +271,7 @@ fn lockstep_against_the_real_binary() {
     let peer = Peer::new();
     // An observer in a participant of its own, on slot 1's joint_commands.
     let observer_context =
-        msgs::make_context(DdsSettings::localhost(domain())).expect("observer context");
+        node_support::make_context(DdsSettings::localhost(domain())).expect("observer context");
     let mut observer_node = observer_context
         .new_node(
             NodeName::new("/", "observer").expect("name"),

@@ -51,8 +51,8 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    msgs::init_logging();
-    msgs::exit_when_orphaned("evolution_manager");
+    node_support::init_logging();
+    node_support::exit_when_orphaned("evolution_manager");
     match run(&Args::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -156,7 +156,7 @@ fn tap<M: 'static + serde::de::DeserializeOwned>(
     } else {
         entry.qos.clone()
     };
-    let sub = msgs::node::subscription::<M>(node, &entry.spec, &qos)?;
+    let sub = node_support::node::subscription::<M>(node, &entry.spec, &qos)?;
     let tx = tx.clone();
     let name = name.to_string();
     tokio::task::spawn_local(async move {
@@ -193,7 +193,7 @@ async fn bridge(
             NodeOptions::new().enable_rosout(true),
         )
         .map_err(|e| anyhow::anyhow!("creating node /foxglove_bridge: {e:?}"))?;
-    let _spinner = msgs::node::spin(&mut node)?;
+    let _spinner = node_support::node::spin(&mut node)?;
     let ch = Channels {
         scene: Channel::new("/arena/scene"),
         poses: foxglove::ChannelBuilder::new("/arena/poses")
@@ -260,9 +260,9 @@ fn run(args: Args) -> anyhow::Result<()> {
         "foxglove_bridge: listening on ws://127.0.0.1:{}",
         server.port()
     );
-    let stop = bag_recorder::stop_on_signal()?;
-    let dds = msgs::DdsSettings::from_env()?;
-    let context = msgs::make_context(dds)?;
+    let stop = node_support::stop_on_signals(None)?;
+    let dds = node_support::DdsSettings::from_env()?;
+    let context = node_support::make_context(dds)?;
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -274,8 +274,8 @@ fn run(args: Args) -> anyhow::Result<()> {
 }
 
 fn main() -> ExitCode {
-    msgs::init_logging();
-    msgs::exit_when_orphaned("foxglove_bridge");
+    node_support::init_logging();
+    node_support::exit_when_orphaned("foxglove_bridge");
     match run(Args::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

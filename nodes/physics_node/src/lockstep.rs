@@ -245,7 +245,7 @@ impl StepWait {
     }
 }
 
-pub use msgs::RateLimit;
+pub use node_support::RateLimit;
 
 #[cfg(test)]
 mod tests {

@@ -21,11 +21,9 @@ mod protocol;
 mod ros;
 
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use clap::Parser;
 
 use crate::lockstep::{TimeoutPolicy, WaitRules};
@@ -202,36 +200,9 @@ fn settings(args: &Args) -> anyhow::Result<Settings> {
     })
 }
 
-/// SIGINT/SIGTERM set `stop`; the node then finishes within a second, or
-/// is ended here (an isolated evaluation batch cannot be interrupted).
-fn trap_signals(runtime: &tokio::runtime::Runtime, stop: Arc<AtomicBool>) {
-    runtime.spawn(async move {
-        let term = async {
-            match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-                Ok(mut s) => {
-                    s.recv().await;
-                }
-                Err(e) => {
-                    tracing::warn!(error = %e, "cannot trap SIGTERM");
-                    std::future::pending::<()>().await;
-                }
-            }
-        };
-        tokio::select! {
-            _ = tokio::signal::ctrl_c() => {}
-            _ = term => {}
-        }
-        tracing::info!("signal: stopping");
-        stop.store(true, Ordering::SeqCst);
-        tokio::time::sleep(Duration::from_millis(900)).await;
-        tracing::warn!("still busy a second after the signal: exiting now");
-        std::process::exit(130);
-    });
-}
-
 fn main() -> std::process::ExitCode {
-    msgs::init_logging();
-    msgs::exit_when_orphaned("physics_node");
+    node_support::init_logging();
+    node_support::exit_when_orphaned("physics_node");
     let args = Args::parse();
     match run(&args) {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -248,12 +219,8 @@ fn run(args: &Args) -> anyhow::Result<()> {
         println!("physics_node: arguments and config are valid");
         return Ok(());
     }
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
-        .enable_all()
-        .build()
-        .context("starting the signal runtime")?;
-    let stop = Arc::new(AtomicBool::new(false));
-    trap_signals(&runtime, Arc::clone(&stop));
+    // SIGINT/SIGTERM set `stop`; the node then finishes within a second,
+    // or is ended (an isolated evaluation batch cannot be interrupted).
+    let stop = node_support::stop_on_signals(Some(Duration::from_millis(900)))?;
     ros::run(&settings, &stop)
 }

@@ -99,9 +99,12 @@ fn arena_markers_show_every_robot_and_the_world() {
         "markers_test",
         NodeOptions::new().start_parameter_services(false),
     );
-    let sub =
-        msgs::node::subscription::<MarkerArray>(&mut node, &topics::arena_markers(), &stream_qos())
-            .expect("markers subscription");
+    let sub = node_support::node::subscription::<MarkerArray>(
+        &mut node,
+        &topics::arena_markers(),
+        &stream_qos(),
+    )
+    .expect("markers subscription");
 
     let deadline = Instant::now() + Duration::from_secs(20);
     let mut got: Vec<MarkerArray> = Vec::new();

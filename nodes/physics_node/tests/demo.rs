@@ -37,15 +37,22 @@ fn demo_applies_commands_and_survives_malformed_ones() {
     );
 
     let (_context, mut node) = node::client(domain, "demo_test", NodeOptions::new());
-    let states0 =
-        msgs::node::subscription::<JointState>(&mut node, &topics::joint_states(0), &control_qos())
-            .expect("sub 0");
-    let states1 =
-        msgs::node::subscription::<JointState>(&mut node, &topics::joint_states(1), &control_qos())
-            .expect("sub 1");
-    let clock = msgs::node::subscription::<Clock>(&mut node, &topics::clock(), &stream_qos())
-        .expect("clock sub");
-    let commands = msgs::node::publisher::<Float64MultiArray>(
+    let states0 = node_support::node::subscription::<JointState>(
+        &mut node,
+        &topics::joint_states(0),
+        &control_qos(),
+    )
+    .expect("sub 0");
+    let states1 = node_support::node::subscription::<JointState>(
+        &mut node,
+        &topics::joint_states(1),
+        &control_qos(),
+    )
+    .expect("sub 1");
+    let clock =
+        node_support::node::subscription::<Clock>(&mut node, &topics::clock(), &stream_qos())
+            .expect("clock sub");
+    let commands = node_support::node::publisher::<Float64MultiArray>(
         &mut node,
         &topics::joint_commands(0),
         &control_qos(),

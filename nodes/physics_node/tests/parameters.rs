@@ -16,7 +16,7 @@ mod node;
 use std::time::{Duration, Instant};
 
 use futures::FutureExt as _;
-use msgs::DdsSettings;
+use node_support::DdsSettings;
 use ros2_client::rcl_interfaces::{
     GetParametersRequest, GetParametersResponse, ListParametersRequest, ListParametersResponse,
 };
@@ -98,7 +98,7 @@ fn parameter_services_list_the_node_settings() {
     );
     let deadline = Instant::now() + Duration::from_secs(20);
 
-    let context = msgs::make_context(DdsSettings::localhost(domain)).expect("DDS context");
+    let context = node_support::make_context(DdsSettings::localhost(domain)).expect("DDS context");
     let mut node = context
         .new_node(
             NodeName::new("/", "parameters_test").expect("name"),
@@ -118,7 +118,7 @@ fn parameter_services_list_the_node_settings() {
         "GetParameters",
     );
     // The spinner delivers the match events wait_for_service needs.
-    let _spin = msgs::node::spin(&mut node).expect("spinner");
+    let _spin = node_support::node::spin(&mut node).expect("spinner");
 
     let listed = call(
         &node,

@@ -59,9 +59,10 @@ struct SlotPeer {
 fn slot_peer(node: &mut Node, k: usize) -> SlotPeer {
     let q = control_qos();
     SlotPeer {
-        states: msgs::node::subscription(node, &topics::joint_states(k), &q).expect("states"),
-        direction: msgs::node::subscription(node, &topics::direction(k), &q).expect("dir"),
-        commands: msgs::node::publisher(node, &topics::joint_commands(k), &q).expect("cmd"),
+        states: node_support::node::subscription(node, &topics::joint_states(k), &q)
+            .expect("states"),
+        direction: node_support::node::subscription(node, &topics::direction(k), &q).expect("dir"),
+        commands: node_support::node::publisher(node, &topics::joint_commands(k), &q).expect("cmd"),
     }
 }
 
@@ -279,15 +280,16 @@ fn serves_evaluations_and_windows_like_the_in_process_run() {
     let (_context, mut node) = node::client(domain, "fake_manager", NodeOptions::new());
     let q = evolution_qos();
     let rosters: Publisher<Roster> =
-        msgs::node::publisher(&mut node, &topics::roster(), &q).expect("roster pub");
+        node_support::node::publisher(&mut node, &topics::roster(), &q).expect("roster pub");
     let starts: Publisher<WindowStart> =
-        msgs::node::publisher(&mut node, &topics::window_start(), &q).expect("start pub");
+        node_support::node::publisher(&mut node, &topics::window_start(), &q).expect("start pub");
     let requests: Publisher<EvalRequest> =
-        msgs::node::publisher(&mut node, &topics::eval_request(), &q).expect("request pub");
+        node_support::node::publisher(&mut node, &topics::eval_request(), &q).expect("request pub");
     let ends: Subscription<WindowEnd> =
-        msgs::node::subscription(&mut node, &topics::window_end(), &q).expect("end sub");
+        node_support::node::subscription(&mut node, &topics::window_end(), &q).expect("end sub");
     let results: Subscription<EvalResult> =
-        msgs::node::subscription(&mut node, &topics::eval_result(), &q).expect("result sub");
+        node_support::node::subscription(&mut node, &topics::eval_result(), &q)
+            .expect("result sub");
     let peers: Vec<SlotPeer> = (0..slots + 1).map(|k| slot_peer(&mut node, k)).collect();
     let deadline = Instant::now() + Duration::from_secs(60 + (window_s * 20.0) as u64);
 
@@ -337,10 +339,13 @@ fn serves_evaluations_and_windows_like_the_in_process_run() {
     for (seq, n) in [(1u64, slots), (2, slots + 1), (3, slots)] {
         if seq == 3 {
             // The batched topics, once they have matched the node's.
-            let states: Subscription<LockstepStates> =
-                msgs::node::subscription(&mut node, &topics::lockstep_states(), &control_qos())
-                    .expect("states sub");
-            let commands: Publisher<LockstepCommands> = msgs::node::publisher(
+            let states: Subscription<LockstepStates> = node_support::node::subscription(
+                &mut node,
+                &topics::lockstep_states(),
+                &control_qos(),
+            )
+            .expect("states sub");
+            let commands: Publisher<LockstepCommands> = node_support::node::publisher(
                 &mut node,
                 &topics::lockstep_commands(),
                 &topics::lockstep_commands_qos(),

@@ -6,9 +6,9 @@ use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context as _, Result};
-use msgs::node::{publisher, subscription};
-use msgs::topics::{self, TopicSpec};
+use msgs::topics::{self};
 use msgs::{Float64MultiArray, JointState, LockstepMode, Time, Vector3Stamped};
+use node_support::node::{publisher, subscription};
 use ros2_client::dds::rustdds::mio1::{Interest, Poll, Token};
 use ros2_client::dds::{Node, Publisher, Subscription};
 use ros2_client::{NodeName, NodeOptions};
@@ -117,15 +117,10 @@ impl SlotEndpoints {
         Ok(Self {
             _node: node,
             commands,
-            command_dds: dds_name(&topics::joint_commands(k)),
+            command_dds: node_support::dds_topic_name(&topics::joint_commands(k)),
             inputs,
         })
     }
-}
-
-/// `rt/<ros name>`, the DDS topic name of a ROS topic.
-pub(super) fn dds_name(t: &TopicSpec) -> String {
-    format!("rt{}", t.ros_name())
 }
 
 /// How the physics node stands, from the participant's discovery data:
@@ -189,7 +184,7 @@ impl Observers {
         }
         self.at = Some(now);
         let readers = context.domain_participant().discovered_readers();
-        let batch = dds_name(&topics::lockstep_commands());
+        let batch = node_support::dds_topic_name(&topics::lockstep_commands());
         let physics: Vec<_> = readers
             .iter()
             .filter(|r| r.subscription_topic_data.topic_name == batch)

@@ -21,9 +21,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context as _, Result};
-use msgs::node::{publisher, spin, subscription};
 use msgs::topics;
-use msgs::{ControllersReady, DdsSettings, LockstepCommands, LockstepMode, LockstepStates, Roster};
+use msgs::{ControllersReady, LockstepCommands, LockstepMode, LockstepStates, Roster};
+use node_support::DdsSettings;
+use node_support::node::{publisher, spin, subscription};
 use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
 use ros2_client::dds::{Publisher, Subscription};
 use ros2_client::{NodeName, NodeOptions, ParameterValue};
@@ -85,7 +86,7 @@ pub fn run(
     mut host: ControllerHost,
     stop: &AtomicBool,
 ) -> Result<()> {
-    let context = msgs::make_context(settings)?;
+    let context = node_support::make_context(settings)?;
     let name = format!("controller_process_{}", params.process);
     let options = NodeOptions::new()
         .declare_parameter("config", ParameterValue::String(params.config.clone()))

@@ -7,15 +7,15 @@ use std::time::{Duration, Instant};
 use anyhow::Context as _;
 use config::ExperimentConfig;
 use evolution::EngineError;
-use msgs::node::{publisher, spin, subscription};
 use msgs::{
     ControllersReady, EvalRequest, EvalResult, GenerationStatsMsg, GenomeMsg, MatingEvent, Roster,
     StringMsg, WindowEnd, WindowStart, topics,
 };
+use node_support::node::{publisher, spin, subscription};
 use ros2_client::dds::{Context, Node, Publisher, Subscription};
 use ros2_client::{NodeName, NodeOptions, ParameterValue};
 
-pub use msgs::DdsSettings;
+pub use node_support::DdsSettings;
 
 use super::{ReplyLimit, Settings};
 
@@ -26,14 +26,14 @@ use super::{ReplyLimit, Settings};
 #[derive(Debug)]
 pub(super) struct BadSamples {
     pub(super) counts: std::collections::BTreeMap<&'static str, u64>,
-    pub(super) log: msgs::RateLimit,
+    pub(super) log: node_support::RateLimit,
 }
 
 impl Default for BadSamples {
     fn default() -> Self {
         Self {
             counts: Default::default(),
-            log: msgs::RateLimit::new(Duration::from_secs(1)),
+            log: node_support::RateLimit::new(Duration::from_secs(1)),
         }
     }
 }
@@ -55,39 +55,6 @@ impl BadSamples {
 
 /// How long a starting manager looks for another one on its domain.
 pub(super) const CLASH_WAIT: Duration = Duration::from_millis(1000);
-
-/// Fails when another evolution manager runs on this DDS domain (a
-/// publisher of `/evolution/roster` is discovered within `wait`, before
-/// this one creates any endpoint): two managers would drive one physics
-/// node with two runs' windows. (`spatial-ee replay` of a bag publishes
-/// rosters too: replay into another domain.)
-pub(super) fn refuse_a_second_manager(
-    context: &Context,
-    wait: Duration,
-    domain: u16,
-) -> anyhow::Result<()> {
-    let rosters = format!("rt{}", topics::roster().ros_name());
-    let t0 = Instant::now();
-    loop {
-        if context
-            .domain_participant()
-            .discovered_writers()
-            .iter()
-            .any(|w| w.publication_topic_data.topic_name == rosters)
-        {
-            anyhow::bail!(
-                "another evolution manager already runs on ROS_DOMAIN_ID={domain} (a publisher of \
-                 {} was discovered): refusing to start a second one, which would drive its physics \
-                 node too; stop it or choose another ROS_DOMAIN_ID",
-                topics::roster().ros_name()
-            );
-        }
-        if t0.elapsed() >= wait {
-            return Ok(());
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    }
-}
 
 /// Every endpoint of the manager: the engine's two ports over DDS.
 pub struct Bus {
@@ -126,23 +93,6 @@ pub struct Bus {
     pub(super) _context: Context,
 }
 
-/// The manager's parameters report the run's config, fixed at start: a set
-/// over the parameter services to another value is refused with the reason
-/// (ros2-client checks the standard `use_sim_time` itself).
-pub(super) fn read_only(
-    fixed: &[(String, ParameterValue)],
-    name: &str,
-    value: &ParameterValue,
-) -> Result<(), String> {
-    if fixed.iter().any(|(n, v)| n == name && v == value) {
-        return Ok(());
-    }
-    Err(format!(
-        "parameter '{name}' is read-only: it reports the run's config, fixed when the run \
-         started (records in its output folder)"
-    ))
-}
-
 pub(super) fn port(e: impl std::fmt::Display) -> EngineError {
     EngineError::Port(e.to_string())
 }
@@ -155,8 +105,18 @@ impl Bus {
         settings: &Settings,
         dds: DdsSettings,
     ) -> anyhow::Result<Self> {
-        let context = msgs::make_context(dds)?;
-        refuse_a_second_manager(&context, CLASH_WAIT, dds.domain_id)?;
+        let context = node_support::make_context(dds)?;
+        // Only a manager publishes /evolution/roster (a bag replay too:
+        // replay into another domain): two would drive one physics node
+        // with two runs' windows.
+        node_support::refuse_a_second(
+            &context,
+            &topics::roster(),
+            CLASH_WAIT,
+            dds.domain_id,
+            "evolution manager",
+            "would drive its physics node too",
+        )?;
         let params = vec![
             ("seed", ParameterValue::Integer(config.seed as i64)),
             (
@@ -182,7 +142,15 @@ impl Bus {
             .fold(NodeOptions::new().enable_rosout(true), |o, (n, v)| {
                 o.declare_parameter(n, v)
             })
-            .parameter_validator(Box::new(move |name, value| read_only(&fixed, name, value)));
+            .parameter_validator(Box::new(move |name, value| {
+                node_support::read_only(
+                    &fixed,
+                    name,
+                    value,
+                    "it reports the run's config, fixed when the run started (records in its \
+                     output folder)",
+                )
+            }));
         let mut node = context
             .new_node(
                 NodeName::new("/", "evolution_manager").context("node name")?,

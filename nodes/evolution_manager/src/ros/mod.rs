@@ -22,7 +22,7 @@ use neat::Genome;
 use record::Summary;
 use runner::{Run, RunError, RunOptions};
 
-pub use msgs::DdsSettings;
+pub use node_support::DdsSettings;
 
 pub use bus::Bus;
 

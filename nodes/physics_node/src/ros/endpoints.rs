@@ -118,7 +118,7 @@ pub(super) struct Physics {
 
 impl Physics {
     pub(super) fn new(mut node: Node) -> anyhow::Result<Self> {
-        let mut commands = msgs::node::subscription(
+        let mut commands = node_support::node::subscription(
             &mut node,
             &topics::lockstep_commands(),
             &lockstep_commands_qos(),
@@ -128,11 +128,15 @@ impl Physics {
             .register(&mut commands, BATCH_TOKEN, Interest::READABLE)
             .context("registering /lockstep/commands")?;
         Ok(Self {
-            clock: msgs::node::publisher(&mut node, &topics::clock(), &stream_qos())?,
-            poses: msgs::node::publisher(&mut node, &topics::arena_poses(), &stream_qos())?,
-            markers: msgs::node::publisher(&mut node, &topics::arena_markers(), &stream_qos())?,
+            clock: node_support::node::publisher(&mut node, &topics::clock(), &stream_qos())?,
+            poses: node_support::node::publisher(&mut node, &topics::arena_poses(), &stream_qos())?,
+            markers: node_support::node::publisher(
+                &mut node,
+                &topics::arena_markers(),
+                &stream_qos(),
+            )?,
             batch: Batch {
-                states: msgs::node::publisher(
+                states: node_support::node::publisher(
                     &mut node,
                     &topics::lockstep_states(),
                     &control_qos(),
@@ -153,14 +157,22 @@ impl Physics {
         while self.slots.len() < n {
             let k = self.slots.len();
             let mut commands =
-                msgs::node::subscription(&mut self.node, &topics::joint_commands(k), &qos)?;
+                node_support::node::subscription(&mut self.node, &topics::joint_commands(k), &qos)?;
             self.poll
                 .registry()
                 .register(&mut commands, Token(k + 1), Interest::READABLE)
                 .with_context(|| format!("registering /robot_{k}/joint_commands"))?;
             let slot = Slot {
-                states: msgs::node::publisher(&mut self.node, &topics::joint_states(k), &qos)?,
-                direction: msgs::node::publisher(&mut self.node, &topics::direction(k), &qos)?,
+                states: node_support::node::publisher(
+                    &mut self.node,
+                    &topics::joint_states(k),
+                    &qos,
+                )?,
+                direction: node_support::node::publisher(
+                    &mut self.node,
+                    &topics::direction(k),
+                    &qos,
+                )?,
                 commands,
                 known: Default::default(),
             };

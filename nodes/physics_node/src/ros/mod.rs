@@ -26,7 +26,6 @@ use parameters::node_options;
 use service::serve;
 
 use std::sync::atomic::AtomicBool;
-use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
 use msgs::topics::{self};
@@ -39,16 +38,26 @@ use crate::Settings;
 /// Start DDS and the node, then serve the manager (or run the demo) until
 /// `stop` is set.
 pub fn run(settings: &Settings, stop: &AtomicBool) -> anyhow::Result<()> {
-    let dds = msgs::DdsSettings::from_env()?;
-    let context = msgs::make_context(dds)?;
-    refuse_a_second_physics(&context, settings.clash_wait, dds.domain_id)?;
+    let dds = node_support::DdsSettings::from_env()?;
+    let context = node_support::make_context(dds)?;
+    // Only a physics node publishes /lockstep/states: two arenas on one
+    // domain would take each other's rosters, commands and evaluation
+    // requests and corrupt both runs.
+    node_support::refuse_a_second(
+        &context,
+        &topics::lockstep_states(),
+        settings.clash_wait,
+        dds.domain_id,
+        "physics node",
+        "would corrupt both runs",
+    )?;
     let mut node = context
         .new_node(
             NodeName::new("/", "physics").context("node name")?,
             node_options(settings),
         )
         .map_err(|e| anyhow::anyhow!("creating node /physics: {e:?}"))?;
-    let _spinner = msgs::node::spin(&mut node)?;
+    let _spinner = node_support::node::spin(&mut node)?;
     info!(
         domain = dds.domain_id,
         localhost_only = dds.localhost_only,
@@ -59,40 +68,5 @@ pub fn run(settings: &Settings, stop: &AtomicBool) -> anyhow::Result<()> {
     match settings.demo {
         Some(demo) => run_demo(&mut physics, &mut runner, settings, demo, stop),
         None => serve(&mut physics, &mut runner, settings, stop),
-    }
-}
-
-/// Fails when another physics node runs on this DDS domain: one that
-/// publishes `/lockstep/states` (only a physics node does) is looked for
-/// during `wait`, before this node creates any endpoint. Two arenas on one
-/// domain would take each other's rosters, commands and evaluation
-/// requests and corrupt both runs; refusing is the only safe answer.
-/// (Two started within `wait` of each other can both miss the other.)
-fn refuse_a_second_physics(
-    context: &ros2_client::Context,
-    wait: Duration,
-    domain: u16,
-) -> anyhow::Result<()> {
-    let states = format!("rt{}", topics::lockstep_states().ros_name());
-    let t0 = Instant::now();
-    loop {
-        if let Some(w) = context
-            .domain_participant()
-            .discovered_writers()
-            .into_iter()
-            .find(|w| w.publication_topic_data.topic_name == states)
-        {
-            anyhow::bail!(
-                "another physics node already runs on ROS_DOMAIN_ID={domain} (a publisher of \
-                 {} was discovered, participant {:?}): refusing to start a second one, which \
-                 would corrupt both runs; stop the other ecosystem or choose another ROS_DOMAIN_ID",
-                topics::lockstep_states().ros_name(),
-                w.writer_proxy.remote_writer_guid.prefix
-            );
-        }
-        if t0.elapsed() >= wait {
-            return Ok(());
-        }
-        std::thread::sleep(Duration::from_millis(50));
     }
 }

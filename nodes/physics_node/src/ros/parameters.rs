@@ -68,22 +68,13 @@ pub(super) fn node_options(settings: &Settings) -> NodeOptions {
         .fold(NodeOptions::new().enable_rosout(true), |o, (n, v)| {
             o.declare_parameter(n, v)
         })
-        .parameter_validator(Box::new(move |name, value| read_only(&fixed, name, value)))
-}
-
-/// Every declared parameter reports how the node was started, read once at
-/// start: a set over the parameter services to another value is refused
-/// with the reason (ros2-client checks the standard `use_sim_time` itself).
-pub(super) fn read_only(
-    fixed: &[(String, ParameterValue)],
-    name: &str,
-    value: &ParameterValue,
-) -> Result<(), String> {
-    if fixed.iter().any(|(n, v)| n == name && v == value) {
-        return Ok(());
-    }
-    Err(format!(
-        "parameter '{name}' is read-only: /physics reads it once at start from its config and \
-         arguments; restart the node to change it"
-    ))
+        .parameter_validator(Box::new(move |name, value| {
+            node_support::read_only(
+                &fixed,
+                name,
+                value,
+                "/physics reads it once at start from its config and arguments; restart the \
+                 node to change it",
+            )
+        }))
 }

@@ -41,12 +41,12 @@ impl EvolutionTopics {
     pub(super) fn new(node: &mut Node) -> anyhow::Result<Self> {
         let q = evolution_qos();
         Ok(Self {
-            roster: msgs::node::subscription(node, &topics::roster(), &q)?,
-            window_start: msgs::node::subscription(node, &topics::window_start(), &q)?,
-            eval_request: msgs::node::subscription(node, &topics::eval_request(), &q)?,
-            eval_seen: msgs::node::subscription(node, &topics::eval_result(), &q)?,
-            window_end: msgs::node::publisher(node, &topics::window_end(), &q)?,
-            eval_result: msgs::node::publisher(node, &topics::eval_result(), &q)?,
+            roster: node_support::node::subscription(node, &topics::roster(), &q)?,
+            window_start: node_support::node::subscription(node, &topics::window_start(), &q)?,
+            eval_request: node_support::node::subscription(node, &topics::eval_request(), &q)?,
+            eval_seen: node_support::node::subscription(node, &topics::eval_result(), &q)?,
+            window_end: node_support::node::publisher(node, &topics::window_end(), &q)?,
+            eval_result: node_support::node::publisher(node, &topics::eval_result(), &q)?,
         })
     }
 }

@@ -7,7 +7,7 @@
 
 use std::process::{Child, Command, Stdio};
 
-use msgs::DdsSettings;
+use node_support::DdsSettings;
 use ros2_client::dds::{Context, Node};
 use ros2_client::{NodeName, NodeOptions};
 
@@ -44,13 +44,13 @@ pub fn start(domain: u16, args: &[&str]) -> Killed {
 /// checks that only `lo` is up.
 pub fn client(domain: u16, name: &str, options: NodeOptions) -> (Context, Node) {
     crate::e2e::require_loopback_only();
-    let context = msgs::make_context(DdsSettings::localhost(domain)).expect("DDS context");
+    let context = node_support::make_context(DdsSettings::localhost(domain)).expect("DDS context");
     let mut node = context
         .new_node(
             NodeName::new("/", name).expect("name"),
             options.enable_rosout(false),
         )
         .expect("node");
-    msgs::node::spin(&mut node).expect("spinner");
+    node_support::node::spin(&mut node).expect("spinner");
     (context, node)
 }

@@ -3,12 +3,13 @@
 
 use std::time::{Duration, Instant};
 
-use msgs::{DdsSettings, Float64MultiArray, Header, JointState, Time, make_context, topics};
+use msgs::{Float64MultiArray, Header, JointState, Time, topics};
+use node_support::{DdsSettings, make_context};
 use ros2_client::{NodeName, NodeOptions};
 
 /// What every process test shares (deadlines, loopback check): the
 /// workspace's `tests/support`.
-#[path = "../../tests/support/mod.rs"]
+#[path = "../../../tests/support/mod.rs"]
 mod e2e;
 
 #[test]

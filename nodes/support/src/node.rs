@@ -6,7 +6,7 @@ use ros2_client::dds::{Node, Publisher, Subscription};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use crate::topics::TopicSpec;
+use msgs::topics::TopicSpec;
 
 /// An endpoint could not be created.
 #[derive(Debug, thiserror::Error)]

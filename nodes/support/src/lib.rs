@@ -1,0 +1,24 @@
+//! What every ROS 2 node of the ecosystem needs besides its messages, once:
+//! the DDS context from the ROS 2 environment (`ROS_DOMAIN_ID`,
+//! localhost-only discovery), endpoints from a topic spec and a spinner
+//! thread, the log setup, the watch that stops a node whose parent died,
+//! rate-limited log lines, the SIGINT/SIGTERM stop flag, the check that no
+//! other node of a kind runs on the domain, and read-only parameters. The
+//! messages, topic names and QoS themselves are the `msgs` crate's.
+
+mod context;
+mod domain;
+mod logging;
+pub mod node;
+mod orphan;
+mod params;
+mod rate_limit;
+mod signals;
+
+pub use context::{ContextError, DdsSettings, make_context};
+pub use domain::{dds_topic_name, refuse_a_second};
+pub use logging::{BENCH_NODE_FILTER, DEFAULT_FILTER, init_logging};
+pub use orphan::exit_when_orphaned;
+pub use params::read_only;
+pub use rate_limit::RateLimit;
+pub use signals::stop_on_signals;

@@ -1,0 +1,43 @@
+//! Read-only ROS 2 parameters: a node's parameters report how it was
+//! started, read once; a set over the parameter services to another value
+//! is refused with the reason (ros2-client checks the standard
+//! `use_sim_time` itself).
+
+use ros2_client::ParameterValue;
+
+/// Accepts a set of `name` to `value` only when it changes nothing;
+/// otherwise the refusal says the parameter is read-only and `why`.
+pub fn read_only(
+    fixed: &[(String, ParameterValue)],
+    name: &str,
+    value: &ParameterValue,
+    why: &str,
+) -> Result<(), String> {
+    if fixed.iter().any(|(n, v)| n == name && v == value) {
+        return Ok(());
+    }
+    Err(format!("parameter '{name}' is read-only: {why}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_a_set_that_changes_nothing_passes() {
+        let fixed = vec![("seed".to_owned(), ParameterValue::Integer(3))];
+        assert_eq!(
+            read_only(&fixed, "seed", &ParameterValue::Integer(3), "fixed"),
+            Ok(())
+        );
+        let refused = read_only(
+            &fixed,
+            "seed",
+            &ParameterValue::Integer(4),
+            "fixed at start",
+        )
+        .unwrap_err();
+        assert_eq!(refused, "parameter 'seed' is read-only: fixed at start");
+        assert!(read_only(&fixed, "other", &ParameterValue::Integer(3), "x").is_err());
+    }
+}
