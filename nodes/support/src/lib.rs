@@ -19,6 +19,6 @@ pub use context::{ContextError, DdsSettings, make_context};
 pub use domain::{dds_topic_name, refuse_a_second};
 pub use logging::{BENCH_NODE_FILTER, DEFAULT_FILTER, init_logging};
 pub use orphan::exit_when_orphaned;
-pub use params::read_only;
+pub use params::{read_only, read_only_options};
 pub use rate_limit::RateLimit;
 pub use signals::stop_on_signals;

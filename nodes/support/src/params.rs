@@ -3,7 +3,25 @@
 //! is refused with the reason (ros2-client checks the standard
 //! `use_sim_time` itself).
 
-use ros2_client::ParameterValue;
+use ros2_client::{NodeOptions, ParameterValue};
+
+/// Node options (rosout on) that declare `params` and refuse, through
+/// [`read_only`], any set that would change one of them; `why` ends the
+/// refusal.
+pub fn read_only_options(params: Vec<(&str, ParameterValue)>, why: &'static str) -> NodeOptions {
+    let fixed: Vec<(String, ParameterValue)> = params
+        .iter()
+        .map(|(n, v)| ((*n).to_owned(), v.clone()))
+        .collect();
+    params
+        .into_iter()
+        .fold(NodeOptions::new().enable_rosout(true), |o, (n, v)| {
+            o.declare_parameter(n, v)
+        })
+        .parameter_validator(Box::new(move |name, value| {
+            read_only(&fixed, name, value, why)
+        }))
+}
 
 /// Accepts a set of `name` to `value` only when it changes nothing;
 /// otherwise the refusal says the parameter is read-only and `why`.

@@ -13,7 +13,7 @@ use msgs::{
 };
 use node_support::node::{publisher, spin, subscription};
 use ros2_client::dds::{Context, Node, Publisher, Subscription};
-use ros2_client::{NodeName, NodeOptions, ParameterValue};
+use ros2_client::{NodeName, ParameterValue};
 
 pub use node_support::DdsSettings;
 
@@ -133,24 +133,11 @@ impl Bus {
             ),
             ("experiment", ParameterValue::String(config.name.clone())),
         ];
-        let fixed: Vec<(String, ParameterValue)> = params
-            .iter()
-            .map(|(n, v)| ((*n).to_owned(), v.clone()))
-            .collect();
-        let options = params
-            .into_iter()
-            .fold(NodeOptions::new().enable_rosout(true), |o, (n, v)| {
-                o.declare_parameter(n, v)
-            })
-            .parameter_validator(Box::new(move |name, value| {
-                node_support::read_only(
-                    &fixed,
-                    name,
-                    value,
-                    "it reports the run's config, fixed when the run started (records in its \
-                     output folder)",
-                )
-            }));
+        let options = node_support::read_only_options(
+            params,
+            "it reports the run's config, fixed when the run started (records in its output \
+             folder)",
+        );
         let mut node = context
             .new_node(
                 NodeName::new("/", "evolution_manager").context("node name")?,

@@ -59,22 +59,9 @@ pub(super) fn node_options(settings: &Settings) -> NodeOptions {
         ("demo_seconds", ParameterValue::Double(demo.seconds)),
         ("realtime", ParameterValue::Boolean(demo.realtime)),
     ];
-    let fixed: Vec<(String, ParameterValue)> = params
-        .iter()
-        .map(|(n, v)| ((*n).to_owned(), v.clone()))
-        .collect();
-    params
-        .into_iter()
-        .fold(NodeOptions::new().enable_rosout(true), |o, (n, v)| {
-            o.declare_parameter(n, v)
-        })
-        .parameter_validator(Box::new(move |name, value| {
-            node_support::read_only(
-                &fixed,
-                name,
-                value,
-                "/physics reads it once at start from its config and arguments; restart the \
-                 node to change it",
-            )
-        }))
+    node_support::read_only_options(
+        params,
+        "/physics reads it once at start from its config and arguments; restart the node to \
+         change it",
+    )
 }
