@@ -1,34 +1,19 @@
 //! `spatial-ee`: spatially embedded embodied evolution of ARIEL geckos in
 //! MuJoCo. This binary parses arguments, sets up logging and calls into the
-//! transport-free libraries; it holds no method logic of its own.
+//! transport-free libraries; it holds no method logic of its own. The
+//! benchmarks are the separate binary `spatial-ee-bench` (`src/bench/`).
 
 mod analyze;
 mod bag_cmd;
-mod bench;
-mod bench_dds;
-mod bench_ecosystem;
-mod bench_faults;
-mod bench_foxglove;
-mod bench_generation;
-mod bench_record;
-mod bench_sweep;
 mod demo;
+mod emit;
 mod model;
 mod run;
 mod sweep;
 mod sweep_progress;
 mod video_cmd;
 
-/// Write `text` and a newline to stdout. A closed pipe (`| head`) ends the
-/// program quietly instead of panicking as `println!` would.
-pub(crate) fn emit(text: &str) -> anyhow::Result<()> {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    match writeln!(out, "{text}").and_then(|()| out.flush()) {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
-        other => Ok(other?),
-    }
-}
+pub(crate) use emit::emit;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -82,11 +67,6 @@ enum Command {
     /// An MP4 of one generation's mating window: simulated again from the
     /// run's records, rendered offscreen by MuJoCo, encoded by ffmpeg.
     Video(Box<video_cmd::VideoArgs>),
-    /// Benchmarks; each prints one JSON object on stdout.
-    Bench {
-        #[command(subcommand)]
-        which: bench::Bench,
-    },
 }
 
 fn main() -> ExitCode {
@@ -102,7 +82,6 @@ fn main() -> ExitCode {
         Command::Analyze(args) => analyze::analyze(&args),
         Command::Report(args) => analyze::report(&args),
         Command::Video(args) => video_cmd::run(&args),
-        Command::Bench { which } => bench::run(&which),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

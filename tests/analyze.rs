@@ -1154,22 +1154,26 @@ fn report_of_a_real_quickstart_run() {
     }
 }
 
-/// `bench analyze` on a small synthetic sweep prints its numbers as JSON.
+/// `spatial-ee-bench analyze` on a small synthetic sweep prints its numbers as JSON.
 #[test]
 fn bench_analyze_prints_its_numbers() {
     let dir = support::tmp("analyze", "bench");
     let sweep = dir.join("sweep");
-    let out = ok(&[
-        "bench",
-        "analyze",
-        "--seeds",
-        "2",
-        "--generations",
-        "6",
-        "--dir",
-        sweep.to_str().expect("utf-8"),
-    ]);
-    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("json");
+    let out = run_with_deadline(
+        {
+            let mut cmd = Command::new(env!("CARGO_BIN_EXE_spatial-ee-bench"));
+            cmd.args(["analyze", "--seeds", "2", "--generations", "6", "--dir"])
+                .arg(&sweep);
+            cmd
+        },
+        Duration::from_secs(300),
+    );
+    assert!(
+        out.status.success(),
+        "spatial-ee-bench analyze: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
     assert_eq!(v["runs"], 30);
     assert!(v["analyze_s"].as_f64().is_some_and(|s| s > 0.0), "{v}");
     assert!(sweep.join("report/index.html").exists());

@@ -20,6 +20,7 @@ use support::{Proc, ok, root};
 fn bins() -> PathBuf {
     support::bin_dir(&[
         "spatial-ee",
+        "spatial-ee-bench",
         "physics_node",
         "controller_node",
         "evolution_manager",
@@ -643,9 +644,8 @@ fn bench_record_prints_rates_sizes_and_losses() {
     // Domains 4..=9 of this test binary's block are the bench's.
     support::require_loopback_only();
     let out = support::output(
-        Command::new(bins().join("spatial-ee"))
+        Command::new(bins().join("spatial-ee-bench"))
             .args([
-                "bench",
                 "record",
                 "--robots",
                 "3",
@@ -659,7 +659,7 @@ fn bench_record_prints_rates_sizes_and_losses() {
         Duration::from_secs(240),
         &[],
     );
-    ok(&out, "spatial-ee bench record");
+    ok(&out, "spatial-ee-bench record");
     let v: Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
     for key in [
         "messages_per_s",

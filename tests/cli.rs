@@ -1,4 +1,5 @@
-//! End-to-end checks of the `spatial-ee` binary: model, demo, bench arena.
+//! End-to-end checks of the `spatial-ee` binary (model, demo, what `--help`
+//! lists) and of `spatial-ee-bench` (arena, controller, generation).
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -16,10 +17,23 @@ fn run(args: &[&str]) -> Output {
 }
 
 fn run_ok(args: &[&str]) -> String {
-    let out = run(args);
+    succeeded(run(args), "spatial-ee", args)
+}
+
+/// `spatial-ee-bench ARGS` to its end, bounded in time; its stdout.
+fn bench_ok(args: &[&str]) -> String {
+    let out = support::output(
+        Command::new(env!("CARGO_BIN_EXE_spatial-ee-bench")).args(args),
+        Duration::from_secs(180),
+        &[],
+    );
+    succeeded(out, "spatial-ee-bench", args)
+}
+
+fn succeeded(out: Output, what: &str, args: &[&str]) -> String {
     assert!(
         out.status.success(),
-        "spatial-ee {args:?} failed: {}",
+        "{what} {args:?} failed: {}",
         String::from_utf8_lossy(&out.stderr)
     );
     String::from_utf8(out.stdout).expect("utf-8 stdout")
@@ -144,16 +158,7 @@ fn demo_runs_and_reports() {
 
 #[test]
 fn bench_arena_prints_one_json_object_with_the_ratio() {
-    let out = run_ok(&[
-        "bench",
-        "arena",
-        "--robots",
-        "2",
-        "--steps",
-        "80",
-        "--rebuilds",
-        "3",
-    ]);
+    let out = bench_ok(&["arena", "--robots", "2", "--steps", "80", "--rebuilds", "3"]);
     let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
     for key in [
         "ratio",
@@ -171,8 +176,7 @@ fn bench_arena_prints_one_json_object_with_the_ratio() {
 
 #[test]
 fn bench_controller_prints_the_ratio_to_physics() {
-    let out = run_ok(&[
-        "bench",
+    let out = bench_ok(&[
         "controller",
         "--robots",
         "3",
@@ -197,8 +201,7 @@ fn bench_controller_prints_the_ratio_to_physics() {
 
 #[test]
 fn bench_generation_splits_the_time_and_prints_the_ratios() {
-    let out = run_ok(&[
-        "bench",
+    let out = bench_ok(&[
         "generation",
         "--robots",
         "4",
@@ -232,8 +235,7 @@ fn bench_arena_memory_does_not_grow_with_rebuilds() {
     // A leaked world per rebuild (a 30-robot MjModel + MjData) would add
     // megabytes per rebuild; what grows is the allocator's first pools.
     let growth = |rebuilds: u32| {
-        let out = run_ok(&[
-            "bench",
+        let out = bench_ok(&[
             "arena",
             "--robots",
             "2",
@@ -253,4 +255,44 @@ fn bench_arena_memory_does_not_grow_with_rebuilds() {
         "50 more rebuilds of a 30-robot world grew the RSS by {:.2} MiB: a leak",
         many - few
     );
+}
+
+#[test]
+fn help_lists_what_users_run_and_the_benches_are_their_own_binary() {
+    let help = run_ok(&["--help"]);
+    for cmd in [
+        "run", "sweep", "analyze", "report", "replay", "video", "demo",
+    ] {
+        assert!(
+            help.contains(&format!("  {cmd} ")),
+            "{cmd} missing in\n{help}"
+        );
+    }
+    assert!(
+        !help.contains("bench"),
+        "the user binary lists a bench:\n{help}"
+    );
+    let old = run(&["bench", "arena"]);
+    assert_eq!(
+        old.status.code(),
+        Some(2),
+        "`spatial-ee bench` is no command"
+    );
+    let benches = bench_ok(&["--help"]);
+    for b in [
+        "arena",
+        "controller",
+        "generation",
+        "dds",
+        "ecosystem",
+        "record",
+        "sweep",
+        "faults",
+        "analyze",
+    ] {
+        assert!(
+            benches.contains(&format!("  {b} ")),
+            "{b} missing in\n{benches}"
+        );
+    }
 }

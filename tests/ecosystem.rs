@@ -17,6 +17,7 @@ use support::{Proc, root};
 fn bin_dir() -> PathBuf {
     support::bin_dir(&[
         "spatial-ee",
+        "spatial-ee-bench",
         "physics_node",
         "controller_node",
         "evolution_manager",
@@ -337,14 +338,14 @@ fn bench_dds_runs_the_same_window_over_dds_as_in_process() {
     // 155 + pid % 40 delayed.
     let bins = bin_dir();
     let out = support::output(
-        Command::new(bins.join("spatial-ee"))
-            .args(["bench", "dds", "--robots", "3", "--window-s", "0.5"])
+        Command::new(bins.join("spatial-ee-bench"))
+            .args(["dds", "--robots", "3", "--window-s", "0.5"])
             .arg("--bin-dir")
             .arg(&bins),
         Duration::from_secs(180),
         &[],
     );
-    support::ok(&out, "spatial-ee bench dds");
+    support::ok(&out, "spatial-ee-bench dds");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
     for d in [
         "decimation_1",
@@ -376,8 +377,8 @@ fn bench_ecosystem_runs_the_same_generations_over_dds_as_in_process() {
     // Its DDS domains: 140 + pid % 10 + round.
     let bins = bin_dir();
     let out = support::output(
-        Command::new(bins.join("spatial-ee"))
-            .args(["bench", "ecosystem", "--robots", "4"])
+        Command::new(bins.join("spatial-ee-bench"))
+            .args(["ecosystem", "--robots", "4"])
             .args(["--window-s", "0.3", "--eval-s", "0.3"])
             .args(["--actuation-delay-steps", "1"])
             .arg("--bin-dir")
@@ -385,7 +386,7 @@ fn bench_ecosystem_runs_the_same_generations_over_dds_as_in_process() {
         Duration::from_secs(120),
         &[],
     );
-    support::ok(&out, "spatial-ee bench ecosystem");
+    support::ok(&out, "spatial-ee-bench ecosystem");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
     assert_eq!(v["identical_records"], true, "{v}");
     for key in ["generation_ratio", "generation_0_ratio"] {

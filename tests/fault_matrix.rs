@@ -45,6 +45,7 @@ const GENERATIONS: u32 = 12;
 fn bins() -> PathBuf {
     support::bin_dir(&[
         "spatial-ee",
+        "spatial-ee-bench",
         "physics_node",
         "controller_node",
         "evolution_manager",
@@ -612,14 +613,14 @@ fn kill_9_the_bag_recorder_the_run_goes_on_and_the_bag_is_reindexed() {
 fn bench_faults_prints_the_kill_rows_as_json() {
     support::require_loopback_only();
     let o = support::output(
-        Command::new(bins().join("spatial-ee"))
-            .args(["bench", "faults", "--repeats", "1", "--generations", "6"])
+        Command::new(bins().join("spatial-ee-bench"))
+            .args(["faults", "--repeats", "1", "--generations", "6"])
             .arg("--domain")
             .arg(domain(7)),
         Duration::from_secs(240),
         &[],
     );
-    support::ok(&o, "spatial-ee bench faults");
+    support::ok(&o, "spatial-ee-bench faults");
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
     assert_eq!(v["faults_injected"], 3, "{v}");
     assert_eq!(v["runs_completed_after_resume"], 2, "{v}");

@@ -355,11 +355,11 @@ fn bench_dds_measures_an_rclpy_observer() {
     let _one = serial();
     let py = python();
     let dir = support::tmp("rclpy", "bench");
-    let bins = support::bin_dir(&["spatial-ee", "physics_node", "controller_node"]);
+    let bins = support::bin_dir(&["spatial-ee-bench", "physics_node", "controller_node"]);
     let mut bench = Proc::start(
-        "spatial-ee bench dds",
-        Command::new(bins.join("spatial-ee"))
-            .args(["bench", "dds", "--robots", "4", "--window-s", "1"])
+        "spatial-ee-bench dds",
+        Command::new(bins.join("spatial-ee-bench"))
+            .args(["dds", "--robots", "4", "--window-s", "1"])
             .arg("--rclpy-python")
             .arg(&py)
             .arg("--rclpy-peer")

@@ -56,59 +56,68 @@ pub struct Generations {
 impl Generations {
     /// Parses the text of a `generations.csv`; `path` names it in errors.
     pub fn parse(path: &Path, text: &str) -> Result<Self, AnalysisError> {
-        let mut lines = complete_lines(text);
-        let Some((_, header)) = lines.next() else {
+        let complete = text.rfind('\n').map_or("", |end| &text[..=end]);
+        let mut reader = csv::ReaderBuilder::new()
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(complete.as_bytes());
+        let line_of = |p: Option<&csv::Position>| p.map(|p| p.line() as usize);
+        let names: Vec<String> = reader
+            .headers()
+            .map_err(|e| AnalysisError::parse(path, line_of(e.position()), e.to_string()))?
+            .iter()
+            .map(str::to_owned)
+            .collect();
+        if names.iter().all(String::is_empty) {
             return Err(AnalysisError::parse(path, Some(1), "no header line"));
-        };
-        let names: Vec<String> = header.split(',').map(|s| s.trim().to_owned()).collect();
+        }
         for required in ["generation", "population"] {
             if !names.iter().any(|n| n == required) {
                 return Err(AnalysisError::parse(
                     path,
                     Some(1),
-                    format!("the header has no {required:?} column: {header:?}"),
+                    format!(
+                        "the header has no {required:?} column: {:?}",
+                        names.join(",")
+                    ),
                 ));
             }
         }
         let mut columns = vec![Vec::new(); names.len()];
-        for (line, text) in lines {
-            if text.trim().is_empty() {
-                continue;
-            }
-            let fields: Vec<&str> = text.split(',').collect();
-            if fields.len() != names.len() {
+        let mut lines = Vec::new();
+        for record in reader.records() {
+            let record = record
+                .map_err(|e| AnalysisError::parse(path, line_of(e.position()), e.to_string()))?;
+            let line = line_of(record.position());
+            if record.len() != names.len() {
                 return Err(AnalysisError::parse(
                     path,
-                    Some(line),
+                    line,
                     format!(
                         "{} fields, the header has {} columns",
-                        fields.len(),
+                        record.len(),
                         names.len()
                     ),
                 ));
             }
-            for ((field, column), name) in fields.iter().zip(&mut columns).zip(&names) {
-                let field = field.trim();
+            for ((field, column), name) in record.iter().zip(&mut columns).zip(&names) {
                 let x = if field.is_empty() {
                     f64::NAN
                 } else {
                     field.parse::<f64>().map_err(|_| {
-                        AnalysisError::parse(
-                            path,
-                            Some(line),
-                            format!("{name}: not a number: {field:?}"),
-                        )
+                        AnalysisError::parse(path, line, format!("{name}: not a number: {field:?}"))
                     })?
                 };
                 column.push(x);
             }
+            lines.push(line);
         }
         let g = Self { names, columns };
         for (i, pair) in g.column("generation").unwrap_or(&[]).windows(2).enumerate() {
             if pair[1] <= pair[0] {
                 return Err(AnalysisError::parse(
                     path,
-                    Some(i + 3),
+                    lines[i + 1],
                     format!("generation {} follows generation {}", pair[1], pair[0]),
                 ));
             }

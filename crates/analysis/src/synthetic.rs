@@ -1,5 +1,5 @@
 //! A synthetic sweep folder for measuring the analysis' cost
-//! (`spatial-ee bench analyze`): the files and formats of a real sweep
+//! (`spatial-ee-bench analyze`): the files and formats of a real sweep
 //! (`sweep.yaml`, per run `config.yaml`, `generations.csv`,
 //! `genomes.jsonl`, `events.jsonl`, `summary.json`) with made-up contents.
 //! Outcomes depend on the first axis (extinction at its low end, explosion

@@ -147,24 +147,18 @@ pub fn fmt_float(x: f64, digits: usize) -> String {
     }
 }
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_owned()
-    }
-}
-
 impl Table {
     /// RFC 4180 CSV, fields quoted where needed.
     pub fn to_csv(&self) -> String {
-        let mut out = String::new();
+        let mut out = csv::WriterBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .from_writer(Vec::new());
         for row in std::iter::once(&self.header).chain(&self.rows) {
-            let line: Vec<String> = row.iter().map(|s| csv_field(s)).collect();
-            out.push_str(&line.join(","));
-            out.push('\n');
+            // Writing to memory cannot fail.
+            let _ = out.write_record(row);
         }
-        out
+        String::from_utf8(out.into_inner().unwrap_or_default()).unwrap_or_default()
     }
 
     /// A GitHub-flavoured Markdown table.

@@ -122,6 +122,36 @@ pub enum Outcome {
     Exploded,
 }
 
+/// Why a port (an evaluation batch, a mating window) failed, by what a
+/// caller does about it: a stop that was asked for ends quietly, a peer
+/// that stopped answering or left is named, a peer's own error is passed
+/// on, a reply that breaks the protocol or a send that failed is a fault of
+/// the transport, a request this port cannot run is the user's to change.
+#[derive(Debug, thiserror::Error)]
+pub enum PortError {
+    /// A stop was asked for (SIGINT or SIGTERM) before the port finished.
+    #[error("interrupted by a signal")]
+    Interrupted,
+    /// No reply within the time allowed, or the peer left while waited for.
+    #[error("{0}")]
+    NoReply(String),
+    /// The peer answered with an error of its own.
+    #[error("{0}")]
+    Remote(String),
+    /// A reply that does not fit the request (wrong lengths, malformed).
+    #[error("{0}")]
+    Protocol(String),
+    /// Sending the request failed.
+    #[error("{0}")]
+    Transport(String),
+    /// What was asked cannot run on this port (its slots, its ids).
+    #[error("{0}")]
+    Refused(String),
+    /// The simulation or evaluation in this process failed.
+    #[error("{0}")]
+    Simulation(String),
+}
+
 /// Errors of the engine and its ports.
 #[derive(Debug, thiserror::Error)]
 pub enum EngineError {
@@ -135,9 +165,12 @@ pub enum EngineError {
         /// Results given.
         got: usize,
     },
-    /// A port failed.
+    /// A port failed; its kind says why.
+    #[error(transparent)]
+    Port(#[from] PortError),
+    /// The founders cannot be placed with the initial spacing.
     #[error("{0}")]
-    Port(String),
+    Placement(String),
     /// The run already ended.
     #[error("the run already ended ({0:?})")]
     Finished(Outcome),
@@ -492,7 +525,7 @@ fn place_initial(
             }
         }
         let p = found.ok_or_else(|| {
-            EngineError::Port(format!(
+            EngineError::Placement(format!(
                 "could not place robot {i} of {n} at least {} m from the others in a {} m x {} m world",
                 config::INITIAL_SPACING,
                 torus.width(),

@@ -27,7 +27,7 @@ pub use bias::bias_vector;
 pub use death::{density, density_death_probability, select_deaths};
 pub use engine::{
     Engine, EngineError, EngineState, EvalPurpose, Evaluate, GenerationReport, IncubationReport,
-    Individual, MatingWindow, Outcome, Streams, WindowOutcome, WindowRobot, WindowSpec,
+    Individual, MatingWindow, Outcome, PortError, Streams, WindowOutcome, WindowRobot, WindowSpec,
 };
 pub use pairing::{Pair, pair_proximity, pair_random, pair_zones};
 pub use reference::{ReferenceBodies, idle_genome};

@@ -1,12 +1,10 @@
 //! `generations.csv`: one row of statistics per finished generation.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::RecordError;
-use crate::jsonl::complete_lines;
 use crate::recorder::GENERATIONS_FILE;
 
 /// The header line of `generations.csv` (without its newline). The column
@@ -72,11 +70,12 @@ pub struct GenerationRow {
     pub wall_s: f64,
 }
 
-/// Appends `x` in the CSV float convention (see [`GenerationRow`]).
-fn push_float(out: &mut String, x: f64) {
-    if !x.is_nan() {
-        // Writing to a String cannot fail.
-        let _ = write!(out, "{x}");
+/// A field in the CSV float convention (see [`GenerationRow`]).
+fn float_field(x: f64) -> String {
+    if x.is_nan() {
+        String::new()
+    } else {
+        x.to_string()
     }
 }
 
@@ -98,53 +97,74 @@ where
         .map_err(|e| format!("{name}: not an integer {field:?}: {e}"))
 }
 
+/// A reader of `generations.csv` text: records of any length (the row
+/// checks its own, naming the count), nothing trimmed (a row is written
+/// exactly).
+fn csv_reader(text: &str, header: bool) -> csv::Reader<&[u8]> {
+    csv::ReaderBuilder::new()
+        .has_headers(header)
+        .flexible(true)
+        .from_reader(text.as_bytes())
+}
+
 impl GenerationRow {
     /// The row as one CSV line, with its trailing newline.
     pub fn to_csv_line(&self) -> String {
-        let mut out = String::with_capacity(160);
-        let _ = write!(
-            out,
-            "{},{},{},{},{}",
-            self.generation, self.population, self.births, self.deaths, self.matings
-        );
-        for x in [
-            self.mean_pair_distance,
-            self.fitness_min,
-            self.fitness_mean,
-            self.fitness_max,
-            self.fitness_std,
-            self.energy_mean,
-            self.energy_min,
-            self.energy_max,
-            self.dispersion,
-            self.zone_occupancy,
-        ] {
-            out.push(',');
-            push_float(&mut out, x);
-        }
-        let _ = write!(out, ",{},{},", self.diverged, self.arena_resets);
-        push_float(&mut out, self.wall_s);
-        out.push('\n');
-        out
+        let fields = [
+            self.generation.to_string(),
+            self.population.to_string(),
+            self.births.to_string(),
+            self.deaths.to_string(),
+            self.matings.to_string(),
+            float_field(self.mean_pair_distance),
+            float_field(self.fitness_min),
+            float_field(self.fitness_mean),
+            float_field(self.fitness_max),
+            float_field(self.fitness_std),
+            float_field(self.energy_mean),
+            float_field(self.energy_min),
+            float_field(self.energy_max),
+            float_field(self.dispersion),
+            float_field(self.zone_occupancy),
+            self.diverged.to_string(),
+            self.arena_resets.to_string(),
+            float_field(self.wall_s),
+        ];
+        let mut out = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(Vec::with_capacity(160));
+        // Writing to memory cannot fail, and every field is ASCII (numbers,
+        // `inf`, empty), none of which needs quoting.
+        let _ = out.write_record(&fields);
+        let bytes = out.into_inner().unwrap_or_default();
+        String::from_utf8(bytes).unwrap_or_default()
     }
 
     /// Parses one CSV line (without its newline) written by
     /// [`GenerationRow::to_csv_line`].
     pub fn from_csv_line(line: &str) -> Result<Self, String> {
-        let fields: Vec<&str> = line.split(',').collect();
+        match csv_reader(line, false).records().next() {
+            Some(Ok(record)) => Self::from_record(&record),
+            Some(Err(e)) => Err(e.to_string()),
+            None => Err(format!("expected {COLUMNS} fields, found none")),
+        }
+    }
+
+    fn from_record(fields: &csv::StringRecord) -> Result<Self, String> {
         if fields.len() != COLUMNS {
             return Err(format!("expected {COLUMNS} fields, found {}", fields.len()));
         }
+        let field = |i: usize| fields.get(i).unwrap_or("");
         let float = |i: usize| {
             let name = GENERATIONS_HEADER.split(',').nth(i).unwrap_or("?");
-            parse_float(fields[i]).map_err(|e| format!("{name}: {e}"))
+            parse_float(field(i)).map_err(|e| format!("{name}: {e}"))
         };
         Ok(Self {
-            generation: parse_int(fields[0], "generation")?,
-            population: parse_int(fields[1], "population")?,
-            births: parse_int(fields[2], "births")?,
-            deaths: parse_int(fields[3], "deaths")?,
-            matings: parse_int(fields[4], "matings")?,
+            generation: parse_int(field(0), "generation")?,
+            population: parse_int(field(1), "population")?,
+            births: parse_int(field(2), "births")?,
+            deaths: parse_int(field(3), "deaths")?,
+            matings: parse_int(field(4), "matings")?,
             mean_pair_distance: float(5)?,
             fitness_min: float(6)?,
             fitness_mean: float(7)?,
@@ -155,8 +175,8 @@ impl GenerationRow {
             energy_max: float(12)?,
             dispersion: float(13)?,
             zone_occupancy: float(14)?,
-            diverged: parse_int(fields[15], "diverged")?,
-            arena_resets: parse_int(fields[16], "arena_resets")?,
+            diverged: parse_int(field(15), "diverged")?,
+            arena_resets: parse_int(field(16), "arena_resets")?,
             wall_s: float(17)?,
         })
     }
@@ -170,33 +190,42 @@ impl GenerationRow {
 pub fn read_generations(dir: impl AsRef<Path>) -> Result<Vec<GenerationRow>, RecordError> {
     let path = dir.as_ref().join(GENERATIONS_FILE);
     let text = std::fs::read_to_string(&path).map_err(RecordError::io(&path))?;
-    let mut lines = complete_lines(&text);
-    match lines.next() {
-        Some((_, header)) if header == GENERATIONS_HEADER => {}
-        Some((_, header)) => {
-            return Err(RecordError::Csv {
-                path,
-                line: 1,
-                message: format!("header is {header:?}, expected {GENERATIONS_HEADER:?}"),
-            });
-        }
-        None => {
-            return Err(RecordError::Csv {
-                path,
-                line: 1,
-                message: "no header line".to_owned(),
-            });
-        }
+    let error = |line: u64, message: String| RecordError::Csv {
+        path: path.clone(),
+        line: usize::try_from(line).unwrap_or(usize::MAX),
+        message,
+    };
+    let mut reader = csv_reader(complete_text(&text), true);
+    let header = reader
+        .headers()
+        .map_err(|e| error(1, e.to_string()))?
+        .iter()
+        .collect::<Vec<_>>()
+        .join(",");
+    if header.is_empty() {
+        return Err(error(1, "no header line".to_owned()));
     }
-    lines
-        .map(|(line, text)| {
-            GenerationRow::from_csv_line(text).map_err(|message| RecordError::Csv {
-                path: path.clone(),
-                line,
-                message,
-            })
+    if header != GENERATIONS_HEADER {
+        return Err(error(
+            1,
+            format!("header is {header:?}, expected {GENERATIONS_HEADER:?}"),
+        ));
+    }
+    reader
+        .records()
+        .map(|record| {
+            let record = record
+                .map_err(|e| error(e.position().map_or(0, csv::Position::line), e.to_string()))?;
+            let line = record.position().map_or(0, csv::Position::line);
+            GenerationRow::from_record(&record).map_err(|message| error(line, message))
         })
         .collect()
+}
+
+/// `text` up to and with its last newline: an unterminated final line is a
+/// write torn by a kill, left out.
+fn complete_text(text: &str) -> &str {
+    text.rfind('\n').map_or("", |end| &text[..=end])
 }
 
 #[cfg(test)]
@@ -275,5 +304,33 @@ pub(crate) mod tests {
         let line = row(1).to_csv_line().replace("7.125", "x");
         let err = GenerationRow::from_csv_line(line.trim_end()).unwrap_err();
         assert!(err.contains("dispersion"), "{err}");
+    }
+
+    #[test]
+    fn the_file_reader_names_lines_and_drops_a_torn_tail() {
+        let dir = std::env::temp_dir().join(format!("record-gen-csv-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join(GENERATIONS_FILE);
+        let body = format!(
+            "{GENERATIONS_HEADER}\n{}{}",
+            row(0).to_csv_line(),
+            row(1).to_csv_line()
+        );
+        std::fs::write(&file, format!("{body}5,30,4")).unwrap();
+        assert_eq!(read_generations(&dir).unwrap(), vec![row(0), row(1)]);
+        let bad = row(2).to_csv_line().replace("7.125", "x");
+        std::fs::write(&file, format!("{body}{bad}")).unwrap();
+        let err = read_generations(&dir).unwrap_err().to_string();
+        assert!(
+            err.contains("line 4") && err.contains("dispersion"),
+            "{err}"
+        );
+        std::fs::write(&file, "generation,population\n").unwrap();
+        let err = read_generations(&dir).unwrap_err().to_string();
+        assert!(err.contains("line 1") && err.contains("header is"), "{err}");
+        std::fs::write(&file, "").unwrap();
+        let err = read_generations(&dir).unwrap_err().to_string();
+        assert!(err.contains("no header line"), "{err}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -5,7 +5,8 @@ use config::{ExperimentConfig, FitnessKind};
 use controller::{Controller, Substrate, direction_input};
 use evaluation::{EvalConfig, Evaluator};
 use evolution::{
-    EngineError, EvalPurpose, Evaluate, MatingWindow, WindowOutcome, WindowSpec, bias_vector,
+    EngineError, EvalPurpose, Evaluate, MatingWindow, PortError, WindowOutcome, WindowSpec,
+    bias_vector,
 };
 use neat::Genome;
 use world::{Torus, Vec2};
@@ -29,8 +30,8 @@ pub const FAULT_DIVERGE_ENV: &str = "SPATIAL_EE_FAULT_DIVERGE_EVERY";
 impl LocalEvaluator {
     /// Evaluators for `config` over `threads` threads (0: every core).
     pub fn new(config: &ExperimentConfig, threads: usize) -> Result<Self, EngineError> {
-        let model = SoloModel::new().map_err(port)?;
-        let substrate = config.substrate.validate().map_err(port)?;
+        let model = SoloModel::new().map_err(simulation)?;
+        let substrate = config.substrate.validate().map_err(refused)?;
         // The robot evaluated is the robot of the window: the same
         // sensing-to-actuation delay.
         let birth_cfg = EvalConfig {
@@ -41,10 +42,10 @@ impl LocalEvaluator {
             fitness: FitnessKind::Directional,
             ..birth_cfg.clone()
         };
-        let mut birth =
-            Evaluator::new(model.clone(), substrate.clone(), birth_cfg, threads).map_err(port)?;
+        let mut birth = Evaluator::new(model.clone(), substrate.clone(), birth_cfg, threads)
+            .map_err(simulation)?;
         let mut incubation =
-            Evaluator::new(model, substrate, incubation_cfg, threads).map_err(port)?;
+            Evaluator::new(model, substrate, incubation_cfg, threads).map_err(simulation)?;
         if let Some(every) = std::env::var(FAULT_DIVERGE_ENV)
             .ok()
             .and_then(|v| v.parse::<u64>().ok())
@@ -65,8 +66,14 @@ impl LocalEvaluator {
     }
 }
 
-fn port(e: impl std::fmt::Display) -> EngineError {
-    EngineError::Port(e.to_string())
+/// A failure of MuJoCo or an evaluation in this process.
+fn simulation(e: impl std::fmt::Display) -> EngineError {
+    PortError::Simulation(e.to_string()).into()
+}
+
+/// A setting this port cannot run.
+fn refused(e: impl std::fmt::Display) -> EngineError {
+    PortError::Refused(e.to_string()).into()
 }
 
 impl Evaluate for LocalEvaluator {
@@ -88,7 +95,7 @@ impl Evaluate for LocalEvaluator {
             .map(|r| match r {
                 Ok(e) => Ok(e.fitness),
                 Err(e) if e.is_divergence() => Ok(f64::NAN),
-                Err(e) => Err(port(e)),
+                Err(e) => Err(simulation(e)),
             })
             .collect()
     }
@@ -150,12 +157,13 @@ impl LocalControl {
     /// run `slots.gait`. External slots cannot run in process: refused.
     pub fn new(substrate: Substrate, slots: &config::SlotsConfig) -> Result<Self, EngineError> {
         if !slots.external.is_empty() {
-            return Err(EngineError::Port(format!(
+            return Err(PortError::Refused(format!(
                 "slots.external = {:?}: external slots are driven by a ROS 2 node over DDS; run \
                  this config with launch_scripts/ecosystem.sh (or run the slot's gait in process \
                  with slots.open_loop)",
                 slots.external
-            )));
+            ))
+            .into());
         }
         Ok(Self {
             substrate,
@@ -191,7 +199,7 @@ impl ControlPort for LocalControl {
             match c {
                 Some(c) => c
                     .step_with_cpg(&joints[i], cpg, directions[i], &mut self.targets[i])
-                    .map_err(port)?,
+                    .map_err(simulation)?,
                 None => self.slots.gait.targets(t, &mut self.targets[i]),
             }
         }
@@ -227,7 +235,7 @@ impl WindowRunner {
             height: config.world.height,
             max_robots: config::MAX_ROBOTS,
         })
-        .map_err(port)?;
+        .map_err(simulation)?;
         let torus = *arena.torus();
         Ok(Self {
             arena,
@@ -257,7 +265,7 @@ impl WindowRunner {
             .iter()
             .map(|r| {
                 let id = u32::try_from(r.id)
-                    .map_err(|_| EngineError::Port(format!("robot id {} exceeds u32", r.id)))?;
+                    .map_err(|_| PortError::Refused(format!("robot id {} exceeds u32", r.id)))?;
                 Ok(Spawn {
                     id,
                     pose: Pose::new(r.position[0], r.position[1], r.yaw),
@@ -274,7 +282,7 @@ impl WindowRunner {
                 arena_resets: 0,
             });
         }
-        self.arena.rebuild(&roster).map_err(port)?;
+        self.arena.rebuild(&roster).map_err(simulation)?;
         control.begin(spec)?;
 
         let w = &self.config.window;
@@ -299,7 +307,7 @@ impl WindowRunner {
             let control_now = step < steps && step % decimation == 0;
             if sample || control_now || step == steps {
                 for i in 0..n {
-                    let s = self.arena.state(i).map_err(port)?;
+                    let s = self.arena.state(i).map_err(simulation)?;
                     positions[i] = [s.x, s.y];
                     yaws[i] = s.yaw;
                     joints[i] = s.joints;
@@ -361,7 +369,7 @@ fn apply(
 ) -> Result<(), EngineError> {
     control.receive(step, targets)?;
     for (i, t) in targets.iter().enumerate() {
-        arena.set_targets(i, t).map_err(port)?;
+        arena.set_targets(i, t).map_err(simulation)?;
     }
     Ok(())
 }
@@ -380,7 +388,10 @@ impl LocalWindow {
     pub fn new(config: &ExperimentConfig) -> Result<Self, EngineError> {
         Ok(Self {
             runner: WindowRunner::new(config)?,
-            control: LocalControl::new(config.substrate.validate().map_err(port)?, &config.slots)?,
+            control: LocalControl::new(
+                config.substrate.validate().map_err(refused)?,
+                &config.slots,
+            )?,
         })
     }
 }

@@ -6,7 +6,6 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
 use config::ExperimentConfig;
-use evolution::EngineError;
 use msgs::{
     ControllersReady, EvalRequest, EvalResult, GenerationStatsMsg, GenomeMsg, MatingEvent, Roster,
     StringMsg, WindowEnd, WindowStart, topics,
@@ -91,10 +90,6 @@ pub struct Bus {
     /// Last: fields drop in order, and the endpoints must go before the
     /// DDS participant they live in.
     pub(super) _context: Context,
-}
-
-pub(super) fn port(e: impl std::fmt::Display) -> EngineError {
-    EngineError::Port(e.to_string())
 }
 
 impl Bus {

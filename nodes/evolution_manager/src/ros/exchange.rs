@@ -5,11 +5,11 @@
 use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 
-use evolution::{EngineError, EvalPurpose, WindowOutcome, WindowSpec};
+use evolution::{EngineError, EvalPurpose, PortError, WindowOutcome, WindowSpec};
 use msgs::{EvalRequest, Roster, WindowEnd, WindowStart};
 use neat::Genome;
 
-use super::bus::{Bus, port};
+use super::bus::Bus;
 
 /// Poll interval of the reply loops.
 const POLL: Duration = Duration::from_micros(200);
@@ -34,7 +34,7 @@ impl Bus {
         };
         self.eval_request
             .publish(request)
-            .map_err(|e| port(format!("publishing an EvalRequest: {e:?}")))?;
+            .map_err(|e| PortError::Transport(format!("publishing an EvalRequest: {e:?}")))?;
         let limit = self.reply_limit.for_work(genomes.len(), self.eval_s);
         let t0 = Instant::now();
         let mut checked = t0;
@@ -42,10 +42,11 @@ impl Bus {
             match self.eval_result.take() {
                 Ok(Some((r, _))) if r.request_id == request_id => {
                     if !r.error.is_empty() {
-                        return Err(port(format!(
+                        return Err(PortError::Remote(format!(
                             "physics_node could not evaluate: {}",
                             r.error
-                        )));
+                        ))
+                        .into());
                     }
                     return Ok(r.fitness);
                 }
@@ -87,7 +88,7 @@ impl Bus {
         };
         self.roster
             .publish(roster)
-            .map_err(|e| port(format!("publishing the Roster: {e:?}")))?;
+            .map_err(|e| PortError::Transport(format!("publishing the Roster: {e:?}")))?;
 
         // Every slot needs a ready controller (or the timeout passes);
         // external slots have none.
@@ -118,7 +119,7 @@ impl Bus {
         }
         self.window_start
             .publish(WindowStart { window_seq })
-            .map_err(|e| port(format!("publishing WindowStart: {e:?}")))?;
+            .map_err(|e| PortError::Transport(format!("publishing WindowStart: {e:?}")))?;
         let limit = self.reply_limit.for_work(n, self.window_s);
         let t0 = Instant::now();
         let mut checked = t0;
@@ -141,7 +142,9 @@ impl Bus {
             )?;
         };
         if !end.error.is_empty() {
-            return Err(port(format!("physics_node: window failed: {}", end.error)));
+            return Err(
+                PortError::Remote(format!("physics_node: window failed: {}", end.error)).into(),
+            );
         }
         if end.timeouts > 0 || end.dropped > 0 {
             tracing::warn!(
@@ -195,16 +198,18 @@ impl Bus {
     ) -> Result<(), EngineError> {
         let now = Instant::now();
         if now.duration_since(t0) > limit {
-            return Err(port(format!(
+            return Err(PortError::NoReply(format!(
                 "no reply from physics_node within {limit:?} ({what}; --reply-timeout-s sets the limit)"
-            )));
+            ))
+            .into());
         }
         if now.duration_since(*checked) >= LIVENESS_EVERY {
             *checked = now;
             if publishers() == 0 {
-                return Err(port(format!(
+                return Err(PortError::NoReply(format!(
                     "physics_node left while the manager waited for {what} (its endpoints are gone)"
-                )));
+                ))
+                .into());
             }
         }
         Ok(())
@@ -221,7 +226,7 @@ pub(super) fn outcome(end: &WindowEnd, n: usize) -> Result<WindowOutcome, Engine
         || end.trajectory_x.len() != total
         || end.trajectory_y.len() != total
     {
-        return Err(port(format!("malformed WindowEnd for {n} slots")));
+        return Err(PortError::Protocol(format!("malformed WindowEnd for {n} slots")).into());
     }
     let mut trajectories = Vec::with_capacity(n);
     let mut at = 0;

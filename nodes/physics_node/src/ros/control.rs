@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use arena::{JOINT_NAMES, N_JOINTS};
-use evolution::EngineError;
+use evolution::{EngineError, PortError};
 use msgs::{Clock, Float64MultiArray, LockstepCommands, LockstepMode, Time};
 use ros2_client::dds::rustdds::mio1::{Events, Poll};
 use ros2_client::{Node, Publisher};
@@ -162,7 +162,7 @@ impl<'a> DdsControl<'a> {
 
     pub(super) fn stopped(&self) -> Result<(), EngineError> {
         if self.stop.load(Ordering::Relaxed) {
-            Err(EngineError::Port("interrupted by a signal".into()))
+            Err(PortError::Interrupted.into())
         } else {
             Ok(())
         }

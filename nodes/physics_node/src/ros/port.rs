@@ -4,7 +4,7 @@
 use std::time::{Duration, Instant};
 
 use arena::{N_JOINTS, TIMESTEP_NS};
-use evolution::{EngineError, WindowSpec};
+use evolution::{EngineError, PortError, WindowSpec};
 use msgs::{
     Clock, Header, JointState, LockstepMode, LockstepStates, Time, Vector3, Vector3Stamped,
 };
@@ -27,11 +27,12 @@ impl ControlPort for DdsControl<'_> {
     fn begin(&mut self, spec: &WindowSpec<'_>) -> Result<(), EngineError> {
         self.n = spec.robots.len();
         if self.n > self.slots.len() {
-            return Err(EngineError::Port(format!(
+            return Err(PortError::Refused(format!(
                 "{} robots but endpoints for {} slots",
                 self.n,
                 self.slots.len()
-            )));
+            ))
+            .into());
         }
         // Commands left from an earlier window belong to no step of this one.
         self.ready.fill(true);
@@ -117,7 +118,7 @@ impl ControlPort for DdsControl<'_> {
             self.batch
                 .states
                 .publish(states)
-                .map_err(|e| EngineError::Port(format!("publishing /lockstep/states: {e}")))?;
+                .map_err(|e| PortError::Transport(format!("publishing /lockstep/states: {e}")))?;
         }
         self.refresh_observed();
         for k in 0..n {
@@ -139,7 +140,7 @@ impl ControlPort for DdsControl<'_> {
                     },
                 };
                 slot.direction.publish(dir).map_err(|e| {
-                    EngineError::Port(format!("publishing /robot_{k}/direction: {e}"))
+                    PortError::Transport(format!("publishing /robot_{k}/direction: {e}"))
                 })?;
             }
             if state_seen {
@@ -151,7 +152,7 @@ impl ControlPort for DdsControl<'_> {
                     effort: Vec::new(),
                 };
                 slot.states.publish(state).map_err(|e| {
-                    EngineError::Port(format!("publishing /robot_{k}/joint_states: {e}"))
+                    PortError::Transport(format!("publishing /robot_{k}/joint_states: {e}"))
                 })?;
             }
         }
@@ -164,7 +165,7 @@ impl ControlPort for DdsControl<'_> {
     fn receive(&mut self, step: u64, targets: &mut [[f64; N_JOINTS]]) -> Result<(), EngineError> {
         let n = self.n;
         let (stamp, sent) = self.sent.take().ok_or_else(|| {
-            EngineError::Port(format!(
+            PortError::Protocol(format!(
                 "step {step}: commands taken before states were sent"
             ))
         })?;

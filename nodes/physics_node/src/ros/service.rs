@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
-use evolution::Evaluate;
+use evolution::{EngineError, Evaluate, PortError};
 use msgs::topics::{self, evolution_qos};
 use msgs::{EvalRequest, EvalResult, Roster, WindowEnd, WindowStart};
 use neat::Genome;
@@ -278,6 +278,11 @@ fn serve_window(
     let spec = parsed.spec();
     let (result, counters) =
         physics.run_window(runner, &spec, &settings.config, lockstep, false, stop);
+    // A stop asked for is no failure of the window: the node is ending.
+    if let Err(EngineError::Port(PortError::Interrupted)) = &result {
+        info!(window = r.window_seq, "window stopped by a signal");
+        return crate::protocol::window_failed(r, &counters, PortError::Interrupted.to_string());
+    }
     let end = result
         .map_err(|e| e.to_string())
         .and_then(|outcome| window_end(r, &outcome, &counters));

@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 use arena::{Arena, TIMESTEP, TIMESTEP_NS};
-use evolution::{EngineError, WindowOutcome, WindowSpec};
+use evolution::{EngineError, PortError, WindowOutcome, WindowSpec};
 use msgs::{Clock, Header, MarkerArray, Pose, PoseArray, Time};
 use ros2_client::Publisher;
 use runner::WindowRunner;
@@ -110,7 +110,7 @@ impl Physics {
         let last_step = (config.window.duration_s / TIMESTEP).round() as u64;
         if let Err(e) = self.ensure_slots(spec.robots.len()) {
             return (
-                Err(EngineError::Port(format!("{e:#}"))),
+                Err(PortError::Transport(format!("{e:#}")).into()),
                 Counters::default(),
             );
         }

@@ -1,4 +1,4 @@
-//! `spatial-ee bench faults`: the kill rows of the fault matrix, repeated
+//! `spatial-ee-bench faults`: the kill rows of the fault matrix, repeated
 //! at random moments, as one JSON object. Each repeat runs a small
 //! experiment (6 robots) through `launch_scripts/ecosystem.sh`, kills
 //! `physics_node` or `evolution_manager` with SIGKILL once generation 1
@@ -168,6 +168,16 @@ struct Eco {
 }
 
 impl Eco {
+    /// `ecosystem.sh CFG --out OUT`, its log `DIR/ecosystem.log`.
+    fn run(cfg: &Path, out: &Path, bins: &Path, domain: u16, dir: &Path) -> anyhow::Result<Self> {
+        Self::start(
+            &[cfg.as_os_str(), "--out".as_ref(), out.as_os_str()],
+            bins,
+            domain,
+            dir.join("ecosystem.log"),
+        )
+    }
+
     fn start(
         args: &[&std::ffi::OsStr],
         bins: &Path,
@@ -260,12 +270,7 @@ fn kill_and_resume(
     domain: u16,
 ) -> anyhow::Result<Value> {
     let out = dir.join("run");
-    let mut eco = Eco::start(
-        &[cfg.as_os_str(), "--out".as_ref(), out.as_os_str()],
-        bins,
-        domain,
-        dir.join("ecosystem.log"),
-    )?;
+    let mut eco = Eco::run(cfg, &out, bins, domain, dir)?;
     wait_rows(&out, 2, &mut eco, Duration::from_secs(120))?;
     let delay = random_ms(300);
     std::thread::sleep(Duration::from_millis(delay));
@@ -309,12 +314,7 @@ fn kill_the_script(dir: &Path, bins: &Path, domain: u16) -> anyhow::Result<Value
     let cfg = dir.join("long.yaml");
     std::fs::write(&cfg, config(100))?;
     let out = dir.join("run");
-    let mut eco = Eco::start(
-        &[cfg.as_os_str(), "--out".as_ref(), out.as_os_str()],
-        bins,
-        domain,
-        dir.join("ecosystem.log"),
-    )?;
+    let mut eco = Eco::run(&cfg, &out, bins, domain, dir)?;
     wait_rows(&out, 1, &mut eco, Duration::from_secs(120))?;
     let nodes: Vec<u32> = nodes_of(eco.child.id()).into_iter().map(|n| n.0).collect();
     let killed = Instant::now();
@@ -336,7 +336,7 @@ fn kill_the_script(dir: &Path, bins: &Path, domain: u16) -> anyhow::Result<Value
 }
 
 pub fn run(args: &FaultsArgs) -> anyhow::Result<()> {
-    let bins = crate::bench::node_bins(args.bin_dir.as_deref(), &NODES)?;
+    let bins = crate::node_bins(args.bin_dir.as_deref(), &NODES)?;
     let domain = args
         .domain
         .unwrap_or(200 + (std::process::id() % 30) as u16);
@@ -347,7 +347,7 @@ pub fn run(args: &FaultsArgs) -> anyhow::Result<()> {
     std::fs::write(&cfg, config(args.generations))?;
     let reference = root.join("reference");
     let t0 = Instant::now();
-    let o = Command::new(std::env::current_exe()?)
+    let o = Command::new(crate::spatial_ee()?)
         .arg("run")
         .arg(&cfg)
         .arg("--out")

@@ -1,4 +1,4 @@
-//! `spatial-ee bench generation`: where the time of one generation goes.
+//! `spatial-ee-bench generation`: where the time of one generation goes.
 
 use std::time::Instant;
 

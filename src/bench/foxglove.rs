@@ -1,4 +1,4 @@
-//! The Foxglove arm of `spatial-ee bench dds`: a `foxglove_bridge` on the
+//! The Foxglove arm of `spatial-ee-bench dds`: a `foxglove_bridge` on the
 //! bench's domain with one Foxglove WebSocket client connected and
 //! subscribed to every channel (`tests/interop/foxglove_client.py`).
 

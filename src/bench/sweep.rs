@@ -1,4 +1,4 @@
-//! `spatial-ee bench sweep`: runs per hour of the local backend with 2
+//! `spatial-ee-bench sweep`: runs per hour of the local backend with 2
 //! workers against 1 on the same small grid, side by side in interleaved
 //! rounds (each run on one evaluation thread, so 2 workers use 2 cores).
 
@@ -6,7 +6,6 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use anyhow::Context;
 use serde_json::json;
 use sweep::{Driver, Launcher, Plan, Quiet, Sweep};
 
@@ -157,7 +156,7 @@ pub fn run(args: &SweepBenchArgs) -> anyhow::Result<()> {
     let plan = Plan::load(&args.grid)?;
     let runs = plan.run_count();
     let launcher = Launcher {
-        binary: std::env::current_exe().context("the path of this binary")?,
+        binary: crate::spatial_ee()?,
         driver: Driver::InProcess,
         threads: Some(1),
         grace: Duration::from_secs(10),

@@ -1,4 +1,4 @@
-//! `spatial-ee bench record`: how many messages per second the real
+//! `spatial-ee-bench record`: how many messages per second the real
 //! `bag_recorder` process stores from 30 robots' joint topics
 //! (`/robot_<k>/joint_states` and `/robot_<k>/joint_commands`, their real
 //! message layouts and QoS), how many bytes a robot-second costs in the
@@ -236,7 +236,7 @@ pub fn run(args: &RecordArgs) -> anyhow::Result<()> {
         args.seconds.is_finite() && args.seconds > 0.0,
         "--seconds must be positive"
     );
-    let bins = crate::bench::node_bins(args.bin_dir.as_deref(), &["bag_recorder"])?;
+    let bins = crate::node_bins(args.bin_dir.as_deref(), &["bag_recorder"])?;
     let base = args
         .domain_base
         .unwrap_or(200 + (std::process::id() % 5) as u16 * 6);

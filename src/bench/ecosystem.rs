@@ -1,4 +1,4 @@
-//! `spatial-ee bench ecosystem`: whole generations as the ROS 2 ecosystem
+//! `spatial-ee-bench ecosystem`: whole generations as the ROS 2 ecosystem
 //! against `spatial-ee run`, side by side on the same config.
 //!
 //! Both arms run the same experiment to the same records (checked): the
@@ -127,14 +127,14 @@ fn ecosystem(
     out: &Path,
     domain: u32,
 ) -> anyhow::Result<()> {
-    let _nodes = crate::bench_dds::spawn_nodes(
+    let _nodes = crate::dds::spawn_nodes(
         bins,
         config_path,
         domain,
         args.controllers,
         msgs::LockstepMode::Batched,
     )?;
-    let settings = crate::bench::manager_settings(args.controllers);
+    let settings = crate::manager_settings(args.controllers);
     let dds = DdsSettings::localhost(domain as u16);
     evolution_manager::ros::start_on(config.clone(), out, &settings, dds)?;
     Ok(())
@@ -152,7 +152,7 @@ pub fn run(args: &EcosystemArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.generations >= 1, "--generations must be >= 1");
     anyhow::ensure!(args.rounds >= 1, "--rounds must be >= 1");
     let config = experiment(args)?;
-    let bins = crate::bench::node_bins(
+    let bins = crate::node_bins(
         args.bin_dir.as_deref(),
         &["physics_node", "controller_node"],
     )?;

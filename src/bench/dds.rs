@@ -1,4 +1,4 @@
-//! `spatial-ee bench dds`: the lockstep over real DDS against in-process.
+//! `spatial-ee-bench dds`: the lockstep over real DDS against in-process.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -353,7 +353,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
         "--robots must be in [1, 150]"
     );
     anyhow::ensure!(args.window_s > 0.0, "--window-s must be positive");
-    let bins = crate::bench::node_bins(
+    let bins = crate::node_bins(
         args.bin_dir.as_deref(),
         &["physics_node", "controller_node"],
     )?;
@@ -396,7 +396,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
 
         let (mut local, local_out, local_rate) = first_local_window(&config, &spec, args.robots)?;
 
-        let settings = crate::bench::manager_settings(args.controllers);
+        let settings = crate::manager_settings(args.controllers);
         // The per-robot lockstep first, on its own domain, then the
         // batched one (whose nodes the rclpy arm below reuses).
         let per_robot_domain = 150 + std::process::id() % 40 + decimation + 2;
@@ -489,7 +489,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
             && args.foxglove_client.exists()
             && bins.join("foxglove_bridge").exists()
         {
-            let mut view = crate::bench_foxglove::FoxgloveView::start(&bins, &path, domain)?;
+            let mut view = crate::foxglove::FoxgloveView::start(&bins, &path, domain)?;
             // Untimed: the bridge's subscriptions match. Then, side by side
             // and alternating (this machine is shared and noisy), windows
             // with one client connected and windows without; medians.

@@ -1,6 +1,6 @@
-//! `spatial-ee bench ...`: speed measurements printed as one JSON object.
-//! Every ratio compares two arms measured side by side in one run, in
-//! interleaved rounds, because these machines are noisy.
+//! `spatial-ee-bench arena` and `controller`: the arena's stepping against
+//! bare `mj_step` on the same compiled world (with the memory of rebuilds),
+//! and the controller's cost per robot-step relative to physics.
 
 use std::time::Instant;
 
@@ -12,132 +12,6 @@ use neat::{Genome, InnovationTracker, VariationConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
-
-/// Which benchmark.
-#[derive(Debug, clap::Subcommand)]
-pub enum Bench {
-    /// Arena stepping (targets, step, wrap, observations) against bare
-    /// mj_step on the same compiled world; RSS growth over rebuilds.
-    Arena {
-        /// Robots in the world.
-        #[arg(long, default_value_t = 30)]
-        robots: usize,
-        /// Physics steps per arm (split over interleaved rounds).
-        #[arg(long, default_value_t = 4000)]
-        steps: usize,
-        /// Rebuilds of a 30-robot world for the memory check.
-        #[arg(long, default_value_t = 200)]
-        rebuilds: usize,
-    },
-    /// Controller step and genome decode cost, and the controller's cost
-    /// relative to physics per robot-step in the same world.
-    Controller {
-        /// Robots in the physics world, and controllers in the ratio arm.
-        #[arg(long, default_value_t = 30)]
-        robots: usize,
-        /// Steps per arm (split over interleaved rounds).
-        #[arg(long, default_value_t = 2000)]
-        steps: usize,
-        /// Random genomes decoded for the decode cost.
-        #[arg(long, default_value_t = 200)]
-        genomes: usize,
-        /// Seed of the random genomes.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-    },
-    /// One 30-robot generation split into evaluation, mating window,
-    /// selection and records; the window against bare mj_step on the same
-    /// world; evaluation on 2 threads against 1.
-    Generation(crate::bench_generation::GenerationArgs),
-    /// Lockstep over DDS (physics_node + controller_node processes) against
-    /// the in-process window at control decimation 1 and 10. Starts DDS
-    /// processes: run it inside launch_scripts/loopback.sh.
-    Dds(crate::bench_dds::DdsArgs),
-    /// Whole generations as the ecosystem (physics_node, controller_node
-    /// processes, the manager over DDS) against `spatial-ee run` on the
-    /// same config, side by side: `generation_ratio`. Starts DDS
-    /// processes: run it inside launch_scripts/loopback.sh.
-    Ecosystem(crate::bench_ecosystem::EcosystemArgs),
-    /// The bag recorder (a real bag_recorder process) under 30 robots'
-    /// joint topics at full rate: messages per second stored, bytes per
-    /// robot-second with and without zstd, and messages lost. Starts DDS:
-    /// run it inside launch_scripts/loopback.sh.
-    Record(crate::bench_record::RecordArgs),
-    /// The local sweep backend: runs per hour with 2 workers against 1 on
-    /// the same small grid (default the smoke grid), side by side.
-    Sweep(crate::bench_sweep::SweepBenchArgs),
-    /// The kill rows of the fault matrix at random moments (kill -9
-    /// physics_node and evolution_manager, then --resume, compared with an
-    /// uninterrupted run; kill -9 ecosystem.sh, orphans counted). Starts
-    /// DDS: run it inside launch_scripts/loopback.sh.
-    Faults(crate::bench_faults::FaultsArgs),
-    /// `analyze` over a synthetic sweep (by default 720 runs x 100
-    /// generations, with genomes): seconds to analyze, with and without
-    /// genotype diversity.
-    Analyze(crate::analyze::BenchAnalyzeArgs),
-}
-
-/// The evolution manager's settings in a DDS bench: `processes`
-/// controller processes, 30 s for them and the physics node to come up,
-/// reply limits scaled by the work, no pictures.
-pub(crate) fn manager_settings(processes: u32) -> evolution_manager::ros::Settings {
-    evolution_manager::ros::Settings {
-        processes,
-        ready_timeout: std::time::Duration::from_secs(30),
-        physics_timeout: std::time::Duration::from_secs(30),
-        reply_timeout: None,
-        pictures: false,
-    }
-}
-
-/// The folder of the node binaries a DDS bench starts: `dir`, or the one
-/// this binary is in; each of `needed` must be there.
-pub(crate) fn node_bins(
-    dir: Option<&std::path::Path>,
-    needed: &[&str],
-) -> anyhow::Result<std::path::PathBuf> {
-    let bins = match dir {
-        Some(d) => d.to_path_buf(),
-        None => std::env::current_exe()?
-            .parent()
-            .ok_or_else(|| anyhow::anyhow!("the folder of this binary"))?
-            .to_path_buf(),
-    };
-    for b in needed {
-        anyhow::ensure!(
-            bins.join(b).exists(),
-            "{} missing: cargo build --release --workspace --bins",
-            bins.join(b).display()
-        );
-    }
-    Ok(bins)
-}
-
-pub fn run(which: &Bench) -> anyhow::Result<()> {
-    match *which {
-        Bench::Generation(ref args) => crate::bench_generation::run(args),
-        Bench::Dds(ref args) => crate::bench_dds::run(args),
-        Bench::Ecosystem(ref args) => crate::bench_ecosystem::run(args),
-        Bench::Record(ref args) => crate::bench_record::run(args),
-        Bench::Sweep(ref args) => crate::bench_sweep::run(args),
-        Bench::Faults(ref args) => crate::bench_faults::run(args),
-        Bench::Analyze(ref args) => crate::analyze::bench(args),
-        Bench::Arena {
-            robots,
-            steps,
-            rebuilds,
-        } => bench_arena(robots, steps, rebuilds),
-        Bench::Controller {
-            robots,
-            steps,
-            genomes,
-            seed,
-        } => {
-            let out = measure_controller(robots, steps, genomes, seed)?;
-            crate::emit(&serde_json::to_string_pretty(&out)?)
-        }
-    }
-}
 
 /// Resident set size of this process, MiB (from /proc/self/statm).
 fn rss_mib() -> anyhow::Result<f64> {
@@ -153,12 +27,12 @@ fn rss_mib() -> anyhow::Result<f64> {
 
 /// A fixed gait pattern that changes every 0.5 s, identical for both arms,
 /// so both simulate the same motion and the ratio measures overhead only.
-pub(crate) fn pattern(step: usize, robot: usize, joint: usize) -> f64 {
+fn pattern(step: usize, robot: usize, joint: usize) -> f64 {
     let phase = (step / 250) as f64;
     0.9 * (phase * 1.3 + robot as f64 * 0.7 + joint as f64 * 1.1).sin()
 }
 
-fn bench_arena(robots: usize, steps: usize, rebuilds: usize) -> anyhow::Result<()> {
+pub fn bench_arena(robots: usize, steps: usize, rebuilds: usize) -> anyhow::Result<()> {
     anyhow::ensure!(robots > 0, "--robots must be at least 1");
     let mut arena = Arena::new(ArenaConfig {
         max_robots: robots.max(150),
@@ -264,7 +138,7 @@ const MANY_CONTROLLERS: usize = 100;
 /// feeds controller i). The physics, controller and controller_100 arms run
 /// one after another in each of `rounds` rounds; between rounds the physics
 /// takes the controllers' last targets, so the robots move as they would.
-fn measure_controller(
+pub fn measure_controller(
     robots: usize,
     steps: usize,
     genomes: usize,
