@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, bail};
 use sweep::slurm::{self, SlurmOptions};
 use sweep::{Driver, Launcher, Plan, RunResult, RunState, Sweep, SweepLock, SweepStatus};
+use sweep::{SlurmFailure, SweepError};
 
 /// How runs are executed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -527,7 +528,29 @@ fn slurm_backend(sweep: &Sweep, args: &SweepArgs) -> anyhow::Result<()> {
         ));
     }
     let n = tasks.len();
-    let job = slurm::submit(sweep, &script, tasks)?;
+    let job = slurm::submit(sweep, &script, tasks).map_err(|e| {
+        // What the user does next depends on how sbatch failed; the
+        // script stays written either way.
+        let next = match &e {
+            SweepError::Slurm {
+                failure: SlurmFailure::NotInstalled,
+                ..
+            } => format!(
+                "the script is written: submit it on a SLURM login node with `sbatch {}`, or run \
+                 the sweep on this machine with `spatial-ee sweep --resume {} --backend local`",
+                script.display(),
+                sweep.dir().display()
+            ),
+            SweepError::Slurm {
+                failure: SlurmFailure::NoAnswer(_),
+                ..
+            } => "the job may have been queued all the same: look with `squeue --me` before \
+                  submitting again"
+                .to_string(),
+            _ => format!("the script stays in {}", script.display()),
+        };
+        anyhow::anyhow!("{}; {next}", e.chain())
+    })?;
     tracing::info!(job = %job.job_id, tasks = n, runs = missing.len(), "submitted");
     crate::emit(&format!(
         "submitted job array {} ({n} tasks, {} runs); `spatial-ee sweep status {}` follows it",

@@ -387,6 +387,41 @@ fn bad_grids_are_refused_before_anything_starts() {
     let _ = std::fs::remove_dir_all(&work);
 }
 
+/// `--submit` where sbatch is not on PATH: refused, saying so, with the
+/// written script named and how to go on; no job recorded.
+#[test]
+fn a_submit_without_sbatch_says_what_to_do_with_the_written_script() {
+    let work = tmp("sweep", "no-sbatch");
+    let dir = work.join("sweep");
+    let out = support::output(
+        Command::new(exe())
+            .args(["sweep", "configs/sweeps/smoke.yaml", "--out"])
+            .arg(&dir)
+            .args(["--backend", "slurm", "--submit"])
+            .env("PATH", work.join("no-bin"))
+            .current_dir(root()),
+        Duration::from_secs(60),
+        &[],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    let script = dir.join("slurm/sweep.sbatch");
+    assert!(script.is_file(), "the script is written: {err}");
+    for part in [
+        "sbatch --parsable",
+        "not found on PATH",
+        &format!("sbatch {}", script.display()),
+        &format!(
+            "spatial-ee sweep --resume {} --backend local",
+            dir.display()
+        ),
+    ] {
+        assert!(err.contains(part), "{part:?} missing in: {err}");
+    }
+    assert!(!dir.join("slurm/jobs.json").exists(), "no job recorded");
+    let _ = std::fs::remove_dir_all(&work);
+}
+
 /// A one-node SLURM cluster (launch_scripts/slurm.sh), stopped on drop.
 struct Cluster {
     state: PathBuf,

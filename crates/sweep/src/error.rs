@@ -88,13 +88,36 @@ pub enum SweepError {
         source: std::io::Error,
     },
     /// A SLURM command failed.
-    #[error("{command}: {message}")]
+    #[error("{command}: {failure}")]
     Slurm {
         /// The command line.
         command: String,
-        /// Its stderr or what is wrong with its output.
-        message: String,
+        /// How it failed.
+        failure: SlurmFailure,
     },
+}
+
+/// How a SLURM command failed, by what the caller tells the user: install
+/// or move to a login node, look whether the job was queued after all,
+/// read SLURM's own refusal, or report a version whose answer is not
+/// understood.
+#[derive(Debug, thiserror::Error)]
+pub enum SlurmFailure {
+    /// The program is not on PATH.
+    #[error("not found on PATH (is this a SLURM login node?)")]
+    NotInstalled,
+    /// It gave no answer within the time allowed (it was stopped).
+    #[error("no answer within {0} s")]
+    NoAnswer(u64),
+    /// It exited with an error; its stderr.
+    #[error("{0}")]
+    Refused(String),
+    /// It succeeded with an answer this version does not read.
+    #[error("unexpected answer {0:?}")]
+    Unexpected(String),
+    /// Waiting for it failed.
+    #[error("waiting for it: {0}")]
+    Wait(std::io::Error),
 }
 
 impl SweepError {

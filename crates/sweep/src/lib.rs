@@ -27,7 +27,7 @@ pub mod status;
 #[cfg(test)]
 mod testdir;
 
-pub use error::SweepError;
+pub use error::{SlurmFailure, SweepError};
 pub use folder::{FailedMarker, RunEntry, RunState, RunningMarker, Sweep, SweepFile, pid_alive};
 pub use grid::{Axis, Cell, Plan};
 pub use launch::{Driver, Launcher, RunResult, stop_group};

@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::SweepError;
+use crate::error::{SlurmFailure, SweepError};
 use crate::folder::{Sweep, unix_now, write_atomic};
 
 /// The backend's folder inside the sweep folder.
@@ -177,13 +177,13 @@ fn run_with_deadline(mut cmd: Command, timeout: Duration) -> Result<Output, Swee
                 let _ = child.wait();
                 return Err(SweepError::Slurm {
                     command: line,
-                    message: format!("no answer within {} s", timeout.as_secs()),
+                    failure: SlurmFailure::NoAnswer(timeout.as_secs()),
                 });
             }
             Err(e) => {
                 return Err(SweepError::Slurm {
                     command: line,
-                    message: e.to_string(),
+                    failure: SlurmFailure::Wait(e),
                 });
             }
         }
@@ -207,14 +207,20 @@ pub fn submit(
     script: &Path,
     tasks: Vec<Vec<usize>>,
 ) -> Result<JobRecord, SweepError> {
+    let command = format!("sbatch --parsable {}", script.display());
+    if !on_path("sbatch") {
+        return Err(SweepError::Slurm {
+            command,
+            failure: SlurmFailure::NotInstalled,
+        });
+    }
     let mut cmd = Command::new("sbatch");
     cmd.arg("--parsable").arg(script);
     let out = run_with_deadline(cmd, Duration::from_secs(60))?;
-    let command = format!("sbatch --parsable {}", script.display());
     if !out.success {
         return Err(SweepError::Slurm {
             command,
-            message: out.stderr.trim().to_string(),
+            failure: SlurmFailure::Refused(out.stderr.trim().to_string()),
         });
     }
     let job_id = out
@@ -227,7 +233,7 @@ pub fn submit(
     if job_id.is_empty() || !job_id.chars().all(|c| c.is_ascii_digit()) {
         return Err(SweepError::Slurm {
             command,
-            message: format!("unexpected answer {:?}", out.stdout.trim()),
+            failure: SlurmFailure::Unexpected(out.stdout.trim().to_string()),
         });
     }
     let record = JobRecord {
