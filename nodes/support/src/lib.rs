@@ -8,6 +8,7 @@
 
 mod context;
 mod domain;
+mod drops;
 mod logging;
 pub mod node;
 mod orphan;
@@ -17,6 +18,7 @@ mod signals;
 
 pub use context::{ContextError, DdsSettings, make_context};
 pub use domain::{dds_topic_name, refuse_a_second};
+pub use drops::Drops;
 pub use logging::{BENCH_NODE_FILTER, DEFAULT_FILTER, init_logging};
 pub use orphan::exit_when_orphaned;
 pub use params::{read_only, read_only_options};

@@ -18,40 +18,6 @@ pub use node_support::DdsSettings;
 
 use super::{ReplyLimit, Settings};
 
-/// Samples the manager dropped because they did not deserialize, per
-/// topic (well-formed ones of other requests or windows are ignored, as
-/// transient local redelivers old ones); logged at most once a second, the
-/// totals with every generation.
-#[derive(Debug)]
-pub(super) struct BadSamples {
-    pub(super) counts: std::collections::BTreeMap<&'static str, u64>,
-    pub(super) log: node_support::RateLimit,
-}
-
-impl Default for BadSamples {
-    fn default() -> Self {
-        Self {
-            counts: Default::default(),
-            log: node_support::RateLimit::new(Duration::from_secs(1)),
-        }
-    }
-}
-
-impl BadSamples {
-    pub(super) fn count(&mut self, topic: &'static str, why: &dyn std::fmt::Debug) {
-        let n = self.counts.entry(topic).or_default();
-        *n += 1;
-        let n = *n;
-        if let Some(held_back) = self.log.allow(Instant::now()) {
-            tracing::warn!(topic, dropped = n, held_back, error = ?why, "bad sample dropped");
-        }
-    }
-
-    pub(super) fn total(&self) -> u64 {
-        self.counts.values().sum()
-    }
-}
-
 /// How long a starting manager looks for another one on its domain.
 pub(super) const CLASH_WAIT: Duration = Duration::from_millis(1000);
 
@@ -83,8 +49,11 @@ pub struct Bus {
     pub(super) nonce: u64,
     pub(super) next_request: u64,
     pub(super) next_window: u64,
-    /// Samples dropped because they did not deserialize, per topic.
-    pub(super) bad: BadSamples,
+    /// Samples dropped because they did not deserialize, per topic
+    /// (well-formed ones of other requests or windows are ignored, as
+    /// transient local redelivers old ones); the total goes out with every
+    /// generation.
+    pub(super) bad: node_support::Drops,
     /// `OUT/faults.jsonl`, once the run's folder is known.
     pub(super) faults: Option<std::path::PathBuf>,
     /// Last: fields drop in order, and the endpoints must go before the
@@ -170,7 +139,7 @@ impl Bus {
                     .map_or(0, |d| d.as_secs() & 0xffff_ffff),
             next_request: 0,
             next_window: 0,
-            bad: BadSamples::default(),
+            bad: node_support::Drops::default(),
             faults: None,
             _context: context,
             node,

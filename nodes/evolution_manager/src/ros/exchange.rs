@@ -52,7 +52,7 @@ impl Bus {
                 }
                 Ok(Some(_)) => {}
                 Ok(None) => std::thread::sleep(POLL),
-                Err(e) => self.bad.count("/evolution/eval_result", &e),
+                Err(e) => self.bad.bad("/evolution/eval_result", &e),
             }
             self.check_reply_wait(
                 t0,
@@ -104,7 +104,7 @@ impl Bus {
                 }
                 Ok(Some(_)) => {}
                 Ok(None) => std::thread::sleep(POLL),
-                Err(e) => self.bad.count("/evolution/controllers_ready", &e),
+                Err(e) => self.bad.bad("/evolution/controllers_ready", &e),
             }
             if Instant::now() > deadline {
                 let missing: Vec<usize> =
@@ -128,7 +128,7 @@ impl Bus {
                 Ok(Some((e, _))) if e.window_seq == window_seq => break e,
                 Ok(Some(_)) => {}
                 Ok(None) => std::thread::sleep(POLL),
-                Err(e) => self.bad.count("/evolution/window_end", &e),
+                Err(e) => self.bad.bad("/evolution/window_end", &e),
             }
             self.check_reply_wait(
                 t0,

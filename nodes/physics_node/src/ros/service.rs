@@ -16,7 +16,7 @@ use runner::{LocalEvaluator, WindowRunner};
 use tracing::{debug, error, info, warn};
 
 use crate::Settings;
-use crate::lockstep::RateLimit;
+use node_support::Drops;
 use crate::protocol::{Gate, ParsedRoster, WindowGate, parse_eval_request, window_end};
 
 use super::control::Lockstep;
@@ -51,52 +51,13 @@ impl EvolutionTopics {
     }
 }
 
-/// Samples of the evolution topics that were dropped, per topic: those
-/// that do not deserialize and malformed ones (a warning at most once a
-/// second), and apart from them well-formed ones of old windows (stale:
-/// transient local redelivers them, so only at debug level); totals with
-/// each window end and at stop.
-pub(super) struct BadSamples {
-    pub(super) counts: std::collections::BTreeMap<&'static str, u64>,
-    pub(super) stale: std::collections::BTreeMap<&'static str, u64>,
-    pub(super) log: RateLimit,
-}
-
-impl BadSamples {
-    pub(super) fn new() -> Self {
-        Self {
-            counts: Default::default(),
-            stale: Default::default(),
-            log: RateLimit::new(Duration::from_secs(1)),
-        }
-    }
-
-    pub(super) fn stale(&mut self, topic: &'static str, window: u64) {
-        *self.stale.entry(topic).or_default() += 1;
-        debug!(topic, window, "sample of an old window ignored");
-    }
-
-    pub(super) fn count(&mut self, topic: &'static str, why: &dyn std::fmt::Display) {
-        let n = self.counts.entry(topic).or_default();
-        *n += 1;
-        let n = *n;
-        if let Some(held_back) = self.log.allow(Instant::now()) {
-            warn!(topic, dropped = n, held_back, "bad sample dropped: {why}");
-        }
-    }
-
-    pub(super) fn total(&self) -> u64 {
-        self.counts.values().sum()
-    }
-}
-
 /// Every message waiting on `sub`; samples that do not deserialize are
 /// counted in `bad` and skipped (each one is consumed by the take that
 /// fails, so the next take goes on with the next sample).
 pub(super) fn take_all<M: 'static + serde::de::DeserializeOwned>(
     sub: &Subscription<M>,
     topic: &'static str,
-    bad: &mut BadSamples,
+    bad: &mut Drops,
 ) -> Vec<M> {
     let mut out = Vec::new();
     // Bounded: a flood cannot hold the serving loop here for ever.
@@ -104,7 +65,7 @@ pub(super) fn take_all<M: 'static + serde::de::DeserializeOwned>(
         match sub.take() {
             Ok(Some((m, _))) => out.push(m),
             Ok(None) => break,
-            Err(e) => bad.count(topic, &e),
+            Err(e) => bad.bad(topic, &e),
         }
     }
     out
@@ -123,7 +84,7 @@ pub(super) fn serve(
     let evo = EvolutionTopics::new(&mut physics.node)?;
     let mut answered: HashSet<u64> = HashSet::new();
     let mut gate = WindowGate::default();
-    let mut bad = BadSamples::new();
+    let mut bad = Drops::default();
     let lockstep = Lockstep {
         rules: settings.rules,
         match_timeout: settings.match_timeout,
@@ -155,7 +116,7 @@ pub(super) fn serve(
             }
             let result = evaluate(&mut evaluator, &req);
             if !result.error.is_empty() {
-                bad.count("/evolution/eval_request", &result.error);
+                bad.bad("/evolution/eval_request", &result.error);
             }
             if let Err(e) = evo.eval_result.publish(result) {
                 error!(request = req.request_id, error = %e, "publishing the eval result");
@@ -187,7 +148,7 @@ pub(super) fn serve(
                         info!(window = seq, robots = n, "roster stored");
                     }
                 }
-                Err(e) => bad.count("/evolution/roster", &format!("window {seq}: {e}")),
+                Err(e) => bad.bad("/evolution/roster", &format!("window {seq}: {e}")),
             }
         }
         for start in take_all(&evo.window_start, "/evolution/window_start", &mut bad) {
@@ -202,8 +163,8 @@ pub(super) fn serve(
             info!(
                 window = end.window_seq,
                 bad_samples = bad.total(),
-                per_topic = ?bad.counts,
-                stale = ?bad.stale,
+                per_topic = ?bad.bad_per_topic(),
+                stale = ?bad.stale_per_topic(),
                 "bad samples on the evolution topics so far"
             );
             if let Err(e) = evo.window_end.publish(end) {
@@ -216,8 +177,8 @@ pub(super) fn serve(
     }
     info!(
         bad_samples = bad.total(),
-        per_topic = ?bad.counts,
-        stale = ?bad.stale,
+        per_topic = ?bad.bad_per_topic(),
+        stale = ?bad.stale_per_topic(),
         "stopped"
     );
     Ok(())

@@ -1,0 +1,83 @@
+//! What a node dropped of what it received, per topic: samples that do not
+//! deserialize or fail their checks (a warning at most once a second,
+//! saying how many lines were held back), and apart from them well-formed
+//! samples of an old window or request (stale: transient local redelivers
+//! them, so only at debug level). The totals go out with the node's
+//! progress lines.
+
+use std::collections::BTreeMap;
+use std::time::{Duration, Instant};
+
+use crate::RateLimit;
+
+/// The drop counters of one node.
+#[derive(Debug)]
+pub struct Drops {
+    bad: BTreeMap<&'static str, u64>,
+    stale: BTreeMap<&'static str, u64>,
+    log: RateLimit,
+}
+
+impl Default for Drops {
+    fn default() -> Self {
+        Self {
+            bad: BTreeMap::new(),
+            stale: BTreeMap::new(),
+            log: RateLimit::new(Duration::from_secs(1)),
+        }
+    }
+}
+
+impl Drops {
+    /// A sample of `topic` dropped as bad (`why`); warned about at most
+    /// once a second.
+    pub fn bad(&mut self, topic: &'static str, why: &dyn std::fmt::Display) {
+        let n = self.bad.entry(topic).or_default();
+        *n += 1;
+        let n = *n;
+        if let Some(held_back) = self.log.allow(Instant::now()) {
+            tracing::warn!(topic, dropped = n, held_back, "bad sample dropped: {why}");
+        }
+    }
+
+    /// A well-formed sample of `topic` for an old window or request `id`,
+    /// ignored.
+    pub fn stale(&mut self, topic: &'static str, id: u64) {
+        *self.stale.entry(topic).or_default() += 1;
+        tracing::debug!(topic, id, "sample of an old window or request ignored");
+    }
+
+    /// Bad samples over every topic.
+    pub fn total(&self) -> u64 {
+        self.bad.values().sum()
+    }
+
+    /// Bad samples per topic.
+    pub fn bad_per_topic(&self) -> &BTreeMap<&'static str, u64> {
+        &self.bad
+    }
+
+    /// Stale samples per topic.
+    pub fn stale_per_topic(&self) -> &BTreeMap<&'static str, u64> {
+        &self.stale
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_and_stale_samples_are_counted_apart_per_topic() {
+        let mut d = Drops::default();
+        d.bad("/a", &"x");
+        d.bad("/a", &"y");
+        d.bad("/b", &"z");
+        d.stale("/a", 3);
+        assert_eq!(d.total(), 3);
+        assert_eq!(d.bad_per_topic().get("/a"), Some(&2));
+        assert_eq!(d.bad_per_topic().get("/b"), Some(&1));
+        assert_eq!(d.stale_per_topic().get("/a"), Some(&1));
+        assert_eq!(d.stale_per_topic().get("/b"), None);
+    }
+}
