@@ -10,9 +10,10 @@
 //!
 //! One file: the peer's junk per topic is what the test asserts on.
 //!
-//! What the peer does not send: samples that are valid for the current
-//! step or window (the right stamp, a future window id with valid
-//! genomes). ROS 2 topics carry no sender authentication; a peer that
+//! A second peer answers every request and window first, with the right
+//! id and the wrong shape: the manager drops those and waits for the real
+//! answer. What no peer sends: samples that are valid for the current step
+//! or window (the right stamp, a future window id with valid genomes). ROS 2 topics carry no sender authentication; a peer that
 //! forges those drives the robots, as any ROS 2 node may.
 
 use std::collections::BTreeMap;
@@ -467,55 +468,111 @@ fn sum(log: &str, marker: &str, key: &str) -> u64 {
         .sum()
 }
 
+/// One ecosystem test at a time: each runs a whole ecosystem on the 2
+/// cores, and the timing of the lockstep is part of what they check.
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    static ONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    ONE.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// The fuzz config's undisturbed in-process run, and its ecosystem run on
+/// `domain` (2 controller processes), started and past generation 0 (so
+/// every real window id is known).
+struct Runs {
+    dir: PathBuf,
+    reference: PathBuf,
+    out: PathBuf,
+    eco: support::Proc,
+    domain: u16,
+}
+
+impl Runs {
+    fn start(name: &str, domain: u16) -> Self {
+        support::require_loopback_only();
+        let bins = support::bin_dir(&[
+            "spatial-ee",
+            "physics_node",
+            "controller_node",
+            "evolution_manager",
+        ]);
+        let dir = support::tmp("fuzz", name);
+        let cfg = dir.join("fuzz.yaml");
+        std::fs::write(&cfg, CONFIG).expect("config");
+        let reference = dir.join("reference");
+        let o = support::output(
+            Command::new(bins.join("spatial-ee"))
+                .arg("run")
+                .arg(&cfg)
+                .arg("--out")
+                .arg(&reference),
+            Duration::from_secs(180),
+            &[],
+        );
+        support::ok(&o, "spatial-ee run (reference)");
+        let out: PathBuf = dir.join("fuzzed");
+        let mut eco = support::Proc::spawn_captured(
+            Command::new("bash")
+                .arg(support::root().join("launch_scripts/ecosystem.sh"))
+                .arg(&cfg)
+                .arg("--out")
+                .arg(&out)
+                .args(["--controllers", "2"])
+                .env("SPATIAL_EE_BIN_DIR", &bins)
+                .env("ROS_DOMAIN_ID", domain.to_string()),
+            &[&out.join("logs")],
+        );
+        let t0 = Instant::now();
+        while std::fs::read_to_string(out.join("generations.csv")).map_or(0, |s| s.lines().count())
+            < 2
+        {
+            assert!(
+                t0.elapsed() < Duration::from_secs(120),
+                "no generation 0\n{}",
+                eco.report()
+            );
+            eco.assert_running();
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        Self {
+            dir,
+            reference,
+            out,
+            eco,
+            domain,
+        }
+    }
+}
+
+/// The ecosystem run's records are those of the undisturbed run.
+fn assert_records_equal(reference: &std::path::Path, out: &std::path::Path, logs: &str) {
+    assert_eq!(
+        support::rows_without_wall(reference),
+        support::rows_without_wall(out),
+        "generations.csv differs\n{logs}"
+    );
+    for f in [
+        "genomes.jsonl",
+        "matings.jsonl",
+        "trajectories.jsonl",
+        "events.jsonl",
+    ] {
+        let a = std::fs::read(reference.join(f)).expect("reference record");
+        let b = std::fs::read(out.join(f)).expect("fuzzed record");
+        assert!(a == b, "{f} differs from the undisturbed run\n{logs}");
+    }
+}
+
 #[test]
 fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
-    support::require_loopback_only();
-    let bins = support::bin_dir(&[
-        "spatial-ee",
-        "physics_node",
-        "controller_node",
-        "evolution_manager",
-    ]);
-    let dir = support::tmp("fuzz", "run");
-    let cfg = dir.join("fuzz.yaml");
-    std::fs::write(&cfg, CONFIG).expect("config");
-    let reference = dir.join("reference");
-    let o = support::output(
-        Command::new(bins.join("spatial-ee"))
-            .arg("run")
-            .arg(&cfg)
-            .arg("--out")
-            .arg(&reference),
-        Duration::from_secs(180),
-        &[],
-    );
-    support::ok(&o, "spatial-ee run (reference)");
-
-    let out: PathBuf = dir.join("fuzzed");
-    let domain = 100 + (std::process::id() % 20) as u16;
-    let mut eco = support::Proc::spawn_captured(
-        Command::new("bash")
-            .arg(support::root().join("launch_scripts/ecosystem.sh"))
-            .arg(&cfg)
-            .arg("--out")
-            .arg(&out)
-            .args(["--controllers", "2"])
-            .env("SPATIAL_EE_BIN_DIR", &bins)
-            .env("ROS_DOMAIN_ID", domain.to_string()),
-        &[&out.join("logs")],
-    );
-    // Start once generation 0 is in (every real window id is known).
-    let t0 = Instant::now();
-    while std::fs::read_to_string(out.join("generations.csv")).map_or(0, |s| s.lines().count()) < 2
-    {
-        assert!(
-            t0.elapsed() < Duration::from_secs(120),
-            "no generation 0\n{}",
-            eco.report()
-        );
-        eco.assert_running();
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let _one = serial();
+    let Runs {
+        dir,
+        reference,
+        out,
+        mut eco,
+        domain,
+    } = Runs::start("run", 100 + (std::process::id() % 20) as u16);
     let stop = Arc::new(AtomicBool::new(false));
     // A new seed per run, or the one to replay; printed first, so that any
     // failure below shows it.
@@ -547,22 +604,7 @@ fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
         result.status
     );
 
-    // Records as if nothing happened.
-    assert_eq!(
-        support::rows_without_wall(&reference),
-        support::rows_without_wall(&out),
-        "generations.csv differs\n{logs}"
-    );
-    for f in [
-        "genomes.jsonl",
-        "matings.jsonl",
-        "trajectories.jsonl",
-        "events.jsonl",
-    ] {
-        let a = std::fs::read(reference.join(f)).expect("reference record");
-        let b = std::fs::read(out.join(f)).expect("fuzzed record");
-        assert!(a == b, "{f} differs from the undisturbed run\n{logs}");
-    }
+    assert_records_equal(&reference, &out, &logs);
 
     // Every node counted what it dropped.
     let read = |f: &str| std::fs::read_to_string(out.join("logs").join(f)).unwrap_or_default();
@@ -608,6 +650,116 @@ fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
          physics evolution topics {physics_evo}, manager {manager_bad}, controllers {controllers} \
          (total {counted}; keep-last readers may overwrite junk before it is read); 0 crashes, records equal",
         sent
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A peer that answers every evaluation request and every window of the
+/// run first, with the right id and the wrong shape (too few and too many
+/// fitness values, an infinite one, an error carrying values; a window end
+/// with a pose missing, with one not finite), until `stop`: what it sent.
+fn answer_wrongly(domain: u16, stop: &AtomicBool) -> u64 {
+    let context = node_support::make_context(node_support::DdsSettings::localhost(domain))
+        .expect("DDS context");
+    let mut node = context
+        .new_node(
+            NodeName::new("/", "wrong_answers").expect("name"),
+            NodeOptions::new().enable_rosout(false),
+        )
+        .expect("node");
+    let evo = topics::evolution_qos();
+    let requests: ros2_client::Subscription<EvalRequest> =
+        node_support::node::subscription(&mut node, &topics::eval_request(), &evo)
+            .expect("requests");
+    let starts: ros2_client::Subscription<WindowStart> =
+        node_support::node::subscription(&mut node, &topics::window_start(), &evo)
+            .expect("window starts");
+    let rosters: ros2_client::Subscription<Roster> =
+        node_support::node::subscription(&mut node, &topics::roster(), &evo).expect("rosters");
+    let results: Publisher<EvalResult> =
+        node_support::node::publisher(&mut node, &topics::eval_result(), &evo).expect("results");
+    let ends: Publisher<WindowEnd> =
+        node_support::node::publisher(&mut node, &topics::window_end(), &evo).expect("ends");
+    let mut robots: BTreeMap<u64, usize> = BTreeMap::new();
+    let mut sent = 0;
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while !stop.load(Ordering::Relaxed) && Instant::now() < deadline {
+        while let Ok(Some((req, _))) = requests.take() {
+            let n = req.genomes.len();
+            for (fitness, error) in [
+                (vec![0.5; n.saturating_sub(1)], ""),
+                (vec![0.5; n + 1], ""),
+                (vec![f64::INFINITY; n], ""),
+                (vec![0.5; n], "forged"),
+            ] {
+                let r = EvalResult {
+                    request_id: req.request_id,
+                    fitness,
+                    error: error.into(),
+                };
+                sent += u64::from(results.publish(r).is_ok());
+            }
+        }
+        while let Ok(Some((r, _))) = rosters.take() {
+            robots.insert(r.window_seq, r.ids.len());
+        }
+        while let Ok(Some((start, _))) = starts.take() {
+            let n = robots.get(&start.window_seq).copied().unwrap_or(1);
+            for (x, y) in [
+                (vec![1.0; n.saturating_sub(1)], vec![1.0; n]),
+                (vec![f64::NAN; n], vec![1.0; n]),
+            ] {
+                let end = WindowEnd {
+                    window_seq: start.window_seq,
+                    yaw: vec![0.0; n],
+                    x,
+                    y,
+                    ..WindowEnd::default()
+                };
+                sent += u64::from(ends.publish(end).is_ok());
+            }
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    sent
+}
+
+#[test]
+fn replies_with_the_right_id_and_the_wrong_shape_are_dropped_and_waited_past() {
+    let _one = serial();
+    let Runs {
+        dir,
+        reference,
+        out,
+        eco,
+        domain,
+    } = Runs::start("wrong-answers", 120 + (std::process::id() % 20) as u16);
+    let stop = Arc::new(AtomicBool::new(false));
+    let peer = {
+        let stop = Arc::clone(&stop);
+        std::thread::spawn(move || answer_wrongly(domain, &stop))
+    };
+    // Until the run ends: every request and window after generation 0.
+    let result = eco.output(Duration::from_secs(300));
+    stop.store(true, Ordering::Relaxed);
+    let sent = peer.join().expect("the peer");
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    let logs = support::log_tails(&[out.join("logs")]);
+    assert!(
+        result.status.success(),
+        "the run failed ({}):\n{stderr}\n{logs}",
+        result.status
+    );
+    assert_records_equal(&reference, &out, &logs);
+    let manager =
+        std::fs::read_to_string(out.join("logs/evolution_manager.log")).unwrap_or_default();
+    let dropped = last(&manager, "generation done", "bad_samples");
+    assert!(
+        sent > 0 && dropped > 0,
+        "sent {sent}, the manager dropped {dropped}:\n{manager}"
+    );
+    eprintln!(
+        "fuzz: {sent} replies of the wrong shape sent; the manager dropped {dropped}, records equal"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -135,6 +135,37 @@ pub struct EvalResult {
     pub error: String,
 }
 
+impl EvalResult {
+    /// Whether this has the shape of an answer to a request of `genomes`
+    /// genomes: an error with no fitness, or one fitness value per genome,
+    /// none of them infinite (NaN is a diverged evaluation, scored 0).
+    /// Anything else is no answer: its receiver drops it, counts it, and
+    /// waits on for the real one.
+    pub fn check_answer(&self, genomes: usize) -> Result<(), String> {
+        let id = self.request_id;
+        if !self.error.is_empty() {
+            return if self.fitness.is_empty() {
+                Ok(())
+            } else {
+                Err(format!(
+                    "request {id}: an error with {} fitness values",
+                    self.fitness.len()
+                ))
+            };
+        }
+        if self.fitness.len() != genomes {
+            return Err(format!(
+                "request {id}: {} fitness values for {genomes} genomes",
+                self.fitness.len()
+            ));
+        }
+        if self.fitness.iter().any(|f| f.is_infinite()) {
+            return Err(format!("request {id}: an infinite fitness"));
+        }
+        Ok(())
+    }
+}
+
 /// spatial_ee_msgs/Genome.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct GenomeMsg {
@@ -257,4 +288,29 @@ pub struct LockstepCommands {
     pub slots: Vec<u32>,
     /// Joint targets, slot after slot, rad.
     pub data: Vec<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eval_results_have_the_shape_of_an_answer_or_are_dropped() {
+        let r = |fitness: Vec<f64>, error: &str| EvalResult {
+            request_id: 7,
+            fitness,
+            error: error.into(),
+        };
+        assert!(r(vec![0.5, f64::NAN], "").check_answer(2).is_ok());
+        assert!(r(vec![], "genome 3 does not parse").check_answer(2).is_ok());
+        for (bad, why) in [
+            (r(vec![0.5], ""), "1 fitness values for 2 genomes"),
+            (r(vec![0.5, 0.1, 0.2], ""), "3 fitness values for 2 genomes"),
+            (r(vec![0.5, f64::INFINITY], ""), "an infinite fitness"),
+            (r(vec![0.5, 0.1], "boom"), "an error with 2 fitness values"),
+        ] {
+            let e = bad.check_answer(2).expect_err(why);
+            assert!(e.contains(why) && e.contains("request 7"), "{e}");
+        }
+    }
 }

@@ -41,14 +41,17 @@ impl Bus {
         loop {
             match self.eval_result.take() {
                 Ok(Some((r, _))) if r.request_id == request_id => {
-                    if !r.error.is_empty() {
-                        return Err(PortError::Remote(format!(
-                            "physics_node could not evaluate: {}",
-                            r.error
-                        ))
-                        .into());
+                    match r.check_answer(genomes.len()) {
+                        Err(why) => self.bad.bad("/evolution/eval_result", &why),
+                        Ok(()) if !r.error.is_empty() => {
+                            return Err(PortError::Remote(format!(
+                                "physics_node could not evaluate: {}",
+                                r.error
+                            ))
+                            .into());
+                        }
+                        Ok(()) => return Ok(r.fitness),
                     }
-                    return Ok(r.fitness);
                 }
                 Ok(Some(_)) => {}
                 Ok(None) => std::thread::sleep(POLL),
@@ -123,9 +126,17 @@ impl Bus {
         let limit = self.reply_limit.for_work(n, self.window_s);
         let t0 = Instant::now();
         let mut checked = t0;
-        let end = loop {
+        let (end, outcome) = loop {
             match self.window_end.take() {
-                Ok(Some((e, _))) if e.window_seq == window_seq => break e,
+                Ok(Some((e, _))) if e.window_seq == window_seq => {
+                    // A reply for this window that breaks its shape is no
+                    // answer: dropped, counted, and the real one waited for.
+                    match e.error.is_empty().then(|| outcome(&e, n)) {
+                        Some(Err(why)) => self.bad.bad("/evolution/window_end", &why),
+                        Some(Ok(o)) => break (e, Some(o)),
+                        None => break (e, None),
+                    }
+                }
                 Ok(Some(_)) => {}
                 Ok(None) => std::thread::sleep(POLL),
                 Err(e) => self.bad.bad("/evolution/window_end", &e),
@@ -155,7 +166,7 @@ impl Bus {
             );
             self.record_faults(spec.generation, &end);
         }
-        outcome(&end, n)
+        outcome.ok_or_else(|| PortError::Protocol("a WindowEnd without its outcome".into()).into())
     }
 
     /// Appends a window's fault counts to `OUT/faults.jsonl` (beside the
@@ -228,6 +239,18 @@ pub(super) fn outcome(end: &WindowEnd, n: usize) -> Result<WindowOutcome, Engine
     {
         return Err(PortError::Protocol(format!("malformed WindowEnd for {n} slots")).into());
     }
+    if !end
+        .x
+        .iter()
+        .chain(&end.y)
+        .chain(&end.yaw)
+        .all(|v| v.is_finite())
+    {
+        return Err(PortError::Protocol(format!(
+            "a WindowEnd for {n} slots with a pose that is not finite"
+        ))
+        .into());
+    }
     let mut trajectories = Vec::with_capacity(n);
     let mut at = 0;
     for k in 0..n {
@@ -274,5 +297,16 @@ mod tests {
             ..end
         };
         assert!(outcome(&bad, 2).is_err());
+    }
+
+    #[test]
+    fn a_window_end_with_a_pose_that_is_not_finite_is_no_outcome() {
+        let end = WindowEnd {
+            x: vec![1.0, f64::NAN],
+            y: vec![3.0, 4.0],
+            yaw: vec![0.1, 0.2],
+            ..WindowEnd::default()
+        };
+        assert!(outcome(&end, 2).is_err());
     }
 }

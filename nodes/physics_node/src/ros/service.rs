@@ -2,7 +2,7 @@
 //! ends out; evaluation requests answered with isolated evaluations; bad
 //! samples counted per topic.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -16,8 +16,8 @@ use runner::{LocalEvaluator, WindowRunner};
 use tracing::{debug, error, info, warn};
 
 use crate::Settings;
-use node_support::Drops;
 use crate::protocol::{Gate, ParsedRoster, WindowGate, parse_eval_request, window_end};
+use node_support::Drops;
 
 use super::control::Lockstep;
 
@@ -71,6 +71,11 @@ pub(super) fn take_all<M: 'static + serde::de::DeserializeOwned>(
     out
 }
 
+/// Request ids whose results on `/evolution/eval_result` are kept until
+/// their request comes, and results kept per id.
+const SEEN_IDS: usize = 4096;
+const SEEN_PER_ID: usize = 8;
+
 /// Serve the manager: evaluations and windows, until `stop`.
 pub(super) fn serve(
     physics: &mut Physics,
@@ -83,6 +88,8 @@ pub(super) fn serve(
         LocalEvaluator::new(config, config.threads).context("building the evaluator")?;
     let evo = EvolutionTopics::new(&mut physics.node)?;
     let mut answered: HashSet<u64> = HashSet::new();
+    // The results seen on the topic per request id, until its request.
+    let mut seen: HashMap<u64, Vec<EvalResult>> = HashMap::new();
     let mut gate = WindowGate::default();
     let mut bad = Drops::default();
     let lockstep = Lockstep {
@@ -106,11 +113,27 @@ pub(super) fn serve(
     while !stop.load(Ordering::Relaxed) {
         let mut busy = false;
         for r in take_all(&evo.eval_seen, "/evolution/eval_result", &mut bad) {
-            answered.insert(r.request_id);
+            // Bounded: results for ids no request comes for cannot pile up.
+            if seen.len() >= SEEN_IDS && !seen.contains_key(&r.request_id) {
+                seen.clear();
+            }
+            let results = seen.entry(r.request_id).or_default();
+            if results.len() < SEEN_PER_ID {
+                results.push(r);
+            }
         }
         for req in take_all(&evo.eval_request, "/evolution/eval_request", &mut bad) {
             busy = true;
-            if !answered.insert(req.request_id) {
+            // Answered already: by this node, or by a result on the topic
+            // that has the shape of an answer to it (another one is no
+            // answer, and the request is served).
+            let by_result = seen.get(&req.request_id).is_some_and(|results| {
+                results
+                    .iter()
+                    .any(|r| r.check_answer(req.genomes.len()).is_ok())
+            });
+            seen.remove(&req.request_id);
+            if !answered.insert(req.request_id) || by_result {
                 debug!(request = req.request_id, "request answered already");
                 continue;
             }
