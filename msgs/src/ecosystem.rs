@@ -29,9 +29,26 @@ pub struct Roster {
     pub zones_y: Vec<f64>,
 }
 
+/// The longest genome JSON a node parses (bytes): a genome of the
+/// project's runs is a few KiB (about 1.7 KiB after 40 generations), so
+/// this bounds the parsing work of a roster or an evaluation request
+/// without coming near a real one.
+pub const MAX_GENOME_BYTES: usize = 256 * 1024;
+
+/// The first genome of `genomes` longer than [`MAX_GENOME_BYTES`], as
+/// `(index, bytes)`.
+pub fn oversized_genome(genomes: &[String]) -> Option<(usize, usize)> {
+    genomes
+        .iter()
+        .enumerate()
+        .find(|(_, g)| g.len() > MAX_GENOME_BYTES)
+        .map(|(k, g)| (k, g.len()))
+}
+
 impl Roster {
-    /// Whether every per-slot array has one entry per id and the zone
-    /// arrays agree: a malformed roster is dropped, not half used.
+    /// Whether every per-slot array has one entry per id, the zone arrays
+    /// agree and no genome is longer than [`MAX_GENOME_BYTES`]: a malformed
+    /// roster is dropped, not half used.
     pub fn check(&self) -> Result<(), String> {
         let n = self.ids.len();
         for (name, len) in [
@@ -51,6 +68,13 @@ impl Roster {
         if self.zones_x.len() != self.zones_y.len() {
             return Err(format!(
                 "roster {}: zones_x and zones_y differ in length",
+                self.window_seq
+            ));
+        }
+        if let Some((k, bytes)) = oversized_genome(&self.genomes) {
+            return Err(format!(
+                "roster {}: the genome of slot {k} has {bytes} bytes, more than the \
+                 {MAX_GENOME_BYTES} allowed",
                 self.window_seq
             ));
         }

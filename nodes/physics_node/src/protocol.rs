@@ -33,6 +33,14 @@ impl ParsedRoster {
     pub fn parse(roster: Roster) -> Result<Self, String> {
         roster.check()?;
         let seq = roster.window_seq;
+        // Before any endpoint is made for its slots.
+        if roster.ids.len() > config::MAX_ROBOTS {
+            return Err(format!(
+                "roster {seq}: {} slots, more than the {} an arena holds",
+                roster.ids.len(),
+                config::MAX_ROBOTS
+            ));
+        }
         let zones: Vec<Vec2> = roster
             .zones_x
             .iter()
@@ -199,6 +207,13 @@ pub fn parse_eval_request(req: &EvalRequest) -> Result<(Vec<Genome>, EvalPurpose
             ));
         }
     };
+    if let Some((i, bytes)) = msgs::oversized_genome(&req.genomes) {
+        return Err(format!(
+            "request {}: genome {i} has {bytes} bytes, more than the {} allowed",
+            req.request_id,
+            msgs::MAX_GENOME_BYTES
+        ));
+    }
     let genomes = req
         .genomes
         .iter()
@@ -439,6 +454,29 @@ mod tests {
         req.purpose = 0;
         req.genomes[1] = "[]".into();
         assert!(parse_eval_request(&req).unwrap_err().contains("genome 1"));
+        req.genomes[1] = " ".repeat(msgs::MAX_GENOME_BYTES + 1);
+        let e = parse_eval_request(&req).unwrap_err();
+        assert!(e.contains("genome 1 has 262145 bytes"), "{e}");
+    }
+
+    #[test]
+    fn rosters_beyond_the_bounds_are_refused_before_their_slots_are_made() {
+        let n = config::MAX_ROBOTS + 1;
+        let big = Roster {
+            ids: (0..n as u64).collect(),
+            genomes: vec![genome_json(); n],
+            x: vec![1.0; n],
+            y: vec![1.0; n],
+            yaw: vec![0.0; n],
+            zone: vec![-1; n],
+            ..roster(3)
+        };
+        let e = ParsedRoster::parse(big).unwrap_err();
+        assert!(e.contains("151 slots, more than the 150"), "{e}");
+        let mut huge = roster(3);
+        huge.genomes[2] = " ".repeat(msgs::MAX_GENOME_BYTES + 1);
+        let e = ParsedRoster::parse(huge).unwrap_err();
+        assert!(e.contains("slot 2 has 262145 bytes"), "{e}");
     }
 
     #[test]
