@@ -522,18 +522,7 @@ impl Runs {
                 .env("ROS_DOMAIN_ID", domain.to_string()),
             &[&out.join("logs")],
         );
-        let t0 = Instant::now();
-        while std::fs::read_to_string(out.join("generations.csv")).map_or(0, |s| s.lines().count())
-            < 2
-        {
-            assert!(
-                t0.elapsed() < Duration::from_secs(120),
-                "no generation 0\n{}",
-                eco.report()
-            );
-            eco.assert_running();
-            std::thread::sleep(Duration::from_millis(20));
-        }
+        support::wait_rows(&out, 1, &mut eco, Duration::from_secs(120));
         Self {
             dir,
             reference,
