@@ -129,12 +129,18 @@ impl Bus {
         let (end, outcome) = loop {
             match self.window_end.take() {
                 Ok(Some((e, _))) if e.window_seq == window_seq => {
+                    if !e.error.is_empty() {
+                        return Err(PortError::Remote(format!(
+                            "physics_node: window failed: {}",
+                            e.error
+                        ))
+                        .into());
+                    }
                     // A reply for this window that breaks its shape is no
                     // answer: dropped, counted, and the real one waited for.
-                    match e.error.is_empty().then(|| outcome(&e, n)) {
-                        Some(Err(why)) => self.bad.bad("/evolution/window_end", &why),
-                        Some(Ok(o)) => break (e, Some(o)),
-                        None => break (e, None),
+                    match outcome(&e, n) {
+                        Err(why) => self.bad.bad("/evolution/window_end", &why),
+                        Ok(o) => break (e, o),
                     }
                 }
                 Ok(Some(_)) => {}
@@ -152,11 +158,6 @@ impl Bus {
                 ),
             )?;
         };
-        if !end.error.is_empty() {
-            return Err(
-                PortError::Remote(format!("physics_node: window failed: {}", end.error)).into(),
-            );
-        }
         if end.timeouts > 0 || end.dropped > 0 {
             tracing::warn!(
                 generation = spec.generation,
@@ -166,7 +167,7 @@ impl Bus {
             );
             self.record_faults(spec.generation, &end);
         }
-        outcome.ok_or_else(|| PortError::Protocol("a WindowEnd without its outcome".into()).into())
+        Ok(outcome)
     }
 
     /// Appends a window's fault counts to `OUT/faults.jsonl` (beside the
