@@ -11,10 +11,17 @@
 //! One file: the peer's junk per topic is what the test asserts on.
 //!
 //! A second peer answers every request and window first, with the right
-//! id and the wrong shape: the manager drops those and waits for the real
-//! answer. What no peer sends: samples that are valid for the current step
-//! or window (the right stamp, a future window id with valid genomes). ROS 2 topics carry no sender authentication; a peer that
-//! forges those drives the robots, as any ROS 2 node may.
+//! id and the wrong shape: the manager drops those (as foreign, since the
+//! peer is not the run's physics node; the shape checks of the physics
+//! node's own replies are unit tests of `msgs` and the manager) and waits
+//! for the real answer. A third, the forger, sends what only the run's manager and
+//! physics node may, valid for the current or the next step of the
+//! protocol (rosters with other genomes, window starts, requests, answers
+//! with other fitness values, window ends with other poses, errors) and
+//! far-future ids: every node takes those messages from the run's own
+//! participants alone (msgs/README.md, "Who may publish what"), so they
+//! are dropped as foreign. What no peer sends yet: valid joint commands
+//! for the current stamp, which any ROS 2 node may publish.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -616,6 +623,8 @@ fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
             "malformed_states",
             "malformed_rosters",
             "non_finite_states",
+            "foreign_states",
+            "foreign_rosters",
         ]
         .iter()
         .map(|k| last(&c, "stopping", k).max(last(&c, "roster applied", k)))
@@ -713,25 +722,38 @@ fn answer_wrongly(domain: u16, stop: &AtomicBool) -> u64 {
     sent
 }
 
-#[test]
-fn replies_with_the_right_id_and_the_wrong_shape_are_dropped_and_waited_past() {
-    let _one = serial();
+/// The fuzz run (on `domain`) with `peer` sending beside it from
+/// generation 1 to the run's end, which must succeed with the undisturbed
+/// run's records: what the peer returned, the run's folder and its logs'
+/// tails (the temporary folder `dir` is the caller's to remove).
+struct Beside<T> {
+    sent: T,
+    dir: PathBuf,
+    out: PathBuf,
+    logs: String,
+}
+
+fn beside<T: Send + 'static>(
+    name: &str,
+    domain: u16,
+    peer: fn(u16, &AtomicBool) -> T,
+) -> Beside<T> {
     let Runs {
         dir,
         reference,
         out,
         eco,
         domain,
-    } = Runs::start("wrong-answers", 120 + (std::process::id() % 20) as u16);
+    } = Runs::start(name, domain);
     let stop = Arc::new(AtomicBool::new(false));
-    let peer = {
+    let sender = {
         let stop = Arc::clone(&stop);
-        std::thread::spawn(move || answer_wrongly(domain, &stop))
+        std::thread::spawn(move || peer(domain, &stop))
     };
     // Until the run ends: every request and window after generation 0.
     let result = eco.output(Duration::from_secs(300));
     stop.store(true, Ordering::Relaxed);
-    let sent = peer.join().expect("the peer");
+    let sent = sender.join().expect("the peer");
     let stderr = String::from_utf8_lossy(&result.stderr);
     let logs = support::log_tails(&[out.join("logs")]);
     assert!(
@@ -740,6 +762,22 @@ fn replies_with_the_right_id_and_the_wrong_shape_are_dropped_and_waited_past() {
         result.status
     );
     assert_records_equal(&reference, &out, &logs);
+    Beside {
+        sent,
+        dir,
+        out,
+        logs,
+    }
+}
+
+#[test]
+fn replies_with_the_right_id_and_the_wrong_shape_are_dropped_and_waited_past() {
+    let _one = serial();
+    let Beside { sent, dir, out, .. } = beside(
+        "wrong-answers",
+        120 + (std::process::id() % 20) as u16,
+        answer_wrongly,
+    );
     let manager =
         std::fs::read_to_string(out.join("logs/evolution_manager.log")).unwrap_or_default();
     let dropped = last(&manager, "generation done", "bad_samples");
@@ -749,6 +787,226 @@ fn replies_with_the_right_id_and_the_wrong_shape_are_dropped_and_waited_past() {
     );
     eprintln!(
         "fuzz: {sent} replies of the wrong shape sent; the manager dropped {dropped}, records equal"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// What a forger sent, per kind.
+type Forged = BTreeMap<&'static str, u64>;
+
+/// A participant that is not the run's (node `/forger`) sends, until
+/// `stop`, what only the run's manager and physics node may send, valid
+/// in shape and for the current or the next step of the protocol: at
+/// once a roster and a start with window_seq u64::MAX and empty arrays,
+/// an oversized roster and a request with id u64::MAX; for every real
+/// roster the same window with the genomes and start poses shuffled, and
+/// the next window, with its start; for every real start a `WindowEnd`
+/// of the right shape (other poses) and one with an error; for every real
+/// request an answer of the right shape (other fitness values), an error,
+/// and the next request with the next id's answer.
+fn forge(domain: u16, stop: &AtomicBool) -> Forged {
+    let context = node_support::make_context(node_support::DdsSettings::localhost(domain))
+        .expect("DDS context");
+    let mut node = context
+        .new_node(
+            NodeName::new("/", "forger").expect("name"),
+            NodeOptions::new().enable_rosout(false),
+        )
+        .expect("node");
+    let evo = topics::evolution_qos();
+    let real_rosters: ros2_client::Subscription<Roster> =
+        node_support::node::subscription(&mut node, &topics::roster(), &evo).expect("rosters");
+    let real_starts: ros2_client::Subscription<WindowStart> =
+        node_support::node::subscription(&mut node, &topics::window_start(), &evo).expect("starts");
+    let real_requests: ros2_client::Subscription<EvalRequest> =
+        node_support::node::subscription(&mut node, &topics::eval_request(), &evo)
+            .expect("requests");
+    let rosters: Publisher<Roster> =
+        node_support::node::publisher(&mut node, &topics::roster(), &evo).expect("rosters");
+    let starts: Publisher<WindowStart> =
+        node_support::node::publisher(&mut node, &topics::window_start(), &evo).expect("starts");
+    let requests: Publisher<EvalRequest> =
+        node_support::node::publisher(&mut node, &topics::eval_request(), &evo).expect("requests");
+    let results: Publisher<EvalResult> =
+        node_support::node::publisher(&mut node, &topics::eval_result(), &evo).expect("results");
+    let ends: Publisher<WindowEnd> =
+        node_support::node::publisher(&mut node, &topics::window_end(), &evo).expect("ends");
+    let mut sent = Forged::new();
+    let mut count = |kind: &'static str, ok: bool| *sent.entry(kind).or_default() += u64::from(ok);
+    // Give the run's nodes time to discover the forger's writers.
+    std::thread::sleep(Duration::from_millis(500));
+    let genome = neat::Genome::new(neat::Genome::io_nodes(), Vec::new())
+        .expect("a genome without connections")
+        .to_json();
+    count(
+        "roster u64::MAX, empty",
+        rosters
+            .publish(Roster {
+                window_seq: u64::MAX,
+                ..Roster::default()
+            })
+            .is_ok(),
+    );
+    count(
+        "start u64::MAX",
+        starts
+            .publish(WindowStart {
+                window_seq: u64::MAX,
+            })
+            .is_ok(),
+    );
+    let n = 151;
+    count(
+        "oversized roster",
+        rosters
+            .publish(Roster {
+                window_seq: u64::MAX - 1,
+                duration_s: 1.5,
+                ids: (0..n as u64).collect(),
+                genomes: vec![genome.clone(); n],
+                x: vec![1.0; n],
+                y: vec![1.0; n],
+                yaw: vec![0.0; n],
+                zone: vec![-1; n],
+                ..Roster::default()
+            })
+            .is_ok(),
+    );
+    count(
+        "request u64::MAX",
+        requests
+            .publish(EvalRequest {
+                request_id: u64::MAX,
+                purpose: EvalRequest::PURPOSE_BIRTH,
+                genomes: vec![genome.clone()],
+            })
+            .is_ok(),
+    );
+    // Its own samples come back to its readers: only the run's are answered.
+    let own = node_support::peers::own_participant(&context);
+    let real = |info: &ros2_client::MessageInfo| {
+        node_support::peers::participant_of(info.publisher_gid()) != own
+    };
+    let mut robots: BTreeMap<u64, usize> = BTreeMap::new();
+    let deadline = Instant::now() + Duration::from_secs(240);
+    while !stop.load(Ordering::Relaxed) && Instant::now() < deadline {
+        while let Ok(Some((r, info))) = real_rosters.take() {
+            if !real(&info) {
+                continue;
+            }
+            let real = r.window_seq;
+            robots.insert(real, r.ids.len());
+            let mut same = r.clone();
+            same.genomes.reverse();
+            if !same.x.is_empty() {
+                same.x.rotate_left(1);
+            }
+            count(
+                "roster of the window, shuffled",
+                rosters.publish(same).is_ok(),
+            );
+            let mut next = r;
+            next.window_seq = real + 1;
+            count("roster of the next window", rosters.publish(next).is_ok());
+            for s in [real, real + 1] {
+                count(
+                    "start of the window or the next",
+                    starts.publish(WindowStart { window_seq: s }).is_ok(),
+                );
+            }
+        }
+        while let Ok(Some((start, info))) = real_starts.take() {
+            if !real(&info) {
+                continue;
+            }
+            let k = robots.get(&start.window_seq).copied().unwrap_or(1);
+            let end = WindowEnd {
+                window_seq: start.window_seq,
+                x: vec![3.0; k],
+                y: vec![4.0; k],
+                yaw: vec![0.5; k],
+                trajectory_lengths: vec![0; k],
+                ..WindowEnd::default()
+            };
+            count("window end of the right shape", ends.publish(end).is_ok());
+            let failed = WindowEnd {
+                window_seq: start.window_seq,
+                error: "forged".into(),
+                ..WindowEnd::default()
+            };
+            count("window end with an error", ends.publish(failed).is_ok());
+        }
+        while let Ok(Some((req, info))) = real_requests.take() {
+            if !real(&info) {
+                continue;
+            }
+            let k = req.genomes.len();
+            let answers = [
+                (req.request_id, vec![0.123; k], ""),
+                (req.request_id, Vec::new(), "forged"),
+                (req.request_id + 1, vec![0.5; k], ""),
+            ];
+            for (request_id, fitness, error) in answers {
+                let r = EvalResult {
+                    request_id,
+                    fitness,
+                    error: error.into(),
+                };
+                count("eval results", results.publish(r).is_ok());
+            }
+            let next = EvalRequest {
+                request_id: req.request_id + 1,
+                ..req
+            };
+            count("request of the next id", requests.publish(next).is_ok());
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    sent
+}
+
+#[test]
+fn forged_messages_from_another_participant_are_dropped_counted_and_change_nothing() {
+    let _one = serial();
+    let Beside {
+        sent,
+        dir,
+        out,
+        logs,
+    } = beside("forged", 140 + (std::process::id() % 20) as u16, forge);
+    // Nothing wedged: no slot's command ever came late.
+    let faults = std::fs::read_to_string(out.join("faults.jsonl")).unwrap_or_default();
+    let late: u64 = faults
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .filter_map(|v| v["timeouts"].as_u64())
+        .sum();
+    assert_eq!(late, 0, "windows had timeouts:\n{faults}\n{logs}");
+    let read = |f: &str| std::fs::read_to_string(out.join("logs").join(f)).unwrap_or_default();
+    let manager = read("evolution_manager.log");
+    let physics = read("physics.log");
+    let manager_foreign = last(&manager, "generation done", "foreign");
+    let physics_foreign = last(&physics, "bad samples on the evolution topics", "foreign")
+        .max(last(&physics, "stopped", "foreign"));
+    let controllers_foreign: u64 = (0..2)
+        .map(|p| {
+            let c = read(&format!("controller_{p}.log"));
+            last(&c, "stopping", "foreign_rosters").max(last(
+                &c,
+                "roster applied",
+                "foreign_rosters",
+            ))
+        })
+        .sum();
+    let total: u64 = sent.values().sum();
+    assert!(
+        manager_foreign > 0 && physics_foreign > 0 && controllers_foreign > 0,
+        "forged {total} ({sent:?}); dropped as foreign: manager {manager_foreign}, physics \
+         {physics_foreign}, controllers {controllers_foreign}\n{logs}"
+    );
+    eprintln!(
+        "fuzz: {total} forged samples ({sent:?}); dropped as foreign: manager {manager_foreign}, \
+         physics {physics_foreign}, controllers {controllers_foreign}; records equal, no timeouts"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -106,7 +106,11 @@ impl ControllerHost {
     /// Of the rosters received together (a late joiner gets the whole
     /// transient-local history at once), the newest well-formed one of a
     /// window not handled yet; the others are logged and counted.
-    pub fn select_roster(&mut self, batch: Vec<Roster>) -> Option<Roster> {
+    pub fn select_roster(&mut self, mut batch: Vec<Roster>) -> Option<Roster> {
+        // Windows move forward one at a time: after window w (handled, or
+        // the newest of this batch so far) only w + 1 may come; the first
+        // one heard of may have any number.
+        batch.sort_by_key(|r| r.window_seq);
         let mut best: Option<Roster> = None;
         for roster in batch {
             if let Err(problem) = self.check(&roster) {
@@ -115,13 +119,23 @@ impl ControllerHost {
                 continue;
             }
             let seq = roster.window_seq;
-            let stale = self.last_window.is_some_and(|last| seq <= last)
-                || best.as_ref().is_some_and(|b| seq <= b.window_seq);
-            if stale {
+            let newest = best.as_ref().map(|b| b.window_seq).or(self.last_window);
+            if newest.is_some_and(|n| seq <= n) {
                 self.counters.stale_rosters += 1;
                 tracing::debug!(
                     window_seq = seq,
                     "roster of a handled or older window skipped"
+                );
+                continue;
+            }
+            if let Some(n) = newest
+                && seq > n.saturating_add(1)
+            {
+                self.counters.malformed_rosters += 1;
+                tracing::warn!(
+                    window_seq = seq,
+                    expected = n + 1,
+                    "roster ahead of the next window dropped"
                 );
                 continue;
             }
@@ -134,6 +148,12 @@ impl ControllerHost {
             }
         }
         best
+    }
+
+    /// A new manager took over the run: the windows of the one before
+    /// say nothing of the next one's number.
+    pub fn forget_windows(&mut self) {
+        self.last_window = None;
     }
 
     fn check(&self, roster: &Roster) -> Result<(), String> {
@@ -466,9 +486,27 @@ mod tests {
             h.select_roster(vec![roster(6, g()), roster(2, g())])
                 .is_none()
         );
+        // Beyond the next window: dropped, and window 7 still comes.
+        let mut forged = roster(u64::MAX, g());
+        forged.ids.clear();
+        forged.genomes.clear();
+        forged.x.clear();
+        forged.y.clear();
+        forged.yaw.clear();
+        forged.zone.clear();
+        assert!(h.select_roster(vec![forged, roster(8, g())]).is_none());
+        assert_eq!(h.counters().malformed_rosters, 3);
         assert_eq!(
             h.select_roster(vec![roster(7, g())]).map(|r| r.window_seq),
             Some(7)
+        );
+        // A new manager numbers its windows anew.
+        h.apply_roster(&roster(7, g()));
+        h.forget_windows();
+        assert_eq!(
+            h.select_roster(vec![roster(123_456, g())])
+                .map(|r| r.window_seq),
+            Some(123_456)
         );
     }
 

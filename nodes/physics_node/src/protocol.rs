@@ -117,10 +117,12 @@ impl ParsedRoster {
 
 /// Which window may run: the newest roster, once its `WindowStart` has
 /// come, once. Starts for older windows (redelivered by transient local)
-/// are ignored; a start that overtakes its roster waits for it. A start
-/// for a window nobody announced (a stray or forged sample with any
-/// sequence number) waits among the last [`PENDING_STARTS`] and blocks
-/// nothing: the starts are a set, not a high-water mark.
+/// are ignored; a start that overtakes its roster waits for it. Windows
+/// move forward one at a time: once a window is known, a roster or start
+/// beyond the next one is no step of the protocol and is refused
+/// ([`Gate::Ahead`]). Starts before any roster wait among the last
+/// [`PENDING_STARTS`] and block nothing: the starts are a set, not a
+/// high-water mark.
 #[derive(Debug, Default)]
 pub struct WindowGate {
     roster: Option<ParsedRoster>,
@@ -138,6 +140,9 @@ pub enum Gate {
     Accepted,
     /// Older than what is known or already run.
     Stale,
+    /// Further ahead than the next window (the one given): no step of the
+    /// protocol.
+    Ahead(u64),
 }
 
 /// How many starts without their window [`WindowGate`] keeps.
@@ -151,6 +156,9 @@ impl WindowGate {
         let newest = self.roster.as_ref().map(|r| r.roster.window_seq);
         if newest.is_some_and(|n| seq < n) || self.ran.is_some_and(|r| seq <= r) {
             return Gate::Stale;
+        }
+        if let Some(next) = self.next_beyond(seq) {
+            return Gate::Ahead(next);
         }
         self.started.retain(|&s| s >= seq);
         self.roster = Some(roster);
@@ -167,6 +175,9 @@ impl WindowGate {
         {
             return Gate::Stale;
         }
+        if let Some(next) = self.next_beyond(seq) {
+            return Gate::Ahead(next);
+        }
         if !self.started.contains(&seq) {
             if self.started.len() == PENDING_STARTS {
                 self.started.pop_front();
@@ -174,6 +185,19 @@ impl WindowGate {
             self.started.push_back(seq);
         }
         Gate::Accepted
+    }
+
+    /// The next window once one is known, when `seq` lies beyond it:
+    /// windows move forward one at a time (the first one heard of may
+    /// have any number).
+    fn next_beyond(&self, seq: u64) -> Option<u64> {
+        let newest = self
+            .roster
+            .as_ref()
+            .map(|r| r.roster.window_seq)
+            .max(self.ran)?;
+        let next = newest.saturating_add(1);
+        (seq > next).then_some(next)
     }
 
     /// The roster whose window should run now, if any; marks it run.
@@ -192,6 +216,31 @@ impl WindowGate {
     #[cfg(test)]
     pub fn current(&self) -> Option<&ParsedRoster> {
         self.roster.as_ref()
+    }
+}
+
+/// Evaluation requests move forward one id at a time: after request r,
+/// the next is r + 1 (r and older are redeliveries). A request further
+/// ahead is no step of the protocol and is refused.
+#[derive(Debug, Default)]
+pub struct RequestIds {
+    newest: Option<u64>,
+}
+
+impl RequestIds {
+    /// Ok when `id` may be served, else why not.
+    pub fn check(&mut self, id: u64) -> Result<(), String> {
+        match self.newest {
+            Some(n) if id > n.saturating_add(1) => Err(format!(
+                "request {id} is ahead of the next one expected ({})",
+                n + 1
+            )),
+            Some(n) if id <= n => Ok(()),
+            _ => {
+                self.newest = Some(id);
+                Ok(())
+            }
+        }
     }
 }
 
@@ -393,24 +442,44 @@ mod tests {
     }
 
     #[test]
-    fn a_stray_start_of_an_unknown_window_blocks_nothing() {
+    fn windows_move_forward_one_at_a_time() {
         let mut g = WindowGate::default();
-        // Forged or random starts, far ahead of the real windows.
-        for s in [u64::MAX, 1 << 60, 12345] {
-            assert_eq!(g.start(s), Gate::Accepted);
-        }
+        // Before any window is known, a start may have any number: it
+        // waits among the pending ones and blocks nothing.
+        assert_eq!(g.start(u64::MAX), Gate::Accepted);
         assert_eq!(g.roster(parsed(7)), Gate::Accepted);
+        // Once window 7 is known, only 8 may come next.
+        assert_eq!(g.start(1 << 60), Gate::Ahead(8));
+        assert_eq!(g.roster(parsed(u64::MAX)), Gate::Ahead(8));
+        assert_eq!(g.roster(parsed(9)), Gate::Ahead(8));
         assert!(g.take_ready().is_none());
         assert_eq!(g.start(7), Gate::Accepted);
         assert_eq!(g.take_ready().map(|r| r.roster.window_seq), Some(7));
-        // A flood of them neither grows the gate nor blocks window 8.
+        // A flood of far-future starts neither grows the gate nor blocks
+        // window 8.
         for s in 0..10_000u64 {
-            g.start(u64::MAX - s);
+            assert_eq!(g.start(u64::MAX - s), Gate::Ahead(8));
         }
         assert!(g.started.len() <= PENDING_STARTS);
-        g.roster(parsed(8));
-        g.start(8);
+        // Window 8's start may overtake its roster.
+        assert_eq!(g.start(8), Gate::Accepted);
+        assert_eq!(g.roster(parsed(8)), Gate::Accepted);
         assert_eq!(g.take_ready().map(|r| r.roster.window_seq), Some(8));
+        assert_eq!(g.roster(parsed(10)), Gate::Ahead(9));
+    }
+
+    #[test]
+    fn requests_move_forward_one_id_at_a_time() {
+        let mut ids = RequestIds::default();
+        // The first may have any id; then r + 1, or a redelivery.
+        assert!(ids.check(40).is_ok());
+        assert!(ids.check(41).is_ok());
+        assert!(ids.check(41).is_ok());
+        assert!(ids.check(12).is_ok());
+        let err = ids.check(u64::MAX).unwrap_err();
+        assert!(err.contains("ahead of the next one expected (42)"), "{err}");
+        assert!(ids.check(43).is_err());
+        assert!(ids.check(42).is_ok());
     }
 
     #[test]

@@ -2,7 +2,9 @@
 //! deserialize or fail their checks (a warning at most once a second,
 //! saying how many lines were held back), and apart from them well-formed
 //! samples of an old window or request (stale: transient local redelivers
-//! them, so only at debug level). The totals go out with the node's
+//! them, so only at debug level) and well-formed samples from a
+//! participant that is not the run's (foreign, a warning at most once a
+//! second). The totals go out with the node's
 //! progress lines.
 
 use std::collections::BTreeMap;
@@ -15,7 +17,9 @@ use crate::RateLimit;
 pub struct Drops {
     bad: BTreeMap<&'static str, u64>,
     stale: BTreeMap<&'static str, u64>,
+    foreign: BTreeMap<&'static str, u64>,
     log: RateLimit,
+    foreign_log: RateLimit,
 }
 
 impl Default for Drops {
@@ -23,7 +27,9 @@ impl Default for Drops {
         Self {
             bad: BTreeMap::new(),
             stale: BTreeMap::new(),
+            foreign: BTreeMap::new(),
             log: RateLimit::new(Duration::from_secs(1)),
+            foreign_log: RateLimit::new(Duration::from_secs(1)),
         }
     }
 }
@@ -47,9 +53,37 @@ impl Drops {
         tracing::debug!(topic, id, "sample of an old window or request ignored");
     }
 
-    /// Bad samples over every topic.
+    /// A well-formed sample of `topic` from a participant that is not the
+    /// run's (`from`, what it would have had to be); warned about at most
+    /// once a second.
+    pub fn foreign(&mut self, topic: &'static str, from: &str, expected: &str) {
+        let n = self.foreign.entry(topic).or_default();
+        *n += 1;
+        let n = *n;
+        if let Some(held_back) = self.foreign_log.allow(Instant::now()) {
+            tracing::warn!(
+                topic,
+                foreign = n,
+                held_back,
+                participant = from,
+                "sample from a participant that is not the run's {expected} dropped"
+            );
+        }
+    }
+
+    /// Bad and foreign samples over every topic.
     pub fn total(&self) -> u64 {
-        self.bad.values().sum()
+        self.bad.values().sum::<u64>() + self.foreign_total()
+    }
+
+    /// Foreign samples over every topic.
+    pub fn foreign_total(&self) -> u64 {
+        self.foreign.values().sum()
+    }
+
+    /// Foreign samples per topic.
+    pub fn foreign_per_topic(&self) -> &BTreeMap<&'static str, u64> {
+        &self.foreign
     }
 
     /// Bad samples per topic.
@@ -75,6 +109,10 @@ mod tests {
         d.bad("/b", &"z");
         d.stale("/a", 3);
         assert_eq!(d.total(), 3);
+        d.foreign("/a", "0102", "evolution manager");
+        assert_eq!(d.total(), 4);
+        assert_eq!(d.foreign_total(), 1);
+        assert_eq!(d.foreign_per_topic().get("/a"), Some(&1));
         assert_eq!(d.bad_per_topic().get("/a"), Some(&2));
         assert_eq!(d.bad_per_topic().get("/b"), Some(&1));
         assert_eq!(d.stale_per_topic().get("/a"), Some(&1));

@@ -3,7 +3,8 @@
 //! localhost-only discovery), endpoints from a topic spec and a spinner
 //! thread, the log setup, the watch that stops a node whose parent died,
 //! rate-limited log lines, the SIGINT/SIGTERM stop flag, the check that no
-//! other node of a kind runs on the domain, and read-only parameters. The
+//! other node of a kind runs on the domain, who a node takes a run's
+//! messages from (`peers`), and read-only parameters. The
 //! messages, topic names and QoS themselves are the `msgs` crate's.
 
 mod context;
@@ -13,6 +14,7 @@ mod logging;
 pub mod node;
 mod orphan;
 mod params;
+pub mod peers;
 mod rate_limit;
 mod signals;
 
@@ -22,5 +24,6 @@ pub use drops::Drops;
 pub use logging::{BENCH_NODE_FILTER, DEFAULT_FILTER, init_logging};
 pub use orphan::exit_when_orphaned;
 pub use params::{read_only, read_only_options};
+pub use peers::{Admit, RunPeer};
 pub use rate_limit::RateLimit;
 pub use signals::stop_on_signals;

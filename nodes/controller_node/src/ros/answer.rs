@@ -13,6 +13,43 @@ use crate::slots::Answer;
 use super::endpoints::{Observers, SlotEndpoints};
 use super::{Limits, Lockstep, STATES_DEPTH, TransportCounters};
 
+/// The run's physics node, the participant publishing `/lockstep/states`:
+/// states and directions from anyone else are foreign (dropped before
+/// they reach a controller, whose state they would change).
+pub(super) struct FromPhysics {
+    context: ros2_client::Context,
+    peer: node_support::RunPeer,
+    drops: node_support::Drops,
+}
+
+impl FromPhysics {
+    pub(super) fn new(context: &ros2_client::Context) -> Self {
+        Self {
+            context: context.clone(),
+            peer: node_support::RunPeer::new("physics node", &msgs::topics::lockstep_states()),
+            drops: node_support::Drops::default(),
+        }
+    }
+
+    /// Whether a sample of `topic` by `writer` is the run's physics
+    /// node's; anyone else's is counted.
+    fn admits(
+        &mut self,
+        topic: &'static str,
+        writer: ros2_client::Gid,
+        counters: &mut TransportCounters,
+    ) -> bool {
+        let admitted = self.peer.admit(&self.context, writer).admitted();
+        if !admitted {
+            counters.foreign_states += 1;
+            let who = node_support::peers::participant_of(writer);
+            self.drops
+                .foreign(topic, &node_support::peers::hex(&who), "physics node");
+        }
+        admitted
+    }
+}
+
 /// Take every queued `/lockstep/states` and answer each with one
 /// `/lockstep/commands` of this process's slots (copied per slot to the
 /// observed `joint_commands`).
@@ -21,12 +58,17 @@ pub(super) fn answer_states(
     slots: &BTreeMap<usize, SlotEndpoints>,
     host: &mut ControllerHost,
     observers: &mut Observers,
-    context: &ros2_client::Context,
+    physics: &mut FromPhysics,
     limits: &mut Limits,
     counters: &mut TransportCounters,
 ) {
     loop {
         let msg = match lockstep.states.take() {
+            Ok(Some((_, info)))
+                if !physics.admits("/lockstep/states", info.publisher_gid(), counters) =>
+            {
+                continue;
+            }
             Ok(Some((msg, _))) => msg,
             Ok(None) => break,
             Err(error) => {
@@ -34,7 +76,7 @@ pub(super) fn answer_states(
                 break;
             }
         };
-        observers.refresh(context, slots);
+        observers.refresh(&physics.context, slots);
         let mut out = LockstepCommands {
             stamp: msg.stamp,
             process: lockstep.process,
@@ -97,6 +139,7 @@ pub(super) fn answer_states(
 pub(super) fn answer_slots(
     slots: &mut BTreeMap<usize, SlotEndpoints>,
     host: &mut ControllerHost,
+    physics: &mut FromPhysics,
     limits: &mut Limits,
     counters: &mut TransportCounters,
 ) {
@@ -113,6 +156,8 @@ pub(super) fn answer_slots(
         let mut drained = 0;
         for _ in 0..STATES_DEPTH {
             match inputs.direction.take() {
+                Ok(Some((_, info)))
+                    if !physics.admits("direction", info.publisher_gid(), counters) => {}
                 Ok(Some((d, _))) => {
                     inputs.dir = Some((d.header.stamp, [d.vector.x, d.vector.y]));
                 }
@@ -125,6 +170,8 @@ pub(super) fn answer_slots(
         }
         for _ in 0..STATES_DEPTH {
             match inputs.states.take() {
+                Ok(Some((_, info)))
+                    if !physics.admits("joint_states", info.publisher_gid(), counters) => {}
                 Ok(Some((st, _))) => inputs.state = Some((st.header.stamp, st.position)),
                 Ok(None) => {
                     drained += 1;

@@ -69,6 +69,10 @@ struct Limits {
 struct TransportCounters {
     pub(super) read_errors: u64,
     pub(super) write_errors: u64,
+    /// Rosters from a participant that is not the run's manager.
+    pub(super) foreign_rosters: u64,
+    /// States and directions from one that is not the run's physics node.
+    pub(super) foreign_states: u64,
 }
 
 /// The batched lockstep endpoints of the process.
@@ -153,6 +157,7 @@ pub fn run(
     let mut slots: BTreeMap<usize, SlotEndpoints> = BTreeMap::new();
     let mut observers = Observers::default();
     let mut counters = TransportCounters::default();
+    let mut physics = answer::FromPhysics::new(&context);
     let mut limits = Limits {
         malformed_state: RateLimit::new(LOG_PERIOD),
         non_finite_state: RateLimit::new(LOG_PERIOD),
@@ -167,13 +172,17 @@ pub fn run(
                 &slots,
                 &mut host,
                 &mut observers,
-                &context,
+                &mut physics,
                 &mut limits,
                 &mut counters,
             ),
-            LockstepMode::PerRobot => {
-                answer_slots(&mut slots, &mut host, &mut limits, &mut counters)
-            }
+            LockstepMode::PerRobot => answer_slots(
+                &mut slots,
+                &mut host,
+                &mut physics,
+                &mut limits,
+                &mut counters,
+            ),
         }
         readiness.poll(
             Instant::now(),
@@ -232,6 +241,8 @@ pub fn run(
         invalid_genomes = h.invalid_genomes,
         read_errors = counters.read_errors,
         write_errors = counters.write_errors,
+        foreign_rosters = counters.foreign_rosters,
+        foreign_states = counters.foreign_states,
         "stopping"
     );
     Ok(())

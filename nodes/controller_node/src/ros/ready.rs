@@ -34,6 +34,10 @@ pub(super) struct Readiness {
     last_poll: Option<Instant>,
     /// When slot nodes were last made (new endpoints need time to match).
     endpoints_made: Option<Instant>,
+    /// The run's manager, the participant publishing the rosters: the
+    /// rosters of anyone else are foreign.
+    manager: node_support::RunPeer,
+    foreign: node_support::Drops,
 }
 
 /// What a roster poll works on, borrowed from the loop.
@@ -56,6 +60,8 @@ impl Readiness {
             gate: None,
             last_poll: None,
             endpoints_made: Some(Instant::now()),
+            manager: node_support::RunPeer::new("evolution manager", &msgs::topics::roster()),
+            foreign: node_support::Drops::default(),
         }
     }
 
@@ -88,7 +94,27 @@ impl Readiness {
         let mut batch = Vec::new();
         loop {
             match self.rosters.take() {
-                Ok(Some((roster, _))) => batch.push(roster),
+                Ok(Some((roster, info))) => {
+                    let writer = info.publisher_gid();
+                    match self.manager.admit(context, writer) {
+                        node_support::Admit::Known => batch.push(roster),
+                        node_support::Admit::New => {
+                            // What came before is the old manager's.
+                            batch.clear();
+                            host.forget_windows();
+                            batch.push(roster);
+                        }
+                        node_support::Admit::Foreign => {
+                            counters.foreign_rosters += 1;
+                            let who = node_support::peers::participant_of(writer);
+                            self.foreign.foreign(
+                                "/evolution/roster",
+                                &node_support::peers::hex(&who),
+                                "evolution manager",
+                            );
+                        }
+                    }
+                }
                 Ok(None) => break,
                 Err(error) => {
                     tracing::warn!(error = ?error, "a roster did not deserialize: dropped");
@@ -203,6 +229,8 @@ fn log_roster(plan: &RosterPlan, host: &ControllerHost, counters: &TransportCoun
         invalid_genomes = h.invalid_genomes,
         read_errors = counters.read_errors,
         write_errors = counters.write_errors,
+        foreign_rosters = counters.foreign_rosters,
+        foreign_states = counters.foreign_states,
         "roster applied"
     );
 }

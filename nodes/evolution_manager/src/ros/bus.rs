@@ -54,11 +54,14 @@ pub struct Bus {
     /// transient local redelivers old ones); the total goes out with every
     /// generation.
     pub(super) bad: node_support::Drops,
+    /// The run's physics node, the participant publishing
+    /// `/lockstep/states`: replies from anyone else are foreign.
+    pub(super) physics: node_support::RunPeer,
     /// `OUT/faults.jsonl`, once the run's folder is known.
     pub(super) faults: Option<std::path::PathBuf>,
     /// Last: fields drop in order, and the endpoints must go before the
     /// DDS participant they live in.
-    pub(super) _context: Context,
+    pub(super) context: Context,
 }
 
 impl Bus {
@@ -140,8 +143,9 @@ impl Bus {
             next_request: 0,
             next_window: 0,
             bad: node_support::Drops::default(),
+            physics: node_support::RunPeer::new("physics node", &topics::lockstep_states()),
             faults: None,
-            _context: context,
+            context,
             node,
         };
         Ok(bus)

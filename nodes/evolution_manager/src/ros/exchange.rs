@@ -40,6 +40,8 @@ impl Bus {
         let mut checked = t0;
         loop {
             match self.eval_result.take() {
+                Ok(Some((_, info)))
+                    if !self.by_physics("/evolution/eval_result", info.publisher_gid()) => {}
                 Ok(Some((r, _))) if r.request_id == request_id => {
                     match r.check_answer(genomes.len()) {
                         Err(why) => self.bad.bad("/evolution/eval_result", &why),
@@ -128,6 +130,8 @@ impl Bus {
         let mut checked = t0;
         let (end, outcome) = loop {
             match self.window_end.take() {
+                Ok(Some((_, info)))
+                    if !self.by_physics("/evolution/window_end", info.publisher_gid()) => {}
                 Ok(Some((e, _))) if e.window_seq == window_seq => {
                     if !e.error.is_empty() {
                         return Err(PortError::Remote(format!(
@@ -170,6 +174,17 @@ impl Bus {
         Ok(outcome)
     }
 
+    /// Whether a reply on `topic` by `writer` is the run's physics node's;
+    /// anyone else's is counted as foreign.
+    fn by_physics(&mut self, topic: &'static str, writer: ros2_client::Gid) -> bool {
+        let admitted = self.physics.admit(&self.context, writer).admitted();
+        if !admitted {
+            let who = node_support::peers::hex(&node_support::peers::participant_of(writer));
+            self.bad.foreign(topic, &who, "physics node");
+        }
+        admitted
+    }
+
     /// Appends a window's fault counts to `OUT/faults.jsonl` (beside the
     /// run records, not one of them: the records of a run with faults
     /// equal those of one without wherever the faults changed nothing, as
@@ -182,6 +197,7 @@ impl Bus {
             "timeouts": end.timeouts,
             "dropped": end.dropped,
             "bad_samples": self.bad.total(),
+            "foreign": self.bad.foreign_total(),
         });
         let written = std::fs::OpenOptions::new()
             .create(true)

@@ -87,7 +87,8 @@ impl ReplyLimit {
 
 /// Per window with late or malformed commands, one JSON line in the run's
 /// folder: generation, window_seq, timeouts, dropped, bad_samples (the
-/// manager's so far).
+/// manager's so far, foreign ones included) and foreign (samples from
+/// participants that are not the run's).
 pub const FAULTS_FILE: &str = "faults.jsonl";
 
 /// The evaluation port over DDS.
@@ -118,11 +119,15 @@ fn drive(mut run: Run<DdsEval, DdsWindow>, bus: &Rc<RefCell<Bus>>) -> anyhow::Re
         let report = run.step()?;
         bus.borrow().publish_report(&report);
         let s = &report.stats;
-        let bad_samples = bus.borrow().bad.total();
+        let (bad_samples, foreign) = {
+            let b = bus.borrow();
+            (b.bad.total(), b.bad.foreign_total())
+        };
         tracing::info!(
             generation = s.generation,
             planned,
             bad_samples,
+            foreign,
             population = s.population,
             births = s.births,
             deaths = s.deaths,

@@ -67,6 +67,6 @@ pub fn run(settings: &Settings, stop: &AtomicBool) -> anyhow::Result<()> {
     let mut runner = WindowRunner::new(&settings.config).context("building the arena")?;
     match settings.demo {
         Some(demo) => run_demo(&mut physics, &mut runner, settings, demo, stop),
-        None => serve(&mut physics, &mut runner, settings, stop),
+        None => serve(&context, &mut physics, &mut runner, settings, stop),
     }
 }

@@ -11,12 +11,14 @@ use evolution::{EngineError, Evaluate, PortError};
 use msgs::topics::{self, evolution_qos};
 use msgs::{EvalRequest, EvalResult, Roster, WindowEnd, WindowStart};
 use neat::Genome;
-use ros2_client::{Node, Publisher, Subscription};
+use node_support::peers::{self, Participant};
+use node_support::{Admit, RunPeer};
+use ros2_client::{Context, Gid, Node, Publisher, Subscription};
 use runner::{LocalEvaluator, WindowRunner};
 use tracing::{debug, error, info, warn};
 
 use crate::Settings;
-use crate::protocol::{Gate, ParsedRoster, WindowGate, parse_eval_request, window_end};
+use crate::protocol::{Gate, ParsedRoster, RequestIds, WindowGate, parse_eval_request, window_end};
 use node_support::Drops;
 
 use super::control::Lockstep;
@@ -51,24 +53,76 @@ impl EvolutionTopics {
     }
 }
 
-/// Every message waiting on `sub`; samples that do not deserialize are
-/// counted in `bad` and skipped (each one is consumed by the take that
-/// fails, so the next take goes on with the next sample).
+/// Every message waiting on `sub` that `from` admits; samples that do not
+/// deserialize are counted in `bad` and skipped (each one is consumed by
+/// the take that fails, so the next take goes on with the next sample),
+/// as are those of a writer `from` does not admit.
 pub(super) fn take_all<M: 'static + serde::de::DeserializeOwned>(
     sub: &Subscription<M>,
     topic: &'static str,
     bad: &mut Drops,
+    from: &mut Senders<'_>,
 ) -> Vec<M> {
     let mut out = Vec::new();
     // Bounded: a flood cannot hold the serving loop here for ever.
     for _ in 0..4096 {
         match sub.take() {
-            Ok(Some((m, _))) => out.push(m),
+            Ok(Some((m, info))) => match from.admit(info.publisher_gid()) {
+                Ok(()) => out.push(m),
+                Err(who) => bad.foreign(topic, &who, from.expected()),
+            },
             Ok(None) => break,
             Err(e) => bad.bad(topic, &e),
         }
     }
     out
+}
+
+/// Whose samples the serving loop takes: the run's manager's, or (of the
+/// results on `/evolution/eval_result`) this node's own.
+pub(super) enum Senders<'a> {
+    Manager {
+        context: &'a Context,
+        peer: &'a mut RunPeer,
+        /// Set when the manager is one first heard of now.
+        renewed: &'a mut bool,
+    },
+    Own(Participant),
+}
+
+impl Senders<'_> {
+    /// Ok for a sample of `writer` to take, else who wrote it.
+    fn admit(&mut self, writer: Gid) -> Result<(), String> {
+        match self {
+            Senders::Manager {
+                context,
+                peer,
+                renewed,
+            } => match peer.admit(context, writer) {
+                Admit::Known => Ok(()),
+                Admit::New => {
+                    **renewed = true;
+                    Ok(())
+                }
+                Admit::Foreign => Err(peers::hex(&peers::participant_of(writer))),
+            },
+            Senders::Own(own) => {
+                let who = peers::participant_of(writer);
+                if who == *own {
+                    Ok(())
+                } else {
+                    Err(peers::hex(&who))
+                }
+            }
+        }
+    }
+
+    fn expected(&self) -> &'static str {
+        match self {
+            Senders::Manager { .. } => "evolution manager",
+            Senders::Own(_) => "physics node",
+        }
+    }
 }
 
 /// Request ids whose results on `/evolution/eval_result` are kept until
@@ -78,6 +132,7 @@ const SEEN_PER_ID: usize = 8;
 
 /// Serve the manager: evaluations and windows, until `stop`.
 pub(super) fn serve(
+    context: &Context,
     physics: &mut Physics,
     runner: &mut WindowRunner,
     settings: &Settings,
@@ -91,7 +146,11 @@ pub(super) fn serve(
     // The results seen on the topic per request id, until its request.
     let mut seen: HashMap<u64, Vec<EvalResult>> = HashMap::new();
     let mut gate = WindowGate::default();
+    let mut requests = RequestIds::default();
     let mut bad = Drops::default();
+    // The run's manager: the participant publishing its rosters.
+    let mut manager = RunPeer::new("evolution manager", &topics::roster());
+    let own = peers::own_participant(context);
     let lockstep = Lockstep {
         rules: settings.rules,
         match_timeout: settings.match_timeout,
@@ -112,7 +171,12 @@ pub(super) fn serve(
     );
     while !stop.load(Ordering::Relaxed) {
         let mut busy = false;
-        for r in take_all(&evo.eval_seen, "/evolution/eval_result", &mut bad) {
+        for r in take_all(
+            &evo.eval_seen,
+            "/evolution/eval_result",
+            &mut bad,
+            &mut Senders::Own(own),
+        ) {
             // Bounded: results for ids no request comes for cannot pile up.
             if seen.len() >= SEEN_IDS && !seen.contains_key(&r.request_id) {
                 seen.clear();
@@ -122,8 +186,37 @@ pub(super) fn serve(
                 results.push(r);
             }
         }
-        for req in take_all(&evo.eval_request, "/evolution/eval_request", &mut bad) {
+        let mut renewed = false;
+        let mut from = Senders::Manager {
+            context,
+            peer: &mut manager,
+            renewed: &mut renewed,
+        };
+        let reqs = take_all(
+            &evo.eval_request,
+            "/evolution/eval_request",
+            &mut bad,
+            &mut from,
+        );
+        let rosters = take_all(&evo.roster, "/evolution/roster", &mut bad, &mut from);
+        let starts = take_all(
+            &evo.window_start,
+            "/evolution/window_start",
+            &mut bad,
+            &mut from,
+        );
+        if renewed {
+            // A new manager: the ids of the one before mean nothing now.
+            answered.clear();
+            gate = WindowGate::default();
+            requests = RequestIds::default();
+        }
+        for req in reqs {
             busy = true;
+            if let Err(why) = requests.check(req.request_id) {
+                bad.bad("/evolution/eval_request", &why);
+                continue;
+            }
             // Answered already: by this node, or by a result on the topic
             // that has the shape of an answer to it (another one is no
             // answer, and the request is served).
@@ -145,7 +238,7 @@ pub(super) fn serve(
                 error!(request = req.request_id, error = %e, "publishing the eval result");
             }
         }
-        for roster in take_all(&evo.roster, "/evolution/roster", &mut bad) {
+        for roster in rosters {
             busy = true;
             let seq = roster.window_seq;
             if (roster.duration_s - config.window.duration_s).abs() > 1e-9 {
@@ -159,37 +252,52 @@ pub(super) fn serve(
             match ParsedRoster::parse(roster) {
                 Ok(parsed) => {
                     let n = parsed.len();
-                    // Endpoints now, so they match while controllers get
-                    // ready (a failure here fails the window, reported in
-                    // its WindowEnd).
-                    if let Err(e) = physics.ensure_slots(n) {
-                        error!(window = seq, "creating slot endpoints: {e:#}");
-                    }
-                    if gate.roster(parsed) == Gate::Stale {
-                        bad.stale("/evolution/roster", seq);
-                    } else {
-                        info!(window = seq, robots = n, "roster stored");
+                    match gate.roster(parsed) {
+                        Gate::Stale => bad.stale("/evolution/roster", seq),
+                        Gate::Ahead(next) => bad.bad(
+                            "/evolution/roster",
+                            &format!("window {seq} is ahead of the next one expected ({next})"),
+                        ),
+                        Gate::Accepted => {
+                            info!(window = seq, robots = n, "roster stored");
+                            // Endpoints now, so they match while controllers
+                            // get ready (a failure here fails the window,
+                            // reported in its WindowEnd).
+                            if let Err(e) = physics.ensure_slots(n) {
+                                error!(window = seq, "creating slot endpoints: {e:#}");
+                            }
+                        }
                     }
                 }
                 Err(e) => bad.bad("/evolution/roster", &format!("window {seq}: {e}")),
             }
         }
-        for start in take_all(&evo.window_start, "/evolution/window_start", &mut bad) {
+        for start in starts {
             busy = true;
-            if gate.start(start.window_seq) == Gate::Stale {
-                bad.stale("/evolution/window_start", start.window_seq);
+            match gate.start(start.window_seq) {
+                Gate::Stale => bad.stale("/evolution/window_start", start.window_seq),
+                Gate::Ahead(next) => bad.bad(
+                    "/evolution/window_start",
+                    &format!(
+                        "window {} is ahead of the next one expected ({next})",
+                        start.window_seq
+                    ),
+                ),
+                Gate::Accepted => {}
             }
         }
         if let Some(parsed) = gate.take_ready() {
             busy = true;
             let end = serve_window(physics, runner, settings, lockstep.clone(), parsed, stop);
             info!(
-                window = end.window_seq,
-                bad_samples = bad.total(),
-                per_topic = ?bad.bad_per_topic(),
-                stale = ?bad.stale_per_topic(),
-                "bad samples on the evolution topics so far"
-            );
+                    window = end.window_seq,
+                    bad_samples = bad.total(),
+                    per_topic = ?bad.bad_per_topic(),
+                    foreign = bad.foreign_total(),
+            foreign_per_topic = ?bad.foreign_per_topic(),
+                    stale = ?bad.stale_per_topic(),
+                    "bad samples on the evolution topics so far"
+                );
             if let Err(e) = evo.window_end.publish(end) {
                 error!(error = %e, "publishing the window end");
             }
@@ -201,6 +309,8 @@ pub(super) fn serve(
     info!(
         bad_samples = bad.total(),
         per_topic = ?bad.bad_per_topic(),
+        foreign = bad.foreign_total(),
+        foreign_per_topic = ?bad.foreign_per_topic(),
         stale = ?bad.stale_per_topic(),
         "stopped"
     );
