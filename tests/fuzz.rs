@@ -20,8 +20,10 @@
 //! with other fitness values, window ends with other poses, errors) and
 //! far-future ids: every node takes those messages from the run's own
 //! participants alone (msgs/README.md, "Who may publish what"), so they
-//! are dropped as foreign. What no peer sends yet: valid joint commands
-//! for the current stamp, which any ROS 2 node may publish.
+//! are dropped as foreign, and valid commands of the current step, which
+//! the physics node takes only from the participant hosting the slot's
+//! controller node. Last, another run's bag is played into the live
+//! domain with `spatial-ee replay`.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -803,7 +805,9 @@ type Forged = BTreeMap<&'static str, u64>;
 /// the next window, with its start; for every real start a `WindowEnd`
 /// of the right shape (other poses) and one with an error; for every real
 /// request an answer of the right shape (other fitness values), an error,
-/// and the next request with the next id's answer.
+/// and the next request with the next id's answer; for every 10th real
+/// lockstep step valid commands of its stamp for every slot, batched and
+/// on each slot's own topic.
 fn forge(domain: u16, stop: &AtomicBool) -> Forged {
     let context = node_support::make_context(node_support::DdsSettings::localhost(domain))
         .expect("DDS context");
@@ -831,6 +835,29 @@ fn forge(domain: u16, stop: &AtomicBool) -> Forged {
         node_support::node::publisher(&mut node, &topics::eval_result(), &evo).expect("results");
     let ends: Publisher<WindowEnd> =
         node_support::node::publisher(&mut node, &topics::window_end(), &evo).expect("ends");
+    // Commands: valid, stamped for the step just sent, on both forms.
+    let real_states: ros2_client::Subscription<LockstepStates> = node_support::node::subscription(
+        &mut node,
+        &topics::lockstep_states(),
+        &topics::control_qos(),
+    )
+    .expect("states");
+    let batches: Publisher<LockstepCommands> = node_support::node::publisher(
+        &mut node,
+        &topics::lockstep_commands(),
+        &topics::lockstep_commands_qos(),
+    )
+    .expect("batches");
+    let slot_commands: Vec<Publisher<Float64MultiArray>> = (0..8)
+        .map(|k| {
+            node_support::node::publisher(
+                &mut node,
+                &topics::joint_commands(k),
+                &topics::control_qos(),
+            )
+            .expect("slot commands")
+        })
+        .collect();
     let mut sent = Forged::new();
     let mut count = |kind: &'static str, ok: bool| *sent.entry(kind).or_default() += u64::from(ok);
     // Give the run's nodes time to discover the forger's writers.
@@ -960,6 +987,36 @@ fn forge(domain: u16, stop: &AtomicBool) -> Forged {
             };
             count("request of the next id", requests.publish(next).is_ok());
         }
+        let mut states = 0;
+        while let Ok(Some((st, info))) = real_states.take() {
+            if !real(&info) {
+                continue;
+            }
+            // Every 10th step, both forms: enough to have changed every
+            // window, few enough to leave the lockstep its pace.
+            states += 1;
+            if states % 10 != 0 {
+                continue;
+            }
+            let n = st.direction_x.len();
+            let batch = LockstepCommands {
+                stamp: st.stamp,
+                process: 0,
+                slots: (0..n as u32).collect(),
+                data: vec![0.3; 8 * n],
+            };
+            count(
+                "valid commands of the step, batched",
+                batches.publish(batch).is_ok(),
+            );
+            for p in slot_commands.iter().take(n) {
+                let cmd = Float64MultiArray::joints_answering(vec![-0.3; 8], st.stamp);
+                count(
+                    "valid commands of the step, per slot",
+                    p.publish(cmd).is_ok(),
+                );
+            }
+        }
         std::thread::sleep(Duration::from_millis(1));
     }
     sent
@@ -988,6 +1045,7 @@ fn forged_messages_from_another_participant_are_dropped_counted_and_change_nothi
     let manager_foreign = last(&manager, "generation done", "foreign");
     let physics_foreign = last(&physics, "bad samples on the evolution topics", "foreign")
         .max(last(&physics, "stopped", "foreign"));
+    let commands_foreign = sum(&physics, "window end", "foreign_commands");
     let controllers_foreign: u64 = (0..2)
         .map(|p| {
             let c = read(&format!("controller_{p}.log"));
@@ -1000,13 +1058,115 @@ fn forged_messages_from_another_participant_are_dropped_counted_and_change_nothi
         .sum();
     let total: u64 = sent.values().sum();
     assert!(
-        manager_foreign > 0 && physics_foreign > 0 && controllers_foreign > 0,
+        manager_foreign > 0
+            && physics_foreign > 0
+            && controllers_foreign > 0
+            && commands_foreign > 0,
         "forged {total} ({sent:?}); dropped as foreign: manager {manager_foreign}, physics \
-         {physics_foreign}, controllers {controllers_foreign}\n{logs}"
+         {physics_foreign} (commands {commands_foreign}), controllers {controllers_foreign}\n{logs}"
     );
     eprintln!(
         "fuzz: {total} forged samples ({sent:?}); dropped as foreign: manager {manager_foreign}, \
-         physics {physics_foreign}, controllers {controllers_foreign}; records equal, no timeouts"
+         physics {physics_foreign} and {commands_foreign} commands, controllers \
+         {controllers_foreign}; records equal, no timeouts"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The bag the replay peer plays (set once by its test).
+static REPLAYED_BAG: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+
+/// Plays [`REPLAYED_BAG`] into `domain` with `spatial-ee replay` at the
+/// pace it was recorded, again and again until `stop`: how many replays
+/// started.
+fn replay_another_run(domain: u16, stop: &AtomicBool) -> u64 {
+    let bag = REPLAYED_BAG.get().expect("the bag to replay");
+    let bins = support::bin_dir(&["spatial-ee"]);
+    let mut started = 0;
+    let deadline = Instant::now() + Duration::from_secs(240);
+    while !stop.load(Ordering::Relaxed) && Instant::now() < deadline {
+        started += 1;
+        let mut replay = support::Proc::spawn_captured(
+            Command::new(bins.join("spatial-ee"))
+                .arg("replay")
+                .arg(bag)
+                .args(["--delay-s", "0"])
+                .env("ROS_DOMAIN_ID", domain.to_string())
+                .env("ROS_LOCALHOST_ONLY", "1"),
+            &[],
+        );
+        while replay.exited().is_none() && !stop.load(Ordering::Relaxed) {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        if replay.exited().is_none() {
+            replay.signal("TERM");
+        }
+        let out = replay.output(Duration::from_secs(30));
+        let code = out.status.code();
+        assert!(
+            out.status.success() || code.is_none() || code == Some(143),
+            "spatial-ee replay failed ({}): {}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    started
+}
+
+#[test]
+fn another_runs_bag_replayed_into_the_live_domain_changes_nothing() {
+    let _one = serial();
+    support::require_loopback_only();
+    // Another run (another seed), recorded on a domain of its own.
+    let bins = support::bin_dir(&[
+        "spatial-ee",
+        "physics_node",
+        "controller_node",
+        "evolution_manager",
+        "bag_recorder",
+    ]);
+    let dir = support::tmp("fuzz", "bag");
+    let cfg = dir.join("other.yaml");
+    std::fs::write(&cfg, CONFIG.replace("seed: 17", "seed: 18")).expect("config");
+    let bag = dir.join("bag");
+    let o = support::output(
+        Command::new("bash")
+            .arg(support::root().join("launch_scripts/ecosystem.sh"))
+            .arg(&cfg)
+            .arg("--out")
+            .arg(dir.join("other"))
+            .arg("--record")
+            .arg(&bag)
+            .env("SPATIAL_EE_BIN_DIR", &bins)
+            .env("ROS_DOMAIN_ID", (160 + std::process::id() % 20).to_string()),
+        Duration::from_secs(180),
+        &[],
+    );
+    support::ok(&o, "ecosystem.sh --record (the other run)");
+    REPLAYED_BAG.set(bag).expect("one bag");
+    let Beside {
+        sent,
+        dir: live,
+        out,
+        logs,
+    } = beside(
+        "replayed",
+        180 + (std::process::id() % 20) as u16,
+        replay_another_run,
+    );
+    let read = |f: &str| std::fs::read_to_string(out.join("logs").join(f)).unwrap_or_default();
+    let physics = read("physics.log");
+    let foreign = last(&physics, "bad samples on the evolution topics", "foreign")
+        .max(last(&physics, "stopped", "foreign"))
+        + sum(&physics, "window end", "foreign_commands");
+    assert!(
+        sent > 0 && foreign > 0,
+        "{sent} replays; the physics node dropped {foreign} samples as foreign\n{logs}"
+    );
+    eprintln!(
+        "fuzz: another run's bag replayed {sent} times into the live domain; the physics node \
+         dropped {foreign} samples as foreign; records equal"
+    );
+    let _ = std::fs::remove_dir_all(&live);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -159,8 +159,12 @@ pub struct Counters {
     pub timeouts: u64,
     /// Slot-steps that held the last targets because no command came.
     pub holds: u64,
-    /// Malformed commands and commands for slots outside the roster.
+    /// Malformed commands, commands for slots outside the roster and
+    /// commands from a participant that may not command their slot.
     pub dropped: u64,
+    /// Of those, the commands from a participant that may not command
+    /// their slot.
+    pub foreign: u64,
     /// Commands found queued before a step's states went out: answers that
     /// came too late for an earlier step (already counted as timeouts).
     pub stale: u64,
@@ -424,6 +428,7 @@ mod tests {
                 timeouts: 2,
                 holds: 2,
                 dropped: 0,
+                foreign: 0,
                 stale: 0
             }
         );

@@ -561,6 +561,7 @@ mod tests {
             timeouts: 3,
             holds: 1,
             dropped: 2,
+            foreign: 0,
             stale: 0,
         };
         let end = window_end(&r, &outcome, &counters).expect("lengths agree");

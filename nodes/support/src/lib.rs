@@ -4,12 +4,13 @@
 //! thread, the log setup, the watch that stops a node whose parent died,
 //! rate-limited log lines, the SIGINT/SIGTERM stop flag, the check that no
 //! other node of a kind runs on the domain, who a node takes a run's
-//! messages from (`peers`), and read-only parameters. The
+//! messages from (`peers`), which participant hosts which node (`graph`), and read-only parameters. The
 //! messages, topic names and QoS themselves are the `msgs` crate's.
 
 mod context;
 mod domain;
 mod drops;
+pub mod graph;
 mod logging;
 pub mod node;
 mod orphan;
@@ -21,6 +22,7 @@ mod signals;
 pub use context::{ContextError, DdsSettings, make_context};
 pub use domain::{dds_topic_name, refuse_a_second};
 pub use drops::Drops;
+pub use graph::NodeGraph;
 pub use logging::{BENCH_NODE_FILTER, DEFAULT_FILTER, init_logging};
 pub use orphan::exit_when_orphaned;
 pub use params::{read_only, read_only_options};

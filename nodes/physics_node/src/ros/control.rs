@@ -113,6 +113,9 @@ pub(super) struct DdsControl<'a> {
     pub(super) malformed_log: RateLimit,
     pub(super) timeout_log: RateLimit,
     pub(super) clock_log: RateLimit,
+    /// Who may command each slot (a run's windows); `None`: anyone (the
+    /// demo).
+    pub(super) owners: Option<&'a mut super::owners::SlotOwners>,
 }
 
 impl<'a> DdsControl<'a> {
@@ -151,7 +154,29 @@ impl<'a> DdsControl<'a> {
             malformed_log: RateLimit::new(Duration::from_secs(1)),
             timeout_log: RateLimit::new(Duration::from_secs(1)),
             clock_log: RateLimit::new(Duration::from_secs(1)),
+            owners: None,
         }
+    }
+
+    /// Take each slot's commands only from the writers `owners` allows.
+    pub(super) fn with_owners(mut self, owners: Option<&'a mut super::owners::SlotOwners>) -> Self {
+        self.owners = owners;
+        self
+    }
+
+    /// Whether `writer` may command slot `k`; a refused command is
+    /// counted.
+    fn may_command(&mut self, k: usize, writer: ros2_client::Gid) -> bool {
+        let external = self.external.contains(&k);
+        let allowed = self
+            .owners
+            .as_deref_mut()
+            .is_none_or(|o| o.may_command(k, external, writer));
+        if !allowed {
+            self.counters.dropped += 1;
+            self.counters.foreign += 1;
+        }
+        allowed
     }
 
     /// The config's external slots (none by default).
@@ -197,13 +222,17 @@ impl<'a> DdsControl<'a> {
         if !self.ready[k + 1] {
             return None;
         }
-        match self.slots[k].commands.take() {
-            Ok(Some((cmd, _))) => Some(Ok(cmd)),
-            Ok(None) => {
-                self.ready[k + 1] = false;
-                None
+        loop {
+            match self.slots[k].commands.take() {
+                // Not this slot's writer: counted, and on to the next.
+                Ok(Some((_, info))) if !self.may_command(k, info.publisher_gid()) => {}
+                Ok(Some((cmd, _))) => return Some(Ok(cmd)),
+                Ok(None) => {
+                    self.ready[k + 1] = false;
+                    return None;
+                }
+                Err(e) => return Some(Err(e.to_string())),
             }
-            Err(e) => Some(Err(e.to_string())),
         }
     }
 
@@ -227,9 +256,9 @@ impl<'a> DdsControl<'a> {
         let mut got = false;
         while self.ready[0] {
             match self.batch.commands.take() {
-                Ok(Some((msg, _))) => {
+                Ok(Some((msg, info))) => {
                     got = true;
-                    self.on_batch(&msg, stamp, wait, targets);
+                    self.on_batch(&msg, info.publisher_gid(), stamp, wait, targets);
                 }
                 Ok(None) => self.ready[0] = false,
                 Err(e) => {
@@ -248,6 +277,7 @@ impl<'a> DdsControl<'a> {
     pub(super) fn on_batch(
         &mut self,
         msg: &LockstepCommands,
+        writer: ros2_client::Gid,
         stamp: Time,
         wait: &mut StepWait,
         targets: &mut [[f64; N_JOINTS]],
@@ -274,6 +304,9 @@ impl<'a> DdsControl<'a> {
                         "command for a slot outside the roster dropped"
                     );
                 }
+                continue;
+            }
+            if !self.may_command(k, writer) {
                 continue;
             }
             match command {
@@ -383,7 +416,13 @@ impl<'a> DdsControl<'a> {
                     (self.own_topics[k] || !batch) && !served
                 })
                 .collect();
-            if unmatched.is_empty() {
+            // The slots whose controller node no participant hosts yet:
+            // their commands would be refused.
+            let (n, external) = (self.n, self.external);
+            let unhosted = self.owners.as_deref_mut().map_or_else(Vec::new, |o| {
+                o.unhosted((0..n).filter(|k| !external.contains(k)))
+            });
+            if unmatched.is_empty() && unhosted.is_empty() {
                 debug!(
                     slots = self.n,
                     batch,
@@ -402,6 +441,12 @@ impl<'a> DdsControl<'a> {
                         command_publisher = command,
                         lockstep_topics = batch,
                         "slot endpoints did not match; its commands will time out"
+                    );
+                }
+                if !unhosted.is_empty() {
+                    warn!(
+                        slots = ?unhosted,
+                        "no participant hosts these slots' controller nodes; their commands will time out"
                     );
                 }
                 return Ok(());

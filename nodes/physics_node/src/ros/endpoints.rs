@@ -114,6 +114,9 @@ pub(super) struct Physics {
     pub(super) slots: Vec<Slot>,
     /// Wakes a waiting control step when a command reader has data.
     pub(super) poll: Poll,
+    /// Who may command each slot: set when serving a manager's run; the
+    /// demo takes any writer.
+    pub(super) owners: Option<super::owners::SlotOwners>,
 }
 
 impl Physics {
@@ -147,6 +150,7 @@ impl Physics {
             node,
             slots: Vec::new(),
             poll,
+            owners: None,
         })
     }
 

@@ -15,6 +15,7 @@
 mod control;
 mod demo;
 mod endpoints;
+mod owners;
 mod parameters;
 mod port;
 mod service;

@@ -122,6 +122,7 @@ impl Physics {
             batch,
             slots,
             poll,
+            owners,
         } = self;
         let view = markers::View {
             world: [config.world.width, config.world.height],
@@ -129,7 +130,8 @@ impl Physics {
             zones: spec.zones,
         };
         let mut control = DdsControl::new(node, clock, batch, slots, poll, lockstep, stop)
-            .with_external(&config.slots.external);
+            .with_external(&config.slots.external)
+            .with_owners(owners.as_mut());
         let started = Instant::now();
         let mut viewer = Viewer {
             clock,
