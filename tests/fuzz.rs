@@ -802,7 +802,8 @@ type Forged = BTreeMap<&'static str, u64>;
 /// once a roster and a start with window_seq u64::MAX and empty arrays,
 /// an oversized roster and a request with id u64::MAX; for every real
 /// roster the same window with the genomes and start poses shuffled, and
-/// the next window, with its start; for every real start a `WindowEnd`
+/// the next window, with its start, and a ready of every slot from
+/// process 0; for every real start a `WindowEnd`
 /// of the right shape (other poses) and one with an error; for every real
 /// request an answer of the right shape (other fitness values), an error,
 /// and the next request with the next id's answer; for every 10th real
@@ -835,6 +836,9 @@ fn forge(domain: u16, stop: &AtomicBool) -> Forged {
         node_support::node::publisher(&mut node, &topics::eval_result(), &evo).expect("results");
     let ends: Publisher<WindowEnd> =
         node_support::node::publisher(&mut node, &topics::window_end(), &evo).expect("ends");
+    let readies: Publisher<ControllersReady> =
+        node_support::node::publisher(&mut node, &topics::controllers_ready(), &evo)
+            .expect("readies");
     // Commands: valid, stamped for the step just sent, on both forms.
     let real_states: ros2_client::Subscription<LockstepStates> = node_support::node::subscription(
         &mut node,
@@ -935,6 +939,12 @@ fn forge(domain: u16, stop: &AtomicBool) -> Forged {
             let mut next = r;
             next.window_seq = real + 1;
             count("roster of the next window", rosters.publish(next).is_ok());
+            let all = ControllersReady {
+                window_seq: real,
+                process: 0,
+                slots: (0..robots[&real] as u32).collect(),
+            };
+            count("ready of every slot", readies.publish(all).is_ok());
             for s in [real, real + 1] {
                 count(
                     "start of the window or the next",

@@ -57,6 +57,10 @@ pub struct Bus {
     /// The run's physics node, the participant publishing
     /// `/lockstep/states`: replies from anyone else are foreign.
     pub(super) physics: node_support::RunPeer,
+    /// Which participant hosts which node: a `ControllersReady` of
+    /// process p is taken only from the one hosting
+    /// `/controller_process_<p>`.
+    pub(super) graph: node_support::NodeGraph,
     /// `OUT/faults.jsonl`, once the run's folder is known.
     pub(super) faults: Option<std::path::PathBuf>,
     /// Last: fields drop in order, and the endpoints must go before the
@@ -113,6 +117,7 @@ impl Bus {
             .map_err(|e| anyhow::anyhow!("creating the evolution_manager node: {e:?}"))?;
         let q = topics::evolution_qos();
         let run_config = publisher(&mut node, &topics::run_config(), &q)?;
+        let graph = node_support::NodeGraph::new(&context, &mut node)?;
         run_config
             .publish(StringMsg {
                 data: config::to_yaml(config),
@@ -144,6 +149,7 @@ impl Bus {
             next_window: 0,
             bad: node_support::Drops::default(),
             physics: node_support::RunPeer::new("physics node", &topics::lockstep_states()),
+            graph,
             faults: None,
             context,
             node,

@@ -6,13 +6,16 @@ use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 
 use evolution::{EngineError, EvalPurpose, PortError, WindowOutcome, WindowSpec};
-use msgs::{EvalRequest, Roster, WindowEnd, WindowStart};
+use msgs::{ControllersReady, EvalRequest, Roster, WindowEnd, WindowStart};
 use neat::Genome;
+use node_support::peers::{Participant, participant_of};
 
 use super::bus::Bus;
 
 /// Poll interval of the reply loops.
 const POLL: Duration = Duration::from_micros(200);
+/// At most this many `ControllersReady` wait for their writer to be known.
+const PENDING_READIES: usize = 256;
 /// How often a reply loop checks that the physics node is still matched.
 const LIVENESS_EVERY: Duration = Duration::from_secs(1);
 
@@ -102,14 +105,37 @@ impl Bus {
             .map(|k| k as u32)
             .collect();
         let deadline = Instant::now() + self.settings.ready_timeout;
+        // Readies of this window whose writer is not (yet) known to host
+        // their process's node: looked at again as the graph fills in.
+        let mut pending: Vec<(ControllersReady, Participant)> = Vec::new();
         while ready.len() < n {
             match self.ready.take() {
-                Ok(Some((r, _))) if r.window_seq == window_seq => {
-                    ready.extend(r.slots.iter().filter(|&&k| (k as usize) < n))
+                Ok(Some((r, info))) if r.window_seq == window_seq => {
+                    // Bounded: a flood of them is counted, not kept.
+                    if pending.len() >= PENDING_READIES {
+                        let (_, who) = pending.remove(0);
+                        self.bad.foreign(
+                            "/evolution/controllers_ready",
+                            &node_support::peers::hex(&who),
+                            "controller processes",
+                        );
+                    }
+                    pending.push((r, participant_of(info.publisher_gid())));
                 }
                 Ok(Some(_)) => {}
                 Ok(None) => std::thread::sleep(POLL),
                 Err(e) => self.bad.bad("/evolution/controllers_ready", &e),
+            }
+            if !pending.is_empty() {
+                self.graph.refresh();
+                let graph = &self.graph;
+                pending.retain(|(r, who)| {
+                    let theirs = graph.hosts(who, &format!("/controller_process_{}", r.process));
+                    if theirs {
+                        ready.extend(r.slots.iter().filter(|&&k| (k as usize) < n));
+                    }
+                    !theirs
+                });
             }
             if Instant::now() > deadline {
                 let missing: Vec<usize> =
@@ -121,6 +147,13 @@ impl Bus {
                 );
                 break;
             }
+        }
+        for (_, who) in pending {
+            self.bad.foreign(
+                "/evolution/controllers_ready",
+                &node_support::peers::hex(&who),
+                "controller processes",
+            );
         }
         self.window_start
             .publish(WindowStart { window_seq })
