@@ -11,6 +11,12 @@ pub enum GenomeError {
     /// unknown field, wrong type, number out of range).
     #[error("genome JSON does not parse: {0}")]
     Json(#[source] serde_json::Error),
+    /// More genes than [`crate::MAX_GENES`].
+    #[error("{genes} genes, more than the {} a genome may hold", crate::MAX_GENES)]
+    TooManyGenes {
+        /// Nodes and connections together.
+        genes: usize,
+    },
     /// A node names an activation function that does not exist.
     #[error("node {node}: unknown activation {name:?}")]
     UnknownActivation {

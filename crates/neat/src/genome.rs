@@ -323,6 +323,11 @@ fn find_cycle(nodes: &[NodeGene], conns: &[ConnGene]) -> Option<u32> {
     None
 }
 
+/// The most genes (nodes and connections) a genome read from JSON may
+/// hold: far more than evolution grows in these runs (tens), few enough
+/// that a genome from a peer cannot make decoding slow.
+pub const MAX_GENES: usize = 4096;
+
 /// The JSON shape before validation; activation and layer as plain
 /// strings so an unknown name becomes a typed error naming the node.
 #[derive(Deserialize)]
@@ -354,6 +359,10 @@ impl TryFrom<RawGenome> for Genome {
     type Error = GenomeError;
 
     fn try_from(raw: RawGenome) -> Result<Genome, GenomeError> {
+        let genes = raw.nodes.len() + raw.conns.len();
+        if genes > MAX_GENES {
+            return Err(GenomeError::TooManyGenes { genes });
+        }
         let mut nodes = Vec::with_capacity(raw.nodes.len());
         for n in raw.nodes {
             let activation =
@@ -625,6 +634,16 @@ mod tests {
     #[test]
     fn json_specific_errors() {
         let json = sample().to_json();
+        let conn = r#"{"dst":5,"inn":0,"on":true,"src":0,"w":0.5}"#;
+        let many = format!(
+            r#"{{"nodes":[],"conns":[{}]}}"#,
+            vec![conn; MAX_GENES + 1].join(",")
+        );
+        let e = Genome::from_json(&many).unwrap_err();
+        assert!(
+            matches!(e, GenomeError::TooManyGenes { genes } if genes == MAX_GENES + 1),
+            "{e}"
+        );
         let bad_act = json.replacen(r#""act":"sin""#, r#""act":"step""#, 1);
         let e = Genome::from_json(&bad_act).unwrap_err();
         assert!(

@@ -40,8 +40,8 @@ pub use distance::{
 };
 pub use error::{GenomeError, TrackerError, VariationConfigError};
 pub use genome::{
-    BIAS_ID, ConnGene, FIRST_HIDDEN_ID, Genome, Layer, NUM_INPUTS, NodeGene, OUTPUT_ACTIVATION,
-    OUTPUT_ID,
+    BIAS_ID, ConnGene, FIRST_HIDDEN_ID, Genome, Layer, MAX_GENES, NUM_INPUTS, NodeGene,
+    OUTPUT_ACTIVATION, OUTPUT_ID,
 };
 pub use innovation::{InnovationTracker, SplitRecord};
 pub use variation::{KEEP_DISABLED_PROB, MutationReport, vary};

@@ -104,7 +104,9 @@ fn run(args: Args) -> Result<()> {
     let host = ControllerHost::new(
         ownership,
         substrate,
-        config::MAX_ROBOTS,
+        // No window of this run holds more robots than its population's
+        // bound (the run ends at it).
+        config.population.max.min(config::MAX_ROBOTS),
         config.slots.clone(),
     );
     let stop = node_support::stop_on_signals(None)?;

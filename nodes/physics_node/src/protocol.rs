@@ -30,15 +30,15 @@ pub struct ParsedRoster {
 impl ParsedRoster {
     /// Check `roster` (array lengths, finite poses, zone indices, genome
     /// JSON); the message is dropped whole on any error.
-    pub fn parse(roster: Roster) -> Result<Self, String> {
+    pub fn parse(roster: Roster, max_slots: usize) -> Result<Self, String> {
         roster.check()?;
         let seq = roster.window_seq;
         // Before any endpoint is made for its slots.
-        if roster.ids.len() > config::MAX_ROBOTS {
+        let max = max_slots.min(config::MAX_ROBOTS);
+        if roster.ids.len() > max {
             return Err(format!(
-                "roster {seq}: {} slots, more than the {} an arena holds",
+                "roster {seq}: {} slots, more than the {max} a window of this run holds",
                 roster.ids.len(),
-                config::MAX_ROBOTS
             ));
         }
         let zones: Vec<Vec2> = roster
@@ -362,7 +362,7 @@ mod tests {
 
     #[test]
     fn roster_becomes_a_window_spec_with_no_zone_for_minus_one() {
-        let parsed = ParsedRoster::parse(roster(3)).expect("valid roster");
+        let parsed = ParsedRoster::parse(roster(3), ANY).expect("valid roster");
         let spec = parsed.spec();
         assert_eq!(spec.generation, 4);
         assert_eq!(spec.zones, &[[7.0, 9.0], [8.0, 10.0]]);
@@ -384,37 +384,44 @@ mod tests {
     fn malformed_rosters_are_refused() {
         let mut short = roster(1);
         short.x.pop();
-        assert!(ParsedRoster::parse(short).is_err());
+        assert!(ParsedRoster::parse(short, ANY).is_err());
         let mut zone = roster(1);
         zone.zone[0] = 2;
         assert!(
-            ParsedRoster::parse(zone)
+            ParsedRoster::parse(zone, ANY)
                 .unwrap_err()
                 .contains("slot 0 has zone 2")
         );
         let mut zone = roster(1);
         zone.zone[0] = -2;
-        assert!(ParsedRoster::parse(zone).is_err());
+        assert!(ParsedRoster::parse(zone, ANY).is_err());
         let mut genome = roster(1);
         genome.genomes[1] = "{not json".into();
         assert!(
-            ParsedRoster::parse(genome)
+            ParsedRoster::parse(genome, ANY)
                 .unwrap_err()
                 .contains("genome of slot 1")
         );
         let mut nan = roster(1);
         nan.yaw[2] = f64::NAN;
-        assert!(ParsedRoster::parse(nan).is_err());
+        assert!(ParsedRoster::parse(nan, ANY).is_err());
         let mut twice = roster(1);
         twice.ids[2] = 10;
-        assert!(ParsedRoster::parse(twice).unwrap_err().contains("id 10"));
+        assert!(
+            ParsedRoster::parse(twice, ANY)
+                .unwrap_err()
+                .contains("id 10")
+        );
         let mut zones = roster(1);
         zones.zones_y.pop();
-        assert!(ParsedRoster::parse(zones).is_err());
+        assert!(ParsedRoster::parse(zones, ANY).is_err());
     }
 
+    /// No bound of the run's own below the arena's.
+    const ANY: usize = usize::MAX;
+
     fn parsed(seq: u64) -> ParsedRoster {
-        ParsedRoster::parse(roster(seq)).expect("valid roster")
+        ParsedRoster::parse(roster(seq), ANY).expect("valid roster")
     }
 
     #[test]
@@ -540,11 +547,14 @@ mod tests {
             zone: vec![-1; n],
             ..roster(3)
         };
-        let e = ParsedRoster::parse(big).unwrap_err();
+        let e = ParsedRoster::parse(big, ANY).unwrap_err();
         assert!(e.contains("151 slots, more than the 150"), "{e}");
+        // The run's own bound, when lower.
+        let e = ParsedRoster::parse(roster(3), 2).unwrap_err();
+        assert!(e.contains("3 slots, more than the 2"), "{e}");
         let mut huge = roster(3);
         huge.genomes[2] = " ".repeat(msgs::MAX_GENOME_BYTES + 1);
-        let e = ParsedRoster::parse(huge).unwrap_err();
+        let e = ParsedRoster::parse(huge, ANY).unwrap_err();
         assert!(e.contains("slot 2 has 262145 bytes"), "{e}");
     }
 

@@ -250,7 +250,7 @@ pub(super) fn serve(
                     "roster window length differs from the config's: running the config's"
                 );
             }
-            match ParsedRoster::parse(roster) {
+            match ParsedRoster::parse(roster, config.population.max) {
                 Ok(parsed) => {
                     let n = parsed.len();
                     match gate.roster(parsed) {
