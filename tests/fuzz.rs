@@ -498,12 +498,18 @@ struct Runs {
 
 impl Runs {
     fn start(name: &str, domain: u16) -> Self {
+        Self::start_with(name, domain, &[])
+    }
+
+    /// With more `ecosystem.sh` arguments.
+    fn start_with(name: &str, domain: u16, extra: &[&str]) -> Self {
         support::require_loopback_only();
         let bins = support::bin_dir(&[
             "spatial-ee",
             "physics_node",
             "controller_node",
             "evolution_manager",
+            "bag_recorder",
         ]);
         let dir = support::tmp("fuzz", name);
         let cfg = dir.join("fuzz.yaml");
@@ -527,6 +533,7 @@ impl Runs {
                 .arg("--out")
                 .arg(&out)
                 .args(["--controllers", "2"])
+                .args(extra)
                 .env("SPATIAL_EE_BIN_DIR", &bins)
                 .env("ROS_DOMAIN_ID", domain.to_string()),
             &[&out.join("logs")],
@@ -738,6 +745,7 @@ struct Beside<T> {
 fn beside<T: Send + 'static>(
     name: &str,
     domain: u16,
+    extra: &[&str],
     peer: fn(u16, &AtomicBool) -> T,
 ) -> Beside<T> {
     let Runs {
@@ -746,7 +754,7 @@ fn beside<T: Send + 'static>(
         out,
         eco,
         domain,
-    } = Runs::start(name, domain);
+    } = Runs::start_with(name, domain, extra);
     let stop = Arc::new(AtomicBool::new(false));
     let sender = {
         let stop = Arc::clone(&stop);
@@ -778,6 +786,7 @@ fn replies_with_the_right_id_and_the_wrong_shape_are_dropped_and_waited_past() {
     let Beside { sent, dir, out, .. } = beside(
         "wrong-answers",
         120 + (std::process::id() % 20) as u16,
+        &[],
         answer_wrongly,
     );
     let manager =
@@ -803,7 +812,8 @@ type Forged = BTreeMap<&'static str, u64>;
 /// an oversized roster and a request with id u64::MAX; for every real
 /// roster the same window with the genomes and start poses shuffled, and
 /// the next window, with its start, and a ready of every slot from
-/// process 0; for every real start a `WindowEnd`
+/// process 0, and generation statistics with the outcome "completed";
+/// for every real start a `WindowEnd`
 /// of the right shape (other poses) and one with an error; for every real
 /// request an answer of the right shape (other fitness values), an error,
 /// and the next request with the next id's answer; for every 10th real
@@ -836,6 +846,8 @@ fn forge(domain: u16, stop: &AtomicBool) -> Forged {
         node_support::node::publisher(&mut node, &topics::eval_result(), &evo).expect("results");
     let ends: Publisher<WindowEnd> =
         node_support::node::publisher(&mut node, &topics::window_end(), &evo).expect("ends");
+    let stats: Publisher<msgs::GenerationStatsMsg> =
+        node_support::node::publisher(&mut node, &topics::generation(), &evo).expect("stats");
     let readies: Publisher<ControllersReady> =
         node_support::node::publisher(&mut node, &topics::controllers_ready(), &evo)
             .expect("readies");
@@ -945,6 +957,11 @@ fn forge(domain: u16, stop: &AtomicBool) -> Forged {
                 slots: (0..robots[&real] as u32).collect(),
             };
             count("ready of every slot", readies.publish(all).is_ok());
+            let done = msgs::GenerationStatsMsg {
+                outcome: "completed".into(),
+                ..msgs::GenerationStatsMsg::default()
+            };
+            count("generation with an outcome", stats.publish(done).is_ok());
             for s in [real, real + 1] {
                 count(
                     "start of the window or the next",
@@ -1040,7 +1057,48 @@ fn forged_messages_from_another_participant_are_dropped_counted_and_change_nothi
         dir,
         out,
         logs,
-    } = beside("forged", 140 + (std::process::id() % 20) as u16, forge);
+    } = {
+        let domain = 140 + (std::process::id() % 20) as u16;
+        let bag = support::tmp("fuzz", "forged-bag").join("bag");
+        let b = beside(
+            "forged",
+            domain,
+            &["--record", bag.to_str().expect("utf-8")],
+            forge,
+        );
+        // The recorder stored the run's evolution messages alone, and its
+        // recording ended with the run's outcome, not a forged one.
+        let info = support::output(
+            Command::new(support::bin_dir(&["spatial-ee"]).join("spatial-ee"))
+                .args(["bag", "info"])
+                .arg(&bag),
+            Duration::from_secs(60),
+            &[],
+        );
+        support::ok(&info, "spatial-ee bag info");
+        let info: serde_json::Value = serde_json::from_slice(&info.stdout).expect("bag info JSON");
+        let count = |topic: &str| {
+            info["topics"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .find(|t| t["name"] == topic)
+                .and_then(|t| t["messages"].as_u64())
+                .unwrap_or(0)
+        };
+        // A window and its statistics per generation after generation 0
+        // (generations.csv: a header, then generations 0, 1, ...).
+        let windows = support::rows_without_wall(&b.out).lines().count() as u64 - 2;
+        assert_eq!(
+            count("/evolution/generation"),
+            windows,
+            "{info}\n{}",
+            b.logs
+        );
+        assert_eq!(count("/evolution/roster"), windows, "{info}\n{}", b.logs);
+        let _ = std::fs::remove_dir_all(bag.parent().expect("the bag's folder"));
+        b
+    };
     // Nothing wedged: no slot's command ever came late.
     let faults = std::fs::read_to_string(out.join("faults.jsonl")).unwrap_or_default();
     let late: u64 = faults
@@ -1162,6 +1220,7 @@ fn another_runs_bag_replayed_into_the_live_domain_changes_nothing() {
     } = beside(
         "replayed",
         180 + (std::process::id() % 20) as u16,
+        &[],
         replay_another_run,
     );
     let read = |f: &str| std::fs::read_to_string(out.join("logs").join(f)).unwrap_or_default();

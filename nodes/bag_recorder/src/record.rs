@@ -107,7 +107,42 @@ enum Event {
     /// A roster (for robots `all`), already decoded.
     Roster(usize),
     Malformed(String, String),
+    /// A sample of a topic only the run's manager publishes, from another
+    /// participant (the hex of its prefix): not recorded.
+    Foreign(&'static str, String),
 }
+
+/// The run's manager, the participant publishing `/evolution/roster`
+/// (msgs/README.md, "Who may publish what"): what only a manager
+/// publishes is recorded from it alone, so another participant's forged
+/// roster or outcome neither lands in the bag nor ends the recording.
+/// While nobody on the domain publishes rosters (a replay of some topics
+/// of a bag, say) there is no manager to tell apart, and every writer is
+/// recorded.
+struct FromManager {
+    context: ros2_client::Context,
+    peer: std::cell::RefCell<node_support::RunPeer>,
+}
+
+impl FromManager {
+    /// Whether a sample by `writer` is the run's manager's.
+    fn admits(&self, writer: ros2_client::Gid) -> bool {
+        let mut peer = self.peer.borrow_mut();
+        peer.admit(&self.context, writer).admitted()
+            || (peer.pinned().is_none() && !peer.kind_on_domain(&self.context))
+    }
+}
+
+/// The topics only the run's manager publishes.
+const MANAGER_TOPICS: [&str; 7] = [
+    "/evolution/roster",
+    "/evolution/window_start",
+    "/evolution/eval_request",
+    "/evolution/genomes",
+    "/evolution/matings",
+    "/evolution/generation",
+    "/evolution/config",
+];
 
 fn now_ns() -> u64 {
     SystemTime::now()
@@ -131,6 +166,7 @@ struct Tap<'a> {
     topic: Option<TopicHandle>,
     watch_roster: bool,
     tx: mpsc::UnboundedSender<Event>,
+    manager: std::rc::Rc<FromManager>,
 }
 
 impl Visit for Tap<'_> {
@@ -142,13 +178,23 @@ impl Visit for Tap<'_> {
             &self.entry.spec,
             &reader_qos(&self.entry.qos),
         )?;
-        let (topic, watch, tx) = (self.topic, self.watch_roster, self.tx);
+        let (topic, watch, tx, manager) = (self.topic, self.watch_roster, self.tx, self.manager);
+        let manager_topic = MANAGER_TOPICS.iter().copied().find(|t| *t == name);
         let generation_topic = msgs::topics::generation().ros_name();
         tokio::task::spawn_local(async move {
             let stream = sub.async_stream();
             futures::pin_mut!(stream);
             while let Some(r) = stream.next().await {
                 let event = match r.map(|(msg, info)| (types::encode(&msg), info)) {
+                    Ok((_, info))
+                        if manager_topic.is_some() && !manager.admits(info.publisher_gid()) =>
+                    {
+                        let who = node_support::peers::participant_of(info.publisher_gid());
+                        Event::Foreign(
+                            manager_topic.unwrap_or_default(),
+                            node_support::peers::hex(&who),
+                        )
+                    }
                     Ok((Ok(data), info)) => {
                         if watch
                             && let Ok(roster) = types::decode::<Roster>(&data)
@@ -219,6 +265,7 @@ fn node_options(o: &RecordOptions) -> NodeOptions {
 
 struct Recorder<'a> {
     node: &'a mut Node,
+    manager: std::rc::Rc<FromManager>,
     writer: BagWriter,
     tx: mpsc::UnboundedSender<Event>,
     recorded: BTreeSet<String>,
@@ -248,6 +295,7 @@ impl Recorder<'_> {
             topic: Some(topic),
             watch_roster,
             tx: self.tx.clone(),
+            manager: self.manager.clone(),
         };
         types::dispatch(&ros_type, tap).with_context(|| format!("{ros_type} is not handled"))??;
         Ok(())
@@ -307,6 +355,13 @@ async fn record_async(
     };
     let mut rec = Recorder {
         node: &mut node,
+        manager: std::rc::Rc::new(FromManager {
+            context: context.clone(),
+            peer: std::cell::RefCell::new(node_support::RunPeer::new(
+                "evolution manager",
+                &msgs::topics::roster(),
+            )),
+        }),
         writer,
         tx: tx.clone(),
         recorded: BTreeSet::new(),
@@ -329,6 +384,7 @@ async fn record_async(
                 topic: None,
                 watch_roster: true,
                 tx: tx.clone(),
+                manager: rec.manager.clone(),
             },
         )
         .context("roster type")??;
@@ -346,6 +402,7 @@ async fn record_async(
     let started = Instant::now();
     let mut malformed = 0u64;
     let mut malformed_log = RateLimit::new(Duration::from_secs(1));
+    let mut foreign = node_support::Drops::default();
     let mut last_log_time = 0u64;
     let mut flush = tokio::time::interval(options.flush_every);
     flush.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
@@ -372,6 +429,7 @@ async fn record_async(
                     info!(slots = n, "recording the topics of new robot slots");
                 }
             }
+            Event::Foreign(topic, who) => foreign.foreign(topic, &who, "evolution manager"),
             Event::Malformed(topic, error) => {
                 *malformed += 1;
                 if let Some(held) = malformed_log.allow(Instant::now()) {
@@ -415,7 +473,10 @@ async fn record_async(
     let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
     info!(
         messages = metadata.message_count,
-        bytes, malformed, "bag finished"
+        bytes,
+        malformed,
+        foreign = foreign.foreign_total(),
+        "bag finished"
     );
     Ok(RecordReport {
         metadata,

@@ -11,7 +11,9 @@
 
 mod scene;
 
+use std::cell::RefCell;
 use std::process::ExitCode;
+use std::rc::Rc;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
@@ -139,11 +141,54 @@ fn handle(event: Event, state: &mut ArenaState, ch: &Channels) {
     }
 }
 
+/// The run's node a topic comes from (msgs/README.md, "Who may publish
+/// what"): the physics node's arena view, the manager's evolution topics.
+/// Samples of any other participant are dropped and counted, so a stray
+/// publisher shows nothing in Foxglove; while no participant publishes the
+/// kind's topic (a bag played back), every writer is shown.
+struct Source {
+    context: ros2_client::Context,
+    kind: &'static str,
+    peer: RefCell<node_support::RunPeer>,
+    drops: RefCell<node_support::Drops>,
+}
+
+impl Source {
+    fn new(
+        context: &ros2_client::Context,
+        kind: &'static str,
+        topic: &msgs::topics::TopicSpec,
+    ) -> Rc<Self> {
+        Rc::new(Self {
+            context: context.clone(),
+            kind,
+            peer: RefCell::new(node_support::RunPeer::new(kind, topic)),
+            drops: RefCell::new(node_support::Drops::default()),
+        })
+    }
+
+    fn admits(&self, topic: &'static str, writer: ros2_client::Gid) -> bool {
+        let admitted = {
+            let mut peer = self.peer.borrow_mut();
+            // While nobody publishes the kind's topic (a bag played back),
+            // there is no run's node to tell apart: everyone is shown.
+            peer.admit(&self.context, writer).admitted()
+                || (peer.pinned().is_none() && !peer.kind_on_domain(&self.context))
+        };
+        if !admitted {
+            let who = node_support::peers::hex(&node_support::peers::participant_of(writer));
+            self.drops.borrow_mut().foreign(topic, &who, self.kind);
+        }
+        admitted
+    }
+}
+
 /// Subscribe to `name` (with the QoS its publisher offers) and forward
-/// every sample as `wrap(sample)`.
+/// every sample of the run's `from` as `wrap(sample)`.
 fn tap<M: 'static + serde::de::DeserializeOwned>(
     node: &mut ros2_client::Node,
-    name: &str,
+    name: &'static str,
+    from: &Rc<Source>,
     tx: &mpsc::UnboundedSender<Event>,
     wrap: fn(M) -> Event,
 ) -> anyhow::Result<()> {
@@ -158,13 +203,14 @@ fn tap<M: 'static + serde::de::DeserializeOwned>(
     };
     let sub = node_support::node::subscription::<M>(node, &entry.spec, &qos)?;
     let tx = tx.clone();
-    let name = name.to_string();
+    let from = Rc::clone(from);
     tokio::task::spawn_local(async move {
         let stream = sub.async_stream();
         futures::pin_mut!(stream);
         let mut bad = 0u64;
         while let Some(r) = stream.next().await {
             match r {
+                Ok((_, info)) if !from.admits(name, info.publisher_gid()) => {}
                 Ok((msg, _)) => {
                     if tx.send(wrap(msg)).is_err() {
                         return;
@@ -212,11 +258,25 @@ async fn bridge(
         clock: Channel::new("/clock"),
     };
     let (tx, mut rx) = mpsc::unbounded_channel();
-    tap::<PoseArray>(&mut node, "/arena/poses", &tx, Event::Poses)?;
-    tap::<Clock>(&mut node, "/clock", &tx, Event::Clock)?;
-    tap::<Roster>(&mut node, "/evolution/roster", &tx, Event::Roster)?;
-    tap::<GenomeMsg>(&mut node, "/evolution/genomes", &tx, Event::Genome)?;
-    tap::<GenerationStatsMsg>(&mut node, "/evolution/generation", &tx, Event::Generation)?;
+    let physics = Source::new(context, "physics node", &msgs::topics::lockstep_states());
+    let manager = Source::new(context, "evolution manager", &msgs::topics::roster());
+    tap::<PoseArray>(&mut node, "/arena/poses", &physics, &tx, Event::Poses)?;
+    tap::<Clock>(&mut node, "/clock", &physics, &tx, Event::Clock)?;
+    tap::<Roster>(&mut node, "/evolution/roster", &manager, &tx, Event::Roster)?;
+    tap::<GenomeMsg>(
+        &mut node,
+        "/evolution/genomes",
+        &manager,
+        &tx,
+        Event::Genome,
+    )?;
+    tap::<GenerationStatsMsg>(
+        &mut node,
+        "/evolution/generation",
+        &manager,
+        &tx,
+        Event::Generation,
+    )?;
     drop(tx);
     let mut tick = tokio::time::interval(Duration::from_millis(100));
     loop {

@@ -128,6 +128,16 @@ impl RunPeer {
         verdict
     }
 
+    /// Whether any participant but this process publishes the kind's
+    /// topic now.
+    pub fn kind_on_domain(&self, context: &Context) -> bool {
+        context
+            .domain_participant()
+            .discovered_writers()
+            .iter()
+            .any(|w| w.publication_topic_data.topic_name == self.kind_topic)
+    }
+
     /// The rule, given who publishes the kind's topic: the writer's
     /// participant is the run's peer when it publishes it and no other
     /// participant that still does was taken before.
