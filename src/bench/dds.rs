@@ -144,13 +144,23 @@ pub(crate) fn spawn_nodes(
     lockstep: msgs::LockstepMode,
 ) -> anyhow::Result<Children> {
     let mut children = Children(Vec::new());
-    let node = |name: &str| {
+    // SPATIAL_EE_BENCH_NODE_LOGS=DIR keeps each node's log (at the bench's
+    // filter) as DIR/<node>-<domain>-<n>.log, to see why an arm is slow.
+    let logs = std::env::var_os("SPATIAL_EE_BENCH_NODE_LOGS").map(PathBuf::from);
+    let mut started = 0;
+    let mut node = |name: &str| {
         let mut c = Command::new(bins.join(name));
         c.env("ROS_DOMAIN_ID", domain.to_string())
             .env("ROS_LOCALHOST_ONLY", "1")
             .env("RUST_LOG", node_support::BENCH_NODE_FILTER)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null());
+            .stdout(Stdio::null());
+        started += 1;
+        match logs.as_ref().and_then(|d| {
+            std::fs::File::create(d.join(format!("{name}-{domain}-{started}.log"))).ok()
+        }) {
+            Some(f) => c.stderr(f),
+            None => c.stderr(Stdio::null()),
+        };
         c
     };
     children.0.push(

@@ -88,6 +88,11 @@ impl NodeGraph {
             .is_some_and(|names| names.iter().any(|n| n == name))
     }
 
+    /// The nodes `participant` says it hosts (None: it said nothing).
+    pub fn nodes_of(&self, participant: &Participant) -> Option<&[String]> {
+        self.nodes.get(participant).map(Vec::as_slice)
+    }
+
     /// Whether any participant says it hosts `name`.
     pub fn hosted(&self, name: &str) -> bool {
         self.nodes

@@ -64,6 +64,19 @@ pub fn own_participant(context: &Context) -> Participant {
     participant_of(Gid::from(context.domain_participant().guid()))
 }
 
+/// Whether participant `p` has a reader of the DDS topic `topic` (what
+/// discovery says).
+pub fn reads(context: &Context, p: &Participant, topic: &str) -> bool {
+    context
+        .domain_participant()
+        .discovered_readers()
+        .iter()
+        .any(|r| {
+            participant_of(Gid::from(r.reader_proxy.remote_reader_guid)) == *p
+                && r.subscription_topic_data.topic_name == topic
+        })
+}
+
 /// A participant as the hex digits of its prefix (as DDS tools show it).
 pub fn hex(p: &Participant) -> String {
     p.iter().map(|b| format!("{b:02x}")).collect()

@@ -128,9 +128,18 @@ impl Bus {
             }
             if !pending.is_empty() {
                 self.graph.refresh();
-                let graph = &self.graph;
+                let (graph, context) = (&self.graph, &self.context);
+                let roster_topic = node_support::dds_topic_name(&msgs::topics::roster());
                 pending.retain(|(r, who)| {
-                    let theirs = graph.hosts(who, &format!("/controller_process_{}", r.process));
+                    // A participant that has said nothing of its nodes yet
+                    // (its `ros_discovery_info` late or lost) must at least
+                    // read the rosters.
+                    let theirs = match graph.nodes_of(who) {
+                        Some(nodes) => nodes
+                            .iter()
+                            .any(|n| *n == format!("/controller_process_{}", r.process)),
+                        None => node_support::peers::reads(context, who, &roster_topic),
+                    };
                     if theirs {
                         ready.extend(r.slots.iter().filter(|&&k| (k as usize) < n));
                     }

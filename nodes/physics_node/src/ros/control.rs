@@ -416,13 +416,7 @@ impl<'a> DdsControl<'a> {
                     (self.own_topics[k] || !batch) && !served
                 })
                 .collect();
-            // The slots whose controller node no participant hosts yet:
-            // their commands would be refused.
-            let (n, external) = (self.n, self.external);
-            let unhosted = self.owners.as_deref_mut().map_or_else(Vec::new, |o| {
-                o.unhosted((0..n).filter(|k| !external.contains(k)))
-            });
-            if unmatched.is_empty() && unhosted.is_empty() {
+            if unmatched.is_empty() {
                 debug!(
                     slots = self.n,
                     batch,
@@ -441,12 +435,6 @@ impl<'a> DdsControl<'a> {
                         command_publisher = command,
                         lockstep_topics = batch,
                         "slot endpoints did not match; its commands will time out"
-                    );
-                }
-                if !unhosted.is_empty() {
-                    warn!(
-                        slots = ?unhosted,
-                        "no participant hosts these slots' controller nodes; their commands will time out"
                     );
                 }
                 return Ok(());

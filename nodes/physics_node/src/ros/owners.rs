@@ -2,13 +2,16 @@
 //! writer drives): a slot hosted by a controller process takes its
 //! commands, on `/lockstep/commands` and on its own `joint_commands`, only
 //! from the participant hosting the node `/controller_<k>` (what
-//! `ros_discovery_info` says, `ros2 node list` shows); an external slot
+//! `ros_discovery_info` says, `ros2 node list` shows), or, while that
+//! participant has said nothing of its nodes, from one that reads the
+//! slot's states (DDS discovery); an external slot
 //! from the first participant whose command for it was taken, until that
 //! one leaves the domain. Anyone else's commands are refused, counted and
 //! logged at most once a second.
 
 use std::time::{Duration, Instant};
 
+use msgs::LockstepMode;
 use node_support::peers::{Participant, hex, participant_of};
 use node_support::{NodeGraph, RateLimit};
 use ros2_client::{Context, Gid, Node};
@@ -21,15 +24,21 @@ pub(super) struct SlotOwners {
     /// Each slot's writer taken last (hosted slots: checked against the
     /// graph whenever another one writes; external slots: bound).
     owner: Vec<Option<Participant>>,
+    mode: LockstepMode,
     log: RateLimit,
 }
 
 impl SlotOwners {
-    pub(super) fn new(context: &Context, node: &mut Node) -> anyhow::Result<Self> {
+    pub(super) fn new(
+        context: &Context,
+        node: &mut Node,
+        mode: LockstepMode,
+    ) -> anyhow::Result<Self> {
         Ok(Self {
             context: context.clone(),
             graph: NodeGraph::new(context, node)?,
             owner: Vec::new(),
+            mode,
             log: RateLimit::new(Duration::from_secs(1)),
         })
     }
@@ -48,7 +57,13 @@ impl SlotOwners {
             self.owner[k].is_none_or(|old| !self.discovered(old))
         } else {
             self.graph.refresh();
-            self.graph.hosts(&who, &controller_node(k))
+            match self.graph.nodes_of(&who) {
+                Some(nodes) => nodes.contains(&controller_node(k)),
+                // It said nothing of its nodes yet (`ros_discovery_info`
+                // is one sample per participant, and a late or lost one is
+                // no proof): it must at least read the slot's states.
+                None => node_support::peers::reads(&self.context, &who, &input_topic(k, self.mode)),
+            }
         };
         if allowed {
             if let Some(old) = self.owner[k] {
@@ -64,20 +79,12 @@ impl SlotOwners {
             warn!(
                 slot = k,
                 participant = %hex(&who),
+                hosts = ?self.graph.nodes_of(&who),
                 held_back,
                 "command from a participant that is not {owner} dropped"
             );
         }
         allowed
-    }
-
-    /// The hosted slots among `slots` whose controller node no participant
-    /// hosts yet (looked at now).
-    pub(super) fn unhosted(&mut self, slots: impl Iterator<Item = usize>) -> Vec<usize> {
-        self.graph.refresh();
-        slots
-            .filter(|&k| !self.graph.hosted(&controller_node(k)))
-            .collect()
     }
 
     fn discovered(&self, p: Participant) -> bool {
@@ -86,6 +93,14 @@ impl SlotOwners {
             .discovered_writers()
             .iter()
             .any(|w| participant_of(Gid::from(w.writer_proxy.remote_writer_guid)) == p)
+    }
+}
+
+/// The DDS topic slot `k`'s controller reads its states from.
+fn input_topic(k: usize, mode: LockstepMode) -> String {
+    match mode {
+        LockstepMode::Batched => node_support::dds_topic_name(&msgs::topics::lockstep_states()),
+        LockstepMode::PerRobot => node_support::dds_topic_name(&msgs::topics::joint_states(k)),
     }
 }
 
