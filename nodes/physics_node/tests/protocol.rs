@@ -277,7 +277,16 @@ fn serves_evaluations_and_windows_like_the_in_process_run() {
         .map(|_| Genome::random(&vcfg, &mut tracker, &mut rng))
         .collect();
 
-    let (_context, mut node) = node::client(domain, "fake_manager", NodeOptions::new());
+    let (context, mut node) = node::client(domain, "fake_manager", NodeOptions::new());
+    // This process also answers for the slots, as a controller process:
+    // the physics node takes a slot's commands from a participant hosting
+    // one (msgs/README.md, "Who may publish what").
+    let _process = context
+        .new_node(
+            ros2_client::NodeName::new("/", "controller_process_0").expect("name"),
+            NodeOptions::new().enable_rosout(false),
+        )
+        .expect("the controller process node");
     let q = evolution_qos();
     let rosters: Publisher<Roster> =
         node_support::node::publisher(&mut node, &topics::roster(), &q).expect("roster pub");

@@ -2,16 +2,15 @@
 //! writer drives): a slot hosted by a controller process takes its
 //! commands, on `/lockstep/commands` and on its own `joint_commands`, only
 //! from the participant hosting the node `/controller_<k>` (what
-//! `ros_discovery_info` says, `ros2 node list` shows), or, while that
-//! participant has said nothing of its nodes, from one that reads the
-//! slot's states (DDS discovery); an external slot
+//! `ros_discovery_info` says, `ros2 node list` shows), or from a
+//! controller process (or a participant that has said nothing of its
+//! nodes yet) that reads the slot's states (DDS discovery); an external slot
 //! from the first participant whose command for it was taken, until that
 //! one leaves the domain. Anyone else's commands are refused, counted and
 //! logged at most once a second.
 
 use std::time::{Duration, Instant};
 
-use msgs::LockstepMode;
 use node_support::peers::{Participant, hex, participant_of};
 use node_support::{NodeGraph, RateLimit};
 use ros2_client::{Context, Gid, Node};
@@ -24,21 +23,15 @@ pub(super) struct SlotOwners {
     /// Each slot's writer taken last (hosted slots: checked against the
     /// graph whenever another one writes; external slots: bound).
     owner: Vec<Option<Participant>>,
-    mode: LockstepMode,
     log: RateLimit,
 }
 
 impl SlotOwners {
-    pub(super) fn new(
-        context: &Context,
-        node: &mut Node,
-        mode: LockstepMode,
-    ) -> anyhow::Result<Self> {
+    pub(super) fn new(context: &Context, node: &mut Node) -> anyhow::Result<Self> {
         Ok(Self {
             context: context.clone(),
             graph: NodeGraph::new(context, node)?,
             owner: Vec::new(),
-            mode,
             log: RateLimit::new(Duration::from_secs(1)),
         })
     }
@@ -58,11 +51,17 @@ impl SlotOwners {
         } else {
             self.graph.refresh();
             match self.graph.nodes_of(&who) {
-                Some(nodes) => nodes.contains(&controller_node(k)),
-                // It said nothing of its nodes yet (`ros_discovery_info`
-                // is one sample per participant, and a late or lost one is
-                // no proof): it must at least read the slot's states.
-                None => node_support::peers::reads(&self.context, &who, &input_topic(k, self.mode)),
+                Some(nodes) if nodes.contains(&controller_node(k)) => true,
+                // Hosting nodes, none of them a controller process's.
+                Some(nodes) if !nodes.iter().any(|n| n.starts_with(CONTROLLER_PROCESS)) => false,
+                // A controller process whose list does not name the slot's
+                // node yet, or a participant that said nothing of its
+                // nodes (`ros_discovery_info` is one sample per
+                // participant, and a late or lost update is no proof): it
+                // must at least read the slot's states.
+                _ => input_topics(k)
+                    .iter()
+                    .any(|t| node_support::peers::reads(&self.context, &who, t)),
             }
         };
         if allowed {
@@ -96,13 +95,17 @@ impl SlotOwners {
     }
 }
 
-/// The DDS topic slot `k`'s controller reads its states from.
-fn input_topic(k: usize, mode: LockstepMode) -> String {
-    match mode {
-        LockstepMode::Batched => node_support::dds_topic_name(&msgs::topics::lockstep_states()),
-        LockstepMode::PerRobot => node_support::dds_topic_name(&msgs::topics::joint_states(k)),
-    }
+/// The DDS topics slot `k`'s states go out on: the batched states, and
+/// the slot's own `joint_states` (either may serve it: msgs/README.md).
+fn input_topics(k: usize) -> [String; 2] {
+    [
+        node_support::dds_topic_name(&msgs::topics::lockstep_states()),
+        node_support::dds_topic_name(&msgs::topics::joint_states(k)),
+    ]
 }
+
+/// The name a controller process's own node starts with.
+const CONTROLLER_PROCESS: &str = "/controller_process_";
 
 /// The node of slot `k`'s controller.
 fn controller_node(k: usize) -> String {

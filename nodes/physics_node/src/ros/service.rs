@@ -142,11 +142,7 @@ pub(super) fn serve(
     let mut evaluator =
         LocalEvaluator::new(config, config.threads).context("building the evaluator")?;
     let evo = EvolutionTopics::new(&mut physics.node)?;
-    physics.owners = Some(super::owners::SlotOwners::new(
-        context,
-        &mut physics.node,
-        settings.lockstep,
-    )?);
+    physics.owners = Some(super::owners::SlotOwners::new(context, &mut physics.node)?);
     let mut answered: HashSet<u64> = HashSet::new();
     // The results seen on the topic per request id, until its request.
     let mut seen: HashMap<u64, Vec<EvalResult>> = HashMap::new();
