@@ -1052,12 +1052,15 @@ fn forge(domain: u16, stop: &AtomicBool) -> Forged {
 #[test]
 fn forged_messages_from_another_participant_are_dropped_counted_and_change_nothing() {
     let _one = serial();
-    let Beside {
-        sent,
-        dir,
-        out,
-        logs,
-    } = {
+    let (
+        Beside {
+            sent,
+            dir,
+            out,
+            logs,
+        },
+        reported,
+    ) = {
         let domain = 140 + (std::process::id() % 20) as u16;
         let bag = support::tmp("fuzz", "forged-bag").join("bag");
         let b = beside(
@@ -1096,8 +1099,28 @@ fn forged_messages_from_another_participant_are_dropped_counted_and_change_nothi
             b.logs
         );
         assert_eq!(count("/evolution/roster"), windows, "{info}\n{}", b.logs);
+        // The statistics carried the manager's drops, per topic and reason.
+        let recorded = bag::Bag::open(&bag).expect("the bag");
+        let topic = recorded.topic("/evolution/generation").expect("statistics");
+        let mut foreign = BTreeMap::<String, u64>::new();
+        for m in recorded.messages() {
+            let m = m.expect("a bag message");
+            if m.topic != topic {
+                continue;
+            }
+            let g: msgs::GenerationStatsMsg =
+                bag_recorder::types::decode(&m.data).expect("GenerationStats");
+            assert!(
+                g.dropped_topics.len() == g.dropped_foreign.len()
+                    && g.dropped_topics.len() == g.dropped_malformed.len(),
+                "{g:?}"
+            );
+            for (t, n) in g.dropped_topics.iter().zip(&g.dropped_foreign) {
+                *foreign.entry(t.clone()).or_default() += n;
+            }
+        }
         let _ = std::fs::remove_dir_all(bag.parent().expect("the bag's folder"));
-        b
+        (b, foreign)
     };
     // Nothing wedged: no slot's command ever came late.
     let faults = std::fs::read_to_string(out.join("faults.jsonl")).unwrap_or_default();
@@ -1125,6 +1148,13 @@ fn forged_messages_from_another_participant_are_dropped_counted_and_change_nothi
         })
         .sum();
     let total: u64 = sent.values().sum();
+    // What the statistics reported per generation adds up to the manager's
+    // count of its run.
+    assert_eq!(
+        reported.values().sum::<u64>(),
+        manager_foreign,
+        "foreign samples per topic in /evolution/generation: {reported:?}\n{logs}"
+    );
     assert!(
         manager_foreign > 0
             && physics_foreign > 0
@@ -1134,8 +1164,8 @@ fn forged_messages_from_another_participant_are_dropped_counted_and_change_nothi
          {physics_foreign} (commands {commands_foreign}), controllers {controllers_foreign}\n{logs}"
     );
     eprintln!(
-        "fuzz: {total} forged samples ({sent:?}); dropped as foreign: manager {manager_foreign}, \
-         physics {physics_foreign} and {commands_foreign} commands, controllers \
+        "fuzz: {total} forged samples ({sent:?}); dropped as foreign: manager {manager_foreign} \
+         ({reported:?}), physics {physics_foreign} and {commands_foreign} commands, controllers \
          {controllers_foreign}; records equal, no timeouts"
     );
     let _ = std::fs::remove_dir_all(&dir);

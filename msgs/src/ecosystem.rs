@@ -255,6 +255,19 @@ pub struct GenerationStatsMsg {
     pub arena_resets: u32,
     /// "", "completed", "extinct" or "exploded".
     pub outcome: String,
+    /// Control steps in this generation's window whose command came too
+    /// late (the physics node's count; 0 in-process).
+    pub command_timeouts: u64,
+    /// Malformed, unknown or foreign commands the physics node dropped in
+    /// this generation's window.
+    pub commands_dropped: u64,
+    /// Topics the manager dropped samples on during this generation.
+    pub dropped_topics: Vec<String>,
+    /// Per topic of `dropped_topics`: samples that failed their checks.
+    pub dropped_malformed: Vec<u64>,
+    /// Per topic of `dropped_topics`: samples of a participant that is not
+    /// the run's.
+    pub dropped_foreign: Vec<u64>,
 }
 
 /// spatial_ee_msgs/LockstepStates: one control step of every slot, the

@@ -95,6 +95,59 @@ impl Drops {
     pub fn stale_per_topic(&self) -> &BTreeMap<&'static str, u64> {
         &self.stale
     }
+
+    /// The bad and foreign counts as they are now, to compare with later
+    /// ([`Drops::since`]).
+    pub fn snapshot(&self) -> DropCounts {
+        DropCounts {
+            bad: self.bad.clone(),
+            foreign: self.foreign.clone(),
+        }
+    }
+
+    /// Per topic that gained any since `earlier`, in name order: the bad
+    /// and the foreign samples dropped since then.
+    pub fn since(&self, earlier: &DropCounts) -> Vec<TopicDrops> {
+        let gained = |now: &BTreeMap<&'static str, u64>, then: &BTreeMap<&'static str, u64>, t| {
+            now.get(t)
+                .copied()
+                .unwrap_or(0)
+                .saturating_sub(then.get(t).copied().unwrap_or(0))
+        };
+        let topics: std::collections::BTreeSet<&'static str> = self
+            .bad
+            .keys()
+            .chain(self.foreign.keys())
+            .copied()
+            .collect();
+        topics
+            .into_iter()
+            .map(|topic| TopicDrops {
+                topic,
+                bad: gained(&self.bad, &earlier.bad, topic),
+                foreign: gained(&self.foreign, &earlier.foreign, topic),
+            })
+            .filter(|d| d.bad > 0 || d.foreign > 0)
+            .collect()
+    }
+}
+
+/// The bad and foreign counts of a [`Drops`] at one moment.
+#[derive(Debug, Clone, Default)]
+pub struct DropCounts {
+    bad: BTreeMap<&'static str, u64>,
+    foreign: BTreeMap<&'static str, u64>,
+}
+
+/// What one topic lost over a stretch of time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TopicDrops {
+    /// The topic.
+    pub topic: &'static str,
+    /// Samples that did not deserialize or failed their checks.
+    pub bad: u64,
+    /// Samples of a participant that is not the run's.
+    pub foreign: u64,
 }
 
 #[cfg(test)]
@@ -117,5 +170,28 @@ mod tests {
         assert_eq!(d.bad_per_topic().get("/b"), Some(&1));
         assert_eq!(d.stale_per_topic().get("/a"), Some(&1));
         assert_eq!(d.stale_per_topic().get("/b"), None);
+    }
+
+    #[test]
+    fn drops_since_a_snapshot_are_those_gained_after_it() {
+        let mut d = Drops::default();
+        d.bad("/a", &"x");
+        d.foreign("/b", "0102", "evolution manager");
+        let then = d.snapshot();
+        assert_eq!(d.since(&then), vec![]);
+        d.bad("/a", &"y");
+        d.foreign("/a", "0102", "evolution manager");
+        d.foreign("/c", "0102", "evolution manager");
+        d.stale("/d", 1);
+        let t = |topic, bad, foreign| TopicDrops {
+            topic,
+            bad,
+            foreign,
+        };
+        assert_eq!(d.since(&then), vec![t("/a", 1, 1), t("/c", 0, 1)]);
+        assert_eq!(
+            d.since(&DropCounts::default()),
+            vec![t("/a", 2, 1), t("/b", 0, 1), t("/c", 0, 1)]
+        );
     }
 }

@@ -21,7 +21,7 @@ mod signals;
 
 pub use context::{ContextError, DdsSettings, make_context};
 pub use domain::{dds_topic_name, refuse_a_second};
-pub use drops::Drops;
+pub use drops::{DropCounts, Drops, TopicDrops};
 pub use graph::NodeGraph;
 pub use logging::{BENCH_NODE_FILTER, DEFAULT_FILTER, init_logging};
 pub use orphan::exit_when_orphaned;

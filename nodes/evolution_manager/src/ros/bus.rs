@@ -63,6 +63,12 @@ pub struct Bus {
     pub(super) graph: node_support::NodeGraph,
     /// `OUT/faults.jsonl`, once the run's folder is known.
     pub(super) faults: Option<std::path::PathBuf>,
+    /// The last window's `(timeouts, dropped)`, reported with its
+    /// generation's statistics.
+    pub(super) window_faults: (u64, u64),
+    /// What `bad` held when the last statistics went out, so each
+    /// generation reports its own drops.
+    pub(super) reported: node_support::DropCounts,
     /// Last: fields drop in order, and the endpoints must go before the
     /// DDS participant they live in.
     pub(super) context: Context,
@@ -151,6 +157,8 @@ impl Bus {
             physics: node_support::RunPeer::new("physics node", &topics::lockstep_states()),
             graph,
             faults: None,
+            window_faults: (0, 0),
+            reported: node_support::DropCounts::default(),
             context,
             node,
         };

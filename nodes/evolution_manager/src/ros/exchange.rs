@@ -204,6 +204,7 @@ impl Bus {
                 ),
             )?;
         };
+        self.window_faults = (end.timeouts, end.dropped);
         if end.timeouts > 0 || end.dropped > 0 {
             tracing::warn!(
                 generation = spec.generation,

@@ -117,7 +117,7 @@ fn drive(mut run: Run<DdsEval, DdsWindow>, bus: &Rc<RefCell<Bus>>) -> anyhow::Re
     let planned = run.engine().config().generations;
     while run.engine().outcome().is_none() {
         let report = run.step()?;
-        bus.borrow().publish_report(&report);
+        bus.borrow_mut().publish_report(&report);
         let s = &report.stats;
         let (bad_samples, foreign) = {
             let b = bus.borrow();

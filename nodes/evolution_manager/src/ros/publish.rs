@@ -20,7 +20,7 @@ impl Bus {
         }
     }
 
-    pub(super) fn publish_report(&self, report: &GenerationReport) {
+    pub(super) fn publish_report(&mut self, report: &GenerationReport) {
         for ind in &report.births {
             self.publish_individual(ind);
         }
@@ -37,6 +37,9 @@ impl Bus {
             }
         }
         let s = &report.stats;
+        let drops = self.bad.since(&self.reported);
+        self.reported = self.bad.snapshot();
+        let (command_timeouts, commands_dropped) = std::mem::take(&mut self.window_faults);
         let msg = GenerationStatsMsg {
             generation: s.generation,
             population: s.population as u64,
@@ -56,6 +59,11 @@ impl Bus {
             outcome: report
                 .outcome
                 .map_or(String::new(), |o| format!("{o:?}").to_lowercase()),
+            command_timeouts,
+            commands_dropped,
+            dropped_topics: drops.iter().map(|d| d.topic.to_owned()).collect(),
+            dropped_malformed: drops.iter().map(|d| d.bad).collect(),
+            dropped_foreign: drops.iter().map(|d| d.foreign).collect(),
         };
         if let Err(e) = self.generation.publish(msg) {
             tracing::warn!(error = ?e, "publishing GenerationStats");
