@@ -147,6 +147,16 @@ fi
 
 logs="$out/logs"
 mkdir -p "$logs"
+# Where this run's DDS is, for `source launch_scripts/ros2_env.sh RUN`:
+# its domain, discovery range and this script's pid (the nodes share its
+# network namespace).
+{
+  echo "ROS_DOMAIN_ID=$ROS_DOMAIN_ID"
+  echo "ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-}"
+  echo "ROS_LOCALHOST_ONLY=${ROS_LOCALHOST_ONLY:-}"
+  echo "ROS_STATIC_PEERS=${ROS_STATIC_PEERS:-}"
+  echo "SPATIAL_EE_ECOSYSTEM_PID=$$"
+} > "$logs/ros2.env"
 pids=()              # every process started, for the cleanup
 declare -A name_of=() log_of=()
 cleanup() {

@@ -25,7 +25,7 @@ pub use drops::{DropCounts, Drops, TopicDrops};
 pub use graph::NodeGraph;
 pub use logging::{BENCH_NODE_FILTER, DEFAULT_FILTER, init_logging};
 pub use orphan::exit_when_orphaned;
-pub use params::{read_only, read_only_options};
+pub use params::{ReadOnly, read_only, read_only_options};
 pub use peers::{Admit, RunPeer};
 pub use rate_limit::RateLimit;
 pub use signals::stop_on_signals;

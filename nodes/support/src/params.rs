@@ -5,19 +5,27 @@
 
 use ros2_client::{NodeOptions, ParameterValue};
 
-/// Node options (rosout on) that declare `params` and refuse, through
-/// [`read_only`], any set that would change one of them; `why` ends the
-/// refusal.
-pub fn read_only_options(params: Vec<(&str, ParameterValue)>, why: &'static str) -> NodeOptions {
+/// One read-only parameter: its name, value and what it is (what `ros2
+/// param describe` shows).
+pub type ReadOnly = (&'static str, ParameterValue, &'static str);
+
+/// Node options (rosout on) that declare `params`, describe each as
+/// read-only with its description, and refuse, through [`read_only`], any
+/// set that would change one of them; `why` ends the refusal.
+pub fn read_only_options(params: Vec<ReadOnly>, why: &'static str) -> NodeOptions {
     let fixed: Vec<(String, ParameterValue)> = params
         .iter()
-        .map(|(n, v)| ((*n).to_owned(), v.clone()))
+        .map(|(n, v, _)| ((*n).to_owned(), v.clone()))
         .collect();
     params
         .into_iter()
-        .fold(NodeOptions::new().enable_rosout(true), |o, (n, v)| {
-            o.declare_parameter(n, v)
-        })
+        .fold(
+            NodeOptions::new().enable_rosout(true),
+            |o, (name, value, description)| {
+                o.declare_parameter(name, value)
+                    .describe_parameter(name, description, true)
+            },
+        )
         .parameter_validator(Box::new(move |name, value| {
             read_only(&fixed, name, value, why)
         }))

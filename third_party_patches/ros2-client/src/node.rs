@@ -614,6 +614,8 @@ impl Node {
       options.parameter_set_action.take(),
     )
     .map_err(NodeCreateError::BadParameter)?;
+    // spatial-ee patch: descriptions for `describe_parameters`.
+    parameters.set_descriptions(options.parameter_descriptions.clone());
 
     let mut node = Node {
       node_name,

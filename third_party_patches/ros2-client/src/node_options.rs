@@ -37,6 +37,8 @@ pub struct NodeOptions {
   pub(crate) allow_undeclared_parameters: bool,
   pub(crate) parameter_validator: Option<Box<ParameterFunc>>,
   pub(crate) parameter_set_action: Option<Box<ParameterFunc>>,
+  // spatial-ee patch: what `describe_parameters` says of a parameter.
+  pub(crate) parameter_descriptions: std::collections::BTreeMap<String, (String, bool)>,
 }
 
 impl NodeOptions {
@@ -52,6 +54,7 @@ impl NodeOptions {
       allow_undeclared_parameters: false,
       parameter_validator: None,
       parameter_set_action: None,
+      parameter_descriptions: std::collections::BTreeMap::new(),
     }
   }
   pub fn enable_rosout(self, enable_rosout: bool) -> NodeOptions {
@@ -108,6 +111,17 @@ impl NodeOptions {
 
   pub fn parameter_validator(mut self, validator: Box<ParameterFunc>) -> NodeOptions {
     self.parameter_validator = Some(validator);
+    self
+  }
+
+  /// spatial-ee patch: the description and read-only flag that the
+  /// `describe_parameters` service reports for the parameter `name` (by
+  /// default "(description missing, not implemented)" and `false`).
+  /// Read-only is what tools show; refusing a set is the validator's job.
+  pub fn describe_parameter(mut self, name: &str, description: &str, read_only: bool) -> NodeOptions {
+    self
+      .parameter_descriptions
+      .insert(name.to_owned(), (description.to_owned(), read_only));
     self
   }
 

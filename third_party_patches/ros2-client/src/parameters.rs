@@ -351,6 +351,9 @@ pub(crate) struct ParameterStore {
   validator: Option<Mutex<Box<ParameterFunc>>>,
   set_action: Option<Mutex<Box<ParameterFunc>>>,
   use_sim_time: AtomicBool,
+  // spatial-ee patch: description and read-only flag per parameter, for
+  // `describe`.
+  descriptions: Mutex<BTreeMap<String, (String, bool)>>,
 }
 
 impl ParameterStore {
@@ -384,6 +387,7 @@ impl ParameterStore {
       validator: validator.map(Mutex::new),
       set_action: set_action.map(Mutex::new),
       use_sim_time: AtomicBool::new(false),
+      descriptions: Mutex::new(BTreeMap::new()),
     };
     for (name, value) in &initial {
       store.check_value(name, value)?;
@@ -424,12 +428,26 @@ impl ParameterStore {
       .collect()
   }
 
+  /// spatial-ee patch: what `describe` says of the parameters named
+  /// (description, read-only).
+  pub fn set_descriptions(&self, descriptions: BTreeMap<String, (String, bool)>) {
+    *self.descriptions.lock().unwrap() = descriptions;
+  }
+
   pub fn describe(&self, names: &[String]) -> Vec<ParameterDescriptor> {
     let values = self.values.lock().unwrap();
+    let descriptions = self.descriptions.lock().unwrap();
     names
       .iter()
       .map(|name| match values.get(name) {
-        Some(value) => ParameterDescriptor::from_value(name, value),
+        Some(value) => {
+          let mut d = ParameterDescriptor::from_value(name, value);
+          if let Some((description, read_only)) = descriptions.get(name) {
+            d.description = description.clone();
+            d.read_only = *read_only;
+          }
+          d
+        }
         None => ParameterDescriptor::unknown(name),
       })
       .collect()

@@ -27,7 +27,7 @@ use node_support::DdsSettings;
 use node_support::node::{publisher, spin, subscription};
 use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
 use ros2_client::dds::{Publisher, Subscription};
-use ros2_client::{NodeName, NodeOptions, ParameterValue};
+use ros2_client::{NodeName, ParameterValue};
 
 use crate::host::ControllerHost;
 use crate::pacing::RateLimit;
@@ -92,17 +92,31 @@ pub fn run(
 ) -> Result<()> {
     let context = node_support::make_context(settings)?;
     let name = format!("controller_process_{}", params.process);
-    let options = NodeOptions::new()
-        .declare_parameter("config", ParameterValue::String(params.config.clone()))
-        .declare_parameter("process", ParameterValue::Integer(params.process.into()))
-        .declare_parameter(
-            "processes",
-            ParameterValue::Integer(params.processes.into()),
-        )
-        .declare_parameter(
-            "lockstep",
-            ParameterValue::String(params.lockstep.name().into()),
-        );
+    let options = node_support::read_only_options(
+        vec![
+            (
+                "config",
+                ParameterValue::String(params.config.clone()),
+                "the experiment config file the process read",
+            ),
+            (
+                "process",
+                ParameterValue::Integer(params.process.into()),
+                "this controller process's index: it hosts the slots k with k mod processes = process",
+            ),
+            (
+                "processes",
+                ParameterValue::Integer(params.processes.into()),
+                "controller processes the slots are spread over",
+            ),
+            (
+                "lockstep",
+                ParameterValue::String(params.lockstep.name().into()),
+                "how states and commands travel: batched (/lockstep/*) or per-robot (/robot_<k>/*)",
+            ),
+        ],
+        "the controller process reads it once at start; restart it to change it",
+    );
     let mut process_node = context
         .new_node(
             NodeName::new("/", &name).with_context(|| format!("node name {name}"))?,

@@ -94,21 +94,32 @@ impl Bus {
             "evolution manager",
             "would drive its physics node too",
         )?;
-        let params = vec![
-            ("seed", ParameterValue::Integer(config.seed as i64)),
+        let params: Vec<node_support::ReadOnly> = vec![
+            (
+                "seed",
+                ParameterValue::Integer(config.seed as i64),
+                "the run's seed: every random choice flows from it",
+            ),
             (
                 "generations",
                 ParameterValue::Integer(config.generations as i64),
+                "generations the run is planned for",
             ),
             (
                 "population",
                 ParameterValue::Integer(config.population.initial as i64),
+                "robots the run starts with",
             ),
             (
                 "processes",
                 ParameterValue::Integer(settings.processes as i64),
+                "controller processes the slots are spread over",
             ),
-            ("experiment", ParameterValue::String(config.name.clone())),
+            (
+                "experiment",
+                ParameterValue::String(config.name.clone()),
+                "the config's experiment name",
+            ),
         ];
         let options = node_support::read_only_options(
             params,

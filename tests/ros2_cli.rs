@@ -1,0 +1,407 @@
+//! The ROS 2 Jazzy command line (`ros2`, installed by
+//! `launch_scripts/setup.sh` from `vendor/ros2-python/`) against a running
+//! ecosystem, as a user gets it: `source launch_scripts/ros2_env.sh RUN`
+//! in a shell, then `ros2 ...`. The ecosystem runs in a network namespace
+//! of its own (`launch_scripts/loopback.sh`, as `run.sh` starts it), so
+//! every call also goes through the namespace wrapper the env script puts
+//! on PATH. Every call passes `--no-daemon` where the verb takes it, and
+//! the test checks that no `ros2` daemon is left.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::Duration;
+
+mod support;
+
+use support::root;
+
+/// Four robots (the population stays 4 under fitness death), two
+/// controller processes, windows short enough that every topic carries
+/// samples within a few seconds, and generations enough to outlast the
+/// calls (the test stops the run itself).
+const CONFIG: &str = "name: ros2cli\nseed: 5\ngenerations: 2000\npopulation: {initial: 4, min: 2, max: 60}\n\
+    evaluation: {duration_s: 0.3}\nwindow: {duration_s: 1.5, decimation: 5}\ndeath: {method: fitness}\n";
+const ROBOTS: usize = 4;
+
+/// `ros2 ARGS` in a shell that sourced `launch_scripts/ros2_env.sh RUN`,
+/// bounded by `limit`.
+fn ros2(run: &Path, args: &[&str], limit: Duration) -> Output {
+    support::output(
+        Command::new("bash")
+            .arg("-c")
+            .arg(r#"e=$0; r=$1; shift; source "$e" "$r" || exit 97; exec ros2 "$@""#)
+            .arg(root().join("launch_scripts/ros2_env.sh"))
+            .arg(run)
+            .args(args),
+        limit,
+        &[&run.join("logs")],
+    )
+}
+
+/// Its stdout, after checking it succeeded.
+fn ros2_ok(run: &Path, args: &[&str]) -> String {
+    let o = ros2(run, args, Duration::from_secs(60));
+    support::ok(&o, &format!("ros2 {}", args.join(" ")));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Every process whose command line names the `ros2` daemon.
+fn daemons() -> Vec<u32> {
+    std::fs::read_dir("/proc")
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| e.file_name().to_str()?.parse::<u32>().ok())
+        .filter(|&pid| {
+            support::cmdline(pid)
+                .iter()
+                .any(|a| a.contains("_ros2_daemon"))
+        })
+        .collect()
+}
+
+/// The topics and types the run's nodes (and the `ros2` tool's own node)
+/// have: msgs/README.md's table for `ROBOTS` slots.
+fn expected_topics() -> BTreeMap<String, String> {
+    let mut t: BTreeMap<String, String> = [
+        ("/arena/markers", "visualization_msgs/msg/MarkerArray"),
+        ("/arena/poses", "geometry_msgs/msg/PoseArray"),
+        ("/clock", "rosgraph_msgs/msg/Clock"),
+        ("/evolution/config", "std_msgs/msg/String"),
+        (
+            "/evolution/controllers_ready",
+            "spatial_ee_msgs/msg/ControllersReady",
+        ),
+        ("/evolution/eval_request", "spatial_ee_msgs/msg/EvalRequest"),
+        ("/evolution/eval_result", "spatial_ee_msgs/msg/EvalResult"),
+        (
+            "/evolution/generation",
+            "spatial_ee_msgs/msg/GenerationStats",
+        ),
+        ("/evolution/genomes", "spatial_ee_msgs/msg/Genome"),
+        ("/evolution/matings", "spatial_ee_msgs/msg/MatingEvent"),
+        ("/evolution/roster", "spatial_ee_msgs/msg/Roster"),
+        ("/evolution/window_end", "spatial_ee_msgs/msg/WindowEnd"),
+        ("/evolution/window_start", "spatial_ee_msgs/msg/WindowStart"),
+        ("/lockstep/commands", "spatial_ee_msgs/msg/LockstepCommands"),
+        ("/lockstep/states", "spatial_ee_msgs/msg/LockstepStates"),
+        ("/parameter_events", "rcl_interfaces/msg/ParameterEvent"),
+        ("/rosout", "rcl_interfaces/msg/Log"),
+    ]
+    .into_iter()
+    .map(|(a, b)| (a.to_owned(), b.to_owned()))
+    .collect();
+    for k in 0..ROBOTS {
+        for (topic, ty) in [
+            ("direction", "geometry_msgs/msg/Vector3Stamped"),
+            ("joint_commands", "std_msgs/msg/Float64MultiArray"),
+            ("joint_states", "sensor_msgs/msg/JointState"),
+        ] {
+            t.insert(format!("/robot_{k}/{topic}"), ty.to_owned());
+        }
+    }
+    t
+}
+
+/// `ros2 topic list -t` as topic -> types.
+fn topic_list(run: &Path) -> BTreeMap<String, Vec<String>> {
+    ros2_ok(run, &["topic", "list", "-t", "--no-daemon"])
+        .lines()
+        .filter_map(|l| {
+            let (name, types) = l.split_once(' ')?;
+            let types = types.trim().trim_start_matches('[').trim_end_matches(']');
+            Some((
+                name.to_owned(),
+                types.split(", ").map(str::to_owned).collect(),
+            ))
+        })
+        .collect()
+}
+
+/// The text lines of a `.msg` or of `ros2 interface show`, trailing space
+/// and blank lines at the end dropped.
+fn lines(text: &str) -> Vec<String> {
+    let mut l: Vec<String> = text.lines().map(|l| l.trim_end().to_owned()).collect();
+    while l.last().is_some_and(String::is_empty) {
+        l.pop();
+    }
+    l
+}
+
+#[test]
+fn the_ros2_command_line_sees_and_describes_a_running_ecosystem() {
+    support::require_loopback_only();
+    assert!(
+        root().join(".venv/bin/ros2").exists(),
+        ".venv/bin/ros2 missing: run launch_scripts/setup.sh (it installs the Jazzy ros2 command line)"
+    );
+    let before = daemons();
+    let bins = support::bin_dir(&[
+        "spatial-ee",
+        "physics_node",
+        "controller_node",
+        "evolution_manager",
+    ]);
+    let dir = support::tmp("ros2_cli", "run");
+    let cfg = dir.join("ros2cli.yaml");
+    std::fs::write(&cfg, CONFIG).expect("config");
+    let run: PathBuf = dir.join("run");
+    let domain = 160 + (std::process::id() % 20) as u16;
+    let mut eco = support::Proc::spawn_captured(
+        Command::new("bash")
+            .arg(root().join("launch_scripts/loopback.sh"))
+            .arg("bash")
+            .arg(root().join("launch_scripts/ecosystem.sh"))
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&run)
+            .args(["--controllers", "2"])
+            .env("SPATIAL_EE_BIN_DIR", &bins)
+            .env("ROS_DOMAIN_ID", domain.to_string()),
+        &[&run.join("logs")],
+    );
+    support::wait_rows(&run, 2, &mut eco, Duration::from_secs(120));
+
+    // The env script found the run's namespace: from this one, the run's
+    // nodes are out of reach.
+    let env = support::output(
+        Command::new("bash")
+            .arg("-c")
+            .arg(r#"source "$0" "$1" && printf '%s\n' "$SPATIAL_EE_NETNS_PID" "$ROS_DOMAIN_ID" "$(type -P ros2)""#)
+            .arg(root().join("launch_scripts/ros2_env.sh"))
+            .arg(&run),
+        Duration::from_secs(60),
+        &[],
+    );
+    support::ok(&env, "source launch_scripts/ros2_env.sh");
+    let env = String::from_utf8_lossy(&env.stdout).into_owned();
+    let env: Vec<&str> = env.lines().collect();
+    assert!(
+        env.len() == 3
+            && !env[0].is_empty()
+            && env[1] == domain.to_string()
+            && env[2].ends_with("launch_scripts/netns/ros2"),
+        "ros2_env.sh set {env:?}"
+    );
+
+    // node list: exactly the run's nodes.
+    let want_nodes: BTreeSet<String> = ["/physics", "/evolution_manager"]
+        .into_iter()
+        .map(str::to_owned)
+        .chain((0..2).map(|p| format!("/controller_process_{p}")))
+        .chain((0..ROBOTS).map(|k| format!("/controller_{k}")))
+        .collect();
+    let mut nodes = BTreeSet::new();
+    for _ in 0..10 {
+        nodes = ros2_ok(&run, &["node", "list", "--no-daemon"])
+            .lines()
+            .map(str::to_owned)
+            .collect();
+        if nodes == want_nodes {
+            break;
+        }
+        eco.assert_running();
+    }
+    assert_eq!(nodes, want_nodes, "ros2 node list");
+
+    // topic list -t: exactly the table's topics, one type each.
+    let want_topics = expected_topics();
+    let topics = topic_list(&run);
+    let got: BTreeMap<String, String> = topics
+        .iter()
+        .map(|(t, types)| {
+            assert_eq!(types.len(), 1, "{t} has types {types:?}");
+            (t.clone(), types[0].clone())
+        })
+        .collect();
+    assert_eq!(got, want_topics, "ros2 topic list -t");
+
+    // topic echo --once: one topic of every type the run publishes
+    // (parameter events and rosout only carry samples on events).
+    let mut echoed = BTreeMap::<String, String>::new();
+    for (topic, ty) in &want_topics {
+        if echoed.contains_key(ty) || ty.starts_with("rcl_interfaces/") {
+            continue;
+        }
+        // The type is given: without a daemon, `echo` looks the type up
+        // before discovery has told it.
+        let text = ros2_ok(
+            &run,
+            &[
+                "topic",
+                "echo",
+                topic,
+                ty,
+                "--once",
+                "--no-daemon",
+                "--full-length",
+            ],
+        );
+        assert!(text.contains("---"), "ros2 topic echo {topic}:\n{text}");
+        echoed.insert(ty.clone(), text);
+    }
+    let config = &echoed["std_msgs/msg/String"];
+    assert!(config.contains("seed: 5"), "/evolution/config:\n{config}");
+    let stats = &echoed["spatial_ee_msgs/msg/GenerationStats"];
+    assert!(
+        stats.contains(&format!("population: {ROBOTS}")) && stats.contains("dropped_topics: []"),
+        "/evolution/generation:\n{stats}"
+    );
+    let roster = &echoed["spatial_ee_msgs/msg/Roster"];
+    assert!(roster.contains("ids:"), "/evolution/roster:\n{roster}");
+
+    // topic hz /clock: the physics node's clock ticks.
+    // `hz` runs until stopped: the shell's timeout stops it.
+    let hz = support::output(
+        Command::new("bash")
+            .arg("-c")
+            .arg(r#"source "$0" "$1" || exit 97; timeout -s INT 8 ros2 topic hz /clock; true"#)
+            .arg(root().join("launch_scripts/ros2_env.sh"))
+            .arg(&run),
+        Duration::from_secs(60),
+        &[],
+    );
+    let hz = String::from_utf8_lossy(&hz.stdout).into_owned();
+    let rate = hz
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("average rate: "))
+        .filter_map(|r| r.trim().parse::<f64>().ok())
+        .next_back();
+    assert!(rate.is_some_and(|r| r > 0.0), "ros2 topic hz /clock:\n{hz}");
+
+    // topic info -v: publisher, QoS.
+    let info = ros2_ok(
+        &run,
+        &["topic", "info", "-v", "/evolution/roster", "--no-daemon"],
+    );
+    for want in [
+        "Type: spatial_ee_msgs/msg/Roster",
+        "Publisher count: 1",
+        "Node name: evolution_manager",
+        "Reliability: RELIABLE",
+        "Durability: TRANSIENT_LOCAL",
+    ] {
+        assert!(
+            info.contains(want),
+            "ros2 topic info -v /evolution/roster lacks {want:?}:\n{info}"
+        );
+    }
+    let info = ros2_ok(&run, &["topic", "info", "-v", "/clock", "--no-daemon"]);
+    assert!(
+        info.contains("Node name: physics") && info.contains("Durability: VOLATILE"),
+        "ros2 topic info -v /clock:\n{info}"
+    );
+
+    // Parameters: listed, read, described as read-only, and a set refused.
+    let list = ros2_ok(&run, &["param", "list", "/physics", "--no-daemon"]);
+    for p in ["seed", "decimation", "lockstep", "config"] {
+        assert!(
+            list.lines().any(|l| l.trim() == p),
+            "ros2 param list /physics lacks {p}:\n{list}"
+        );
+    }
+    let seed = ros2_ok(&run, &["param", "get", "/physics", "seed", "--no-daemon"]);
+    assert!(
+        seed.contains("Integer value is: 5"),
+        "ros2 param get:\n{seed}"
+    );
+    let gens = ros2_ok(
+        &run,
+        &[
+            "param",
+            "get",
+            "/evolution_manager",
+            "generations",
+            "--no-daemon",
+        ],
+    );
+    assert!(
+        gens.contains("Integer value is: 2000"),
+        "ros2 param get:\n{gens}"
+    );
+    for (node, param) in [
+        ("/physics", "decimation"),
+        ("/evolution_manager", "seed"),
+        ("/controller_process_1", "process"),
+    ] {
+        let d = ros2_ok(&run, &["param", "describe", node, param, "--no-daemon"]);
+        assert!(
+            d.contains("Type: integer")
+                && d.contains("Read only: true")
+                && !d.contains("description missing"),
+            "ros2 param describe {node} {param}:\n{d}"
+        );
+    }
+    let set = ros2(
+        &run,
+        &["param", "set", "/physics", "seed", "6", "--no-daemon"],
+        Duration::from_secs(60),
+    );
+    let said =
+        String::from_utf8_lossy(&set.stdout).into_owned() + &String::from_utf8_lossy(&set.stderr);
+    assert!(
+        said.contains("Setting parameter failed") && said.contains("read-only"),
+        "ros2 param set /physics seed 6:\n{said}"
+    );
+    let seed = ros2_ok(&run, &["param", "get", "/physics", "seed", "--no-daemon"]);
+    assert!(
+        seed.contains("Integer value is: 5"),
+        "after the refused set:\n{seed}"
+    );
+
+    // node info: the manager's endpoints and services.
+    let info = ros2_ok(&run, &["node", "info", "/evolution_manager", "--no-daemon"]);
+    for want in [
+        "/evolution/roster: spatial_ee_msgs/msg/Roster",
+        "/evolution/window_end: spatial_ee_msgs/msg/WindowEnd",
+        "/evolution/eval_result: spatial_ee_msgs/msg/EvalResult",
+        "/evolution_manager/get_parameters: rcl_interfaces/srv/GetParameters",
+    ] {
+        assert!(
+            info.contains(want),
+            "ros2 node info lacks {want:?}:\n{info}"
+        );
+    }
+
+    // service list: every parameterised node's parameter services.
+    let services = ros2_ok(&run, &["service", "list", "--no-daemon"]);
+    for node in ["physics", "evolution_manager", "controller_process_0"] {
+        for s in [
+            "get_parameters",
+            "set_parameters",
+            "describe_parameters",
+            "list_parameters",
+        ] {
+            let want = format!("/{node}/{s}");
+            assert!(
+                services.lines().any(|l| l.trim() == want),
+                "ros2 service list lacks {want}:\n{services}"
+            );
+        }
+    }
+
+    // interface show: the colcon-built interface is msgs/msg/*.msg.
+    for name in ["Roster", "GenerationStats", "WindowEnd"] {
+        let shown = ros2_ok(
+            &run,
+            &["interface", "show", &format!("spatial_ee_msgs/msg/{name}")],
+        );
+        let file =
+            std::fs::read_to_string(root().join(format!("msgs/msg/{name}.msg"))).expect("msg");
+        assert_eq!(
+            lines(&shown),
+            lines(&file),
+            "ros2 interface show spatial_ee_msgs/msg/{name}"
+        );
+    }
+
+    eco.assert_running();
+    eco.kill();
+    let left: Vec<u32> = daemons()
+        .into_iter()
+        .filter(|p| !before.contains(p))
+        .collect();
+    assert!(left.is_empty(), "ros2 daemons left running: {left:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
