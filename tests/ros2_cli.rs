@@ -4,7 +4,8 @@
 //! in a shell, then `ros2 ...`. The ecosystem runs in a network namespace
 //! of its own (`launch_scripts/loopback.sh`, as `run.sh` starts it), so
 //! every call also goes through the namespace wrapper the env script puts
-//! on PATH. Every call passes `--no-daemon` where the verb takes it, and
+//! on PATH. `topic info -v` shows the type hash rosidl computes for every
+//! endpoint of a project topic. Every call passes `--no-daemon` where the verb takes it, and
 //! the test checks that no `ros2` daemon is left.
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -117,6 +118,31 @@ fn topic_list(run: &Path) -> BTreeMap<String, Vec<String>> {
             ))
         })
         .collect()
+}
+
+/// The RIHS01 hash rosidl wrote for `ros_type` (`pkg/msg/Name`): in the
+/// colcon build of `msgs/` for the project's types, in `.venv/share` for
+/// the standard ones.
+fn rosidl_hash(ros_type: &str) -> String {
+    let (pkg, name) = ros_type.split_once("/msg/").expect("pkg/msg/Name");
+    let file = if pkg == "spatial_ee_msgs" {
+        root().join(format!(
+            "target/colcon-msgs/install/spatial_ee_msgs/share/spatial_ee_msgs/msg/{name}.json"
+        ))
+    } else {
+        root().join(format!(".venv/share/{pkg}/msg/{name}.json"))
+    };
+    let text = std::fs::read_to_string(&file)
+        .unwrap_or_else(|e| panic!("{}: {e} (launch_scripts/setup.sh makes it)", file.display()));
+    let json: serde_json::Value = serde_json::from_str(&text).expect("rosidl JSON");
+    json["type_hashes"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .find(|h| h["type_name"] == ros_type)
+        .and_then(|h| h["hash_string"].as_str())
+        .unwrap_or_else(|| panic!("no hash of {ros_type} in {}", file.display()))
+        .to_owned()
 }
 
 /// The text lines of a `.msg` or of `ros2 interface show`, trailing space
@@ -293,6 +319,27 @@ fn the_ros2_command_line_sees_and_describes_a_running_ecosystem() {
         "ros2 topic info -v /clock:\n{info}"
     );
 
+    // Every endpoint of a project topic announces the type hash that
+    // rosidl computes for its type (the JSON files of the colcon build and
+    // of the Jazzy wheels).
+    for (topic, ty) in &want_topics {
+        if ty.starts_with("rcl_interfaces/")
+            || (topic.starts_with("/robot_") && !topic.starts_with("/robot_0/"))
+        {
+            continue;
+        }
+        let want = rosidl_hash(ty);
+        let info = ros2_ok(&run, &["topic", "info", "-v", topic, "--no-daemon"]);
+        let hashes: Vec<&str> = info
+            .lines()
+            .filter_map(|l| l.trim().strip_prefix("Topic type hash: "))
+            .collect();
+        assert!(
+            !hashes.is_empty() && hashes.iter().all(|h| *h == want),
+            "ros2 topic info -v {topic}: hashes {hashes:?}, rosidl's {want}:\n{info}"
+        );
+    }
+
     // Parameters: listed, read, described as read-only, and a set refused.
     let list = ros2_ok(&run, &["param", "list", "/physics", "--no-daemon"]);
     for p in ["seed", "decimation", "lockstep", "config"] {
@@ -403,5 +450,136 @@ fn the_ros2_command_line_sees_and_describes_a_running_ecosystem() {
         .filter(|p| !before.contains(p))
         .collect();
     assert!(left.is_empty(), "ros2 daemons left running: {left:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn node_binaries_take_ros_arguments_and_a_published_command_moves_a_joint() {
+    support::require_loopback_only();
+    let bins = support::bin_dir(&["physics_node"]);
+    let dir = support::tmp("ros2_cli", "ros-args");
+    let domain = 180 + (std::process::id() % 20) as u16;
+    // A run folder that names only the domain: ros2_env.sh then enters no
+    // namespace (the node runs in this one).
+    std::fs::create_dir_all(dir.join("logs")).expect("logs");
+    std::fs::write(
+        dir.join("logs/ros2.env"),
+        format!("ROS_DOMAIN_ID={domain}\nROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST\n"),
+    )
+    .expect("ros2.env");
+    let params = dir.join("params.yaml");
+    std::fs::write(
+        &params,
+        "/**:\n  ros__parameters:\n    realtime: true\n/lab/arena:\n  ros__parameters:\n    seed: 3\n    demo_seconds: 40.0\n",
+    )
+    .expect("params file");
+    let log = dir.join("physics.log");
+    let mut physics = support::Proc::spawn(
+        Command::new(bins.join("physics_node"))
+            .args([
+                "--ros-args",
+                "-r",
+                "__node:=arena",
+                "-r",
+                "__ns:=/lab",
+                "-r",
+                "/arena/poses:=/lab/poses",
+                "-p",
+                "demo_robots:=1",
+                "--params-file",
+            ])
+            .arg(&params)
+            .args(["--log-level", "warn"])
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+            .stdout(std::fs::File::create(&log).expect("log"))
+            .stderr(std::fs::File::create(dir.join("physics.err")).expect("log")),
+        &[&log, &dir.join("physics.err")],
+    );
+    let nodes = support::poll(Duration::from_secs(30), Duration::from_millis(200), || {
+        physics.assert_running();
+        let n = ros2_ok(&dir, &["node", "list", "--no-daemon"]);
+        n.lines().any(|l| l.trim() == "/lab/arena").then_some(n)
+    });
+    assert!(nodes.is_some(), "no /lab/arena in ros2 node list");
+    let get = |p: &str| ros2_ok(&dir, &["param", "get", "/lab/arena", p, "--no-daemon"]);
+    assert!(
+        get("seed").contains("Integer value is: 3"),
+        "{}",
+        get("seed")
+    );
+    assert!(
+        get("realtime").contains("Boolean value is: True"),
+        "{}",
+        get("realtime")
+    );
+    assert!(get("demo_robots").contains("Integer value is: 1"));
+    let topics = ros2_ok(&dir, &["topic", "list", "--no-daemon"]);
+    assert!(
+        topics.lines().any(|l| l == "/lab/poses") && !topics.lines().any(|l| l == "/arena/poses"),
+        "the remap of /arena/poses:\n{topics}"
+    );
+
+    // Demo mode takes a command from any writer: one `ros2 topic pub
+    // --once` moves the joints toward its targets.
+    let position = || -> Vec<f64> {
+        let text = ros2_ok(
+            &dir,
+            &[
+                "topic",
+                "echo",
+                "/robot_0/joint_states",
+                "sensor_msgs/msg/JointState",
+                "--once",
+                "--no-daemon",
+                "--field",
+                "position",
+            ],
+        );
+        // A float64[] field prints as Python shows it: `array('d', [...])`.
+        let inner = text
+            .split_once('[')
+            .and_then(|(_, r)| r.split_once(']'))
+            .map_or("", |(l, _)| l);
+        inner
+            .split(',')
+            .filter_map(|v| v.trim().parse::<f64>().ok())
+            .collect()
+    };
+    let before = position();
+    assert_eq!(before.len(), 8, "joint positions {before:?}");
+    let sent = ros2_ok(
+        &dir,
+        &[
+            "topic",
+            "pub",
+            "--once",
+            "-w",
+            "1",
+            "/robot_0/joint_commands",
+            "std_msgs/msg/Float64MultiArray",
+            "{data: [0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6]}",
+        ],
+    );
+    assert!(sent.contains("publishing"), "ros2 topic pub:\n{sent}");
+    let error = |p: &[f64]| p.iter().map(|x| (x - 0.6).abs()).sum::<f64>() / 8.0;
+    let err0 = error(&before);
+    let moved = support::poll(Duration::from_secs(20), Duration::from_millis(200), || {
+        let now = position();
+        (now.len() == 8 && error(&now) < 0.3 && error(&now) < 0.5 * err0).then_some(now)
+    });
+    assert!(
+        moved.is_some(),
+        "the joints did not follow the command: mean |error| {err0:.3} rad before, now {:?}",
+        position()
+    );
+
+    physics.kill();
+    // --log-level warn: none of the node's info lines.
+    let err = std::fs::read_to_string(dir.join("physics.err")).unwrap_or_default();
+    assert!(
+        !err.contains(" INFO "),
+        "info lines at --log-level warn:\n{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

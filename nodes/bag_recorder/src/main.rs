@@ -110,10 +110,35 @@ fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// What `--ros-args` may set: the parameters `/bag_recorder` reports, as
+/// its own options.
+const ROS_ARGS: node_support::ros_args::NodeSpec = {
+    use node_support::ros_args::Param::{Derived, Flag};
+    node_support::ros_args::NodeSpec {
+        name: "bag_recorder",
+        fixed_name: None,
+        params: &[
+            ("out", Flag("--out")),
+            ("robots", Flag("--robots")),
+            ("compression", Flag("--compression")),
+            ("flush_every_s", Flag("--flush-every-s")),
+            (
+                "topics",
+                Derived("the topics follow from --topics and --robots"),
+            ),
+            (
+                "robot_topics",
+                Derived("the robot topics follow from --robots"),
+            ),
+        ],
+    }
+};
+
 fn main() -> ExitCode {
+    let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "bag_recorder");
     node_support::init_logging();
     node_support::exit_when_orphaned("bag_recorder");
-    match run(Args::parse()) {
+    match run(Args::parse_from(argv)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("bag_recorder: error: {e:#}");

@@ -238,29 +238,47 @@ impl Visit for Tap<'_> {
 }
 
 fn node_options(o: &RecordOptions) -> NodeOptions {
-    NodeOptions::new()
-        .enable_rosout(true)
-        .declare_parameter("out", ParameterValue::String(o.out.display().to_string()))
-        .declare_parameter("robots", ParameterValue::String(o.robots.to_string()))
-        .declare_parameter(
-            "robot_topics",
-            ParameterValue::StringArray(o.robot_topics.clone()),
-        )
-        .declare_parameter("topics", ParameterValue::StringArray(o.topics.clone()))
-        .declare_parameter(
-            "compression",
-            ParameterValue::String(
-                match o.bag.compression {
-                    bag::Compression::None => "none",
-                    bag::Compression::Zstd => "zstd",
-                }
-                .into(),
+    node_support::read_only_options(
+        vec![
+            (
+                "out",
+                ParameterValue::String(o.out.display().to_string()),
+                "the bag folder being written",
             ),
-        )
-        .declare_parameter(
-            "flush_every_s",
-            ParameterValue::Double(o.flush_every.as_secs_f64()),
-        )
+            (
+                "robots",
+                ParameterValue::String(o.robots.to_string()),
+                "the slots whose robot topics are recorded: all, none or a list",
+            ),
+            (
+                "robot_topics",
+                ParameterValue::StringArray(o.robot_topics.clone()),
+                "the per-robot topics recorded for each of those slots",
+            ),
+            (
+                "topics",
+                ParameterValue::StringArray(o.topics.clone()),
+                "the other topics recorded",
+            ),
+            (
+                "compression",
+                ParameterValue::String(
+                    match o.bag.compression {
+                        bag::Compression::None => "none",
+                        bag::Compression::Zstd => "zstd",
+                    }
+                    .into(),
+                ),
+                "MCAP chunk compression: none or zstd",
+            ),
+            (
+                "flush_every_s",
+                ParameterValue::Double(o.flush_every.as_secs_f64()),
+                "how often the bag is flushed to disk, s",
+            ),
+        ],
+        "the recorder reads it once at start; restart it to change it",
+    )
 }
 
 struct Recorder<'a> {
@@ -336,7 +354,10 @@ async fn record_async(
 ) -> anyhow::Result<RecordReport> {
     let mut node = context
         .new_node(
-            NodeName::new("/", "bag_recorder").context("node name")?,
+            {
+                let (ns, name) = node_support::ros_args::node_name("bag_recorder");
+                NodeName::new(&ns, &name).context("node name")?
+            },
             node_options(options),
         )
         .map_err(|e| anyhow::anyhow!("creating node /bag_recorder: {e:?}"))?;

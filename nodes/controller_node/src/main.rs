@@ -57,10 +57,30 @@ struct Args {
     check: bool,
 }
 
+/// What `--ros-args` may set: every parameter `/controller_process_<p>`
+/// reports, as its own option.
+const ROS_ARGS: node_support::ros_args::NodeSpec = {
+    use node_support::ros_args::Param::Flag;
+    node_support::ros_args::NodeSpec {
+        name: "controller_process",
+        fixed_name: Some(
+            "the manager and the physics node know a controller process and its slots by their \
+             node names (/controller_process_<p>, /controller_<k>)",
+        ),
+        params: &[
+            ("config", Flag("--config")),
+            ("process", Flag("--process")),
+            ("processes", Flag("--processes")),
+            ("lockstep", Flag("--lockstep")),
+        ],
+    }
+};
+
 fn main() -> std::process::ExitCode {
+    let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "controller_node");
     node_support::init_logging();
     node_support::exit_when_orphaned("controller_node");
-    match run(Args::parse()) {
+    match run(Args::parse_from(argv)) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("controller_node: error: {e:#}");

@@ -50,10 +50,28 @@ struct Args {
     pictures: bool,
 }
 
+/// What `--ros-args` may set: every parameter `/evolution_manager` reports,
+/// as its own option or config key.
+const ROS_ARGS: node_support::ros_args::NodeSpec = {
+    use node_support::ros_args::Param::{Flag, Set};
+    node_support::ros_args::NodeSpec {
+        name: "evolution_manager",
+        fixed_name: None,
+        params: &[
+            ("seed", Flag("--seed")),
+            ("generations", Set("generations")),
+            ("population", Set("population.initial")),
+            ("processes", Flag("--processes")),
+            ("experiment", Set("name")),
+        ],
+    }
+};
+
 fn main() -> ExitCode {
+    let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "evolution_manager");
     node_support::init_logging();
     node_support::exit_when_orphaned("evolution_manager");
-    match run(&Args::parse()) {
+    match run(&Args::parse_from(argv)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");

@@ -235,7 +235,10 @@ async fn bridge(
 ) -> anyhow::Result<()> {
     let mut node = context
         .new_node(
-            NodeName::new("/", "foxglove_bridge").context("node name")?,
+            {
+                let (ns, name) = node_support::ros_args::node_name("foxglove_bridge");
+                NodeName::new(&ns, &name).context("node name")?
+            },
             NodeOptions::new().enable_rosout(true),
         )
         .map_err(|e| anyhow::anyhow!("creating node /foxglove_bridge: {e:?}"))?;
@@ -333,10 +336,18 @@ fn run(args: Args) -> anyhow::Result<()> {
     result
 }
 
+/// What `--ros-args` may set: `/foxglove_bridge` reports no parameters.
+const ROS_ARGS: node_support::ros_args::NodeSpec = node_support::ros_args::NodeSpec {
+    name: "foxglove_bridge",
+    fixed_name: None,
+    params: &[],
+};
+
 fn main() -> ExitCode {
+    let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "foxglove_bridge");
     node_support::init_logging();
     node_support::exit_when_orphaned("foxglove_bridge");
-    match run(Args::parse()) {
+    match run(Args::parse_from(argv)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("foxglove_bridge: error: {e:#}");

@@ -200,10 +200,38 @@ fn settings(args: &Args) -> anyhow::Result<Settings> {
     })
 }
 
+/// What `--ros-args` may set: every parameter `/physics` reports, as its
+/// own option or config key.
+const ROS_ARGS: node_support::ros_args::NodeSpec = {
+    use node_support::ros_args::Param::{Flag, Set, Switch};
+    node_support::ros_args::NodeSpec {
+        name: "physics",
+        fixed_name: None,
+        params: &[
+            ("config", Flag("--config")),
+            ("seed", Flag("--seed")),
+            ("command_timeout_ms", Flag("--command-timeout-ms")),
+            ("timeout_policy", Flag("--timeout-policy")),
+            ("wait_limit_s", Flag("--wait-limit-s")),
+            ("match_timeout_s", Flag("--match-timeout-s")),
+            ("await_observers", Flag("--await-observers")),
+            ("decimation", Set("window.decimation")),
+            ("actuation_delay_steps", Set("window.actuation_delay_steps")),
+            ("lockstep", Flag("--lockstep")),
+            ("external_slots", Set("slots.external")),
+            ("window_duration_s", Set("window.duration_s")),
+            ("demo_robots", Flag("--demo-robots")),
+            ("demo_seconds", Flag("--demo-seconds")),
+            ("realtime", Switch("--realtime")),
+        ],
+    }
+};
+
 fn main() -> std::process::ExitCode {
+    let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "physics_node");
     node_support::init_logging();
     node_support::exit_when_orphaned("physics_node");
-    let args = Args::parse();
+    let args = Args::parse_from(argv);
     match run(&args) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

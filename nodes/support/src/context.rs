@@ -81,6 +81,7 @@ impl DdsSettings {
 /// A ros2-client context for `settings`: localhost-only restricts RustDDS
 /// to the loopback interface.
 pub fn make_context(settings: DdsSettings) -> Result<Context, ContextError> {
+    announce_type_hashes();
     let err = |e: &dyn std::fmt::Display| ContextError::Dds {
         domain: settings.domain_id,
         message: e.to_string(),
@@ -93,9 +94,45 @@ pub fn make_context(settings: DdsSettings) -> Result<Context, ContextError> {
     Context::from_domain_participant(participant).map_err(|e| err(&e))
 }
 
+/// Every reader and writer of a type `msgs` defines announces its ROS 2
+/// type hash in discovery, as Jazzy's rmw does (USER_DATA
+/// `typehash=RIHS01_<hex>;`, REP 2016): `ros2 topic info -v` shows it, and
+/// Jazzy peers can check it. Once per process.
+fn announce_type_hashes() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        for ros_type in msgs::definitions::known_types() {
+            if let (Some(hash), Some(dds)) = (msgs::type_hash(ros_type), dds_type_name(ros_type)) {
+                ros2_client::dds::rustdds::discovery::set_type_user_data(
+                    &dds,
+                    format!("typehash={hash};").into_bytes(),
+                );
+            }
+        }
+    });
+}
+
+/// The DDS name of a ROS type: `pkg/msg/Name` is `pkg::msg::dds_::Name_`.
+fn dds_type_name(ros_type: &str) -> Option<String> {
+    let mut parts = ros_type.split('/');
+    match (parts.next(), parts.next(), parts.next(), parts.next()) {
+        (Some(pkg), Some(kind), Some(name), None) => Some(format!("{pkg}::{kind}::dds_::{name}_")),
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn dds_type_names_follow_the_ros_convention() {
+        assert_eq!(
+            dds_type_name("spatial_ee_msgs/msg/Roster").as_deref(),
+            Some("spatial_ee_msgs::msg::dds_::Roster_")
+        );
+        assert_eq!(dds_type_name("Roster"), None);
+    }
 
     fn settings(vars: &[(&str, &str)]) -> Result<DdsSettings, ContextError> {
         DdsSettings::from_vars(|k| {

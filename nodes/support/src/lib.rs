@@ -4,7 +4,8 @@
 //! thread, the log setup, the watch that stops a node whose parent died,
 //! rate-limited log lines, the SIGINT/SIGTERM stop flag, the check that no
 //! other node of a kind runs on the domain, who a node takes a run's
-//! messages from (`peers`), which participant hosts which node (`graph`), and read-only parameters. The
+//! messages from (`peers`), which participant hosts which node (`graph`), read-only parameters and
+//! the ROS 2 arguments (`--ros-args`, `ros_args`). The
 //! messages, topic names and QoS themselves are the `msgs` crate's.
 
 mod context;
@@ -17,6 +18,7 @@ mod orphan;
 mod params;
 pub mod peers;
 mod rate_limit;
+pub mod ros_args;
 mod signals;
 
 pub use context::{ContextError, DdsSettings, make_context};

@@ -35,7 +35,18 @@ pub fn default_filter(distro: Option<&str>) -> String {
     }
 }
 
-/// Installs the process's log subscriber. Call once, first thing in `main`.
+/// `filter` with its first (default) level replaced by `level` when given
+/// (`--ros-args --log-level`).
+fn leveled(filter: &str, level: Option<&str>) -> String {
+    match (level, filter.split_once(',')) {
+        (Some(l), Some((_, rest))) => format!("{l},{rest}"),
+        (Some(l), None) => l.to_owned(),
+        (None, _) => filter.to_owned(),
+    }
+}
+
+/// Installs the process's log subscriber. Call once, first thing in `main`
+/// (after [`crate::ros_args::take`], whose `--log-level` it honours).
 pub fn init_logging() {
     let distro = std::env::var("ROS_DISTRO").ok();
     tracing_subscriber::fmt()
@@ -43,7 +54,10 @@ pub fn init_logging() {
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
-                tracing_subscriber::EnvFilter::new(default_filter(distro.as_deref()))
+                tracing_subscriber::EnvFilter::new(leveled(
+                    &default_filter(distro.as_deref()),
+                    crate::ros_args::current().log_level.as_deref(),
+                ))
             }),
         )
         .init();
@@ -61,6 +75,11 @@ mod tests {
         );
         assert_eq!(default_filter(Some("")), default_filter(None));
         assert_eq!(default_filter(Some("jazzy")), DEFAULT_FILTER);
+        assert_eq!(
+            leveled(DEFAULT_FILTER, Some("warn")),
+            "warn,rustdds=error,ros2_client=warn"
+        );
+        assert_eq!(leveled(DEFAULT_FILTER, None), DEFAULT_FILTER);
         for f in [
             default_filter(None),
             default_filter(Some("humble")),

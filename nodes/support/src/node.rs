@@ -28,13 +28,26 @@ fn err(what: &'static str, spec: &TopicSpec, e: impl std::fmt::Debug) -> Endpoin
     }
 }
 
-/// A publisher of `M` on `spec` with `qos`.
+/// The ros2-client name of `spec`'s topic after the process's topic
+/// remaps (`--ros-args -r FROM:=TO`, [`crate::ros_args`]).
+fn topic_name(what: &'static str, spec: &TopicSpec) -> Result<ros2_client::Name, EndpointError> {
+    let own = spec.ros_name();
+    let remapped = crate::ros_args::topic(&own);
+    if remapped == own {
+        return spec.name().map_err(|e| err(what, spec, e));
+    }
+    let (ns, base) = remapped.rsplit_once('/').unwrap_or(("", &remapped));
+    let ns = if ns.is_empty() { "/" } else { ns };
+    ros2_client::Name::new(ns, base).map_err(|e| err(what, spec, e))
+}
+
+/// A publisher of `M` on `spec` (remapped) with `qos`.
 pub fn publisher<M: Serialize>(
     node: &mut Node,
     spec: &TopicSpec,
     qos: &QosProfile,
 ) -> Result<Publisher<M>, EndpointError> {
-    let name = spec.name().map_err(|e| err("publisher", spec, e))?;
+    let name = topic_name("publisher", spec)?;
     let topic = node
         .create_topic(&name, spec.message_type(), qos)
         .map_err(|e| err("publisher", spec, e))?;
@@ -42,13 +55,13 @@ pub fn publisher<M: Serialize>(
         .map_err(|e| err("publisher", spec, e))
 }
 
-/// A subscription to `M` on `spec` with `qos`.
+/// A subscription to `M` on `spec` (remapped) with `qos`.
 pub fn subscription<M: 'static + DeserializeOwned>(
     node: &mut Node,
     spec: &TopicSpec,
     qos: &QosProfile,
 ) -> Result<Subscription<M>, EndpointError> {
-    let name = spec.name().map_err(|e| err("subscription", spec, e))?;
+    let name = topic_name("subscription", spec)?;
     let topic = node
         .create_topic(&name, spec.message_type(), qos)
         .map_err(|e| err("subscription", spec, e))?;

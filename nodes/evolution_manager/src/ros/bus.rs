@@ -128,7 +128,10 @@ impl Bus {
         );
         let mut node = context
             .new_node(
-                NodeName::new("/", "evolution_manager").context("node name")?,
+                {
+                    let (ns, name) = node_support::ros_args::node_name("evolution_manager");
+                    NodeName::new(&ns, &name).context("node name")?
+                },
                 options,
             )
             .map_err(|e| anyhow::anyhow!("creating the evolution_manager node: {e:?}"))?;

@@ -54,7 +54,10 @@ pub fn run(settings: &Settings, stop: &AtomicBool) -> anyhow::Result<()> {
     )?;
     let mut node = context
         .new_node(
-            NodeName::new("/", "physics").context("node name")?,
+            {
+                let (ns, name) = node_support::ros_args::node_name("physics");
+                NodeName::new(&ns, &name).context("node name")?
+            },
             node_options(settings),
         )
         .map_err(|e| anyhow::anyhow!("creating node /physics: {e:?}"))?;

@@ -670,7 +670,8 @@ impl DiscoveryDB {
       reader_proxy: ReaderProxy::from(reader_proxy),
       subscription_topic_data: subscription_data,
       content_filter,
-      user_data: Vec::new(),
+      // spatial-ee patch: the type's USER_DATA.
+      user_data: crate::discovery::sedp_messages::type_user_data(topic.get_type().name()),
     }
   }
 

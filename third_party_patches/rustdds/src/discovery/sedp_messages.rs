@@ -53,6 +53,29 @@ use crate::no_security::EndpointSecurityInfo;
 #[cfg(test)]
 use crate::structure::guid::EntityKind;
 
+// spatial-ee patch: USER_DATA (PID_USER_DATA) announced with the local
+// readers and writers of a type, as ROS 2's rmw announces
+// `typehash=RIHS01_<hex>;` (REP 2016) for `ros2 topic info -v`.
+static TYPE_USER_DATA: std::sync::RwLock<std::collections::BTreeMap<String, Vec<u8>>> =
+  std::sync::RwLock::new(std::collections::BTreeMap::new());
+
+/// Announce `user_data` (the USER_DATA QoS, PID_USER_DATA) with every local
+/// reader and writer of the DDS type `type_name` made from now on.
+pub fn set_type_user_data(type_name: &str, user_data: Vec<u8>) {
+  if let Ok(mut m) = TYPE_USER_DATA.write() {
+    m.insert(type_name.to_owned(), user_data);
+  }
+}
+
+/// The USER_DATA set for the DDS type `type_name` (empty: none).
+pub(crate) fn type_user_data(type_name: &str) -> Vec<u8> {
+  TYPE_USER_DATA
+    .read()
+    .ok()
+    .and_then(|m| m.get(type_name).cloned())
+    .unwrap_or_default()
+}
+
 // We need a wrapper to distinguish between Participant and Endpoint GUIDs.
 // They need to be distinguished, because the PL_CDR serialization is different:
 // ParameterId is different.
@@ -498,7 +521,7 @@ impl ParameterListable for DiscoveredReaderData {
           security_info,
         },
       content_filter,
-      user_data: _,
+      user_data,
     } = self;
 
     let mut pl = ParameterList::new();
@@ -579,6 +602,11 @@ impl ParameterListable for DiscoveredReaderData {
       security_info,
       EndpointSecurityInfo
     );
+
+    // spatial-ee patch: USER_DATA, a sequence of octets, when set.
+    if !user_data.is_empty() {
+      emit!(PID_USER_DATA, user_data, Vec<u8>);
+    }
 
     Ok(pl)
   }
@@ -810,7 +838,8 @@ impl DiscoveredWriterData {
       last_updated: Instant::now(),
       writer_proxy,
       publication_topic_data,
-      user_data: Vec::new(),
+      // spatial-ee patch: the type's USER_DATA.
+      user_data: type_user_data(topic.get_type().name()),
     }
   }
 }
@@ -956,7 +985,7 @@ impl ParameterListable for DiscoveredWriterData {
           #[cfg(feature = "security")]
           security_info,
         },
-      user_data: _,
+      user_data,
     } = self;
 
     let mut pl = ParameterList::new();
@@ -1032,6 +1061,11 @@ impl ParameterListable for DiscoveredWriterData {
       security_info,
       EndpointSecurityInfo
     );
+
+    // spatial-ee patch: USER_DATA, a sequence of octets, when set.
+    if !user_data.is_empty() {
+      emit!(PID_USER_DATA, user_data, Vec<u8>);
+    }
 
     Ok(pl)
   }
