@@ -129,7 +129,6 @@ impl FromManager {
     fn admits(&self, writer: ros2_client::Gid) -> bool {
         let mut peer = self.peer.borrow_mut();
         peer.admit(&self.context, writer).admitted()
-            || (peer.pinned().is_none() && !peer.kind_on_domain(&self.context))
     }
 }
 

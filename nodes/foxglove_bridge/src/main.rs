@@ -171,9 +171,9 @@ impl Source {
         let admitted = {
             let mut peer = self.peer.borrow_mut();
             // While nobody publishes the kind's topic (a bag played back),
-            // there is no run's node to tell apart: everyone is shown.
+            // there is no run's node to tell apart: everyone is shown
+            // (`Admit::Unclaimed`).
             peer.admit(&self.context, writer).admitted()
-                || (peer.pinned().is_none() && !peer.kind_on_domain(&self.context))
         };
         if !admitted {
             let who = node_support::peers::hex(&node_support::peers::participant_of(writer));

@@ -37,6 +37,12 @@ pub enum Admit {
     /// The run's peer, first heard of now (the first, or the one after a
     /// peer that left): what is kept of the old one's ids starts over.
     New,
+    /// Nobody on the domain publishes the kind's topic (yet: discovery can
+    /// bring a participant's samples before its writer of that topic, and
+    /// a bag played back has no such writer at all): there is no run's
+    /// peer to tell apart, so the sample is taken, and nobody is pinned or
+    /// refused.
+    Unclaimed,
     /// Anyone else: drop the sample.
     Foreign,
 }
@@ -125,13 +131,16 @@ impl RunPeer {
         }
         let writers = context.domain_participant().discovered_writers();
         let kind_topic = self.kind_topic.clone();
+        let claimed = writers
+            .iter()
+            .any(|w| w.publication_topic_data.topic_name == kind_topic);
         let publishes = |p: Participant| {
             writers.iter().any(|w| {
                 participant_of(Gid::from(w.writer_proxy.remote_writer_guid)) == p
                     && w.publication_topic_data.topic_name == kind_topic
             })
         };
-        let verdict = self.decide(who, publishes);
+        let verdict = self.decide(who, claimed, publishes);
         if verdict == Admit::Foreign {
             if self.refused.len() >= REFUSED_MAX {
                 self.refused.clear();
@@ -141,22 +150,21 @@ impl RunPeer {
         verdict
     }
 
-    /// Whether any participant but this process publishes the kind's
-    /// topic now.
-    pub fn kind_on_domain(&self, context: &Context) -> bool {
-        context
-            .domain_participant()
-            .discovered_writers()
-            .iter()
-            .any(|w| w.publication_topic_data.topic_name == self.kind_topic)
-    }
-
     /// The rule, given who publishes the kind's topic: the writer's
     /// participant is the run's peer when it publishes it and no other
     /// participant that still does was taken before.
-    fn decide(&mut self, who: Participant, publishes: impl Fn(Participant) -> bool) -> Admit {
+    /// `claimed`: some participant publishes it at all.
+    fn decide(
+        &mut self,
+        who: Participant,
+        claimed: bool,
+        publishes: impl Fn(Participant) -> bool,
+    ) -> Admit {
         if self.pinned == Some(who) {
             return Admit::Known;
+        }
+        if !claimed {
+            return Admit::Unclaimed;
         }
         if !publishes(who) || self.pinned.is_some_and(&publishes) {
             return Admit::Foreign;
@@ -190,19 +198,36 @@ mod tests {
         let mut peer = RunPeer::new("evolution manager", &msgs::topics::roster());
         let (manager, forger, stranger) = (prefix(1), prefix(2), prefix(3));
         let both = |p: Participant| p == manager || p == forger;
-        assert_eq!(peer.decide(stranger, both), Admit::Foreign);
+        assert_eq!(peer.decide(stranger, true, both), Admit::Foreign);
         assert_eq!(peer.pinned(), None);
-        assert_eq!(peer.decide(manager, both), Admit::New);
-        assert_eq!(peer.decide(manager, both), Admit::Known);
+        assert_eq!(peer.decide(manager, true, both), Admit::New);
+        assert_eq!(peer.decide(manager, true, both), Admit::Known);
         // A second publisher of the kind's topic, while the first is there.
-        assert_eq!(peer.decide(forger, both), Admit::Foreign);
-        assert_eq!(peer.decide(stranger, both), Admit::Foreign);
+        assert_eq!(peer.decide(forger, true, both), Admit::Foreign);
+        assert_eq!(peer.decide(stranger, true, both), Admit::Foreign);
         assert_eq!(peer.pinned(), Some(manager));
         // The first one left: the next publisher is the run's new peer.
         let forger_only = |p: Participant| p == forger;
-        assert_eq!(peer.decide(stranger, forger_only), Admit::Foreign);
-        assert_eq!(peer.decide(forger, forger_only), Admit::New);
-        assert_eq!(peer.decide(manager, both), Admit::Foreign);
+        assert_eq!(peer.decide(stranger, true, forger_only), Admit::Foreign);
+        assert_eq!(peer.decide(forger, true, forger_only), Admit::New);
+        assert_eq!(peer.decide(manager, true, both), Admit::Foreign);
+    }
+
+    #[test]
+    fn while_nobody_publishes_the_kind_every_sample_is_taken_and_nobody_pinned() {
+        // The manager's first samples can come before discovery brings its
+        // roster writer (or a bag played back has none): taken, and the
+        // manager is pinned once its writer is known.
+        let mut peer = RunPeer::new("evolution manager", &msgs::topics::roster());
+        let (manager, stranger) = (prefix(1), prefix(3));
+        let nobody = |_: Participant| false;
+        assert_eq!(peer.decide(manager, false, nobody), Admit::Unclaimed);
+        assert_eq!(peer.decide(stranger, false, nobody), Admit::Unclaimed);
+        assert!(Admit::Unclaimed.admitted());
+        assert_eq!(peer.pinned(), None);
+        let manager_only = |p: Participant| p == manager;
+        assert_eq!(peer.decide(manager, true, manager_only), Admit::New);
+        assert_eq!(peer.decide(stranger, true, manager_only), Admit::Foreign);
     }
 
     #[test]

@@ -97,7 +97,9 @@ impl Readiness {
                 Ok(Some((roster, info))) => {
                     let writer = info.publisher_gid();
                     match self.manager.admit(context, writer) {
-                        node_support::Admit::Known => batch.push(roster),
+                        node_support::Admit::Known | node_support::Admit::Unclaimed => {
+                            batch.push(roster)
+                        }
                         node_support::Admit::New => {
                             // What came before is the old manager's.
                             batch.clear();

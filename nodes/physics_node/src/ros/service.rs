@@ -99,7 +99,7 @@ impl Senders<'_> {
                 peer,
                 renewed,
             } => match peer.admit(context, writer) {
-                Admit::Known => Ok(()),
+                Admit::Known | Admit::Unclaimed => Ok(()),
                 Admit::New => {
                     **renewed = true;
                     Ok(())
