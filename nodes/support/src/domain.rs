@@ -8,9 +8,12 @@ use std::time::{Duration, Instant};
 use msgs::topics::TopicSpec;
 use ros2_client::Context;
 
-/// `rt/<ros name>`: the DDS topic name of a ROS topic.
+/// `rt/<ros name>`: the DDS topic name of a ROS topic, after the process's
+/// topic remaps (`--ros-args -r`), as its endpoints are named: what
+/// discovery is searched for (the run's peers, slot owners, a second node
+/// of a kind) is then the topic the endpoints really use.
 pub fn dds_topic_name(topic: &TopicSpec) -> String {
-    format!("rt{}", topic.ros_name())
+    format!("rt{}", crate::ros_args::topic(&topic.ros_name()))
 }
 
 /// Fails when a publisher of `topic` is discovered on the domain within

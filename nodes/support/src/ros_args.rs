@@ -165,14 +165,7 @@ fn parse(spec: &NodeSpec, argv: impl IntoIterator<Item = OsString>) -> Result<Pa
             "--ros-args" => {}
             "-r" | "--remap" => {
                 let rule = value(&a)?;
-                let (lhs, to) = rule
-                    .split_once(":=")
-                    .ok_or_else(|| format!("{a} {rule}: a remap is FROM:=TO"))?;
-                // NODE:FROM applies to the node named NODE only.
-                let (node, from) = match lhs.rsplit_once(':') {
-                    Some((n, f)) => (Some(n), f),
-                    None => (None, lhs),
-                };
+                let (node, from, to) = split_rule(&a, &rule, "a remap is FROM:=TO")?;
                 if node.is_some_and(|n| n != own(&args, spec).1) {
                     continue;
                 }
@@ -193,13 +186,7 @@ fn parse(spec: &NodeSpec, argv: impl IntoIterator<Item = OsString>) -> Result<Pa
             }
             "-p" | "--param" => {
                 let rule = value(&a)?;
-                let (lhs, v) = rule
-                    .split_once(":=")
-                    .ok_or_else(|| format!("{a} {rule}: a parameter is NAME:=VALUE"))?;
-                let (node, name) = match lhs.rsplit_once(':') {
-                    Some((n, p)) => (Some(n), p),
-                    None => (None, lhs),
-                };
+                let (node, name, v) = split_rule(&a, &rule, "a parameter is NAME:=VALUE")?;
                 if node.is_none_or(|n| n == own(&args, spec).1) {
                     params.push((name.to_owned(), v.to_owned()));
                 }
@@ -227,6 +214,23 @@ fn parse(spec: &NodeSpec, argv: impl IntoIterator<Item = OsString>) -> Result<Pa
         }
     }
     Ok((rest, args, params))
+}
+
+/// A `[NODE:]LHS:=RHS` rule of `flag` as (NODE, LHS, RHS); `form` says
+/// what it should look like when it has no `:=`. A rule with a NODE
+/// applies to the node of that name only.
+fn split_rule<'a>(
+    flag: &str,
+    rule: &'a str,
+    form: &str,
+) -> Result<(Option<&'a str>, &'a str, &'a str), String> {
+    let (lhs, rhs) = rule
+        .split_once(":=")
+        .ok_or_else(|| format!("{flag} {rule}: {form}"))?;
+    Ok(match lhs.rsplit_once(':') {
+        Some((node, lhs)) => (Some(node), lhs, rhs),
+        None => (None, lhs, rhs),
+    })
 }
 
 /// The node's namespace and name under `args` (what `NODE:` prefixes and
