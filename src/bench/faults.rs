@@ -7,8 +7,11 @@
 //! and compares the records with an uninterrupted in-process run
 //! (generations.csv and summary.json without `wall_s`, every JSON Lines
 //! stream byte for byte). A last phase kills `ecosystem.sh` itself and
-//! counts the nodes still alive 8 s later (orphans). Junk on the topics
-//! is measured by `tests/fuzz.rs` (bad samples sent and dropped).
+//! counts the nodes still alive 8 s later (orphans). The forged row runs
+//! the config undisturbed and with a forger on its domain
+//! (`spatial-ee-bench forge`), side by side, for the wall-time ratio and
+//! the records. Junk on the topics is measured by `tests/fuzz.rs` (bad
+//! samples sent and dropped).
 //!
 //! It starts DDS processes: run it inside `launch_scripts/loopback.sh`.
 
@@ -34,6 +37,11 @@ pub struct FaultsArgs {
     /// The DDS domain of the runs (default: one of 200..=229 by process id).
     #[arg(long)]
     domain: Option<u16>,
+    /// Rounds of the forged row: each runs the config undisturbed and with
+    /// a forger on its domain (`spatial-ee-bench forge`, from generation 1
+    /// on), alternating which goes first; the ratio is of the medians.
+    #[arg(long, default_value_t = 3)]
+    forged_rounds: usize,
 }
 
 /// The programs ecosystem.sh starts.
@@ -260,15 +268,23 @@ fn random_ms(max_ms: u64) -> u64 {
     (t ^ (t >> 13)).wrapping_mul(0x9e37_79b9_7f4a_7c15) % max_ms.max(1)
 }
 
-/// One kill of `program` and the resume after it.
-fn kill_and_resume(
-    program: &str,
-    dir: &Path,
-    cfg: &Path,
-    reference: &Path,
-    bins: &Path,
+/// What every run of the bench shares: its config, the uninterrupted
+/// in-process run of it, the node binaries and the DDS domain.
+struct Setup<'a> {
+    cfg: &'a Path,
+    reference: &'a Path,
+    bins: &'a Path,
     domain: u16,
-) -> anyhow::Result<Value> {
+}
+
+/// One kill of `program` and the resume after it.
+fn kill_and_resume(program: &str, dir: &Path, setup: &Setup) -> anyhow::Result<Value> {
+    let &Setup {
+        cfg,
+        reference,
+        bins,
+        domain,
+    } = setup;
     let out = dir.join("run");
     let mut eco = Eco::run(cfg, &out, bins, domain, dir)?;
     wait_rows(&out, 2, &mut eco, Duration::from_secs(120))?;
@@ -306,6 +322,82 @@ fn kill_and_resume(
         "stop_s": stop_s,
         "resumed": completed,
         "generations_lost": lost,
+    }))
+}
+
+/// One run of `cfg` through ecosystem.sh, with a forger on its domain from
+/// generation 1 on when `forged`: its wall time, the generations of the
+/// in-process run it does not hold identically, and what the forger sent.
+fn timed_run(forged: bool, dir: &Path, setup: &Setup) -> anyhow::Result<(f64, usize, u64)> {
+    let domain = setup.domain;
+    let out = dir.join(if forged { "forged" } else { "undisturbed" });
+    let _ = std::fs::remove_dir_all(&out);
+    let t0 = Instant::now();
+    let mut eco = Eco::run(setup.cfg, &out, setup.bins, domain, dir)?;
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let forger = if forged {
+        wait_rows(&out, 2, &mut eco, Duration::from_secs(120))?;
+        let stop = std::sync::Arc::clone(&stop);
+        Some(std::thread::spawn(move || {
+            crate::forge::forge(domain, &stop, Duration::from_secs(600))
+        }))
+    } else {
+        None
+    };
+    let status = eco.wait(Duration::from_secs(600));
+    let wall = t0.elapsed().as_secs_f64();
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    let sent = match forger {
+        Some(f) => f
+            .join()
+            .map_err(|_| anyhow::anyhow!("the forger panicked"))??
+            .values()
+            .sum(),
+        None => 0,
+    };
+    if !status.is_some_and(|s| s.success()) {
+        bail!(
+            "the {} run failed:\n{}",
+            if forged { "forged" } else { "undisturbed" },
+            eco.stderr()
+        );
+    }
+    Ok((wall, generations_lost(setup.reference, &out), sent))
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+    }
+}
+
+/// The forged row: `rounds` pairs of runs side by side.
+fn forged_row(rounds: usize, dir: &Path, setup: &Setup) -> anyhow::Result<Value> {
+    let (mut calm, mut disturbed, mut lost, mut sent) = (Vec::new(), Vec::new(), 0, 0);
+    for r in 0..rounds {
+        for forged in [r % 2 == 1, r % 2 == 0] {
+            let (wall, l, s) = timed_run(forged, dir, setup)?;
+            lost += l;
+            sent += s;
+            if forged {
+                disturbed.push(wall);
+            } else {
+                calm.push(wall);
+            }
+        }
+    }
+    let ratio = median(disturbed.clone()) / median(calm.clone());
+    Ok(json!({
+        "fault": "a forger on the run's domain",
+        "rounds": rounds,
+        "undisturbed_wall_s": calm,
+        "forged_wall_s": disturbed,
+        "forged_samples_sent": sent,
+        "generations_lost": lost,
+        "wall_ratio_forged_to_undisturbed": ratio,
     }))
 }
 
@@ -361,19 +453,30 @@ pub fn run(args: &FaultsArgs) -> anyhow::Result<()> {
             String::from_utf8_lossy(&o.stderr)
         );
     }
+    let setup = Setup {
+        cfg: &cfg,
+        reference: &reference,
+        bins: &bins,
+        domain,
+    };
     let mut faults = Vec::new();
     for program in ["physics_node", "evolution_manager"] {
         for r in 0..args.repeats {
             let dir = root.join(format!("{program}-{r}"));
             std::fs::create_dir_all(&dir)?;
-            faults.push(kill_and_resume(
-                program, &dir, &cfg, &reference, &bins, domain,
-            )?);
+            faults.push(kill_and_resume(program, &dir, &setup)?);
         }
     }
     let dir = root.join("script");
     std::fs::create_dir_all(&dir)?;
     let script = kill_the_script(&dir, &bins, domain)?;
+    let forged = if args.forged_rounds > 0 {
+        let dir = root.join("forged");
+        std::fs::create_dir_all(&dir)?;
+        forged_row(args.forged_rounds, &dir, &setup)?
+    } else {
+        Value::Null
+    };
     let injected = faults.len() + 1;
     let completed = faults.iter().filter(|f| f["resumed"] == true).count();
     let lost: u64 = faults
@@ -395,6 +498,7 @@ pub fn run(args: &FaultsArgs) -> anyhow::Result<()> {
         "orphans": script["orphans"],
         "kills": faults,
         "script_kill": script,
+        "forged": forged,
         "wall_s": t0.elapsed().as_secs_f64(),
         "bad_samples": "see tests/fuzz.rs (its `fuzz:` line)",
     });

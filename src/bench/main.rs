@@ -13,6 +13,7 @@ mod arena;
 mod dds;
 mod ecosystem;
 mod faults;
+mod forge;
 mod foxglove;
 mod generation;
 mod record;
@@ -105,6 +106,12 @@ enum Bench {
     /// generations, with genomes): seconds to analyze, with and without
     /// genotype diversity.
     Analyze(analyze::BenchAnalyzeArgs),
+    /// A participant that is not the run's, sending on DOMAIN what only a
+    /// run's manager and physics node may (valid for the current or next
+    /// step, and far-future ids) until SIGTERM; prints what it sent. Used by
+    /// `faults` and tests/fuzz.rs. Starts DDS: run it inside
+    /// launch_scripts/loopback.sh.
+    Forge(forge::ForgeArgs),
 }
 
 /// The evolution manager's settings in a DDS bench: `processes`
@@ -152,6 +159,7 @@ fn run(which: &Bench) -> anyhow::Result<()> {
         Bench::Sweep(ref args) => sweep::run(args),
         Bench::Faults(ref args) => faults::run(args),
         Bench::Analyze(ref args) => analyze::run(args),
+        Bench::Forge(ref args) => forge::run(args),
         Bench::Arena {
             robots,
             steps,
