@@ -1,29 +1,33 @@
 //! Fuzzing the nodes over DDS: during a short ecosystem run, a test peer
-//! (ros2-client in this process) sends every topic any node subscribes to
-//! random bytes, truncated CDR and well-formed CDR with absurd values (NaN,
-//! huge arrays, wrong slot and value counts, negative stamps, stale window
-//! and request ids), at a high rate on the lockstep topics and 20 Hz on
-//! each evolution topic, for a few seconds. No node may crash, every node
-//! must count what it dropped in its log, and the run's records must equal
-//! those of the undisturbed in-process run. Real processes, inside the
-//! loopback-only namespace of launch_scripts/test.sh, bounded in time.
+//! (`spatial-ee-bench forge --mode junk`, another process) sends every
+//! topic any node subscribes to random bytes, truncated CDR and
+//! well-formed CDR with absurd values (NaN, huge arrays, wrong slot and
+//! value counts, negative stamps, stale window and request ids), at a high
+//! rate on the lockstep topics and 20 Hz on each evolution topic, for a
+//! few seconds. No node may crash, every node must count what it dropped
+//! in its log, and the run's records must equal those of the undisturbed
+//! in-process run. Real processes, inside the loopback-only namespace of
+//! launch_scripts/test.sh, bounded in time.
 //!
-//! One file: the peer's junk per topic is what the test asserts on.
+//! The peers print what they sent per topic and kind, which the tests
+//! assert on (the faults bench starts the same peers for their cost in
+//! wall time).
 //!
-//! A second peer answers every request and window first, with the right
-//! id and the wrong shape: the manager drops those (as foreign, since the
-//! peer is not the run's physics node; the shape checks of the physics
-//! node's own replies are unit tests of `msgs` and the manager) and waits
-//! for the real answer. A third, the forger, sends what only the run's manager and
-//! physics node may, valid for the current or the next step of the
-//! protocol (rosters with other genomes, window starts, requests, answers
-//! with other fitness values, window ends with other poses, errors) and
-//! far-future ids: every node takes those messages from the run's own
-//! participants alone (msgs/README.md, "Who may publish what"), so they
-//! are dropped as foreign, and valid commands of the current step, which
-//! the physics node takes only from the participant hosting the slot's
-//! controller node. Last, another run's bag is played into the live
-//! domain with `spatial-ee replay`.
+//! A second peer (`--mode wrong-shape`) answers every request and window
+//! first, with the right id and the wrong shape: the manager drops those
+//! (as foreign, since the peer is not the run's physics node; the shape
+//! checks of the physics node's own replies are unit tests of `msgs` and
+//! the manager) and waits for the real answer. A third, the forger
+//! (`--mode forged`), sends what only the run's manager and physics node
+//! may, valid for the current or the next step of the protocol (rosters
+//! with other genomes, window starts, requests, answers with other fitness
+//! values, window ends with other poses, errors) and far-future ids: every
+//! node takes those messages from the run's own participants alone
+//! (msgs/README.md, "Who may publish what"), so they are dropped as
+//! foreign, and valid commands of the current step, which the physics node
+//! takes only from the participant hosting the slot's controller node.
+//! Last, another run's bag is played into the live domain with
+//! `spatial-ee replay`.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -32,37 +36,13 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use msgs::topics::{self, TopicSpec};
-use msgs::{
-    ControllersReady, EvalRequest, EvalResult, Float64MultiArray, LockstepCommands, LockstepStates,
-    Roster, Time, WindowEnd, WindowStart,
-};
-use rand::{Rng, SeedableRng};
-use ros2_client::{NodeName, NodeOptions, Publisher, QosProfile};
-use serde::Serialize;
-use serde::ser::SerializeTuple;
-
 mod support;
 
 const CONFIG: &str = "name: fuzz\nseed: 17\ngenerations: 20\npopulation: {initial: 6, min: 2, max: 60}\n\
     evaluation: {duration_s: 0.3}\nwindow: {duration_s: 1.5, decimation: 5}\ndeath: {method: fitness}\n";
 
-/// Bytes that go on the wire as they are (after the encapsulation header
-/// the writer adds): a tuple of u8 is written by CDR without a length.
-struct Raw(Vec<u8>);
-
-impl Serialize for Raw {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let mut t = s.serialize_tuple(self.0.len())?;
-        for b in &self.0 {
-            t.serialize_element(b)?;
-        }
-        t.end()
-    }
-}
-
-/// What the peer sent: per kind of junk.
-#[derive(Debug, Default, Clone)]
+/// What the junk peer sent to one topic: per kind of junk.
+#[derive(Debug, Default, Clone, serde::Deserialize)]
 struct Sent {
     random: u64,
     truncated: u64,
@@ -75,380 +55,29 @@ impl Sent {
     }
 }
 
-/// CDR body (no header) of `m`.
-fn cdr<M: Serialize>(m: &M) -> Vec<u8> {
-    bag_recorder::types::encode(m).expect("encodes")[4..].to_vec()
-}
-
-/// The junk publishers of one topic: raw bytes, and the topic's own type
-/// for well-formed absurd samples.
-struct Target<M: Serialize> {
-    raw: Publisher<Raw>,
-    typed: Publisher<M>,
-    /// A well-formed sample to truncate.
-    valid: Vec<u8>,
-    absurd: Box<dyn Fn(&mut rand_chacha::ChaCha8Rng) -> M + Send>,
-}
-
-impl<M: Serialize> Target<M> {
-    fn new(
-        node: &mut ros2_client::Node,
-        spec: &TopicSpec,
-        qos: &QosProfile,
-        valid: &M,
-        absurd: impl Fn(&mut rand_chacha::ChaCha8Rng) -> M + Send + 'static,
-    ) -> Self {
-        Self {
-            raw: node_support::node::publisher(node, spec, qos).expect("raw publisher"),
-            typed: node_support::node::publisher(node, spec, qos).expect("typed publisher"),
-            valid: cdr(valid),
-            absurd: Box::new(absurd),
-        }
-    }
-
-    /// One sample of the kind `i` picks.
-    fn send(&self, i: u64, rng: &mut rand_chacha::ChaCha8Rng, sent: &mut Sent) {
-        match i % 3 {
-            0 => {
-                let n = rng.random_range(0..96);
-                let bytes: Vec<u8> = (0..n).map(|_| rng.random()).collect();
-                if self.raw.publish(Raw(bytes)).is_ok() {
-                    sent.random += 1;
-                }
-            }
-            1 => {
-                let n = rng.random_range(0..self.valid.len().max(1));
-                if self.raw.publish(Raw(self.valid[..n].to_vec())).is_ok() {
-                    sent.truncated += 1;
-                }
-            }
-            _ => {
-                if self.typed.publish((self.absurd)(rng)).is_ok() {
-                    sent.absurd += 1;
-                }
-            }
-        }
-    }
-}
-
-/// A stamp no step has: negative seconds.
-fn bad_stamp(rng: &mut rand_chacha::ChaCha8Rng) -> Time {
-    Time {
-        sec: -rng.random_range(1..1000),
-        nanosec: rng.random(),
-    }
-}
-
-/// A window or request id far below any real one (those start from the
-/// manager's pid << 32).
-fn stale_id(rng: &mut rand_chacha::ChaCha8Rng) -> u64 {
-    rng.random_range(0..1000)
-}
-
-fn weird_f64(rng: &mut rand_chacha::ChaCha8Rng) -> f64 {
-    match rng.random_range(0..5) {
-        0 => f64::NAN,
-        1 => f64::INFINITY,
-        2 => -1e308,
-        3 => f64::MIN_POSITIVE,
-        _ => rng.random_range(-1e6..1e6),
-    }
-}
-
-/// Mostly short, one in ten huge.
-fn huge_sometimes(rng: &mut rand_chacha::ChaCha8Rng) -> Vec<f64> {
-    let huge = rng.random_range(0..10) == 0;
-    vec_of(rng, huge)
-}
-
-fn vec_of(rng: &mut rand_chacha::ChaCha8Rng, huge: bool) -> Vec<f64> {
-    let n = if huge {
-        rng.random_range(10_000..40_000)
-    } else {
-        rng.random_range(0..20)
-    };
-    (0..n).map(|_| weird_f64(rng)).collect()
-}
-
-/// Sends junk to every subscribed topic of every node until `stop`. The
-/// samples truncated are themselves invalid (stale ids, negative stamps,
-/// a NaN), since the writer pads a payload to 4 bytes with zeros and a
-/// cut inside the last field can come back whole.
-fn fuzz(domain: u16, stop: &AtomicBool, seed: u64) -> BTreeMap<String, Sent> {
-    let context = node_support::make_context(node_support::DdsSettings::localhost(domain))
-        .expect("DDS context");
-    let mut node = context
-        .new_node(
-            NodeName::new("/", "fuzz_peer").expect("name"),
-            NodeOptions::new().enable_rosout(false),
-        )
-        .expect("node");
-    let control = topics::control_qos();
-    let batch = topics::lockstep_commands_qos();
-    let evo = topics::evolution_qos();
-    let commands = Target::new(
-        &mut node,
-        &topics::lockstep_commands(),
-        &batch,
-        &LockstepCommands {
-            stamp: Time {
-                sec: -1,
-                nanosec: 0,
-            },
-            process: 0,
-            slots: vec![0],
-            data: vec![0.1; 8],
-        },
-        |rng| {
-            let slots: Vec<u32> = match rng.random_range(0..4) {
-                0 => vec![0, 1, 2],
-                1 => vec![1000, u32::MAX],
-                2 => (0..rng.random_range(0..200)).collect(),
-                _ => vec![0],
-            };
-            let huge = rng.random_range(0..10) == 0;
-            LockstepCommands {
-                stamp: bad_stamp(rng),
-                process: rng.random(),
-                data: if rng.random() {
-                    vec_of(rng, huge)
-                } else {
-                    vec![f64::NAN; slots.len() * 8]
-                },
-                slots,
-            }
-        },
+/// `spatial-ee-bench forge --mode MODE` on `domain` (with `extra`
+/// arguments) until `stop`: a participant that is not the run's, another
+/// process (its doc comment lists what each mode sends). What it sent.
+fn disturb<T: serde::de::DeserializeOwned>(
+    mode: &str,
+    extra: &[&str],
+    domain: u16,
+    stop: &AtomicBool,
+) -> T {
+    let bench = support::bin_dir(&["spatial-ee-bench"]).join("spatial-ee-bench");
+    let forger = support::Proc::spawn_captured(
+        Command::new(bench)
+            .args(["forge", "--mode", mode, "--domain", &domain.to_string()])
+            .args(extra),
+        &[],
     );
-    let states = Target::new(
-        &mut node,
-        &topics::lockstep_states(),
-        &control,
-        &LockstepStates {
-            stamp: Time {
-                sec: -1,
-                nanosec: 0,
-            },
-            joints: 8,
-            position: vec![0.0; 48],
-            direction_x: vec![0.0; 6],
-            direction_y: vec![0.0; 6],
-        },
-        |rng| {
-            let huge = rng.random_range(0..10) == 0;
-            LockstepStates {
-                stamp: bad_stamp(rng),
-                joints: [0, 8, 7, u32::MAX][rng.random_range(0..4)],
-                position: vec_of(rng, huge),
-                direction_x: vec_of(rng, false),
-                direction_y: vec_of(rng, false),
-            }
-        },
-    );
-    let joint_commands: Vec<Target<Float64MultiArray>> = (0..6)
-        .map(|k| {
-            Target::new(
-                &mut node,
-                &topics::joint_commands(k),
-                &control,
-                // A NaN in it: a truncation that the writer's zero
-                // padding completes (a cut inside the last value) must
-                // still not be a valid command, which the physics node
-                // takes from any peer on a slot's own topic.
-                &Float64MultiArray::joints(vec![0.0, 0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0]),
-                |rng| {
-                    let mut v = huge_sometimes(rng);
-                    if v.len() == 8 {
-                        v[3] = f64::NAN;
-                    }
-                    Float64MultiArray::joints(v)
-                },
-            )
-        })
-        .collect();
-    let roster = Target::new(
-        &mut node,
-        &topics::roster(),
-        &evo,
-        &Roster {
-            window_seq: 3,
-            ids: vec![1],
-            genomes: vec!["{}".into()],
-            x: vec![0.0],
-            y: vec![0.0],
-            yaw: vec![0.0],
-            zone: vec![-1],
-            ..Roster::default()
-        },
-        |rng| {
-            let n = rng.random_range(0..8);
-            Roster {
-                generation: rng.random(),
-                window_seq: stale_id(rng),
-                duration_s: weird_f64(rng),
-                ids: (0..n).map(|_| rng.random()).collect(),
-                genomes: (0..n).map(|_| "{\"nodes\": [".to_string()).collect(),
-                x: vec_of(rng, false),
-                y: vec_of(rng, false),
-                yaw: vec_of(rng, false),
-                zone: vec![i32::MIN; n as usize],
-                zones_x: vec_of(rng, false),
-                zones_y: vec![],
-            }
-        },
-    );
-    let window_start = Target::new(
-        &mut node,
-        &topics::window_start(),
-        &evo,
-        &WindowStart { window_seq: 3 },
-        |rng| WindowStart {
-            window_seq: stale_id(rng),
-        },
-    );
-    let eval_request = Target::new(
-        &mut node,
-        &topics::eval_request(),
-        &evo,
-        &EvalRequest {
-            request_id: 3,
-            purpose: 0,
-            genomes: vec!["{}".into()],
-        },
-        |rng| EvalRequest {
-            request_id: stale_id(rng),
-            purpose: rng.random_range(2..=255),
-            genomes: (0..rng.random_range(0..4))
-                .map(|_| "not a genome".to_string())
-                .collect(),
-        },
-    );
-    let eval_result = Target::new(
-        &mut node,
-        &topics::eval_result(),
-        &evo,
-        &EvalResult {
-            request_id: 3,
-            fitness: vec![1.0],
-            error: String::new(),
-        },
-        |rng| EvalResult {
-            request_id: stale_id(rng),
-            fitness: huge_sometimes(rng),
-            error: String::new(),
-        },
-    );
-    let ready = Target::new(
-        &mut node,
-        &topics::controllers_ready(),
-        &evo,
-        &ControllersReady {
-            window_seq: 3,
-            process: 0,
-            slots: vec![0, 2, 4],
-        },
-        |rng| ControllersReady {
-            window_seq: stale_id(rng),
-            process: rng.random(),
-            slots: (0..rng.random_range(0..100))
-                .map(|_| rng.random())
-                .collect(),
-        },
-    );
-    let window_end = Target::new(
-        &mut node,
-        &topics::window_end(),
-        &evo,
-        &WindowEnd {
-            window_seq: 3,
-            x: vec![0.0],
-            y: vec![0.0],
-            yaw: vec![0.0],
-            ..WindowEnd::default()
-        },
-        |rng| WindowEnd {
-            window_seq: stale_id(rng),
-            x: vec_of(rng, false),
-            y: huge_sometimes(rng),
-            trajectory_lengths: vec![u32::MAX, 3],
-            ..WindowEnd::default()
-        },
-    );
-
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let mut sent: BTreeMap<String, Sent> = BTreeMap::new();
-    let mut tick = |name: &str,
-                    i: u64,
-                    f: &dyn Fn(u64, &mut rand_chacha::ChaCha8Rng, &mut Sent),
-                    rng: &mut rand_chacha::ChaCha8Rng| {
-        f(i, rng, sent.entry(name.to_string()).or_default());
-    };
-    let mut i = 0u64;
     while !stop.load(Ordering::Relaxed) {
-        // Lockstep topics: every millisecond or so; evolution topics: one
-        // sample each every 25 loops (20-40 Hz, below their keep-last 64
-        // per window: see msgs/README.md).
-        tick(
-            "/lockstep/commands",
-            i,
-            &|i, r, s| commands.send(i, r, s),
-            &mut rng,
-        );
-        tick(
-            "/lockstep/states",
-            i,
-            &|i, r, s| states.send(i, r, s),
-            &mut rng,
-        );
-        let k = (i % 6) as usize;
-        tick(
-            "/robot_k/joint_commands",
-            i,
-            &|i, r, s| joint_commands[k].send(i / 6, r, s),
-            &mut rng,
-        );
-        if i.is_multiple_of(25) {
-            let j = i / 25;
-            tick(
-                "/evolution/roster",
-                j,
-                &|i, r, s| roster.send(i, r, s),
-                &mut rng,
-            );
-            tick(
-                "/evolution/window_start",
-                j,
-                &|i, r, s| window_start.send(i, r, s),
-                &mut rng,
-            );
-            tick(
-                "/evolution/eval_request",
-                j,
-                &|i, r, s| eval_request.send(i, r, s),
-                &mut rng,
-            );
-            tick(
-                "/evolution/eval_result",
-                j,
-                &|i, r, s| eval_result.send(i, r, s),
-                &mut rng,
-            );
-            tick(
-                "/evolution/controllers_ready",
-                j,
-                &|i, r, s| ready.send(i, r, s),
-                &mut rng,
-            );
-            tick(
-                "/evolution/window_end",
-                j,
-                &|i, r, s| window_end.send(i, r, s),
-                &mut rng,
-            );
-        }
-        i += 1;
-        std::thread::sleep(Duration::from_millis(1));
+        std::thread::sleep(Duration::from_millis(20));
     }
-    sent
+    forger.signal("TERM");
+    let o = forger.output(Duration::from_secs(30));
+    support::ok(&o, &format!("spatial-ee-bench forge --mode {mode}"));
+    serde_json::from_slice(&o.stdout).expect("the forger's JSON")
 }
 
 /// The value of `key=` in `line` (a tracing field), if a number.
@@ -590,7 +219,9 @@ fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
     eprintln!("fuzz: seed {seed} (replay: SPATIAL_EE_FUZZ_SEED={seed})");
     let peer = {
         let stop = Arc::clone(&stop);
-        std::thread::spawn(move || fuzz(domain, &stop, seed))
+        std::thread::spawn(move || {
+            disturb::<BTreeMap<String, Sent>>("junk", &["--seed", &seed.to_string()], domain, &stop)
+        })
     };
     let fuzz_s = 6.0;
     let t0 = Instant::now();
@@ -666,69 +297,7 @@ fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
 /// fitness values, an infinite one, an error carrying values; a window end
 /// with a pose missing, with one not finite), until `stop`: what it sent.
 fn answer_wrongly(domain: u16, stop: &AtomicBool) -> u64 {
-    let context = node_support::make_context(node_support::DdsSettings::localhost(domain))
-        .expect("DDS context");
-    let mut node = context
-        .new_node(
-            NodeName::new("/", "wrong_answers").expect("name"),
-            NodeOptions::new().enable_rosout(false),
-        )
-        .expect("node");
-    let evo = topics::evolution_qos();
-    let requests: ros2_client::Subscription<EvalRequest> =
-        node_support::node::subscription(&mut node, &topics::eval_request(), &evo)
-            .expect("requests");
-    let starts: ros2_client::Subscription<WindowStart> =
-        node_support::node::subscription(&mut node, &topics::window_start(), &evo)
-            .expect("window starts");
-    let rosters: ros2_client::Subscription<Roster> =
-        node_support::node::subscription(&mut node, &topics::roster(), &evo).expect("rosters");
-    let results: Publisher<EvalResult> =
-        node_support::node::publisher(&mut node, &topics::eval_result(), &evo).expect("results");
-    let ends: Publisher<WindowEnd> =
-        node_support::node::publisher(&mut node, &topics::window_end(), &evo).expect("ends");
-    let mut robots: BTreeMap<u64, usize> = BTreeMap::new();
-    let mut sent = 0;
-    let deadline = Instant::now() + Duration::from_secs(120);
-    while !stop.load(Ordering::Relaxed) && Instant::now() < deadline {
-        while let Ok(Some((req, _))) = requests.take() {
-            let n = req.genomes.len();
-            for (fitness, error) in [
-                (vec![0.5; n.saturating_sub(1)], ""),
-                (vec![0.5; n + 1], ""),
-                (vec![f64::INFINITY; n], ""),
-                (vec![0.5; n], "forged"),
-            ] {
-                let r = EvalResult {
-                    request_id: req.request_id,
-                    fitness,
-                    error: error.into(),
-                };
-                sent += u64::from(results.publish(r).is_ok());
-            }
-        }
-        while let Ok(Some((r, _))) = rosters.take() {
-            robots.insert(r.window_seq, r.ids.len());
-        }
-        while let Ok(Some((start, _))) = starts.take() {
-            let n = robots.get(&start.window_seq).copied().unwrap_or(1);
-            for (x, y) in [
-                (vec![1.0; n.saturating_sub(1)], vec![1.0; n]),
-                (vec![f64::NAN; n], vec![1.0; n]),
-            ] {
-                let end = WindowEnd {
-                    window_seq: start.window_seq,
-                    yaw: vec![0.0; n],
-                    x,
-                    y,
-                    ..WindowEnd::default()
-                };
-                sent += u64::from(ends.publish(end).is_ok());
-            }
-        }
-        std::thread::sleep(Duration::from_millis(1));
-    }
-    sent
+    disturb("wrong-shape", &[], domain, stop)
 }
 
 /// The fuzz run (on `domain`) with `peer` sending beside it from
@@ -805,24 +374,11 @@ fn replies_with_the_right_id_and_the_wrong_shape_are_dropped_and_waited_past() {
 /// What a forger sent, per kind.
 type Forged = BTreeMap<String, u64>;
 
-/// `spatial-ee-bench forge` on `domain` until `stop`: a participant that
-/// is not the run's (node `/forger`, another process) sends what only the
-/// run's manager and physics node may send, valid in shape and for the
-/// current or the next step of the protocol (its doc comment lists every
-/// kind), and far-future ids. What it sent, per kind.
+/// Until `stop`, what only the run's manager and physics node may send,
+/// valid in shape and for the current or the next step of the protocol,
+/// and far-future ids: what it sent, per kind.
 fn forge(domain: u16, stop: &AtomicBool) -> Forged {
-    let bench = support::bin_dir(&["spatial-ee-bench"]).join("spatial-ee-bench");
-    let forger = support::Proc::spawn_captured(
-        Command::new(bench).args(["forge", "--domain", &domain.to_string()]),
-        &[],
-    );
-    while !stop.load(Ordering::Relaxed) {
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    forger.signal("TERM");
-    let o = forger.output(Duration::from_secs(30));
-    support::ok(&o, "spatial-ee-bench forge");
-    serde_json::from_slice(&o.stdout).expect("the forger's JSON")
+    disturb("forged", &[], domain, stop)
 }
 
 #[test]

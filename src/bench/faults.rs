@@ -7,11 +7,12 @@
 //! and compares the records with an uninterrupted in-process run
 //! (generations.csv and summary.json without `wall_s`, every JSON Lines
 //! stream byte for byte). A last phase kills `ecosystem.sh` itself and
-//! counts the nodes still alive 8 s later (orphans). The forged row runs
-//! the config undisturbed and with a forger on its domain
-//! (`spatial-ee-bench forge`), side by side, for the wall-time ratio and
-//! the records. Junk on the topics is measured by `tests/fuzz.rs` (bad
-//! samples sent and dropped).
+//! counts the nodes still alive 8 s later (orphans). The disturbed rows
+//! run the config undisturbed and with another participant on its domain
+//! (junk, right-id replies of the wrong shape, forged messages of the
+//! run's manager and physics node: `spatial-ee-bench forge`; another
+//! run's bag replayed), side by side, for the wall-time ratios and the
+//! records. What each node counted dropped is checked by `tests/fuzz.rs`.
 //!
 //! It starts DDS processes: run it inside `launch_scripts/loopback.sh`.
 
@@ -37,19 +38,23 @@ pub struct FaultsArgs {
     /// The DDS domain of the runs (default: one of 200..=229 by process id).
     #[arg(long)]
     domain: Option<u16>,
-    /// Rounds of the forged row: each runs the config undisturbed and with
-    /// a forger on its domain (`spatial-ee-bench forge`, from generation 1
-    /// on), alternating which goes first; the ratio is of the medians.
+    /// Rounds of the disturbed rows: each runs the config undisturbed and
+    /// once under each disturbance from generation 1 on (the three modes
+    /// of `spatial-ee-bench forge`, another run's bag replayed), in an
+    /// order rotating by round; the ratios are of the medians.
     #[arg(long, default_value_t = 3)]
-    forged_rounds: usize,
+    disturbed_rounds: usize,
 }
+
+/// The seed of the bench's config.
+const SEED: u64 = 21;
 
 /// The programs ecosystem.sh starts.
 const NODES: [&str; 3] = ["physics_node", "controller_node", "evolution_manager"];
 
-fn config(generations: u32) -> String {
+fn config(generations: u32, seed: u64) -> String {
     format!(
-        "name: bench-faults\nseed: 21\ngenerations: {generations}\npopulation: {{initial: 6, min: 2, max: 60}}\n\
+        "name: bench-faults\nseed: {seed}\ngenerations: {generations}\npopulation: {{initial: 6, min: 2, max: 60}}\n\
          evaluation: {{duration_s: 0.3}}\nwindow: {{duration_s: 1.5, decimation: 5}}\ndeath: {{method: fitness}}\n"
     )
 }
@@ -325,40 +330,118 @@ fn kill_and_resume(program: &str, dir: &Path, setup: &Setup) -> anyhow::Result<V
     }))
 }
 
-/// One run of `cfg` through ecosystem.sh, with a forger on its domain from
-/// generation 1 on when `forged`: its wall time, the generations of the
-/// in-process run it does not hold identically, and what the forger sent.
-fn timed_run(forged: bool, dir: &Path, setup: &Setup) -> anyhow::Result<(f64, usize, u64)> {
+/// What disturbs a run of the disturbed rows, from generation 1 to its end.
+#[derive(Debug, Clone)]
+enum Disturbance {
+    /// `spatial-ee-bench forge --mode MODE` (run in this process).
+    Forge(crate::forge::Mode),
+    /// Another run's bag played into the live domain with `spatial-ee
+    /// replay`, again and again.
+    Replay(PathBuf),
+}
+
+impl Disturbance {
+    fn name(&self) -> String {
+        match self {
+            Self::Forge(mode) => {
+                let v = clap::ValueEnum::to_possible_value(mode);
+                format!("forge --mode {}", v.as_ref().map_or("?", |v| v.get_name()))
+            }
+            Self::Replay(_) => "replay of another run's bag".into(),
+        }
+    }
+
+    /// Disturbs the run on `domain` until `stop`: samples sent (forge) or
+    /// replays started.
+    fn disturb(
+        &self,
+        domain: u16,
+        stop: &std::sync::atomic::AtomicBool,
+        seed: u64,
+    ) -> anyhow::Result<u64> {
+        use std::sync::atomic::Ordering;
+        match self {
+            Self::Forge(mode) => {
+                let sent =
+                    crate::forge::disturb(*mode, domain, stop, Duration::from_secs(600), seed)?;
+                Ok(numbers_in(&sent))
+            }
+            Self::Replay(bag) => {
+                let mut started = 0;
+                while !stop.load(Ordering::Relaxed) {
+                    started += 1;
+                    let mut replay = Command::new(crate::spatial_ee()?)
+                        .arg("replay")
+                        .arg(bag)
+                        .args(["--delay-s", "0"])
+                        .env("ROS_DOMAIN_ID", domain.to_string())
+                        .env("ROS_LOCALHOST_ONLY", "1")
+                        .stdin(Stdio::null())
+                        .stdout(Stdio::null())
+                        .stderr(Stdio::null())
+                        .spawn()
+                        .context("starting spatial-ee replay")?;
+                    while !stop.load(Ordering::Relaxed) && replay.try_wait()?.is_none() {
+                        std::thread::sleep(Duration::from_millis(20));
+                    }
+                    if replay.try_wait()?.is_none() {
+                        kill(&[replay.id()], "TERM");
+                    }
+                    let _ = replay.wait();
+                }
+                Ok(started)
+            }
+        }
+    }
+}
+
+/// The sum of every number in `v` (a forger's counts).
+fn numbers_in(v: &Value) -> u64 {
+    match v {
+        Value::Number(n) => n.as_u64().unwrap_or(0),
+        Value::Array(a) => a.iter().map(numbers_in).sum(),
+        Value::Object(o) => o.values().map(numbers_in).sum(),
+        _ => 0,
+    }
+}
+
+/// One run of `cfg` through ecosystem.sh, disturbed from generation 1 on
+/// when `disturbance` is given: its wall time, the generations of the
+/// in-process run it does not hold identically, and what the disturbance
+/// sent.
+fn timed_run(
+    disturbance: Option<&Disturbance>,
+    dir: &Path,
+    setup: &Setup,
+    seed: u64,
+) -> anyhow::Result<(f64, usize, u64)> {
     let domain = setup.domain;
-    let out = dir.join(if forged { "forged" } else { "undisturbed" });
+    let out = dir.join("run");
     let _ = std::fs::remove_dir_all(&out);
     let t0 = Instant::now();
     let mut eco = Eco::run(setup.cfg, &out, setup.bins, domain, dir)?;
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let forger = if forged {
-        wait_rows(&out, 2, &mut eco, Duration::from_secs(120))?;
-        let stop = std::sync::Arc::clone(&stop);
-        Some(std::thread::spawn(move || {
-            crate::forge::forge(domain, &stop, Duration::from_secs(600))
-        }))
-    } else {
-        None
+    let peer = match disturbance {
+        Some(d) => {
+            wait_rows(&out, 2, &mut eco, Duration::from_secs(120))?;
+            let (stop, d) = (std::sync::Arc::clone(&stop), d.clone());
+            Some(std::thread::spawn(move || d.disturb(domain, &stop, seed)))
+        }
+        None => None,
     };
     let status = eco.wait(Duration::from_secs(600));
     let wall = t0.elapsed().as_secs_f64();
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
-    let sent = match forger {
-        Some(f) => f
+    let sent = match peer {
+        Some(p) => p
             .join()
-            .map_err(|_| anyhow::anyhow!("the forger panicked"))??
-            .values()
-            .sum(),
+            .map_err(|_| anyhow::anyhow!("the disturbing peer panicked"))??,
         None => 0,
     };
     if !status.is_some_and(|s| s.success()) {
         bail!(
-            "the {} run failed:\n{}",
-            if forged { "forged" } else { "undisturbed" },
+            "a run ({}) failed:\n{}",
+            disturbance.map_or("undisturbed".into(), Disturbance::name),
             eco.stderr()
         );
     }
@@ -374,37 +457,87 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// The forged row: `rounds` pairs of runs side by side.
-fn forged_row(rounds: usize, dir: &Path, setup: &Setup) -> anyhow::Result<Value> {
-    let (mut calm, mut disturbed, mut lost, mut sent) = (Vec::new(), Vec::new(), 0, 0);
+/// The disturbed rows: `rounds` rounds, each of one undisturbed run and one
+/// run under every disturbance, in an order that rotates by round (so
+/// drifting load falls on every arm); ratios of the medians.
+fn disturbed_rows(
+    rounds: usize,
+    dir: &Path,
+    setup: &Setup,
+    disturbances: &[Disturbance],
+) -> anyhow::Result<Value> {
+    let arms = disturbances.len() + 1;
+    let mut walls = vec![Vec::new(); arms];
+    let mut lost = vec![0; arms];
+    let mut sent = vec![0; arms];
     for r in 0..rounds {
-        for forged in [r % 2 == 1, r % 2 == 0] {
-            let (wall, l, s) = timed_run(forged, dir, setup)?;
-            lost += l;
-            sent += s;
-            if forged {
-                disturbed.push(wall);
-            } else {
-                calm.push(wall);
-            }
+        for k in 0..arms {
+            let arm = (k + r) % arms;
+            let d = arm.checked_sub(1).map(|i| &disturbances[i]);
+            let (wall, l, s) = timed_run(d, dir, setup, r as u64 + 1)?;
+            walls[arm].push(wall);
+            lost[arm] += l;
+            sent[arm] += s;
         }
     }
-    let ratio = median(disturbed.clone()) / median(calm.clone());
+    let calm = median(walls[0].clone());
+    let rows: Vec<Value> = disturbances
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            json!({
+                "disturbance": d.name(),
+                "wall_s": walls[i + 1],
+                "sent": sent[i + 1],
+                "generations_lost": lost[i + 1],
+                "wall_ratio_to_undisturbed": median(walls[i + 1].clone()) / calm,
+            })
+        })
+        .collect();
     Ok(json!({
-        "fault": "a forger on the run's domain",
         "rounds": rounds,
-        "undisturbed_wall_s": calm,
-        "forged_wall_s": disturbed,
-        "forged_samples_sent": sent,
-        "generations_lost": lost,
-        "wall_ratio_forged_to_undisturbed": ratio,
+        "undisturbed_wall_s": walls[0],
+        "undisturbed_generations_lost": lost[0],
+        "disturbed": rows,
     }))
+}
+
+/// The bag of another run (the bench's config with another seed),
+/// recorded by ecosystem.sh.
+fn other_runs_bag(
+    dir: &Path,
+    generations: u32,
+    bins: &Path,
+    domain: u16,
+) -> anyhow::Result<PathBuf> {
+    let other = dir.join("other.yaml");
+    std::fs::write(&other, config(generations, SEED + 1))?;
+    let bag = dir.join("bag");
+    let mut eco = Eco::start(
+        &[
+            other.as_os_str(),
+            "--out".as_ref(),
+            dir.join("other").as_os_str(),
+            "--record".as_ref(),
+            bag.as_os_str(),
+        ],
+        bins,
+        domain,
+        dir.join("other.log"),
+    )?;
+    if !eco
+        .wait(Duration::from_secs(300))
+        .is_some_and(|s| s.success())
+    {
+        bail!("the recorded run failed:\n{}", eco.stderr());
+    }
+    Ok(bag)
 }
 
 /// Kills ecosystem.sh itself; the nodes alive 8 s later.
 fn kill_the_script(dir: &Path, bins: &Path, domain: u16) -> anyhow::Result<Value> {
     let cfg = dir.join("long.yaml");
-    std::fs::write(&cfg, config(100))?;
+    std::fs::write(&cfg, config(100, SEED))?;
     let out = dir.join("run");
     let mut eco = Eco::run(&cfg, &out, bins, domain, dir)?;
     wait_rows(&out, 1, &mut eco, Duration::from_secs(120))?;
@@ -436,7 +569,7 @@ pub fn run(args: &FaultsArgs) -> anyhow::Result<()> {
     let _ = std::fs::remove_dir_all(&root);
     std::fs::create_dir_all(&root)?;
     let cfg = root.join("bench.yaml");
-    std::fs::write(&cfg, config(args.generations))?;
+    std::fs::write(&cfg, config(args.generations, SEED))?;
     let reference = root.join("reference");
     let t0 = Instant::now();
     let o = Command::new(crate::spatial_ee()?)
@@ -470,10 +603,17 @@ pub fn run(args: &FaultsArgs) -> anyhow::Result<()> {
     let dir = root.join("script");
     std::fs::create_dir_all(&dir)?;
     let script = kill_the_script(&dir, &bins, domain)?;
-    let forged = if args.forged_rounds > 0 {
-        let dir = root.join("forged");
+    let disturbed = if args.disturbed_rounds > 0 {
+        let dir = root.join("disturbed");
         std::fs::create_dir_all(&dir)?;
-        forged_row(args.forged_rounds, &dir, &setup)?
+        let bag = other_runs_bag(&dir, args.generations, &bins, domain)?;
+        let disturbances = [
+            Disturbance::Forge(crate::forge::Mode::Junk),
+            Disturbance::Forge(crate::forge::Mode::WrongShape),
+            Disturbance::Forge(crate::forge::Mode::Forged),
+            Disturbance::Replay(bag),
+        ];
+        disturbed_rows(args.disturbed_rounds, &dir, &setup, &disturbances)?
     } else {
         Value::Null
     };
@@ -498,7 +638,7 @@ pub fn run(args: &FaultsArgs) -> anyhow::Result<()> {
         "orphans": script["orphans"],
         "kills": faults,
         "script_kill": script,
-        "forged": forged,
+        "disturbed": disturbed,
         "wall_s": t0.elapsed().as_secs_f64(),
         "bad_samples": "see tests/fuzz.rs (its `fuzz:` line)",
     });
