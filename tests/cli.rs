@@ -289,6 +289,7 @@ fn help_lists_what_users_run_and_the_benches_are_their_own_binary() {
         "sweep",
         "faults",
         "analyze",
+        "forge",
     ] {
         assert!(
             benches.contains(&format!("  {b} ")),
