@@ -124,7 +124,7 @@ fi
 bin="${SPATIAL_EE_BIN_DIR:-}"
 if [ -z "$bin" ]; then
   SETUP_SKIP_PYTHON=1 bash "$root/launch_scripts/setup.sh"
-  (cd "$root" && cargo build --release --quiet -p physics_node -p controller_node -p evolution_manager -p bag_recorder -p foxglove_bridge)
+  (cd "$root" && cargo build --release --quiet -p spatial_ee)
   bin="$root/target/release"
 fi
 needed=(physics_node controller_node evolution_manager)

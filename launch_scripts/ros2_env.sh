@@ -1,5 +1,7 @@
-# Source it (bash): puts the ROS 2 Jazzy command line `ros2`, this
-# project's messages (spatial_ee_msgs) and a running ecosystem's discovery
+# Source it (bash): puts the ROS 2 Jazzy command line `ros2` (and colcon),
+# this project's colcon workspace (target/colcon/install: the messages
+# spatial_ee_msgs and, once `colcon build` has run, the spatial_ee package
+# of `ros2 run` and `ros2 launch`) and a running ecosystem's discovery
 # settings into this shell.
 #   usage: source launch_scripts/ros2_env.sh [RUN_DIR]
 # RUN_DIR is the folder of a running ecosystem (run.sh or ecosystem.sh
@@ -11,10 +13,11 @@
 # launch_scripts/setup.sh to install them (SETUP_ROS_ONLY=1: a few minutes).
 
 _spatial_ee_ros2_env() {
-  local root venv msgs
+  local root venv install msgs
   root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
   venv="$root/.venv"
-  msgs="$root/target/colcon-msgs/install/spatial_ee_msgs"
+  install="$root/target/colcon/install"
+  msgs="$install/spatial_ee_msgs"
   local have_ros2=0
   [ -x "$venv/bin/ros2" ] && have_ros2=1
   [ -n "${ROS_DISTRO:-}" ] && command -v ros2 >/dev/null 2>&1 && have_ros2=1
@@ -31,12 +34,19 @@ _spatial_ee_ros2_env() {
   if [ -x "$venv/bin/ros2" ] && [ -z "${ROS_DISTRO:-}" ]; then
     _spatial_ee_prepend PATH "$venv/bin"
     _spatial_ee_prepend AMENT_PREFIX_PATH "$venv"
+    # What `colcon build` of the workspace finds the Jazzy packages by.
+    _spatial_ee_prepend CMAKE_PREFIX_PATH "$venv"
   fi
-  _spatial_ee_prepend AMENT_PREFIX_PATH "$msgs"
-  _spatial_ee_prepend LD_LIBRARY_PATH "$msgs/lib"
-  local site
-  for site in "$msgs"/lib/python3*/site-packages; do
-    [ -d "$site" ] && _spatial_ee_prepend PYTHONPATH "$site"
+  # The workspace's packages (colcon's isolated layout: a prefix each).
+  local prefix site
+  for prefix in "$install"/*/; do
+    prefix="${prefix%/}"
+    [ -f "$prefix/share/$(basename "$prefix")/package.xml" ] || continue
+    _spatial_ee_prepend AMENT_PREFIX_PATH "$prefix"
+    [ -d "$prefix/lib" ] && _spatial_ee_prepend LD_LIBRARY_PATH "$prefix/lib"
+    for site in "$prefix"/lib/python3*/site-packages; do
+      [ -d "$site" ] && _spatial_ee_prepend PYTHONPATH "$site"
+    done
   done
   unset -f _spatial_ee_prepend
 
@@ -60,7 +70,7 @@ _spatial_ee_ros2_env() {
   export PATH="${PATH//$root\/launch_scripts\/netns:/}"
   unset SPATIAL_EE_NETNS_PID SPATIAL_EE_ROS2
   if [ -z "$env_file" ]; then
-    echo "ros2_env: ros2 and spatial_ee_msgs ready (no running ecosystem found: ROS_DOMAIN_ID ${ROS_DOMAIN_ID:-0})" >&2
+    echo "ros2_env: ros2 and $(_spatial_ee_packages) ready (no running ecosystem found: ROS_DOMAIN_ID ${ROS_DOMAIN_ID:-0})" >&2
     return 0
   fi
   local key value
@@ -84,7 +94,15 @@ _spatial_ee_ros2_env() {
     case ":$PATH:" in *":$root/launch_scripts/netns:"*) ;; *) export PATH="$root/launch_scripts/netns:$PATH" ;; esac
     where="the run's network namespace (pid $pid)"
   fi
-  echo "ros2_env: ros2 and spatial_ee_msgs ready; run $(dirname "$(dirname "$env_file")"): ROS_DOMAIN_ID $ROS_DOMAIN_ID, discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE:-SUBNET}, in $where" >&2
+  echo "ros2_env: ros2 and $(_spatial_ee_packages) ready; run $(dirname "$(dirname "$env_file")"): ROS_DOMAIN_ID $ROS_DOMAIN_ID, discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE:-SUBNET}, in $where" >&2
+}
+# The workspace's packages this shell has, for the messages above.
+_spatial_ee_packages() {
+  if [ -f "$(dirname "${BASH_SOURCE[0]}")/../target/colcon/install/spatial_ee/share/spatial_ee/package.xml" ]; then
+    echo "spatial_ee_msgs, spatial_ee"
+  else
+    echo "spatial_ee_msgs (colcon build adds spatial_ee)"
+  fi
 }
 _spatial_ee_ros2_env "$@"
-unset -f _spatial_ee_ros2_env
+unset -f _spatial_ee_ros2_env _spatial_ee_packages

@@ -10,8 +10,9 @@
 #   launch_scripts/requirements-test.txt and the ROS 2 Jazzy client (rclpy on
 #   Fast DDS) with the rosidl/colcon tool chain of requirements-ros.txt
 #   (skipped with SETUP_SKIP_PYTHON=1).
-#   target/colcon-msgs/install/: msgs/ (spatial_ee_msgs) built with
-#   `colcon build` from those wheels, rebuilt when msgs/ changes.
+#   target/colcon/install/spatial_ee_msgs: msgs/ built with `colcon build`
+#   from those wheels (the workspace of colcon_defaults.yaml), rebuilt when
+#   msgs/ changes.
 #   The Jazzy `ros2` command line (with `ros2 launch` and `ros2 security`)
 #   from the sources in vendor/ros2-python/, into .venv with the PyPI
 #   packages of requirements-ros-cli.txt, unless a sourced Jazzy install
@@ -132,31 +133,50 @@ for f in glob.glob(os.path.join(venv, "share", "*", "cmake", "*rosidl_generator_
     if new != text:
         open(f, "w").write(new)
 PY
+  "$venv/bin/python" "$root/launch_scripts/colcon_ros_cargo_fixes.py"
   echo "$want" > "$stamp"
 }
 
-# `colcon build` of msgs/ as on a Jazzy install, into target/colcon-msgs/
-# (a cached workspace outside the venv): rebuilt only when the package's
-# files or the tool chain change.
+# `colcon build` of msgs/ (spatial_ee_msgs) as on a Jazzy install, in the
+# repository's colcon workspace (colcon_defaults.yaml: target/colcon/):
+# rebuilt only when the package's files or the tool chain change. The
+# workspace's other package, nodes/spatial_ee, is built by `colcon build`
+# after cargo (launch_scripts/test.sh); its cargo build directory gets
+# target/release as its release folder, so colcon's cargo reuses the
+# project's release build instead of compiling everything a second time.
 build_msgs() {
   local venv="$root/.venv"
-  local ws="$root/target/colcon-msgs"
-  local stamp="$ws/.inputs.sha256"
+  local ws="$root/target/colcon"
+  local stamp="$ws/.msgs-inputs.sha256"
   local want
   want="$(cd "$root/msgs" && cat package.xml CMakeLists.txt msg/*.msg "$venv/.requirements-ros.sha256" | sha256sum | cut -d' ' -f1)"
-  if [ -f "$ws/install/setup.bash" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
+  mkdir -p "$ws/build/spatial_ee" "$root/target/release"
+  [ -e "$ws/build/spatial_ee/release" ] || ln -s ../../../release "$ws/build/spatial_ee/release"
+  # The venv is an ament prefix (its share/ holds the Jazzy wheels'
+  # packages) but no colcon install: colcon warns of an AMENT_PREFIX_PATH
+  # entry without local_setup files, so it gets empty ones.
+  local shell
+  for shell in sh bash zsh; do
+    [ -f "$venv/local_setup.$shell" ] || echo "# The venv as an ament prefix (launch_scripts/setup.sh): nothing to set up." > "$venv/local_setup.$shell"
+  done
+  if [ -f "$ws/install/spatial_ee_msgs/share/spatial_ee_msgs/package.xml" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
     return 0
   fi
-  log "colcon build of msgs/ (spatial_ee_msgs) into target/colcon-msgs"
-  rm -rf "$ws"
-  mkdir -p "$ws"
+  log "colcon build of msgs/ (spatial_ee_msgs) into target/colcon"
+  rm -rf "$ws/build/spatial_ee_msgs" "$ws/install/spatial_ee_msgs"
   (
-    cd "$ws"
-    export PATH="$venv/bin:$PATH" VIRTUAL_ENV="$venv"
-    export AMENT_PREFIX_PATH="$venv" CMAKE_PREFIX_PATH="$venv" LD_LIBRARY_PATH="$venv/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
-    colcon build --base-paths "$root/msgs" --cmake-args -DBUILD_TESTING=OFF -DPython3_EXECUTABLE="$venv/bin/python" >"$ws/colcon.log" 2>&1
-  ) || { log "colcon build failed; see $ws/colcon.log"; tail -n 30 "$ws/colcon.log" >&2; return 1; }
+    cd "$root"
+    colcon_env
+    colcon build --packages-select spatial_ee_msgs --cmake-args -DBUILD_TESTING=OFF -DPython3_EXECUTABLE="$venv/bin/python" >"$ws/colcon-msgs.log" 2>&1
+  ) || { log "colcon build failed; see $ws/colcon-msgs.log"; tail -n 30 "$ws/colcon-msgs.log" >&2; return 1; }
   echo "$want" > "$stamp"
+}
+
+# The environment colcon builds in: the venv's tools and Jazzy packages.
+colcon_env() {
+  local venv="$root/.venv"
+  export PATH="$venv/bin:$PATH" VIRTUAL_ENV="$venv"
+  export AMENT_PREFIX_PATH="$venv" CMAKE_PREFIX_PATH="$venv" LD_LIBRARY_PATH="$venv/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 }
 
 # The `ros2` command line of Jazzy, as its pure-Python sources (PyPI has

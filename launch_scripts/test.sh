@@ -12,6 +12,14 @@ export SPATIAL_EE_REQUIRE_SLURM=1
 # Fetch and build with the network (crates.io); then run with none. The
 # ecosystem tests start the release binaries of the nodes.
 cargo build --release --workspace --bins --quiet
+# The repository as a ROS 2 workspace (colcon_defaults.yaml): the messages
+# and the spatial_ee package (the node executables, the launch file) into
+# target/colcon/install, for the `ros2 run` and `ros2 launch` tests; its
+# cargo step reuses the release build above.
+(
+  source launch_scripts/ros2_env.sh 2>/dev/null
+  colcon build > target/colcon/build.log 2>&1
+) || { echo "test.sh: colcon build failed; see target/colcon/build.log" >&2; tail -n 30 target/colcon/build.log >&2; exit 1; }
 cargo test --workspace --no-run --quiet
 export SPATIAL_EE_BIN_DIR="$root/target/release"
 bash launch_scripts/loopback.sh cargo test --workspace --offline "$@"

@@ -36,7 +36,7 @@ fn python() -> PathBuf {
 
 /// The colcon install of spatial_ee_msgs (launch_scripts/setup.sh builds it).
 fn colcon_install() -> PathBuf {
-    let p = root().join("target/colcon-msgs/install/spatial_ee_msgs");
+    let p = root().join("target/colcon/install/spatial_ee_msgs");
     assert!(
         p.join("share/spatial_ee_msgs/msg").exists(),
         "{} missing: run launch_scripts/setup.sh (it runs `colcon build` of msgs/)",

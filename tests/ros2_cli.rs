@@ -127,7 +127,7 @@ fn rosidl_hash(ros_type: &str) -> String {
     let (pkg, name) = ros_type.split_once("/msg/").expect("pkg/msg/Name");
     let file = if pkg == "spatial_ee_msgs" {
         root().join(format!(
-            "target/colcon-msgs/install/spatial_ee_msgs/share/spatial_ee_msgs/msg/{name}.json"
+            "target/colcon/install/spatial_ee_msgs/share/spatial_ee_msgs/msg/{name}.json"
         ))
     } else {
         root().join(format!(".venv/share/{pkg}/msg/{name}.json"))
@@ -453,10 +453,47 @@ fn the_ros2_command_line_sees_and_describes_a_running_ecosystem() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The colcon install of the workspace (`colcon build` at the root, which
+/// launch_scripts/test.sh runs after the release build): the node
+/// executables, byte for byte the release binaries, and the launch file
+/// as in the repository. Its prefix.
+fn colcon_install() -> PathBuf {
+    let bins = support::bin_dir(&NODE_EXECUTABLES);
+    let prefix = root().join("target/colcon/install/spatial_ee");
+    let stale = "run `colcon build` at the repository root after `cargo build --release` \
+        (in a shell that sourced launch_scripts/ros2_env.sh; launch_scripts/test.sh does)";
+    for exe in NODE_EXECUTABLES {
+        let installed = prefix.join("lib/spatial_ee").join(exe);
+        let a = std::fs::read(&installed)
+            .unwrap_or_else(|e| panic!("{}: {e}: {stale}", installed.display()));
+        assert!(
+            a == std::fs::read(bins.join(exe)).expect("release binary"),
+            "{} is not the release build's: {stale}",
+            installed.display()
+        );
+    }
+    let launch = "launch/ecosystem.launch.py";
+    assert_eq!(
+        std::fs::read_to_string(prefix.join("share/spatial_ee").join(launch)).ok(),
+        std::fs::read_to_string(root().join("nodes/spatial_ee").join(launch)).ok(),
+        "the installed {launch}: {stale}"
+    );
+    prefix
+}
+
+/// The executables of the spatial_ee package.
+const NODE_EXECUTABLES: [&str; 5] = [
+    "bag_recorder",
+    "controller_node",
+    "evolution_manager",
+    "foxglove_bridge",
+    "physics_node",
+];
+
 #[test]
 fn node_binaries_take_ros_arguments_and_a_published_command_moves_a_joint() {
     support::require_loopback_only();
-    let bins = support::bin_dir(&["physics_node"]);
+    let prefix = colcon_install();
     let dir = support::tmp("ros2_cli", "ros-args");
     let domain = 180 + (std::process::id() % 20) as u16;
     // A run folder that names only the domain: ros2_env.sh then enters no
@@ -473,10 +510,25 @@ fn node_binaries_take_ros_arguments_and_a_published_command_moves_a_joint() {
         "/**:\n  ros__parameters:\n    realtime: true\n/lab/arena:\n  ros__parameters:\n    seed: 3\n    demo_seconds: 40.0\n",
     )
     .expect("params file");
+    // The package's executables, as `ros2 pkg executables` lists them.
+    let listed = ros2_ok(&dir, &["pkg", "executables", "spatial_ee"]);
+    let want: Vec<String> = NODE_EXECUTABLES
+        .iter()
+        .map(|e| format!("spatial_ee {e}"))
+        .collect();
+    assert_eq!(lines(&listed), want, "ros2 pkg executables spatial_ee");
+    // Started by `ros2 run`, from the colcon install.
     let log = dir.join("physics.log");
     let mut physics = support::Proc::spawn(
-        Command::new(bins.join("physics_node"))
+        Command::new("bash")
+            .arg("-c")
+            .arg(r#"e=$0; r=$1; shift; source "$e" "$r" 2>/dev/null || exit 97; exec ros2 "$@""#)
+            .arg(root().join("launch_scripts/ros2_env.sh"))
+            .arg(&dir)
             .args([
+                "run",
+                "spatial_ee",
+                "physics_node",
                 "--ros-args",
                 "-r",
                 "__node:=arena",
@@ -502,6 +554,15 @@ fn node_binaries_take_ros_arguments_and_a_published_command_moves_a_joint() {
         n.lines().any(|l| l.trim() == "/lab/arena").then_some(n)
     });
     assert!(nodes.is_some(), "no /lab/arena in ros2 node list");
+    let installed = prefix.join("lib/spatial_ee/physics_node");
+    let started = support::descendants_named(physics.id(), "physics_node");
+    assert!(
+        started
+            .iter()
+            .any(|(_, argv)| argv.first().map(PathBuf::from) == Some(installed.clone())),
+        "ros2 run started no {}: {started:?}",
+        installed.display()
+    );
     let get = |p: &str| ros2_ok(&dir, &["param", "get", "/lab/arena", p, "--no-daemon"]);
     assert!(
         get("seed").contains("Integer value is: 3"),
@@ -580,6 +641,140 @@ fn node_binaries_take_ros_arguments_and_a_published_command_moves_a_joint() {
     assert!(
         !err.contains(" INFO "),
         "info lines at --log-level warn:\n{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `ros2 launch spatial_ee ecosystem.launch.py` in a shell that sourced
+/// launch_scripts/ros2_env.sh, in `dir`, on `domain`: its output.
+fn ros2_launch(dir: &Path, domain: u16, args: &[&str]) -> Output {
+    // A folder that names only the domain: ros2_env.sh takes it from there
+    // (and enters no namespace).
+    std::fs::create_dir_all(dir.join("logs")).expect("logs");
+    std::fs::write(
+        dir.join("logs/ros2.env"),
+        format!("ROS_DOMAIN_ID={domain}\nROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST\n"),
+    )
+    .expect("ros2.env");
+    support::output(
+        Command::new("bash")
+            .arg("-c")
+            .arg(r#"e=$0; r=$1; shift; source "$e" "$r" 2>/dev/null || exit 97; exec ros2 launch spatial_ee ecosystem.launch.py "$@""#)
+            .arg(root().join("launch_scripts/ros2_env.sh"))
+            .arg(dir)
+            .args(args)
+            .current_dir(dir)
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+            .env_remove("ROS_LOCALHOST_ONLY")
+            .env("ROS_LOG_DIR", dir.join("ros_log")),
+        Duration::from_secs(240),
+        &[&dir.join("ros_log")],
+    )
+}
+
+#[test]
+fn ros2_launch_runs_the_ecosystem_from_the_colcon_install_with_the_in_process_records() {
+    support::require_loopback_only();
+    colcon_install();
+    let bins = support::bin_dir(&["spatial-ee"]);
+    let dir = support::tmp("ros2_cli", "launch");
+    let domain = 200 + (std::process::id() % 20) as u16;
+    std::fs::write(
+        dir.join("small.yaml"),
+        "name: launch\nseed: 17\ngenerations: 8\npopulation: {initial: 6, min: 2, max: 60}\n\
+         evaluation: {duration_s: 0.3}\nwindow: {duration_s: 1.5, decimation: 5}\ndeath: {method: fitness}\n",
+    )
+    .expect("config");
+    let reference = dir.join("reference");
+    let o = support::output(
+        Command::new(bins.join("spatial-ee"))
+            .arg("run")
+            .arg(dir.join("small.yaml"))
+            .args(["--set", "seed=2", "--out"])
+            .arg(&reference),
+        Duration::from_secs(120),
+        &[],
+    );
+    support::ok(&o, "spatial-ee run (the in-process twin)");
+
+    // Relative paths, as a user types them in the run's folder.
+    let o = ros2_launch(
+        &dir,
+        domain,
+        &["config:=small.yaml", "seed:=2", "out:=launched"],
+    );
+    let console = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    support::ok(&o, "ros2 launch spatial_ee ecosystem.launch.py");
+    let out = dir.join("launched");
+    assert_eq!(
+        support::rows_without_wall(&reference),
+        support::rows_without_wall(&out),
+        "generations.csv differs from the in-process run's\n{console}"
+    );
+    for f in [
+        "genomes.jsonl",
+        "matings.jsonl",
+        "trajectories.jsonl",
+        "events.jsonl",
+    ] {
+        assert!(
+            std::fs::read(reference.join(f)).ok() == std::fs::read(out.join(f)).ok(),
+            "{f} differs from the in-process run's\n{console}"
+        );
+    }
+    // A healthy launch: the manager's progress, each process finished
+    // cleanly, nothing alarming.
+    for bad in ["ERROR", "WARN", "process has died"] {
+        assert!(!console.contains(bad), "{bad} in the launch:\n{console}");
+    }
+    for exe in [
+        "physics_node",
+        "controller_node_0",
+        "controller_node_1",
+        "evolution_manager",
+    ] {
+        assert!(
+            console
+                .lines()
+                .any(|l| l.starts_with(&format!("[INFO] [{exe}-"))
+                    && l.contains("process has finished cleanly")),
+            "{exe} did not finish cleanly:\n{console}"
+        );
+    }
+    assert!(
+        console.contains("generation done"),
+        "no progress of the manager on the console:\n{console}"
+    );
+
+    // Bad arguments: named, with what is allowed, and nothing started.
+    for (arg, says) in [
+        (
+            "controllers:=0",
+            "controllers:=0: must be a positive integer",
+        ),
+        (
+            "lockstep:=fast",
+            "lockstep:=fast: must be batched or per-robot",
+        ),
+        ("seed:=-1", "seed:=-1: must be a non-negative integer"),
+    ] {
+        let o = ros2_launch(&dir, domain, &["config:=small.yaml", arg, "out:=refused"]);
+        let text =
+            String::from_utf8_lossy(&o.stderr).into_owned() + &String::from_utf8_lossy(&o.stdout);
+        assert!(!o.status.success() && text.contains(says), "{arg}:\n{text}");
+        assert!(!dir.join("refused").exists(), "{arg} wrote a run folder");
+    }
+    let o = ros2_launch(&dir, domain, &["config:=missing.yaml"]);
+    let text =
+        String::from_utf8_lossy(&o.stderr).into_owned() + &String::from_utf8_lossy(&o.stdout);
+    assert!(
+        !o.status.success() && text.contains("config:=missing.yaml: no such file"),
+        "{text}"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

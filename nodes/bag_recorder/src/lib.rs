@@ -9,3 +9,6 @@ pub mod render;
 pub mod replay;
 pub mod types;
 pub mod windows;
+
+mod cli;
+pub use cli::main;

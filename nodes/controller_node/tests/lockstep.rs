@@ -50,7 +50,7 @@ struct NodeProcess {
 impl NodeProcess {
     fn start(config: &Path, log: PathBuf) -> Self {
         let err = std::fs::File::create(&log).expect("log file");
-        let child = Command::new(env!("CARGO_BIN_EXE_controller_node"))
+        let child = Command::new(crate::e2e::bin_dir(&["controller_node"]).join("controller_node"))
             .args(["--config"])
             .arg(config)
             .args(["--process", "0", "--processes", "1"])

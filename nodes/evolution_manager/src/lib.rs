@@ -3,3 +3,6 @@
 //! `spatial-ee-bench dds`.
 
 pub mod ros;
+
+mod cli;
+pub use cli::main;

@@ -251,7 +251,7 @@ fn serves_evaluations_and_windows_like_the_in_process_run() {
     ];
     let config = config::load_file(&config_path, &overrides).expect("config");
     let domain = 1 + (std::process::id() % 99) as u16;
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_physics_node"));
+    let mut cmd = Command::new(crate::e2e::bin_dir(&["physics_node"]).join("physics_node"));
     cmd.arg("--config").arg(&config_path);
     for o in &overrides {
         cmd.arg("--set").arg(o);

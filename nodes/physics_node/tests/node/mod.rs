@@ -27,7 +27,7 @@ impl Drop for Killed {
 /// `lo` is up.
 pub fn start(domain: u16, args: &[&str]) -> Killed {
     crate::e2e::require_loopback_only();
-    let child = Command::new(env!("CARGO_BIN_EXE_physics_node"))
+    let child = Command::new(crate::e2e::bin_dir(&["physics_node"]).join("physics_node"))
         .args(args)
         .env("ROS_DOMAIN_ID", domain.to_string())
         .env("ROS_LOCALHOST_ONLY", "1")

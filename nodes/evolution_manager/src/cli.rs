@@ -6,9 +6,9 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use crate::ros;
 use anyhow::Context;
 use clap::Parser;
-use evolution_manager::ros;
 
 /// Run an experiment as the evolution manager of the ROS 2 ecosystem.
 #[derive(Debug, Parser)]
@@ -67,7 +67,10 @@ const ROS_ARGS: node_support::ros_args::NodeSpec = {
     }
 };
 
-fn main() -> ExitCode {
+/// The `evolution_manager` program: parses its command line (and `--ros-args`), runs
+/// the node until it is done or signalled, and returns its exit status. The
+/// executable of the `spatial_ee` ROS 2 package calls it.
+pub fn main() -> ExitCode {
     let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "evolution_manager");
     node_support::init_logging();
     node_support::exit_when_orphaned("evolution_manager");

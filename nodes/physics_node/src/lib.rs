@@ -227,7 +227,10 @@ const ROS_ARGS: node_support::ros_args::NodeSpec = {
     }
 };
 
-fn main() -> std::process::ExitCode {
+/// The `physics_node` program: parses its command line (and `--ros-args`), runs
+/// the node until it is done or signalled, and returns its exit status. The
+/// executable of the `spatial_ee` ROS 2 package calls it.
+pub fn main() -> std::process::ExitCode {
     let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "physics_node");
     node_support::init_logging();
     node_support::exit_when_orphaned("physics_node");

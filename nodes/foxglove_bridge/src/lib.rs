@@ -343,7 +343,10 @@ const ROS_ARGS: node_support::ros_args::NodeSpec = node_support::ros_args::NodeS
     params: &[],
 };
 
-fn main() -> ExitCode {
+/// The `foxglove_bridge` program: parses its command line (and `--ros-args`), runs
+/// the node until it is done or signalled, and returns its exit status. The
+/// executable of the `spatial_ee` ROS 2 package calls it.
+pub fn main() -> ExitCode {
     let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "foxglove_bridge");
     node_support::init_logging();
     node_support::exit_when_orphaned("foxglove_bridge");

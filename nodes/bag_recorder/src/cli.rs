@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use bag_recorder::record::{RecordOptions, Robots, record};
+use crate::record::{RecordOptions, Robots, record};
 use clap::Parser;
 
 /// Chunk compression choices.
@@ -134,7 +134,10 @@ const ROS_ARGS: node_support::ros_args::NodeSpec = {
     }
 };
 
-fn main() -> ExitCode {
+/// The `bag_recorder` program: parses its command line (and `--ros-args`), runs
+/// the node until it is done or signalled, and returns its exit status. The
+/// executable of the `spatial_ee` ROS 2 package calls it.
+pub fn main() -> ExitCode {
     let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "bag_recorder");
     node_support::init_logging();
     node_support::exit_when_orphaned("bag_recorder");
