@@ -112,7 +112,7 @@ fn run(args: Args) -> anyhow::Result<()> {
 
 /// What `--ros-args` may set: the parameters `/bag_recorder` reports, as
 /// its own options.
-const ROS_ARGS: node_support::ros_args::NodeSpec = {
+pub(crate) const ROS_ARGS: node_support::ros_args::NodeSpec = {
     use node_support::ros_args::Param::{Derived, Flag};
     node_support::ros_args::NodeSpec {
         name: "bag_recorder",

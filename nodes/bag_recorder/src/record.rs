@@ -277,6 +277,7 @@ fn node_options(o: &RecordOptions) -> NodeOptions {
             ),
         ],
         "the recorder reads it once at start; restart it to change it",
+        &crate::cli::ROS_ARGS,
     )
 }
 
@@ -300,7 +301,8 @@ impl Recorder<'_> {
         let definition = msgs::definitions::schema(&ros_type)
             .with_context(|| format!("no message definition for {ros_type}"))?;
         let topic = self.writer.add_topic(&TopicSpec {
-            name: name.clone(),
+            // The name the samples travel under: after the node's remaps.
+            name: node_support::ros_args::topic(&name),
             type_name: ros_type.clone(),
             definition,
             offered_qos: vec![types::bag_qos(&entry.qos)],

@@ -59,7 +59,7 @@ struct Args {
 
 /// What `--ros-args` may set: every parameter `/controller_process_<p>`
 /// reports, as its own option.
-const ROS_ARGS: node_support::ros_args::NodeSpec = {
+pub(crate) const ROS_ARGS: node_support::ros_args::NodeSpec = {
     use node_support::ros_args::Param::Flag;
     node_support::ros_args::NodeSpec {
         name: "controller_process",

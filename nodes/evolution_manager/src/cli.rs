@@ -52,7 +52,7 @@ struct Args {
 
 /// What `--ros-args` may set: every parameter `/evolution_manager` reports,
 /// as its own option or config key.
-const ROS_ARGS: node_support::ros_args::NodeSpec = {
+pub(crate) const ROS_ARGS: node_support::ros_args::NodeSpec = {
     use node_support::ros_args::Param::{Flag, Set};
     node_support::ros_args::NodeSpec {
         name: "evolution_manager",

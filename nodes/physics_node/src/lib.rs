@@ -202,7 +202,7 @@ fn settings(args: &Args) -> anyhow::Result<Settings> {
 
 /// What `--ros-args` may set: every parameter `/physics` reports, as its
 /// own option or config key.
-const ROS_ARGS: node_support::ros_args::NodeSpec = {
+pub(crate) const ROS_ARGS: node_support::ros_args::NodeSpec = {
     use node_support::ros_args::Param::{Flag, Set, Switch};
     node_support::ros_args::NodeSpec {
         name: "physics",

@@ -124,14 +124,15 @@ impl SlotEndpoints {
 }
 
 /// How the physics node stands, from the participant's discovery data:
-/// its `/lockstep/states` publisher and `/lockstep/commands` subscription.
+/// its `/lockstep/states` publisher and `/lockstep/commands` subscription
+/// (by the names this process's endpoints use, after its remaps).
 /// (`Publisher::get_subscription_count` cannot be used here: the match maps
 /// of ros2-client 0.12.1 are per node and filled by whichever of the
 /// context's spinners receives the participant's single match event.)
 pub(super) fn physics_status(node: &Node) -> MatchStatus {
     let seen = [
-        node.publisher_count(&topics::lockstep_states().ros_name()) > 0,
-        node.subscription_count(&topics::lockstep_commands().ros_name()) > 0,
+        node.publisher_count(&remapped(topics::lockstep_states())) > 0,
+        node.subscription_count(&remapped(topics::lockstep_commands())) > 0,
     ];
     if seen.iter().all(|&s| s) {
         MatchStatus::Matched
@@ -147,9 +148,9 @@ pub(super) fn physics_status(node: &Node) -> MatchStatus {
 /// `joint_commands` subscription), from the participant's discovery data.
 pub(super) fn physics_status_of_slot(node: &Node, k: usize) -> MatchStatus {
     let seen = [
-        node.publisher_count(&topics::joint_states(k).ros_name()) > 0,
-        node.publisher_count(&topics::direction(k).ros_name()) > 0,
-        node.subscription_count(&topics::joint_commands(k).ros_name()) > 0,
+        node.publisher_count(&remapped(topics::joint_states(k))) > 0,
+        node.publisher_count(&remapped(topics::direction(k))) > 0,
+        node.subscription_count(&remapped(topics::joint_commands(k))) > 0,
     ];
     if seen.iter().all(|&s| s) {
         MatchStatus::Matched
@@ -255,4 +256,10 @@ pub(super) fn make_slots(
         }
     }
     Ok(())
+}
+
+/// `topic`'s name after this process's remaps (`--ros-args -r`), as its
+/// own endpoints of the topic use it.
+fn remapped(topic: msgs::topics::TopicSpec) -> String {
+    node_support::ros_args::topic(&topic.ros_name())
 }

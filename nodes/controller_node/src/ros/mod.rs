@@ -116,6 +116,7 @@ pub fn run(
             ),
         ],
         "the controller process reads it once at start; restart it to change it",
+        &crate::ROS_ARGS,
     );
     let mut process_node = context
         .new_node(

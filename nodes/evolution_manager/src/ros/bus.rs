@@ -125,6 +125,7 @@ impl Bus {
             params,
             "it reports the run's config, fixed when the run started (records in its output \
              folder)",
+            &crate::cli::ROS_ARGS,
         );
         let mut node = context
             .new_node(

@@ -89,5 +89,6 @@ pub(super) fn node_options(settings: &Settings) -> NodeOptions {
         params,
         "/physics reads it once at start from its config and arguments; restart the node to \
          change it",
+        &crate::ROS_ARGS,
     )
 }
