@@ -648,6 +648,16 @@ fn node_binaries_take_ros_arguments_and_a_published_command_moves_a_joint() {
 /// `ros2 launch spatial_ee ecosystem.launch.py` in a shell that sourced
 /// launch_scripts/ros2_env.sh, in `dir`, on `domain`: its output.
 fn ros2_launch(dir: &Path, domain: u16, args: &[&str]) -> Output {
+    support::output(
+        &mut ros2_launch_command(dir, domain, args),
+        Duration::from_secs(240),
+        &[&dir.join("ros_log")],
+    )
+}
+
+/// The command of [`ros2_launch`] (the shell execs `ros2 launch`, so its
+/// pid is the launch's).
+fn ros2_launch_command(dir: &Path, domain: u16, args: &[&str]) -> Command {
     // A folder that names only the domain: ros2_env.sh takes it from there
     // (and enters no namespace).
     std::fs::create_dir_all(dir.join("logs")).expect("logs");
@@ -656,8 +666,8 @@ fn ros2_launch(dir: &Path, domain: u16, args: &[&str]) -> Output {
         format!("ROS_DOMAIN_ID={domain}\nROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST\n"),
     )
     .expect("ros2.env");
-    support::output(
-        Command::new("bash")
+    let mut cmd = Command::new("bash");
+    cmd
             .arg("-c")
             .arg(r#"e=$0; r=$1; shift; source "$e" "$r" 2>/dev/null || exit 97; exec ros2 launch spatial_ee ecosystem.launch.py "$@""#)
             .arg(root().join("launch_scripts/ros2_env.sh"))
@@ -667,10 +677,8 @@ fn ros2_launch(dir: &Path, domain: u16, args: &[&str]) -> Output {
             .env("ROS_DOMAIN_ID", domain.to_string())
             .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
             .env_remove("ROS_LOCALHOST_ONLY")
-            .env("ROS_LOG_DIR", dir.join("ros_log")),
-        Duration::from_secs(240),
-        &[&dir.join("ros_log")],
-    )
+            .env("ROS_LOG_DIR", dir.join("ros_log"));
+    cmd
 }
 
 #[test]
@@ -769,6 +777,41 @@ fn ros2_launch_runs_the_ecosystem_from_the_colcon_install_with_the_in_process_re
         assert!(!o.status.success() && text.contains(says), "{arg}:\n{text}");
         assert!(!dir.join("refused").exists(), "{arg} wrote a run folder");
     }
+    // kill -9 of `ros2 launch` mid-run: its nodes notice and stop (their
+    // stderr, a pipe to the launch, is broken by then).
+    std::fs::write(
+        dir.join("long.yaml"),
+        std::fs::read_to_string(dir.join("small.yaml"))
+            .expect("config")
+            .replace("generations: 8", "generations: 500"),
+    )
+    .expect("config");
+    let mut launch = support::Proc::spawn(
+        ros2_launch_command(&dir, domain, &["config:=long.yaml", "out:=killed"])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null()),
+        &[&dir.join("ros_log")],
+    );
+    support::wait_rows(
+        &dir.join("killed"),
+        3,
+        &mut launch,
+        Duration::from_secs(120),
+    );
+    let nodes: Vec<u32> = ["physics_node", "controller_node", "evolution_manager"]
+        .iter()
+        .flat_map(|n| support::descendants_named(launch.id(), n))
+        .map(|(pid, _)| pid)
+        .collect();
+    assert_eq!(nodes.len(), 4, "the launch's nodes: {nodes:?}");
+    launch.signal("KILL");
+    let left = support::all_gone(&nodes, Duration::from_secs(10));
+    assert!(
+        left.is_empty(),
+        "nodes alive 10 s after kill -9 of ros2 launch: {left:?}"
+    );
+    launch.kill();
+
     let o = ros2_launch(&dir, domain, &["config:=missing.yaml"]);
     let text =
         String::from_utf8_lossy(&o.stderr).into_owned() + &String::from_utf8_lossy(&o.stdout);

@@ -52,6 +52,12 @@ pub fn init_logging() {
     tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        // A stderr nobody reads any more (the pipe of a `ros2 launch` or a
+        // `| tee` killed with -9) must not stop the node: by default the
+        // subscriber reports a failed write with `eprintln!`, which panics
+        // on that same broken stderr, and a panic in the parent watch
+        // would leave the orphaned node running.
+        .log_internal_errors(false)
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
                 tracing_subscriber::EnvFilter::new(leveled(
