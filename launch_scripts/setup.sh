@@ -111,10 +111,11 @@ install_chromium() {
 # venv's, or colcon builds of interface packages fail to find Python.h.
 install_ros_peers() {
   local req="$root/launch_scripts/requirements-ros.txt"
+  local fixes="$root/launch_scripts/colcon_ros_cargo_fixes.py"
   local venv="$root/.venv"
   local stamp="$venv/.requirements-ros.sha256"
   local want
-  want="$(sha256sum "$req" | cut -d' ' -f1)"
+  want="$(cat "$req" "$fixes" | sha256sum | cut -d' ' -f1)"
   if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
     return 0
   fi
@@ -133,7 +134,7 @@ for f in glob.glob(os.path.join(venv, "share", "*", "cmake", "*rosidl_generator_
     if new != text:
         open(f, "w").write(new)
 PY
-  "$venv/bin/python" "$root/launch_scripts/colcon_ros_cargo_fixes.py"
+  "$venv/bin/python" "$fixes"
   echo "$want" > "$stamp"
 }
 
@@ -163,7 +164,8 @@ build_msgs() {
     return 0
   fi
   log "colcon build of msgs/ (spatial_ee_msgs) into target/colcon"
-  rm -rf "$ws/build/spatial_ee_msgs" "$ws/install/spatial_ee_msgs"
+  # (target/colcon-msgs/: where earlier versions built it alone.)
+  rm -rf "$ws/build/spatial_ee_msgs" "$ws/install/spatial_ee_msgs" "$root/target/colcon-msgs"
   (
     cd "$root"
     colcon_env

@@ -16,10 +16,16 @@ cargo build --release --workspace --bins --quiet
 # and the spatial_ee package (the node executables, the launch file) into
 # target/colcon/install, for the `ros2 run` and `ros2 launch` tests; its
 # cargo step reuses the release build above.
+# In a subshell: the test run keeps this shell's environment.
+rm -f target/colcon/build.log
 (
-  source launch_scripts/ros2_env.sh 2>/dev/null
+  source launch_scripts/ros2_env.sh || exit 1
   colcon build > target/colcon/build.log 2>&1
-) || { echo "test.sh: colcon build failed; see target/colcon/build.log" >&2; tail -n 30 target/colcon/build.log >&2; exit 1; }
+) || {
+  echo "test.sh: colcon build of the workspace failed (colcon's output, if it ran: target/colcon/build.log)" >&2
+  tail -n 30 target/colcon/build.log >&2 2>/dev/null || true
+  exit 1
+}
 cargo test --workspace --no-run --quiet
 export SPATIAL_EE_BIN_DIR="$root/target/release"
 bash launch_scripts/loopback.sh cargo test --workspace --offline "$@"

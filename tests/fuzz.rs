@@ -65,13 +65,17 @@ fn disturb<T: serde::de::DeserializeOwned>(
     stop: &AtomicBool,
 ) -> T {
     let bench = support::bin_dir(&["spatial-ee-bench"]).join("spatial-ee-bench");
+    // Its own limit outlasts the runs' (300 s); this one keeps it from
+    // outliving a test that failed before `stop`.
     let forger = support::Proc::spawn_captured(
         Command::new(bench)
             .args(["forge", "--mode", mode, "--domain", &domain.to_string()])
+            .args(["--seconds", "330"])
             .args(extra),
         &[],
     );
-    while !stop.load(Ordering::Relaxed) {
+    let t0 = Instant::now();
+    while !stop.load(Ordering::Relaxed) && t0.elapsed() < Duration::from_secs(330) {
         std::thread::sleep(Duration::from_millis(20));
     }
     forger.signal("TERM");

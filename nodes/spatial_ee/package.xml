@@ -9,7 +9,7 @@
 
   <exec_depend>spatial_ee_msgs</exec_depend>
   <exec_depend>launch</exec_depend>
-  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
 
   <export>
     <build_type>ament_cargo</build_type>

@@ -368,7 +368,8 @@ impl Disturbance {
             }
             Self::Replay(bag) => {
                 let mut started = 0;
-                while !stop.load(Ordering::Relaxed) {
+                let deadline = Instant::now() + Duration::from_secs(600);
+                while !stop.load(Ordering::Relaxed) && Instant::now() < deadline {
                     started += 1;
                     let mut replay = Command::new(crate::spatial_ee()?)
                         .arg("replay")
@@ -381,13 +382,22 @@ impl Disturbance {
                         .stderr(Stdio::null())
                         .spawn()
                         .context("starting spatial-ee replay")?;
-                    while !stop.load(Ordering::Relaxed) && replay.try_wait()?.is_none() {
+                    let t0 = Instant::now();
+                    while !stop.load(Ordering::Relaxed) && matches!(replay.try_wait(), Ok(None)) {
                         std::thread::sleep(Duration::from_millis(20));
                     }
-                    if replay.try_wait()?.is_none() {
+                    if matches!(replay.try_wait(), Ok(None)) {
                         kill(&[replay.id()], "TERM");
                     }
-                    let _ = replay.wait();
+                    let status = replay.wait()?;
+                    // One that fails at once would fail again: say so
+                    // rather than start it in a loop.
+                    if !status.success() && t0.elapsed() < Duration::from_secs(1) {
+                        bail!(
+                            "spatial-ee replay {} failed at once ({status})",
+                            bag.display()
+                        );
+                    }
                 }
                 Ok(started)
             }

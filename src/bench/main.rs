@@ -106,11 +106,12 @@ enum Bench {
     /// generations, with genomes): seconds to analyze, with and without
     /// genotype diversity.
     Analyze(analyze::BenchAnalyzeArgs),
-    /// A participant that is not the run's, sending on DOMAIN what only a
-    /// run's manager and physics node may (valid for the current or next
-    /// step, and far-future ids) until SIGTERM; prints what it sent. Used by
-    /// `faults` and tests/fuzz.rs. Starts DDS: run it inside
-    /// launch_scripts/loopback.sh.
+    /// A participant that is not the run's, disturbing the run on DOMAIN
+    /// (`--mode junk`: junk on every subscribed topic; `wrong-shape`:
+    /// right-id replies of the wrong shape; `forged`, the default: what
+    /// only the run's manager and physics node may send) until SIGINT,
+    /// SIGTERM or `--seconds`; prints what it sent. Used by `faults` and
+    /// tests/fuzz.rs. Starts DDS: run it inside launch_scripts/loopback.sh.
     Forge(forge::ForgeArgs),
 }
 

@@ -42,7 +42,8 @@ pub fn bin_dir(needed: &[&str]) -> PathBuf {
     dir
 }
 
-const BUILD: &str = "build them with `cargo build --release --bins` (launch_scripts/test.sh does)";
+const BUILD: &str =
+    "build them with `cargo build --release --workspace --bins` (launch_scripts/test.sh does)";
 
 /// Panics unless `bin` exists and is newer than every file of this
 /// checkout it was built from. Those files are the ones cargo's dep-info

@@ -10,23 +10,26 @@ resumes runs and takes external slots): one physics_node first, and once
 it serves, M controller_node processes and the evolution_manager, which
 writes the run's records into `out` (default runs/<config>-<time>/). The
 records equal those of `spatial-ee run` on the same config and seed. The
-launch ends when the manager does; its status is the launch's (a failed
-manager or a physics node that dies fails it). A controller process that
-dies is restarted, at most 3 times. Discovery is localhost-only unless
+launch ends when the manager does, with status 0 when the manager
+succeeded and 1 when it failed, when the physics node dies before the run
+is done or is not serving within 120 s. A controller process that dies is
+restarted, at most 3 times each. Discovery is localhost-only unless
 ROS_AUTOMATIC_DISCOVERY_RANGE or ROS_LOCALHOST_ONLY=0 says otherwise;
 ROS_DOMAIN_ID is honoured. Relative paths are taken from the folder
 `ros2 launch` runs in.
 """
 
 import os
+import re
 import time
 from pathlib import Path
 
 from ament_index_python.packages import get_package_prefix
 from launch import LaunchDescription
 from launch.actions import (
-    DeclareLaunchArgument, EmitEvent, ExecuteProcess, OpaqueFunction, RegisterEventHandler)
-from launch.event_handlers import OnProcessExit, OnProcessIO
+    DeclareLaunchArgument, EmitEvent, ExecuteProcess, OpaqueFunction, RegisterEventHandler,
+    TimerAction)
+from launch.event_handlers import OnProcessExit, OnProcessIO, OnShutdown
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 
@@ -42,6 +45,8 @@ ARGUMENTS = [
 # The physics node's log line once it serves windows and evaluations: only
 # then do the others start, so they never join another run's physics node.
 SERVING = b'serving evaluations and windows'
+# How long the physics node has to get there (as in ecosystem.sh).
+SERVING_WITHIN_S = 120.0
 
 
 class LaunchArgumentError(ValueError):
@@ -55,11 +60,12 @@ def _arguments(context):
     config = Path(values['config']).expanduser()
     if not config.is_file():
         raise LaunchArgumentError(f"config:={values['config']}: no such file")
+    digits = re.compile('[0-9]+')
     seed = values['seed']
-    if seed and not seed.isdigit():
+    if seed and not digits.fullmatch(seed):
         raise LaunchArgumentError(f'seed:={seed}: must be a non-negative integer')
     controllers = values['controllers']
-    if not controllers.isdigit() or int(controllers) < 1:
+    if not digits.fullmatch(controllers) or int(controllers) < 1:
         raise LaunchArgumentError(f'controllers:={controllers}: must be a positive integer')
     lockstep = values['lockstep']
     if lockstep not in ('batched', 'per-robot'):
@@ -112,7 +118,9 @@ def _ecosystem(context):
             f'controller_node_{p}', output='own_log', respawn=True, respawn_max_retries=3)
         for p in range(controllers)
     ]
-    state = {'started': False, 'done': False}
+    # started: the others are up; done: the manager ended; stopping: the
+    # launch shuts down (Ctrl-C, or after the manager), so exits are expected.
+    state = {'started': False, 'done': False, 'stopping': False}
 
     def on_physics_output(event):
         if state['started'] or SERVING not in event.text:
@@ -122,20 +130,33 @@ def _ecosystem(context):
 
     def on_manager_exit(event, _context):
         state['done'] = True
+        if state['stopping']:
+            return None
         if event.returncode != 0:
             return [_fail(f'evolution_manager failed with status {event.returncode}; the run folder: {out}')]
         return [EmitEvent(event=Shutdown(reason=f'the run is done; its records are in {out}'))]
 
     def on_physics_exit(event, _context):
-        if state['done']:
+        if state['done'] or state['stopping']:
             return None
         return [_fail(f'physics_node exited with status {event.returncode} before the run was done')]
+
+    def on_shutdown(_event, _context):
+        state['stopping'] = True
+
+    def check_serving(_context):
+        if not state['started'] and not state['stopping']:
+            raise RuntimeError(
+                f'physics_node is not serving after {SERVING_WITHIN_S:.0f} s; its log is in the '
+                'launch\'s log folder')
 
     return [
         RegisterEventHandler(OnProcessIO(target_action=physics, on_stderr=on_physics_output)),
         RegisterEventHandler(OnProcessExit(target_action=manager, on_exit=on_manager_exit)),
         RegisterEventHandler(OnProcessExit(target_action=physics, on_exit=on_physics_exit)),
+        RegisterEventHandler(OnShutdown(on_shutdown=on_shutdown)),
         physics,
+        TimerAction(period=SERVING_WITHIN_S, actions=[OpaqueFunction(function=check_serving)]),
     ]
 
 
