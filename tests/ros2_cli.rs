@@ -609,26 +609,36 @@ fn node_binaries_take_ros_arguments_and_a_published_command_moves_a_joint() {
     };
     let before = position();
     assert_eq!(before.len(), 8, "joint positions {before:?}");
-    let sent = ros2_ok(
-        &dir,
-        &[
-            "topic",
-            "pub",
-            "--once",
-            "-w",
-            "1",
-            "/robot_0/joint_commands",
-            "std_msgs/msg/Float64MultiArray",
-            "{data: [0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6]}",
-        ],
-    );
-    assert!(sent.contains("publishing"), "ros2 topic pub:\n{sent}");
     let error = |p: &[f64]| p.iter().map(|x| (x - 0.6).abs()).sum::<f64>() / 8.0;
     let err0 = error(&before);
-    let moved = support::poll(Duration::from_secs(20), Duration::from_millis(200), || {
-        let now = position();
-        (now.len() == 8 && error(&now) < 0.3 && error(&now) < 0.5 * err0).then_some(now)
-    });
+    // `--once` publishes one sample as soon as it sees the node's reader,
+    // which may not have seen the new writer yet (discovery is not
+    // symmetric in time; the command topic keeps no history): a lost
+    // first sample is sent again by another `ros2 topic pub --once`.
+    let mut moved = None;
+    for _ in 0..5 {
+        let sent = ros2_ok(
+            &dir,
+            &[
+                "topic",
+                "pub",
+                "--once",
+                "-w",
+                "1",
+                "/robot_0/joint_commands",
+                "std_msgs/msg/Float64MultiArray",
+                "{data: [0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6]}",
+            ],
+        );
+        assert!(sent.contains("publishing"), "ros2 topic pub:\n{sent}");
+        moved = support::poll(Duration::from_secs(6), Duration::from_millis(200), || {
+            let now = position();
+            (now.len() == 8 && error(&now) < 0.3 && error(&now) < 0.5 * err0).then_some(now)
+        });
+        if moved.is_some() {
+            break;
+        }
+    }
     assert!(
         moved.is_some(),
         "the joints did not follow the command: mean |error| {err0:.3} rad before, now {:?}",
