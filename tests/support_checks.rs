@@ -114,7 +114,7 @@ fn stale_and_foreign_binaries_are_refused() {
     std::fs::write(&source, "fn main() { edited() }").expect("edit");
     let text = panic_text(|| check_fresh(&bin));
     assert!(
-        text.contains("stale") && text.contains("cargo build --release --bins"),
+        text.contains("stale") && text.contains("cargo build --release --workspace --bins"),
         "{text}"
     );
 
