@@ -6,7 +6,7 @@
 #                 [--command-timeout-ms MS] [--timeout-policy wait|hold] [--ready-timeout-s S]
 #                 [--lockstep batched|per-robot] [--external-slot K]...
 #                 [--record BAG [--record-robots all|none|0,3] [--record-compression none|zstd]]
-#                 [--foxglove PORT]
+#                 [--foxglove PORT] [--only physics,controllers,manager,recorder]
 #          bash launch_scripts/ecosystem.sh --resume DIR [--controllers M] [--lockstep MODE] [--record BAG ...] [--foxglove PORT]
 # Builds the node binaries if needed (set SPATIAL_EE_BIN_DIR to use
 # prebuilt ones), starts the nodes, waits for the run, stops every process
@@ -32,6 +32,16 @@
 # controllers and the manager start, so they never join another run.
 # Every node exits when this script dies, even by kill -9 (each watches
 # its parent pid and stops itself when it changes).
+# --only LIST (comma-separated: physics, controllers, manager, recorder;
+# default all): start only these here, for a run spread over machines,
+# each host running this script with the same CONFIG, --set, --seed and
+# --controllers M. Set ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET on every host
+# (the default is LOCALHOST, which stays on this machine) and the same
+# ROS_DOMAIN_ID. The run folder (--out) is the manager's host's; the others
+# write only their logs/ there. Without the manager here, the nodes stop by
+# themselves when the run's manager publishes the run's outcome
+# (--until-run-end), and so does this script, with status 0. Start the
+# physics host first: the others wait for it.
 # --lockstep per-robot: every controller_<k> node works on its own robot's
 # topics (/robot_<k>/joint_states and /direction in, /robot_<k>/joint_commands
 # out, stamped) instead of the batched /lockstep/* topics (the default,
@@ -56,7 +66,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() { sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
 config="" out="" resume="" controllers=2 record="" record_robots=all record_compression=none foxglove=""
-controller_restarts=3 lockstep=batched
+controller_restarts=3 lockstep=batched only=physics,controllers,manager,recorder
 sets=() manager_extra=() physics_extra=() controller_extra=() external=()
 while [ "$#" -gt 0 ]; do
   case "$1" in
@@ -84,6 +94,8 @@ while [ "$#" -gt 0 ]; do
     --record-compression) [ "$#" -ge 2 ] || usage; record_compression="$2"; shift 2 ;;
     --foxglove) [ "$#" -ge 2 ] || usage; foxglove="$2"; shift 2 ;;
     --foxglove=*) foxglove="${1#--foxglove=}"; shift ;;
+    --only) [ "$#" -ge 2 ] || usage; only="$2"; shift 2 ;;
+    --only=*) only="${1#--only=}"; shift ;;
     -h|--help) usage ;;
     -*) echo "ecosystem.sh: unknown option $1" >&2; usage ;;
     *) [ -z "$config" ] || usage; config="$1"; shift ;;
@@ -100,10 +112,31 @@ if [ "${#external[@]}" -gt 0 ]; then
   list=$(IFS=,; echo "${external[*]}")
   sets+=(--set "slots.external=[$list]")
 fi
+declare -A here=()
+IFS=, read -r -a parts <<< "$only"
+for part in "${parts[@]}"; do
+  case "$part" in
+    physics|controllers|manager|recorder) here[$part]=1 ;;
+    *) echo "ecosystem.sh: --only takes a comma-separated list of physics, controllers, manager, recorder; got '$part'" >&2; exit 2 ;;
+  esac
+done
+[ "${#here[@]}" -gt 0 ] || { echo "ecosystem.sh: --only needs at least one of physics, controllers, manager, recorder" >&2; exit 2; }
+if [ -n "${here[recorder]:-}" ] && [ -z "$record" ] && [ "${#here[@]}" -eq 1 ]; then
+  echo "ecosystem.sh: --only recorder needs --record BAG" >&2; exit 2
+fi
+if [ -n "$record" ] && [ -z "${here[recorder]:-}" ]; then
+  echo "ecosystem.sh: --record starts the recorder here, but --only $only leaves it out" >&2; exit 2
+fi
+# Without the manager here, the nodes here end with the run.
+until_end=()
+[ -n "${here[manager]:-}" ] || until_end=(--until-run-end)
 case "$controller_restarts" in ''|*[!0-9]*) echo "ecosystem.sh: --controller-restarts must be a non-negative integer" >&2; exit 2 ;; esac
 if [ -n "$foxglove" ]; then
   case "$foxglove" in *[!0-9]*) echo "ecosystem.sh: --foxglove takes a port number (0-65535), not $foxglove" >&2; exit 2 ;; esac
   [ "$foxglove" -le 65535 ] || { echo "ecosystem.sh: --foxglove takes a port number (0-65535), not $foxglove" >&2; exit 2; }
+fi
+if [ -n "$resume" ] && [ -z "${here[manager]:-}" ]; then
+  echo "ecosystem.sh: --resume belongs to the manager's host; on the others start the nodes with the run's DIR/config.yaml as CONFIG" >&2; exit 2
 fi
 if [ -n "$resume" ]; then
   [ -z "$config" ] && [ "${#sets[@]}" -eq 0 ] && [ -z "$out" ] || { echo "ecosystem.sh: --resume takes no CONFIG, --seed, --set or --out" >&2; exit 2; }
@@ -120,6 +153,9 @@ export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-0}"
 if [ -z "${ROS_AUTOMATIC_DISCOVERY_RANGE:-}" ] && [ "${ROS_LOCALHOST_ONLY:-1}" = 1 ]; then
   export ROS_LOCALHOST_ONLY=1 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 fi
+if [ "$only" != physics,controllers,manager,recorder ]; then
+  echo "ecosystem: on this host: ${!here[*]} (discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE:-SUBNET}, domain $ROS_DOMAIN_ID)" >&2
+fi
 
 bin="${SPATIAL_EE_BIN_DIR:-}"
 if [ -z "$bin" ]; then
@@ -127,7 +163,10 @@ if [ -z "$bin" ]; then
   (cd "$root" && cargo build --release --quiet -p spatial_ee)
   bin="$root/target/release"
 fi
-needed=(physics_node controller_node evolution_manager)
+needed=()
+[ -z "${here[physics]:-}" ] || needed+=(physics_node)
+[ -z "${here[controllers]:-}" ] || needed+=(controller_node)
+[ -z "${here[manager]:-}" ] || needed+=(evolution_manager)
 [ -z "$record" ] || needed+=(bag_recorder)
 [ -z "$foxglove" ] || needed+=(foxglove_bridge)
 for b in "${needed[@]}"; do
@@ -188,8 +227,10 @@ if [ -n "$record" ]; then
 fi
 
 node_args=(--config "$node_config" "${sets[@]}")
+physics=""
+if [ -n "${here[physics]:-}" ]; then
 physics_log_from=$(( $(stat -c %s "$logs/physics.log" 2>/dev/null || echo 0) + 1 ))
-"$bin/physics_node" "${node_args[@]}" --lockstep "$lockstep" "${physics_extra[@]}" >>"$logs/physics.log" 2>&1 &
+"$bin/physics_node" "${node_args[@]}" --lockstep "$lockstep" "${physics_extra[@]}" "${until_end[@]}" >>"$logs/physics.log" 2>&1 &
 physics=$!
 started physics_node "$logs/physics.log"
 # Nothing else joins the domain before the physics node is up: it refuses
@@ -208,6 +249,7 @@ for ((i = 0; ; i++)); do
   fi
   sleep 0.1
 done
+fi
 bridge=""
 if [ -n "$foxglove" ]; then
   # Up (its port bound) before the run starts, so a client sees it all.
@@ -228,26 +270,42 @@ if [ -n "$foxglove" ]; then
 fi
 declare -A controller_of=()
 start_controller() {
-  "$bin/controller_node" "${node_args[@]}" "${controller_extra[@]}" --process "$1" --processes "$controllers" --lockstep "$lockstep" >>"$logs/controller_$1.log" 2>&1 &
+  "$bin/controller_node" "${node_args[@]}" "${controller_extra[@]}" "${until_end[@]}" --process "$1" --processes "$controllers" --lockstep "$lockstep" >>"$logs/controller_$1.log" 2>&1 &
   started "controller_node $1" "$logs/controller_$1.log"
   controller_of[$!]="$1"
 }
-for ((p = 0; p < controllers; p++)); do start_controller "$p"; done
-echo "ecosystem: physics_node + $controllers controller process(es) up (domain $ROS_DOMAIN_ID), lockstep $lockstep; logs in $logs" >&2
+if [ -n "${here[controllers]:-}" ]; then
+  for ((p = 0; p < controllers; p++)); do start_controller "$p"; done
+fi
+if [ -n "$physics" ] && [ -n "${here[controllers]:-}" ]; then
+  echo "ecosystem: physics_node + $controllers controller process(es) up (domain $ROS_DOMAIN_ID), lockstep $lockstep; logs in $logs" >&2
+elif [ -n "$physics" ]; then
+  echo "ecosystem: physics_node up (domain $ROS_DOMAIN_ID), lockstep $lockstep; logs in $logs" >&2
+elif [ -n "${here[controllers]:-}" ]; then
+  echo "ecosystem: $controllers controller process(es) up (domain $ROS_DOMAIN_ID), lockstep $lockstep; logs in $logs" >&2
+fi
 [ "${#external[@]}" -eq 0 ] || echo "ecosystem: external slot(s) ${external[*]}: driven by whoever answers on /robot_<k>/joint_commands" >&2
 
 # The manager's log goes to the terminal and to its file.
 manager_log="$logs/evolution_manager.log"
-if [ -n "$resume" ]; then
+manager=""
+if [ -z "${here[manager]:-}" ]; then
+  :
+elif [ -n "$resume" ]; then
   "$bin/evolution_manager" --resume "$resume" --processes "$controllers" "${manager_extra[@]}" 2> >(tee -a "$manager_log" >&2) &
 else
   "$bin/evolution_manager" "$config" --out "$out" --processes "$controllers" "${sets[@]}" "${manager_extra[@]}" 2> >(tee -a "$manager_log" >&2) &
 fi
-manager=$!
-started evolution_manager "$manager_log"
+if [ -n "${here[manager]:-}" ]; then
+  manager=$!
+  started evolution_manager "$manager_log"
+else
+  echo "ecosystem: waiting for the run's end (its manager runs elsewhere)" >&2
+fi
 
-# Wait for whichever node ends first, until the manager does.
-watched=("$physics" "$manager" "${!controller_of[@]}")
+# Wait for whichever node ends first, until the manager does (or, with no
+# manager here, until the nodes here saw the run's end).
+watched=($physics $manager "${!controller_of[@]}")
 [ -z "$recorder" ] || watched+=("$recorder")
 [ -z "$bridge" ] || watched+=("$bridge")
 restarts=0 status=0 recorder_done=""
@@ -266,6 +324,17 @@ while :; do
   elif [ "$died" = "$recorder" ] && [ "$code" = 0 ]; then
     # It stored the run's outcome and finished the bag (--until-outcome).
     recorder_done=1
+    [ -n "$manager" ] || [ "${#watched[@]}" -gt 0 ] || break
+  elif [ -z "$manager" ] && [ "$code" = 0 ] && { [ "$died" = "$physics" ] || [ -n "${controller_of[$died]:-}" ]; }; then
+    # It saw the run's end (--until-run-end).
+    [ "$died" != "$physics" ] || physics=""
+    unset "controller_of[$died]"
+    live=0
+    for p in "${watched[@]}"; do [ "$p" = "$recorder" ] || [ "$p" = "$bridge" ] || live=1; done
+    if [ "$live" = 0 ]; then
+      echo "ecosystem: the run ended; the nodes here stopped" >&2
+      break
+    fi
   elif [ "$died" = "$recorder" ]; then
     echo "ecosystem.sh: $what died with status $code; its log: ${log_of[$died]}; the run goes on unrecorded (\`spatial-ee bag reindex $record\` recovers the bag)" >&2
     recorder=""

@@ -22,6 +22,9 @@
 #   slurm-client and munge, for the one-node cluster of launch_scripts/slurm.sh.
 #   chromium: Debian's headless browser, for the test that opens the
 #   analysis report page (also skipped with SETUP_SKIP_PYTHON=1).
+#   iptables: Debian's, for the lossy links of launch_scripts/subnet.sh
+#   (the test of a run over simulated hosts; also skipped with
+#   SETUP_SKIP_PYTHON=1).
 #   ffmpeg, fonts-dejavu-core, libegl1, libgl1-mesa-dri: Debian's, for
 #   `spatial-ee video` (MuJoCo renders offscreen through EGL, on the CPU
 #   with Mesa's llvmpipe; ffmpeg encodes the MP4 and draws its overlay).
@@ -234,6 +237,16 @@ install_video() {
   DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 }
 
+# The lossy links of launch_scripts/subnet.sh drop packets with iptables.
+install_net_tools() {
+  command -v iptables >/dev/null 2>&1 && return 0
+  log "installing Debian's iptables (lossy links of launch_scripts/subnet.sh)"
+  local sudo=()
+  [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends iptables >/dev/null
+}
+
 # SETUP_ROS_ONLY=1 (launch_scripts/ros2_env.sh): only the venv, rclpy, the
 # `ros2` command line and the messages.
 if [ "${SETUP_ROS_ONLY:-0}" = 1 ]; then
@@ -251,6 +264,7 @@ fi
 if [ "${SETUP_SKIP_PYTHON:-0}" != 1 ]; then
   install_python_peers
   install_chromium
+  install_net_tools
   install_ros_peers
   install_ros2_cli
   build_msgs

@@ -571,6 +571,71 @@ fn the_smoke_sweep_as_a_slurm_job_array_equals_direct_runs() {
     let lost_too = table["runs"][1]["dir"].as_str().expect("dir").to_string();
     std::fs::remove_dir_all(dir.join(&lost)).expect("remove a run");
     std::fs::remove_dir_all(dir.join(&lost_too)).expect("remove a run");
+
+    // On a shared file system a run's marker may name another host, whose
+    // pids cannot be checked from here: its SLURM job decides. The first
+    // array's task 2 has ended, so run 2 is not running; run 1's marker
+    // names a job held in the queue, so it is running elsewhere until that
+    // job is cancelled.
+    let first_job = std::fs::read_to_string(dir.join("slurm/jobs.json")).expect("jobs.json");
+    let first_job: serde_json::Value = serde_json::from_str(&first_job).expect("json");
+    let first_job = first_job[0]["job_id"].as_str().expect("job id").to_string();
+    // A SLURM command of the cluster's, which must succeed; its stdout.
+    let slurm = |program: &str, args: &[&str]| -> String {
+        let out = support::output(
+            Command::new(program)
+                .args(args)
+                .env("SLURM_CONF", &cluster.conf),
+            Duration::from_secs(30),
+            &[],
+        );
+        assert!(
+            out.status.success(),
+            "{program} {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).trim().to_string()
+    };
+    let held = slurm("sbatch", &["--parsable", "--hold", "--wrap", "sleep 1"]);
+    let marker = |run: &str, host: &str, job: &str| {
+        std::fs::create_dir_all(dir.join(run)).expect("run folder");
+        std::fs::write(
+            dir.join(run).join("sweep-running.json"),
+            serde_json::json!({"pid": 4_000_000, "started": 1, "host": host, "attempt": 1, "slurm_job": job})
+                .to_string(),
+        )
+        .expect("marker");
+    };
+    marker(&lost, "node-that-left", &format!("{first_job}_2"));
+    marker(&lost_too, "busy-node", &held);
+    let (ok, plan) = with_conf(
+        &["sweep", "--resume", &d, "--dry-run"],
+        &work.join("dry-run.log"),
+        Duration::from_secs(60),
+    );
+    let line_of = |index: usize| {
+        plan.lines()
+            .find(|l| l.split_whitespace().next() == Some(&index.to_string()))
+            .unwrap_or_default()
+            .to_string()
+    };
+    assert!(
+        ok && line_of(2).ends_with("start") && line_of(1).ends_with("leave (running elsewhere)"),
+        "{plan}"
+    );
+    slurm("scancel", &[&held]);
+    wait_until(
+        Duration::from_secs(60),
+        "the held job's end in squeue",
+        || {
+            let (ok, plan) = with_conf(
+                &["sweep", "--resume", &d, "--dry-run"],
+                &work.join("dry-run.log"),
+                Duration::from_secs(60),
+            );
+            ok && plan.lines().filter(|l| l.ends_with("start")).count() == 2
+        },
+    );
     let (ok, text) = with_conf(
         &["sweep", "--resume", &d, "--submit", "--runs-per-task", "2"],
         &work.join("resubmit.log"),

@@ -109,6 +109,11 @@ pub struct RunningMarker {
     /// Attempt number, 1 for the first.
     #[serde(default)]
     pub attempt: u32,
+    /// The SLURM job (or `JOB_TASK` array task) it runs in, if any: on a
+    /// shared file system, another host's run whose job `squeue` no longer
+    /// lists is not running.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slurm_job: Option<String>,
 }
 
 /// A failed attempt, in `RUNDIR/sweep-failed.json`.
@@ -397,7 +402,12 @@ impl Sweep {
         }
         if let Some(m) = read_json::<RunningMarker>(&dir.join(RUNNING_FILE)) {
             let here = m.host.is_empty() || m.host == host_name();
-            if !here || runs_this(m.pid, &run.dir) {
+            let live = if here {
+                runs_this(m.pid, &run.dir)
+            } else {
+                elsewhere_live(&m, crate::slurm::job_alive)
+            };
+            if live {
                 return RunState::Running(m);
             }
         }
@@ -423,6 +433,17 @@ impl Sweep {
         let generation = fields.next()?.parse().ok()?;
         let population = fields.next()?.parse().ok()?;
         Some((generation, population))
+    }
+}
+
+/// Whether another host's marker `m` names a live run. A pid there
+/// cannot be checked from here, so the run counts as running unless its
+/// SLURM job is known to have ended (`job_alive` says `Some(false)`); with
+/// no job named, or `squeue` unreachable, it stays "running elsewhere".
+fn elsewhere_live(m: &RunningMarker, job_alive: impl Fn(&str) -> Option<bool>) -> bool {
+    match &m.slurm_job {
+        Some(job) => job_alive(job) != Some(false),
+        None => true,
     }
 }
 
@@ -535,12 +556,13 @@ mod tests {
         .unwrap();
         assert_eq!(s.state(&runs[3]), RunState::Failed(failed));
         // A running marker of a dead (or unrelated) process is ignored; one
-        // from another host is trusted.
+        // from another host is trusted while its SLURM job may live.
         let mut m = RunningMarker {
             pid: std::process::id(),
             started: 0,
             host: host_name(),
             attempt: 1,
+            slurm_job: None,
         };
         std::fs::write(
             dir(4).join(RUNNING_FILE),
@@ -558,7 +580,13 @@ mod tests {
             serde_json::to_string(&m).unwrap(),
         )
         .unwrap();
-        assert_eq!(s.state(&runs[4]), RunState::Running(m));
+        assert_eq!(s.state(&runs[4]), RunState::Running(m.clone()));
+        // Another host's marker: its SLURM job decides, when one is named.
+        assert!(elsewhere_live(&m, |_| Some(false)), "no job named");
+        m.slurm_job = Some("77_3".into());
+        assert!(elsewhere_live(&m, |j| Some(j == "77_3")));
+        assert!(!elsewhere_live(&m, |_| Some(false)), "its job ended");
+        assert!(elsewhere_live(&m, |_| None), "squeue cannot tell");
         // Progress: the last complete row.
         std::fs::write(
             dir(0).join(record::GENERATIONS_FILE),

@@ -215,6 +215,7 @@ impl Launcher {
             started: unix_now(),
             host: host_name(),
             attempt,
+            slurm_job: crate::slurm::own_job(),
         };
         let running = dir.join(RUNNING_FILE);
         let text = serde_json::to_string(&marker).unwrap_or_default();

@@ -284,6 +284,60 @@ pub fn job_states(job_id: &str) -> Vec<(String, String)> {
     states
 }
 
+/// The SLURM job this process runs in, as `squeue -j` names it: the
+/// array task (`JOB_TASK`) or the job; None outside SLURM.
+pub fn own_job() -> Option<String> {
+    let var = |k: &str| std::env::var(k).ok().filter(|v| !v.trim().is_empty());
+    match (var("SLURM_ARRAY_JOB_ID"), var("SLURM_ARRAY_TASK_ID")) {
+        (Some(job), Some(task)) => Some(format!("{job}_{task}")),
+        _ => var("SLURM_JOB_ID"),
+    }
+}
+
+/// Whether SLURM job `job` is still queued or running, by `squeue`:
+/// `Some(false)` when the controller lists it in no live state or no
+/// longer knows it, None when that cannot be told (no `squeue`, no answer
+/// from the controller in 20 s).
+pub fn job_alive(job: &str) -> Option<bool> {
+    if !on_path("squeue") {
+        return None;
+    }
+    let mut cmd = Command::new("squeue");
+    cmd.args(["-h", "-j", job, "-o", "%T"]);
+    let out = run_with_deadline(cmd, Duration::from_secs(20)).ok()?;
+    alive_from_squeue(&out)
+}
+
+/// The reading of `squeue -h -j JOB -o %T`: a state line is a live job
+/// (squeue lists pending, running, suspended and completing jobs, and
+/// finished ones briefly as COMPLETED, FAILED, ...); nothing, or "Invalid
+/// job id" once the controller forgot it, is a job that ended.
+fn alive_from_squeue(out: &Output) -> Option<bool> {
+    const ENDED: [&str; 8] = [
+        "COMPLETED",
+        "FAILED",
+        "CANCELLED",
+        "TIMEOUT",
+        "NODE_FAIL",
+        "PREEMPTED",
+        "OUT_OF_MEMORY",
+        "BOOT_FAIL",
+    ];
+    if !out.success {
+        return out
+            .stderr
+            .to_ascii_lowercase()
+            .contains("invalid job id")
+            .then_some(false);
+    }
+    let live = out
+        .stdout
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .any(|state| !ENDED.contains(&state));
+    Some(live)
+}
+
 fn parse_pairs(text: &str) -> Vec<(String, String)> {
     text.lines()
         .filter_map(|l| {
@@ -313,6 +367,43 @@ pub fn summarize_states(states: &[(String, String)]) -> String {
 mod tests {
     use super::*;
     use crate::testdir::TestDir;
+
+    #[test]
+    fn squeue_answers_tell_live_jobs_from_ended_ones() {
+        let out = |success: bool, stdout: &str, stderr: &str| Output {
+            success,
+            stdout: stdout.into(),
+            stderr: stderr.into(),
+        };
+        assert_eq!(alive_from_squeue(&out(true, "RUNNING\n", "")), Some(true));
+        assert_eq!(alive_from_squeue(&out(true, "PENDING\n", "")), Some(true));
+        assert_eq!(
+            alive_from_squeue(&out(true, "COMPLETING\n", "")),
+            Some(true)
+        );
+        assert_eq!(
+            alive_from_squeue(&out(true, "COMPLETED\n", "")),
+            Some(false)
+        );
+        assert_eq!(alive_from_squeue(&out(true, "", "")), Some(false));
+        assert_eq!(
+            alive_from_squeue(&out(
+                false,
+                "",
+                "slurm_load_jobs error: Invalid job id specified"
+            )),
+            Some(false)
+        );
+        assert_eq!(
+            alive_from_squeue(&out(
+                false,
+                "",
+                "slurm_load_jobs error: Unable to contact slurm controller"
+            )),
+            None,
+            "an unreachable controller says nothing of the job"
+        );
+    }
 
     #[test]
     fn the_array_script_names_every_missing_run_by_absolute_path() {

@@ -52,6 +52,11 @@ struct Args {
     /// --record-robots, so the bag holds every step's commands).
     #[arg(long, value_name = "SLOTS", default_value = "none")]
     await_observers: msgs::Robots,
+    /// Exit (status 0) once the run's manager has published the run's
+    /// outcome on `/evolution/generation`: for a host that runs no manager
+    /// (`ecosystem.sh --only`).
+    #[arg(long)]
+    until_run_end: bool,
     /// Validate the arguments and the config, then exit without joining DDS.
     #[arg(long)]
     check: bool,
@@ -139,6 +144,7 @@ fn run(args: Args) -> Result<()> {
         processes: args.processes,
         lockstep: args.lockstep,
         await_observers: args.await_observers.clone(),
+        until_run_end: args.until_run_end,
     };
     tracing::info!(
         process = args.process,

@@ -86,6 +86,11 @@ struct Args {
     /// served over their own topics in either.
     #[arg(long, value_name = "MODE", default_value = "batched")]
     lockstep: msgs::LockstepMode,
+    /// Exit (status 0) once the run's manager has published the run's
+    /// outcome on `/evolution/generation`: for a host that runs no manager
+    /// (`ecosystem.sh --only`).
+    #[arg(long, conflicts_with = "demo_robots")]
+    until_run_end: bool,
     /// Validate the arguments and the config, then exit.
     #[arg(long)]
     check: bool,
@@ -121,6 +126,9 @@ pub struct Settings {
     pub demo: Option<Demo>,
     /// The form of the lockstep.
     pub lockstep: msgs::LockstepMode,
+    /// Stop once the run's manager published the run's outcome (a host
+    /// without the manager: `ecosystem.sh --only`).
+    pub until_run_end: bool,
 }
 
 fn settings(args: &Args) -> anyhow::Result<Settings> {
@@ -197,6 +205,7 @@ fn settings(args: &Args) -> anyhow::Result<Settings> {
         },
         demo,
         lockstep: args.lockstep,
+        until_run_end: args.until_run_end,
     })
 }
 

@@ -4,8 +4,9 @@
 //! thread, the log setup, the watch that stops a node whose parent died,
 //! rate-limited log lines, the SIGINT/SIGTERM stop flag, the check that no
 //! other node of a kind runs on the domain, who a node takes a run's
-//! messages from (`peers`), which participant hosts which node (`graph`), read-only parameters and
-//! the ROS 2 arguments (`--ros-args`, `ros_args`). The
+//! messages from (`peers`), which participant hosts which node (`graph`), read-only parameters,
+//! the ROS 2 arguments (`--ros-args`, `ros_args`) and the end of a run
+//! seen from a host without its manager (`RunEnd`). The
 //! messages, topic names and QoS themselves are the `msgs` crate's.
 
 mod context;
@@ -19,6 +20,7 @@ mod params;
 pub mod peers;
 mod rate_limit;
 pub mod ros_args;
+mod run_end;
 mod signals;
 
 pub use context::{ContextError, DdsSettings, make_context};
@@ -30,4 +32,5 @@ pub use orphan::exit_when_orphaned;
 pub use params::{ReadOnly, read_only, read_only_options};
 pub use peers::{Admit, RunPeer};
 pub use rate_limit::RateLimit;
+pub use run_end::RunEnd;
 pub use signals::stop_on_signals;

@@ -54,6 +54,8 @@ pub struct NodeParams {
     pub lockstep: LockstepMode,
     /// Slots whose command observers a roster's ready waits for.
     pub await_observers: msgs::Robots,
+    /// Stop once the run's manager published the run's outcome.
+    pub until_run_end: bool,
 }
 
 /// Problems seen by the loop that are logged at most once a second each.
@@ -168,6 +170,11 @@ pub fn run(
         "controller process up, waiting for a roster"
     );
 
+    let mut run_end = if params.until_run_end {
+        Some(node_support::RunEnd::new(&mut process_node)?)
+    } else {
+        None
+    };
     let mut readiness = Readiness::new(rosters, ready);
     let mut slots: BTreeMap<usize, SlotEndpoints> = BTreeMap::new();
     let mut observers = Observers::default();
@@ -181,6 +188,10 @@ pub fn run(
     };
 
     while !stop.load(Ordering::Relaxed) {
+        if let Some(outcome) = run_end.as_mut().and_then(|r| r.outcome(&context)) {
+            tracing::info!(%outcome, "the run ended: stopping (--until-run-end)");
+            break;
+        }
         match params.lockstep {
             LockstepMode::Batched => answer_states(
                 &lockstep,

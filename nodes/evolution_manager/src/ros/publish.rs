@@ -6,6 +6,10 @@ use msgs::{GenerationStatsMsg, GenomeMsg, MatingEvent};
 
 use super::bus::Bus;
 
+/// How long the manager waits, after publishing the run's outcome, for
+/// every reader to acknowledge it.
+const OUTCOME_ACK_WAIT: std::time::Duration = std::time::Duration::from_secs(5);
+
 impl Bus {
     pub(super) fn publish_individual(&self, ind: &Individual) {
         let msg = GenomeMsg {
@@ -65,8 +69,22 @@ impl Bus {
             dropped_malformed: drops.iter().map(|d| d.bad).collect(),
             dropped_foreign: drops.iter().map(|d| d.foreign).collect(),
         };
+        let last = !msg.outcome.is_empty();
         if let Err(e) = self.generation.publish(msg) {
             tracing::warn!(error = ?e, "publishing GenerationStats");
+        }
+        if last {
+            // The run's end is what nodes on other hosts and the recorder
+            // stop at: the manager exits after this, so a sample a lossy
+            // link dropped would never be sent again. Bounded: a reader
+            // that never answers delays the end by at most this.
+            match self.generation.wait_for_acknowledgments(OUTCOME_ACK_WAIT) {
+                Ok(true) => tracing::debug!("every reader acknowledged the run's outcome"),
+                Ok(false) | Err(_) => tracing::info!(
+                    wait_s = OUTCOME_ACK_WAIT.as_secs(),
+                    "not every reader of /evolution/generation acknowledged the run's outcome in time"
+                ),
+            }
         }
     }
 }

@@ -151,6 +151,11 @@ pub(super) fn serve(
     let mut bad = Drops::default();
     // The run's manager: the participant publishing its rosters.
     let mut manager = RunPeer::new("evolution manager", &topics::roster());
+    let mut run_end = if settings.until_run_end {
+        Some(node_support::RunEnd::new(&mut physics.node)?)
+    } else {
+        None
+    };
     let own = peers::own_participant(context);
     let lockstep = Lockstep {
         rules: settings.rules,
@@ -302,6 +307,10 @@ pub(super) fn serve(
             if let Err(e) = evo.window_end.publish(end) {
                 error!(error = %e, "publishing the window end");
             }
+        }
+        if let Some(outcome) = run_end.as_mut().and_then(|r| r.outcome(context)) {
+            info!(%outcome, "the run ended: stopping (--until-run-end)");
+            break;
         }
         if !busy {
             std::thread::sleep(IDLE);

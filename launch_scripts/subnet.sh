@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# A simulated subnet of hosts on this machine, for trying and testing a run
+# spread over machines: N network namespaces NAME-h1..NAME-hN, each with
+# one interface eth0 (10.77.0.K/24, multicast routed through it) joined by
+# a bridge in the namespace NAME-sw. Nothing else is touched: the
+# interfaces are made inside the new namespaces, and no namespace has a
+# route anywhere but the subnet.
+#   usage: bash launch_scripts/subnet.sh up NAME N [--loss PERCENT]
+#          bash launch_scripts/subnet.sh down NAME
+# `up` prints the namespaces, one per line; run a command on host K with
+#   ip netns exec NAME-hK CMD...
+# --loss PERCENT drops that share of the packets each host receives on
+# eth0, at random (iptables' statistic match): a lossy link.
+# Needs root (ip netns), iproute2 and, for --loss, iptables.
+set -euo pipefail
+usage() { sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+[ "$#" -ge 2 ] || usage
+cmd="$1" name="$2"
+case "$name" in ''|*[!A-Za-z0-9_-]*) echo "subnet.sh: NAME must be letters, digits, - or _, got '$name'" >&2; exit 2 ;; esac
+hosts_of() { ip netns list | awk '{print $1}' | grep -E "^${name}-h[0-9]+$" | sort -V || true; }
+
+case "$cmd" in
+  up)
+    [ "$#" -ge 3 ] || usage
+    n="$3"; shift 3
+    loss=""
+    while [ "$#" -gt 0 ]; do
+      case "$1" in
+        --loss) [ "$#" -ge 2 ] || usage; loss="$2"; shift 2 ;;
+        *) usage ;;
+      esac
+    done
+    case "$n" in ''|*[!0-9]*) echo "subnet.sh: N must be a number of hosts (1-200), got '$n'" >&2; exit 2 ;; esac
+    { [ "$n" -ge 1 ] && [ "$n" -le 200 ]; } || { echo "subnet.sh: N must be a number of hosts (1-200), got '$n'" >&2; exit 2; }
+    if [ -n "$loss" ]; then
+      case "$loss" in ''|*[!0-9.]*) echo "subnet.sh: --loss takes a percentage in [0, 100), got '$loss'" >&2; exit 2 ;; esac
+      command -v iptables >/dev/null || { echo "subnet.sh: --loss needs iptables (apt-get install iptables)" >&2; exit 2; }
+    fi
+    if ip netns list | awk '{print $1}' | grep -qE "^${name}-(sw|h[0-9]+)$"; then
+      echo "subnet.sh: namespaces of $name exist already (bash launch_scripts/subnet.sh down $name)" >&2; exit 2
+    fi
+    sw="$name-sw"
+    ip netns add "$sw"
+    ip -n "$sw" link set lo up
+    ip -n "$sw" link add br0 type bridge mcast_snooping 0
+    ip -n "$sw" link set br0 up
+    for ((k = 1; k <= n; k++)); do
+      h="$name-h$k"
+      ip netns add "$h"
+      ip -n "$h" link set lo up
+      # Both ends are made inside the new namespaces.
+      ip -n "$h" link add eth0 type veth peer name "p$k" netns "$sw"
+      ip -n "$sw" link set "p$k" master br0
+      ip -n "$sw" link set "p$k" up
+      ip -n "$h" addr add "10.77.0.$k/24" dev eth0
+      ip -n "$h" link set eth0 multicast on
+      ip -n "$h" link set eth0 up
+      ip -n "$h" route add 224.0.0.0/4 dev eth0
+      if [ -n "$loss" ]; then
+        p=$(awk -v l="$loss" 'BEGIN { if (l < 0 || l >= 100) exit 1; printf "%.4f", l / 100 }') \
+          || { echo "subnet.sh: --loss takes a percentage in [0, 100), got '$loss'" >&2; bash "${BASH_SOURCE[0]}" down "$name"; exit 2; }
+        ip netns exec "$h" iptables -A INPUT -i eth0 -m statistic --mode random --probability "$p" -j DROP
+      fi
+      echo "$h"
+    done
+    ;;
+  down)
+    for h in $(hosts_of); do ip netns del "$h" 2>/dev/null || true; done
+    ip netns del "$name-sw" 2>/dev/null || true
+    ;;
+  *) usage ;;
+esac

@@ -1,0 +1,250 @@
+//! A run spread over machines: three simulated hosts (network namespaces
+//! on one bridge, made by `launch_scripts/subnet.sh` inside the
+//! loopback-only namespace the suite runs in) hold the physics node, the
+//! controller processes and the manager, each started by
+//! `ecosystem.sh --only` with subnet discovery; the run's records equal its
+//! in-process twin, over a clean link and over one that loses packets, and
+//! the hosts without the manager stop by themselves at the run's end.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Duration;
+
+mod support;
+
+use support::{Proc, root};
+
+fn bin_dir() -> PathBuf {
+    support::bin_dir(&[
+        "spatial-ee",
+        "physics_node",
+        "controller_node",
+        "evolution_manager",
+    ])
+}
+
+/// A short experiment with zones, a bias and energy (as the ecosystem
+/// test's), so that every message kind crosses the links.
+const SHORT: &str = "name: hosts\nseed: 12\ngenerations: 2\npopulation: {initial: 6, min: 2, max: 60}\n\
+    evaluation: {duration_s: 0.5}\nwindow: {duration_s: 0.6, bias: nearest_neighbor, decimation: 2}\n\
+    pairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
+    energy: {enabled: true}\ndeath: {method: fitness}\n";
+
+const RECORDS: [&str; 4] = [
+    "genomes.jsonl",
+    "matings.jsonl",
+    "trajectories.jsonl",
+    "events.jsonl",
+];
+
+/// The namespaces of one simulated subnet, removed on drop.
+struct Subnet {
+    name: String,
+}
+
+impl Subnet {
+    fn up(name: &str, hosts: usize, extra: &[&str]) -> Self {
+        let out = support::output(
+            Command::new("bash")
+                .arg(root().join("launch_scripts/subnet.sh"))
+                .args(["up", name, &hosts.to_string()])
+                .args(extra),
+            Duration::from_secs(60),
+            &[],
+        );
+        let subnet = Self { name: name.into() };
+        support::ok(&out, "subnet.sh up");
+        subnet
+    }
+
+    /// `ip netns exec HOST bash ecosystem.sh ARGS...` with subnet discovery.
+    fn ecosystem(&self, host: usize, args: &[String], domain: u32, log: &Path) -> Proc {
+        let f = std::fs::File::create(log).expect("log");
+        Proc::spawn(
+            Command::new("ip")
+                .args(["netns", "exec", &format!("{}-h{host}", self.name)])
+                .arg("bash")
+                .arg(root().join("launch_scripts/ecosystem.sh"))
+                .args(args)
+                .env("SPATIAL_EE_BIN_DIR", bin_dir())
+                .env("ROS_DOMAIN_ID", domain.to_string())
+                .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")
+                .env_remove("ROS_LOCALHOST_ONLY")
+                .stdout(f.try_clone().expect("log"))
+                .stderr(f),
+            &[log],
+        )
+    }
+}
+
+impl Subnet {
+    /// Packets the lossy link dropped on their way into `host`.
+    fn dropped(&self, host: usize) -> u64 {
+        let out = support::output(
+            Command::new("ip")
+                .args(["netns", "exec", &format!("{}-h{host}", self.name)])
+                .args(["iptables", "-L", "INPUT", "-v", "-n", "-x"]),
+            Duration::from_secs(20),
+            &[],
+        );
+        support::ok(&out, "iptables -L");
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter(|l| l.contains("DROP") && l.contains("statistic"))
+            .filter_map(|l| l.split_whitespace().next()?.parse::<u64>().ok())
+            .sum()
+    }
+}
+
+impl Drop for Subnet {
+    fn drop(&mut self) {
+        let _ = Command::new("bash")
+            .arg(root().join("launch_scripts/subnet.sh"))
+            .args(["down", &self.name])
+            .status();
+    }
+}
+
+/// The run of `cfg` spread over hosts 1 (physics), 2 (two controller
+/// processes) and 3 (the manager, writing `out/run`); each host's console.
+fn split_run(subnet: &Subnet, cfg: &Path, out: &Path, domain: u32) -> [String; 3] {
+    let cfg = cfg.to_str().expect("utf-8");
+    let dir = |d: &str| out.join(d).display().to_string();
+    let logs = [out.join("h1.log"), out.join("h2.log"), out.join("h3.log")];
+    let common = |only: &'static str, d: String| -> Vec<String> {
+        [cfg, "--controllers", "2", "--only", only, "--out"]
+            .iter()
+            .map(|s| s.to_string())
+            .chain([d])
+            .collect()
+    };
+    let a = common("physics", dir("physics-host"));
+    let mut physics = subnet.ecosystem(1, &a, domain, &logs[0]);
+    let physics_log = out.join("physics-host/logs/physics.log");
+    let up = support::poll(Duration::from_secs(60), Duration::from_millis(100), || {
+        std::fs::read_to_string(&physics_log)
+            .ok()
+            .filter(|t| t.contains("serving evaluations and windows"))
+    });
+    if up.is_none() {
+        physics.assert_running();
+        panic!("physics not up in 60 s\n{}", physics.report());
+    }
+    let b = common("controllers", dir("controller-host"));
+    let mut controllers = subnet.ecosystem(2, &b, domain, &logs[1]);
+    let c = common("manager", dir("run"));
+    let mut manager = subnet.ecosystem(3, &c, domain, &logs[2]);
+    let all_logs = || {
+        support::log_tails(&[
+            out.join("physics-host/logs"),
+            out.join("controller-host/logs"),
+            out.join("run/logs"),
+        ])
+    };
+    let status = manager.wait(Duration::from_secs(300));
+    assert!(
+        status.success(),
+        "the manager's host: {status}\n{}",
+        all_logs()
+    );
+    // The others saw the run's end and stopped by themselves.
+    for (what, p) in [("physics", &mut physics), ("controllers", &mut controllers)] {
+        let status = p.wait(Duration::from_secs(60));
+        assert!(
+            status.success(),
+            "the {what} host: {status}\n{}",
+            all_logs()
+        );
+    }
+    let text = |p: &Path| std::fs::read_to_string(p).unwrap_or_default();
+    [text(&logs[0]), text(&logs[1]), text(&logs[2])]
+}
+
+fn assert_same_records(local: &Path, dds: &Path) {
+    assert_eq!(
+        support::rows_without_wall(local),
+        support::rows_without_wall(dds),
+        "generations.csv differs"
+    );
+    for f in RECORDS {
+        let a = std::fs::read(local.join(f)).expect("local record");
+        let b = std::fs::read(dds.join(f)).expect("split record");
+        assert!(
+            a == b,
+            "{f} differs between {} and {}",
+            local.display(),
+            dds.display()
+        );
+    }
+}
+
+fn in_process(cfg: &Path, out: &Path) {
+    let result = support::output(
+        Command::new(bin_dir().join("spatial-ee")).args([
+            "run",
+            cfg.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+        ]),
+        Duration::from_secs(120),
+        &[],
+    );
+    support::ok(&result, "spatial-ee run");
+}
+
+fn healthy(console: &str, host: &str) {
+    for line in console.lines() {
+        assert!(
+            !line.contains("ERROR") && !line.contains("WARN"),
+            "the {host} host printed an alarming line: {line}\n{console}"
+        );
+    }
+}
+
+/// The test's folder, holding the config and its in-process twin `twin/`.
+fn setup(name: &str) -> (PathBuf, PathBuf) {
+    support::require_loopback_only();
+    let dir = support::tmp("hosts", name);
+    let cfg = dir.join("short.yaml");
+    std::fs::write(&cfg, SHORT).expect("config");
+    in_process(&cfg, &dir.join("twin"));
+    (dir, cfg)
+}
+
+#[test]
+fn a_run_over_three_hosts_equals_its_in_process_twin() {
+    let (dir, cfg) = setup("clean");
+    let subnet = Subnet::up(&format!("see{}c", std::process::id()), 3, &[]);
+    let domain = 20 + std::process::id() % 100;
+    let consoles = split_run(&subnet, &cfg, &dir, domain);
+    assert_same_records(&dir.join("twin"), &dir.join("run"));
+    for (console, host) in consoles.iter().zip(["physics", "controllers", "manager"]) {
+        healthy(console, host);
+    }
+    assert!(consoles[0].contains("the run ended"), "{}", consoles[0]);
+    assert!(consoles[1].contains("the run ended"), "{}", consoles[1]);
+    // The nodes ran where they were told to, and only there.
+    assert!(!dir.join("physics-host/logs/evolution_manager.log").exists());
+    assert!(!dir.join("run/logs/physics.log").exists());
+    assert!(dir.join("controller-host/logs/controller_1.log").exists());
+    drop(subnet);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_run_over_links_that_lose_five_percent_equals_its_in_process_twin() {
+    let (dir, cfg) = setup("lossy");
+    let subnet = Subnet::up(&format!("see{}l", std::process::id()), 3, &["--loss", "5"]);
+    let domain = 140 + std::process::id() % 80;
+    let consoles = split_run(&subnet, &cfg, &dir, domain);
+    assert_same_records(&dir.join("twin"), &dir.join("run"));
+    healthy(&consoles[2], "manager");
+    for host in 1..=3 {
+        assert!(
+            subnet.dropped(host) > 0,
+            "the link into host {host} lost nothing"
+        );
+    }
+    drop(subnet);
+    let _ = std::fs::remove_dir_all(&dir);
+}
