@@ -7,6 +7,7 @@
 #                 [--lockstep batched|per-robot] [--external-slot K]...
 #                 [--record BAG [--record-robots all|none|0,3] [--record-compression none|zstd]]
 #                 [--foxglove PORT] [--only physics,controllers,manager,recorder]
+#                 [--stall-timeout-s S]
 #          bash launch_scripts/ecosystem.sh --resume DIR [--controllers M] [--lockstep MODE] [--record BAG ...] [--foxglove PORT]
 # Builds the node binaries if needed (set SPATIAL_EE_BIN_DIR to use
 # prebuilt ones), starts the nodes, waits for the run, stops every process
@@ -32,6 +33,11 @@
 # controllers and the manager start, so they never join another run.
 # Every node exits when this script dies, even by kill -9 (each watches
 # its parent pid and stops itself when it changes).
+# --stall-timeout-s S (default 60): a node that is alive but stopped
+# (SIGSTOP, Ctrl-Z, a debugger holding it: state T or t) for longer than
+# S seconds is named, the run is stopped as by Ctrl-C (every finished
+# generation kept; `--resume OUT` goes on) and the script exits with
+# status 3. A shorter stop is ridden out (0: never stop for a stall).
 # --only LIST (comma-separated: physics, controllers, manager, recorder;
 # default all): start only these here, for a run spread over machines,
 # each host running this script with the same CONFIG, --set, --seed and
@@ -66,7 +72,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() { sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
 config="" out="" resume="" controllers=2 record="" record_robots=all record_compression=none foxglove=""
-controller_restarts=3 lockstep=batched only=physics,controllers,manager,recorder
+controller_restarts=3 lockstep=batched stall_timeout=60 only=physics,controllers,manager,recorder
 sets=() manager_extra=() physics_extra=() controller_extra=() external=()
 while [ "$#" -gt 0 ]; do
   case "$1" in
@@ -95,6 +101,8 @@ while [ "$#" -gt 0 ]; do
     --foxglove) [ "$#" -ge 2 ] || usage; foxglove="$2"; shift 2 ;;
     --foxglove=*) foxglove="${1#--foxglove=}"; shift ;;
     --only) [ "$#" -ge 2 ] || usage; only="$2"; shift 2 ;;
+    --stall-timeout-s) [ "$#" -ge 2 ] || usage; stall_timeout="$2"; shift 2 ;;
+    --stall-timeout-s=*) stall_timeout="${1#--stall-timeout-s=}"; shift ;;
     --only=*) only="${1#--only=}"; shift ;;
     -h|--help) usage ;;
     -*) echo "ecosystem.sh: unknown option $1" >&2; usage ;;
@@ -130,6 +138,7 @@ fi
 # Without the manager here, the nodes here end with the run.
 until_end=()
 [ -n "${here[manager]:-}" ] || until_end=(--until-run-end)
+case "$stall_timeout" in ''|*[!0-9]*) echo "ecosystem.sh: --stall-timeout-s must be a whole number of seconds (0: never), got '$stall_timeout'" >&2; exit 2 ;; esac
 case "$controller_restarts" in ''|*[!0-9]*) echo "ecosystem.sh: --controller-restarts must be a non-negative integer" >&2; exit 2 ;; esac
 if [ -n "$foxglove" ]; then
   case "$foxglove" in *[!0-9]*) echo "ecosystem.sh: --foxglove takes a port number (0-65535), not $foxglove" >&2; exit 2 ;; esac
@@ -201,7 +210,10 @@ declare -A name_of=() log_of=()
 cleanup() {
   trap - EXIT INT TERM
   local p
+  [ -z "${ticker:-}" ] || kill -KILL "$ticker" 2>/dev/null || true
   for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  # A stopped node handles its TERM once it runs again.
+  for p in "${pids[@]}"; do kill -CONT "$p" 2>/dev/null || true; done
   for _ in $(seq 50); do
     local alive=0
     for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
@@ -309,10 +321,40 @@ watched=($physics $manager "${!controller_of[@]}")
 [ -z "$recorder" ] || watched+=("$recorder")
 [ -z "$bridge" ] || watched+=("$bridge")
 restarts=0 status=0 recorder_done=""
+# The stall watch: once a second a ticker's SIGUSR1 wakes the wait below,
+# and every watched node's state is looked at (/proc/PID/stat: T stopped
+# by a signal, t by a debugger).
+declare -A stopped_since=()
+stalled=""
+check_stalls() {
+  local p state now=$SECONDS
+  for p in "${watched[@]}"; do
+    state=$(sed -E 's/^[0-9]+ \(.*\) ([A-Za-z]).*/\1/' "/proc/$p/stat" 2>/dev/null) || continue
+    if [ "$state" = T ] || [ "$state" = t ]; then
+      : "${stopped_since[$p]:=$now}"
+      if [ $((now - stopped_since[$p])) -gt "$stall_timeout" ]; then
+        stalled=$p
+      fi
+    else
+      unset "stopped_since[$p]"
+    fi
+  done
+}
+ticker=""
+if [ "$stall_timeout" -gt 0 ]; then
+  trap 'check_stalls' USR1
+  ( trap - INT TERM USR1; while kill -0 $$ 2>/dev/null; do sleep 1; kill -USR1 $$ 2>/dev/null || exit 0; done ) &
+  ticker=$!
+fi
 while :; do
   died="" code=0
   wait -n -p died "${watched[@]}" || code=$?
-  [ -n "$died" ] || continue   # a trapped signal interrupted the wait
+  if [ -n "$stalled" ]; then
+    echo "ecosystem.sh: ${name_of[$stalled]} (pid $stalled) has been stopped for more than $stall_timeout s (--stall-timeout-s); its log: ${log_of[$stalled]}; stopping the run (resume it with: bash launch_scripts/ecosystem.sh --resume $out)" >&2
+    status=3
+    break
+  fi
+  [ -n "${died:-}" ] || continue   # a trapped signal interrupted the wait
   remaining=()
   for p in "${watched[@]}"; do [ "$p" = "$died" ] || remaining+=("$p"); done
   watched=("${remaining[@]}")
@@ -364,7 +406,15 @@ if [ -n "$recorder" ] && [ "$status" = 0 ]; then
   # the run's outcome (--until-outcome: the manager's last message, on
   # /evolution/generation). Bounded: after 30 s it is told to finish.
   if [ -z "$recorder_done" ]; then
-    for _ in $(seq 300); do kill -0 "$recorder" 2>/dev/null || break; sleep 0.1; done
+    watched=("$recorder")
+    for _ in $(seq 300); do
+      kill -0 "$recorder" 2>/dev/null || break
+      if [ -n "$stalled" ]; then
+        echo "ecosystem.sh: bag_recorder (pid $recorder) has been stopped for more than $stall_timeout s (--stall-timeout-s); its log: ${log_of[$recorder]}; the run is complete, the bag unfinished (\`spatial-ee bag reindex $record\` recovers it)" >&2
+        exit 3
+      fi
+      sleep 0.1
+    done
     if kill -0 "$recorder" 2>/dev/null; then
       echo "ecosystem.sh: bag_recorder did not see the run's outcome within 30 s; finishing the bag now" >&2
       kill -TERM "$recorder" 2>/dev/null || true

@@ -6,6 +6,9 @@
 //!   process and its log; `ecosystem.sh --resume` then ends with the
 //!   records of an uninterrupted run;
 //! - kill -9 `ecosystem.sh` itself: no node stays behind;
+//! - a node stopped (SIGSTOP) past `--stall-timeout-s`: physics, the
+//!   manager and the recorder each stop the run resumably; a 15 s stop below
+//!   it is ridden out with the same records;
 //! - SIGSTOP a controller process past the command timeout, then SIGCONT:
 //!   its slots time out and hold, it rejoins, the run completes;
 //! - a second ecosystem on the same ROS_DOMAIN_ID refuses to start and the
@@ -722,5 +725,113 @@ fn a_second_evolution_manager_on_the_same_domain_refuses_to_start() {
     eco.assert_running();
     eco.kill();
     eprintln!("fault-matrix: a second evolution_manager on domain {d}: refused");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A domain per stall test (`k` 0..4), apart from [`domain`]'s.
+fn stall_domain(k: u32) -> String {
+    (100 + k * 10 + std::process::id() % 10).to_string()
+}
+
+/// SIGSTOP `program` (one of ecosystem.sh's nodes) once generation 1 is
+/// recorded, past `--stall-timeout-s 2`: ecosystem.sh names it, stops every
+/// node and exits 3; the run then resumes to the uninterrupted records.
+fn stall_then_resume(program: &str, k: u32, extra: &[&str]) {
+    support::require_loopback_only();
+    let reference = reference();
+    let dir = support::tmp("matrix", &format!("stall-{program}"));
+    let cfg = write_config(&dir, GENERATIONS);
+    let out = dir.join("run");
+    let d = stall_domain(k);
+    let mut args = vec!["--stall-timeout-s", "2"];
+    args.extend_from_slice(extra);
+    let mut eco = start(&cfg, &out, &d, &args);
+    support::wait_rows(&out, 2, &mut eco, Duration::from_secs(150));
+    let running = support::ecosystem_nodes(&eco);
+    let (victim, _) = support::descendants_named(eco.id(), program)
+        .first()
+        .cloned()
+        .unwrap_or_else(|| panic!("no {program} running\n{}", eco.report()));
+    let stopped = Instant::now();
+    support::signal(&[victim], "STOP");
+    let result = eco.output(Duration::from_secs(60));
+    let took = stopped.elapsed();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(3), "exit status: {stderr}");
+    assert!(
+        stderr.contains(&format!(
+            "{program} (pid {victim}) has been stopped for more than 2 s"
+        )) && stderr.contains("--resume"),
+        "the stopped node is named:\n{stderr}"
+    );
+    assert!(
+        took >= Duration::from_secs(2) && took < Duration::from_secs(20),
+        "stopped the run {took:?} after the stop"
+    );
+    let pids: Vec<u32> = running.iter().map(|(p, _)| *p).collect();
+    let left = support::all_gone(&pids, Duration::from_secs(10));
+    assert_eq!(left, Vec::<u32>::new(), "left running");
+    // A stopped recorder holds no node back: the run may have ended.
+    if !out.join("summary.json").exists() {
+        let resumed = ecosystem(
+            &["--resume".as_ref(), out.as_os_str()],
+            &d,
+            &out.join("logs"),
+        )
+        .output(Duration::from_secs(240));
+        let logs = support::log_tails(&[out.join("logs")]);
+        support::ok(&resumed, &format!("ecosystem.sh --resume\n{logs}"));
+    }
+    let logs = support::log_tails(&[out.join("logs")]);
+    assert_same_records(reference, &out, &logs);
+    eprintln!(
+        "fault-matrix: SIGSTOP {program} past --stall-timeout-s 2: run stopped {:.1} s later, resumed to the uninterrupted records",
+        took.as_secs_f64()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_physics_node_stopped_past_the_stall_timeout_stops_the_run_resumably() {
+    stall_then_resume("physics_node", 0, &[]);
+}
+
+#[test]
+fn an_evolution_manager_stopped_past_the_stall_timeout_stops_the_run_resumably() {
+    stall_then_resume("evolution_manager", 1, &[]);
+}
+
+#[test]
+fn a_bag_recorder_stopped_past_the_stall_timeout_stops_the_run_resumably() {
+    let bag = support::tmp("matrix", "stall-bag").join("bag");
+    stall_then_resume(
+        "bag_recorder",
+        2,
+        &["--record", bag.to_str().expect("utf-8")],
+    );
+}
+
+#[test]
+fn a_15_s_stop_below_the_stall_timeout_is_ridden_out() {
+    support::require_loopback_only();
+    let reference = reference();
+    let dir = support::tmp("matrix", "stall-short");
+    let cfg = write_config(&dir, GENERATIONS);
+    let out = dir.join("run");
+    // The default --stall-timeout-s (60).
+    let mut eco = start(&cfg, &out, &stall_domain(3), &[]);
+    support::wait_rows(&out, 2, &mut eco, Duration::from_secs(150));
+    let (victim, _) = support::descendants_named(eco.id(), "physics_node")
+        .first()
+        .cloned()
+        .unwrap_or_else(|| panic!("no physics_node running\n{}", eco.report()));
+    support::signal(&[victim], "STOP");
+    std::thread::sleep(Duration::from_secs(15));
+    eco.assert_running();
+    support::signal(&[victim], "CONT");
+    let result = eco.output(Duration::from_secs(240));
+    let logs = support::log_tails(&[out.join("logs")]);
+    support::ok(&result, &format!("ecosystem.sh\n{logs}"));
+    assert_same_records(reference, &out, &logs);
     let _ = std::fs::remove_dir_all(&dir);
 }
