@@ -5,15 +5,18 @@
 # a bridge in the namespace NAME-sw. Nothing else is touched: the
 # interfaces are made inside the new namespaces, and no namespace has a
 # route anywhere but the subnet.
-#   usage: bash launch_scripts/subnet.sh up NAME N [--loss PERCENT]
+#   usage: bash launch_scripts/subnet.sh up NAME N [--loss PERCENT] [--no-multicast]
 #          bash launch_scripts/subnet.sh down NAME
 # `up` prints the namespaces, one per line; run a command on host K with
 #   ip netns exec NAME-hK CMD...
 # --loss PERCENT drops that share of the packets each host receives on
 # eth0, at random (iptables' statistic match): a lossy link.
+# --no-multicast: the hosts have no multicast (no route for it, eth0's
+# multicast flag off), as on networks that block it: discovery then needs
+# ROS_STATIC_PEERS.
 # Needs root (ip netns), iproute2 and, for --loss, iptables.
 set -euo pipefail
-usage() { sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,17p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 [ "$#" -ge 2 ] || usage
 cmd="$1" name="$2"
 case "$name" in ''|*[!A-Za-z0-9_-]*) echo "subnet.sh: NAME must be letters, digits, - or _, got '$name'" >&2; exit 2 ;; esac
@@ -23,10 +26,11 @@ case "$cmd" in
   up)
     [ "$#" -ge 3 ] || usage
     n="$3"; shift 3
-    loss=""
+    loss="" multicast=1
     while [ "$#" -gt 0 ]; do
       case "$1" in
         --loss) [ "$#" -ge 2 ] || usage; loss="$2"; shift 2 ;;
+        --no-multicast) multicast=0; shift ;;
         *) usage ;;
       esac
     done
@@ -53,9 +57,17 @@ case "$cmd" in
       ip -n "$sw" link set "p$k" master br0
       ip -n "$sw" link set "p$k" up
       ip -n "$h" addr add "10.77.0.$k/24" dev eth0
-      ip -n "$h" link set eth0 multicast on
-      ip -n "$h" link set eth0 up
-      ip -n "$h" route add 224.0.0.0/4 dev eth0
+      if [ "$multicast" = 1 ]; then
+        ip -n "$h" link set eth0 multicast on
+        ip -n "$h" link set eth0 up
+        ip -n "$h" route add 224.0.0.0/4 dev eth0
+      else
+        ip -n "$h" link set eth0 multicast off
+        ip -n "$h" link set eth0 up
+        # Multicast sent anyway is dropped on the way out.
+        ip netns exec "$h" iptables -A OUTPUT -d 224.0.0.0/4 -j DROP 2>/dev/null \
+          || { echo "subnet.sh: --no-multicast needs iptables (apt-get install iptables)" >&2; bash "${BASH_SOURCE[0]}" down "$name"; exit 2; }
+      fi
       if [ -n "$loss" ]; then
         p=$(awk -v l="$loss" 'BEGIN { if (l < 0 || l >= 100) exit 1; printf "%.4f", l / 100 }') \
           || { echo "subnet.sh: --loss takes a percentage in [0, 100), got '$loss'" >&2; bash "${BASH_SOURCE[0]}" down "$name"; exit 2; }

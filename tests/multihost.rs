@@ -4,7 +4,8 @@
 //! controller processes and the manager, each started by
 //! `ecosystem.sh --only` with subnet discovery; the run's records equal its
 //! in-process twin, over a clean link and over one that loses packets, and
-//! the hosts without the manager stop by themselves at the run's end.
+//! the hosts without the manager stop by themselves at the run's end; on a
+//! subnet that carries no multicast, `ROS_STATIC_PEERS` alone finds them.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -58,10 +59,18 @@ impl Subnet {
     }
 
     /// `ip netns exec HOST bash ecosystem.sh ARGS...` with subnet discovery.
-    fn ecosystem(&self, host: usize, args: &[String], domain: u32, log: &Path) -> Proc {
+    fn ecosystem(
+        &self,
+        host: usize,
+        args: &[String],
+        domain: u32,
+        env: &[(&str, &str)],
+        log: &Path,
+    ) -> Proc {
         let f = std::fs::File::create(log).expect("log");
         Proc::spawn(
             Command::new("ip")
+                .envs(env.iter().copied())
                 .args(["netns", "exec", &format!("{}-h{host}", self.name)])
                 .arg("bash")
                 .arg(root().join("launch_scripts/ecosystem.sh"))
@@ -107,7 +116,13 @@ impl Drop for Subnet {
 
 /// The run of `cfg` spread over hosts 1 (physics), 2 (two controller
 /// processes) and 3 (the manager, writing `out/run`); each host's console.
-fn split_run(subnet: &Subnet, cfg: &Path, out: &Path, domain: u32) -> [String; 3] {
+fn split_run(
+    subnet: &Subnet,
+    cfg: &Path,
+    out: &Path,
+    domain: u32,
+    env: &[(&str, &str)],
+) -> [String; 3] {
     let cfg = cfg.to_str().expect("utf-8");
     let dir = |d: &str| out.join(d).display().to_string();
     let logs = [out.join("h1.log"), out.join("h2.log"), out.join("h3.log")];
@@ -119,7 +134,7 @@ fn split_run(subnet: &Subnet, cfg: &Path, out: &Path, domain: u32) -> [String; 3
             .collect()
     };
     let a = common("physics", dir("physics-host"));
-    let mut physics = subnet.ecosystem(1, &a, domain, &logs[0]);
+    let mut physics = subnet.ecosystem(1, &a, domain, env, &logs[0]);
     let physics_log = out.join("physics-host/logs/physics.log");
     let up = support::poll(Duration::from_secs(60), Duration::from_millis(100), || {
         std::fs::read_to_string(&physics_log)
@@ -131,9 +146,9 @@ fn split_run(subnet: &Subnet, cfg: &Path, out: &Path, domain: u32) -> [String; 3
         panic!("physics not up in 60 s\n{}", physics.report());
     }
     let b = common("controllers", dir("controller-host"));
-    let mut controllers = subnet.ecosystem(2, &b, domain, &logs[1]);
+    let mut controllers = subnet.ecosystem(2, &b, domain, env, &logs[1]);
     let c = common("manager", dir("run"));
-    let mut manager = subnet.ecosystem(3, &c, domain, &logs[2]);
+    let mut manager = subnet.ecosystem(3, &c, domain, env, &logs[2]);
     let all_logs = || {
         support::log_tails(&[
             out.join("physics-host/logs"),
@@ -216,7 +231,7 @@ fn a_run_over_three_hosts_equals_its_in_process_twin() {
     let (dir, cfg) = setup("clean");
     let subnet = Subnet::up(&format!("see{}c", std::process::id()), 3, &[]);
     let domain = 20 + std::process::id() % 100;
-    let consoles = split_run(&subnet, &cfg, &dir, domain);
+    let consoles = split_run(&subnet, &cfg, &dir, domain, &[]);
     assert_same_records(&dir.join("twin"), &dir.join("run"));
     for (console, host) in consoles.iter().zip(["physics", "controllers", "manager"]) {
         healthy(console, host);
@@ -236,7 +251,7 @@ fn a_run_over_links_that_lose_five_percent_equals_its_in_process_twin() {
     let (dir, cfg) = setup("lossy");
     let subnet = Subnet::up(&format!("see{}l", std::process::id()), 3, &["--loss", "5"]);
     let domain = 140 + std::process::id() % 80;
-    let consoles = split_run(&subnet, &cfg, &dir, domain);
+    let consoles = split_run(&subnet, &cfg, &dir, domain, &[]);
     assert_same_records(&dir.join("twin"), &dir.join("run"));
     healthy(&consoles[2], "manager");
     for host in 1..=3 {
@@ -247,4 +262,43 @@ fn a_run_over_links_that_lose_five_percent_equals_its_in_process_twin() {
     }
     drop(subnet);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn on_a_subnet_without_multicast_static_peers_alone_find_the_nodes() {
+    let (dir, cfg) = setup("static");
+    let subnet = Subnet::up(
+        &format!("see{}s", std::process::id()),
+        3,
+        &["--no-multicast"],
+    );
+    let domain = 60 + std::process::id() % 80;
+    let peers = [("ROS_STATIC_PEERS", "10.77.0.1;10.77.0.2;10.77.0.3")];
+    let consoles = split_run(&subnet, &cfg, &dir, domain, &peers);
+    assert_same_records(&dir.join("twin"), &dir.join("run"));
+    healthy(&consoles[2], "manager");
+    drop(subnet);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn static_peers_on_another_host_with_localhost_discovery_are_refused_by_name() {
+    support::require_loopback_only();
+    let out = support::output(
+        Command::new(bin_dir().join("physics_node"))
+            .args(["--config", "configs/quickstart.yaml"])
+            .current_dir(root())
+            .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+            .env("ROS_STATIC_PEERS", "10.77.0.9"),
+        Duration::from_secs(30),
+        &[],
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("ROS_STATIC_PEERS")
+            && stderr.contains("10.77.0.9")
+            && stderr.contains("SUBNET"),
+        "{stderr}"
+    );
 }

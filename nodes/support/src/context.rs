@@ -35,6 +35,9 @@ pub enum ContextError {
         "ROS_AUTOMATIC_DISCOVERY_RANGE = {0:?} is not allowed: must be LOCALHOST, SUBNET, SYSTEM_DEFAULT or OFF"
     )]
     Range(String),
+    /// `ROS_STATIC_PEERS` names a host that cannot be used.
+    #[error("ROS_STATIC_PEERS: {0}")]
+    StaticPeers(String),
     /// DDS refused to start.
     #[error("starting DDS (domain {domain}): {message}")]
     Dds {
@@ -86,12 +89,58 @@ pub fn make_context(settings: DdsSettings) -> Result<Context, ContextError> {
         domain: settings.domain_id,
         message: e.to_string(),
     };
+    let peers = static_peers(
+        std::env::var("ROS_STATIC_PEERS")
+            .ok()
+            .as_deref()
+            .unwrap_or(""),
+        settings.localhost_only,
+    )?;
+    ros2_client::dds::rustdds::discovery::set_static_peers(peers);
     let mut builder = DomainParticipantBuilder::new(settings.domain_id);
     if settings.localhost_only {
         builder = builder.with_only_networks([std::net::Ipv4Addr::LOCALHOST]);
     }
     let participant = builder.build().map_err(|e| err(&e))?;
     Context::from_domain_participant(participant).map_err(|e| err(&e))
+}
+
+/// The hosts of `ROS_STATIC_PEERS` (`host;host;...`, IPv4 addresses or
+/// names), which discovery also reaches by unicast, as rmw does. With
+/// localhost-only discovery only loopback peers can be reached: another
+/// host is refused, naming the setting that reaches it.
+pub fn static_peers(
+    value: &str,
+    localhost_only: bool,
+) -> Result<Vec<std::net::IpAddr>, ContextError> {
+    use std::net::ToSocketAddrs;
+    let mut peers = Vec::new();
+    for host in value.split(';').map(str::trim).filter(|h| !h.is_empty()) {
+        let ip = host
+            .parse::<std::net::Ipv4Addr>()
+            .map(std::net::IpAddr::V4)
+            .ok()
+            .or_else(|| {
+                (host, 0)
+                    .to_socket_addrs()
+                    .ok()?
+                    .find(std::net::SocketAddr::is_ipv4)
+                    .map(|a| a.ip())
+            })
+            .ok_or_else(|| {
+                ContextError::StaticPeers(format!("{host:?} is no IPv4 address or known host name"))
+            })?;
+        if localhost_only && !ip.is_loopback() {
+            return Err(ContextError::StaticPeers(format!(
+                "{host} is another machine, which localhost-only discovery (ROS_LOCALHOST_ONLY=1 or \
+                 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) cannot reach: set ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET"
+            )));
+        }
+        if !peers.contains(&ip) {
+            peers.push(ip);
+        }
+    }
+    Ok(peers)
 }
 
 /// Every reader and writer of a type `msgs` defines announces its ROS 2
@@ -124,6 +173,22 @@ fn dds_type_name(ros_type: &str) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn static_peers_are_addresses_and_need_a_range_beyond_localhost() {
+        let ip = |s: &str| s.parse::<std::net::IpAddr>().unwrap();
+        assert_eq!(static_peers("", false).unwrap(), vec![]);
+        assert_eq!(
+            static_peers("10.77.0.1; 10.77.0.2;;10.77.0.1", false).unwrap(),
+            vec![ip("10.77.0.1"), ip("10.77.0.2")]
+        );
+        assert_eq!(
+            static_peers("127.0.0.1", true).unwrap(),
+            vec![ip("127.0.0.1")]
+        );
+        let e = static_peers("10.77.0.1", true).unwrap_err().to_string();
+        assert!(e.contains("ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET"), "{e}");
+    }
 
     #[test]
     fn dds_type_names_follow_the_ros_convention() {

@@ -7,6 +7,10 @@ use ros2_client::{Context, Node, Subscription};
 
 use crate::peers::{Admit, RunPeer};
 
+/// How long a node stays after it saw the outcome, so that its
+/// acknowledgement reaches the manager.
+const ACK_LINGER: std::time::Duration = std::time::Duration::from_millis(400);
+
 /// Reads `/evolution/generation` from the run's manager.
 pub struct RunEnd {
     generation: Subscription<GenerationStatsMsg>,
@@ -39,6 +43,11 @@ impl RunEnd {
                         Admit::Known | Admit::New
                     );
                     if ours && !g.outcome.is_empty() {
+                        // The manager waits for every reader's
+                        // acknowledgement of its last sample, which goes
+                        // out with the writer's next heartbeat (every
+                        // 100 ms): stay that long before stopping.
+                        std::thread::sleep(ACK_LINGER);
                         return Some(g.outcome);
                     }
                 }

@@ -28,6 +28,37 @@ use crate::{
   },
   Key, Keyed, RepresentationIdentifier,
 };
+
+// spatial-ee patch: static discovery peers (ROS 2's ROS_STATIC_PEERS).
+static STATIC_PEERS: std::sync::RwLock<Vec<std::net::IpAddr>> =
+  std::sync::RwLock::new(Vec::new());
+
+/// Hosts that every participant made from now on also announces itself to
+/// by unicast SPDP (to the well-known discovery ports of the first
+/// participant ids there), besides multicast: discovery across networks
+/// that carry no multicast.
+pub fn set_static_peers(peers: Vec<std::net::IpAddr>) {
+  if let Ok(mut p) = STATIC_PEERS.write() {
+    *p = peers;
+  }
+}
+
+/// The SPDP destinations of the static peers on `domain_id`: the unicast
+/// discovery port of participant ids `0..participants` on every peer.
+pub(crate) fn static_peer_spdp_locators(domain_id: u16, participants: u16) -> Vec<Locator> {
+  let peers = STATIC_PEERS.read().map(|p| p.clone()).unwrap_or_default();
+  peers
+    .iter()
+    .flat_map(|ip| {
+      (0..participants).map(move |pid| {
+        Locator::from(std::net::SocketAddr::new(
+          *ip,
+          crate::network::constant::spdp_well_known_unicast_port(domain_id, pid),
+        ))
+      })
+    })
+    .collect()
+}
 use super::builtin_endpoint::{BuiltinEndpointQos, BuiltinEndpointSet};
 #[cfg(feature = "security")]
 use crate::{

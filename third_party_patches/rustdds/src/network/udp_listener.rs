@@ -4,6 +4,7 @@ use std::{
   net::{IpAddr, Ipv4Addr, SocketAddr},
 };
 
+#[allow(unused_imports)]
 use log::{debug, error, info, trace, warn};
 use socket2::{Domain, Protocol, SockAddr, Socket, Type};
 use bytes::{Bytes, BytesMut};
@@ -64,7 +65,10 @@ impl Drop for UDPListener {
         .socket
         .leave_multicast_v4(&mcg, &Ipv4Addr::UNSPECIFIED)
         .unwrap_or_else(|e| {
-          error!("leave_multicast_group: {e:?}");
+          // spatial-ee patch: the socket closes next, which leaves the
+          // group anyway; on a host without a multicast route the kernel
+          // cannot pick an interface (ENODEV), which is no fault.
+          debug!("leave_multicast_group: {e:?}");
         });
     }
   }

@@ -1117,14 +1117,23 @@ impl DPEventLoop {
     // - every writer may route a confirmed same-host peer over loopback.
     // See `src/rtps/loopback_same_host_design.md`.
     new_writer.set_prefer_loopback_same_host(self.same_host_loopback);
-    if self.same_host_loopback
-      && new_writer.guid().entity_id == EntityId::SPDP_BUILTIN_PARTICIPANT_WRITER
-    {
-      new_writer.set_extra_unicast_destinations(localhost_spdp_peer_locators(
+    if new_writer.guid().entity_id == EntityId::SPDP_BUILTIN_PARTICIPANT_WRITER {
+      let mut extra = Vec::new();
+      if self.same_host_loopback {
+        extra = localhost_spdp_peer_locators(
+          self.domain_info.domain_id,
+          self.domain_info.participant_id,
+          SPDP_LOCALHOST_PEER_COUNT,
+        );
+      }
+      // spatial-ee patch: and to the static peers (ROS_STATIC_PEERS).
+      extra.extend(crate::discovery::static_peer_spdp_locators(
         self.domain_info.domain_id,
-        self.domain_info.participant_id,
         SPDP_LOCALHOST_PEER_COUNT,
       ));
+      if !extra.is_empty() {
+        new_writer.set_extra_unicast_destinations(extra);
+      }
     }
 
     // The doorbell is a shared ready-queue plus the poll waker, not a
