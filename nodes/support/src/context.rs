@@ -177,7 +177,7 @@ mod tests {
     #[test]
     fn static_peers_are_addresses_and_need_a_range_beyond_localhost() {
         let ip = |s: &str| s.parse::<std::net::IpAddr>().unwrap();
-        assert_eq!(static_peers("", false).unwrap(), vec![]);
+        assert!(static_peers("", false).unwrap().is_empty());
         assert_eq!(
             static_peers("10.77.0.1; 10.77.0.2;;10.77.0.1", false).unwrap(),
             vec![ip("10.77.0.1"), ip("10.77.0.2")]
