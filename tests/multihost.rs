@@ -3,7 +3,8 @@
 //! loopback-only namespace the suite runs in) hold the physics node, the
 //! controller processes and the manager, each started by
 //! `ecosystem.sh --only` with subnet discovery; the run's records equal its
-//! in-process twin, over a clean link and over one that loses packets, and
+//! in-process twin, over clean links and over links that lose 5% of the
+//! packets and hold each for 2 ms (iptables, NFQUEUE), and
 //! the hosts without the manager stop by themselves at the run's end; on a
 //! subnet that carries no multicast, `ROS_STATIC_PEERS` alone finds them.
 
@@ -18,6 +19,7 @@ use support::{Proc, root};
 fn bin_dir() -> PathBuf {
     support::bin_dir(&[
         "spatial-ee",
+        "spatial-ee-bench",
         "physics_node",
         "controller_node",
         "evolution_manager",
@@ -49,7 +51,8 @@ impl Subnet {
             Command::new("bash")
                 .arg(root().join("launch_scripts/subnet.sh"))
                 .args(["up", name, &hosts.to_string()])
-                .args(extra),
+                .args(extra)
+                .env("SPATIAL_EE_BIN_DIR", bin_dir()),
             Duration::from_secs(60),
             &[],
         );
@@ -102,6 +105,15 @@ impl Subnet {
             .filter(|l| l.contains("DROP") && l.contains("statistic"))
             .filter_map(|l| l.split_whitespace().next()?.parse::<u64>().ok())
             .sum()
+    }
+}
+
+impl Subnet {
+    /// The log of host `host`'s link delayer (`subnet.sh --delay-ms`).
+    fn delayed_log(&self, host: usize) -> std::path::PathBuf {
+        std::env::temp_dir()
+            .join(format!("spatial-ee-subnet-{}", self.name))
+            .join(format!("h{host}.log"))
     }
 }
 
@@ -247,9 +259,13 @@ fn a_run_over_three_hosts_equals_its_in_process_twin() {
 }
 
 #[test]
-fn a_run_over_links_that_lose_five_percent_equals_its_in_process_twin() {
+fn a_run_over_links_that_lose_five_percent_and_delay_2_ms_equals_its_in_process_twin() {
     let (dir, cfg) = setup("lossy");
-    let subnet = Subnet::up(&format!("see{}l", std::process::id()), 3, &["--loss", "5"]);
+    let subnet = Subnet::up(
+        &format!("see{}l", std::process::id()),
+        3,
+        &["--loss", "5", "--delay-ms", "2"],
+    );
     let domain = 140 + std::process::id() % 80;
     let consoles = split_run(&subnet, &cfg, &dir, domain, &[]);
     assert_same_records(&dir.join("twin"), &dir.join("run"));
@@ -258,6 +274,11 @@ fn a_run_over_links_that_lose_five_percent_equals_its_in_process_twin() {
         assert!(
             subnet.dropped(host) > 0,
             "the link into host {host} lost nothing"
+        );
+        let log = std::fs::read_to_string(subnet.delayed_log(host)).unwrap_or_default();
+        assert!(
+            log.contains("holding every packet"),
+            "host {host}'s link delayer: {log}"
         );
     }
     drop(subnet);

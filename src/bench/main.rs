@@ -16,6 +16,7 @@ mod faults;
 mod forge;
 mod foxglove;
 mod generation;
+mod link;
 mod record;
 mod sweep;
 
@@ -113,6 +114,11 @@ enum Bench {
     /// SIGTERM or `--seconds`; prints what it sent. Used by `faults` and
     /// tests/fuzz.rs. Starts DDS: run it inside launch_scripts/loopback.sh.
     Forge(forge::ForgeArgs),
+    /// Hold every packet iptables queues to NFQUEUE `--queue` for
+    /// `--delay-ms`, then let it through: the delay of a slow link, for
+    /// `launch_scripts/subnet.sh --delay-ms` (run inside a host's network
+    /// namespace, as root), until SIGINT or SIGTERM.
+    LinkDelay(link::LinkDelayArgs),
 }
 
 /// The evolution manager's settings in a DDS bench: `processes`
@@ -161,6 +167,7 @@ fn run(which: &Bench) -> anyhow::Result<()> {
         Bench::Faults(ref args) => faults::run(args),
         Bench::Analyze(ref args) => analyze::run(args),
         Bench::Forge(ref args) => forge::run(args),
+        Bench::LinkDelay(ref args) => link::run(args),
         Bench::Arena {
             robots,
             steps,
