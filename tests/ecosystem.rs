@@ -342,11 +342,22 @@ fn bench_dds_runs_the_same_window_over_dds_as_in_process() {
             .args(["dds", "--robots", "3", "--window-s", "0.5"])
             .arg("--bin-dir")
             .arg(&bins),
-        Duration::from_secs(180),
+        Duration::from_secs(300),
         &[],
     );
     support::ok(&out, "spatial-ee-bench dds");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    // The subnet arms: the same records over three simulated hosts, clean
+    // and lossy, as on loopback; ratios printed, not judged.
+    assert_eq!(v["subnet"]["identical_records"], true, "{v}");
+    for arm in ["ratio_subnet_to_loopback", "ratio_lossy_subnet_to_loopback"] {
+        assert!(
+            v["subnet"][arm]
+                .as_f64()
+                .is_some_and(|x| x.is_finite() && x > 0.0),
+            "subnet.{arm} in {v}"
+        );
+    }
     for d in [
         "decimation_1",
         "decimation_1_delayed",

@@ -359,7 +359,15 @@ fn bench_dds_measures_an_rclpy_observer() {
     let mut bench = Proc::start(
         "spatial-ee-bench dds",
         Command::new(bins.join("spatial-ee-bench"))
-            .args(["dds", "--robots", "4", "--window-s", "1"])
+            .args([
+                "dds",
+                "--robots",
+                "4",
+                "--window-s",
+                "1",
+                "--subnet-rounds",
+                "0",
+            ])
             .arg("--rclpy-python")
             .arg(&py)
             .arg("--rclpy-peer")

@@ -52,6 +52,11 @@ pub struct DdsArgs {
     /// call when only the lockstep's ratios are wanted.
     #[arg(long)]
     batched_only: bool,
+    /// Rounds of the subnet arms (a whole 2-generation run at decimation
+    /// 10 over three simulated hosts, clean and lossy, against the same run
+    /// on loopback; needs root for `ip netns`); 0 skips them.
+    #[arg(long, default_value_t = 1)]
+    subnet_rounds: usize,
 }
 
 /// An rclpy node subscribed to every `/robot_<k>/joint_states` (what
@@ -191,11 +196,6 @@ pub(crate) fn spawn_nodes(
 /// Windows with and without a Foxglove client, alternating.
 const FOXGLOVE_ROUNDS: usize = 3;
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 fn robot_steps_per_s(config: &ExperimentConfig, robots: usize, wall: f64) -> f64 {
     (config.window.duration_s / arena::TIMESTEP).round() * robots as f64 / wall
 }
@@ -275,8 +275,8 @@ impl BatchedArm {
     /// The median rates over the arm's windows: over DDS, in process.
     fn rates(&self) -> (f64, f64) {
         (
-            median(&mut self.dds_rounds.clone()),
-            median(&mut self.local_rounds.clone()),
+            crate::median(&self.dds_rounds),
+            crate::median(&self.local_rounds),
         )
     }
 
@@ -529,7 +529,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
                 identical &= out.positions == local_out.positions;
             }
             drop(view);
-            let (with_rate, none_rate) = (median(&mut with), median(&mut none));
+            let (with_rate, none_rate) = (crate::median(&with), crate::median(&none));
             results.insert(
                 format!("foxglove_decimation_{decimation}"),
                 json!({
@@ -547,6 +547,30 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
                 json!(with_rate / none_rate),
             );
         }
+    }
+    if args.subnet_rounds > 0 {
+        let mut config = ExperimentConfig {
+            generations: 2,
+            ..ExperimentConfig::default()
+        };
+        config.population.initial = args.robots;
+        config.population.max = config::MAX_ROBOTS;
+        config.evaluation.duration_s = 0.5;
+        config.window.duration_s = args.window_s;
+        config.window.decimation = 10;
+        config.validate()?;
+        let path = dir.join("bench-subnet.yaml");
+        std::fs::write(&path, config::to_yaml(&config))?;
+        let scratch = crate::subnet::scratch(&dir);
+        std::fs::create_dir_all(&scratch)?;
+        let bench = crate::subnet::SubnetBench {
+            bins: &bins,
+            config: &path,
+            controllers: args.controllers,
+            dir: &scratch,
+        };
+        let domain = 150 + std::process::id() % 40 + 20;
+        results.insert("subnet".into(), bench.arms(args.subnet_rounds, domain)?);
     }
     let _ = std::fs::remove_dir_all(&dir);
     results.insert("bench".into(), json!("dds"));
@@ -570,6 +594,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
             "per_robot": "the dds arm with --lockstep per-robot: each controller_<k> node on its own /robot_<k>/ topics (3 messages per robot and control step) instead of the batched /lockstep/* topics, on fresh nodes",
             "inprocess": "the same window (same genomes, poses and settings) run by LocalWindow in this process; for the batched arms (decimation_*) --rounds windows each, alternating with the DDS ones, and the ratio of the medians",
             "foxglove": "the dds arm with foxglove_bridge on the domain and one Foxglove WebSocket client (tests/interop/foxglove_client.py, receiving and counting every message without decoding it) connected and subscribed to every channel, alternating 3 times with windows where that client is gone (the bridge still there): foxglove_ratio = median with one client / median with none; one_client_vs_no_bridge compares with the dds arm's window (no bridge, measured earlier)",
+            "subnet": "a whole run (2 generations, decimation 10, the window above) spread over three simulated hosts made by launch_scripts/subnet.sh (physics, the controller processes and the manager, each started by ecosystem.sh --only, subnet discovery), over clean links and over links that lose 5% of the packets and hold each one 2 ms (lossy_subnet), against the same run by ecosystem.sh on this host's loopback; --subnet-rounds rounds in rotating order, wall time from the first node's start to the manager's end, ratios of the medians",
             "rclpy_observer": "the dds arm again with an rclpy (ROS 2 Jazzy, rmw_fastrtps_cpp) node subscribed to every /robot_<k>/joint_states, as a stock ROS 2 tool would be (after an untimed window that matches it): lockstep rate, ratios and the joint states it received per wall second of the timed window (counted over the timed window only)",
         }),
     );

@@ -458,15 +458,6 @@ fn timed_run(
     Ok((wall, generations_lost(setup.reference, &out), sent))
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => f64::NAN,
-        n if n % 2 == 1 => v[n / 2],
-        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
-    }
-}
-
 /// The disturbed rows: `rounds` rounds, each of one undisturbed run and one
 /// run under every disturbance, in an order that rotates by round (so
 /// drifting load falls on every arm); ratios of the medians.
@@ -490,7 +481,7 @@ fn disturbed_rows(
             sent[arm] += s;
         }
     }
-    let calm = median(walls[0].clone());
+    let calm = crate::median(&walls[0]);
     let rows: Vec<Value> = disturbances
         .iter()
         .enumerate()
@@ -500,7 +491,7 @@ fn disturbed_rows(
                 "wall_s": walls[i + 1],
                 "sent": sent[i + 1],
                 "generations_lost": lost[i + 1],
-                "wall_ratio_to_undisturbed": median(walls[i + 1].clone()) / calm,
+                "wall_ratio_to_undisturbed": crate::median(&walls[i + 1]) / calm,
             })
         })
         .collect();

@@ -18,6 +18,7 @@ mod foxglove;
 mod generation;
 mod link;
 mod record;
+mod subnet;
 mod sweep;
 
 use std::process::ExitCode;
@@ -119,6 +120,18 @@ enum Bench {
     /// `launch_scripts/subnet.sh --delay-ms` (run inside a host's network
     /// namespace, as root), until SIGINT or SIGTERM.
     LinkDelay(link::LinkDelayArgs),
+}
+
+/// The median of `v` (the mean of the middle two for an even count; NaN
+/// for none): what every bench reports of its rounds.
+pub(crate) fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => (v[n / 2 - 1] + v[n / 2]) / 2.0,
+    }
 }
 
 /// The evolution manager's settings in a DDS bench: `processes`

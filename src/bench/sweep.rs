@@ -62,16 +62,6 @@ fn watch(sweep: &Sweep, t0: Instant, limit: Duration) -> anyhow::Result<(Vec<f64
     }
 }
 
-fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => f64::NAN,
-        n if n % 2 == 1 => v[n / 2],
-        n => (v[n / 2 - 1] + v[n / 2]) / 2.0,
-    }
-}
-
 /// The SLURM arm against a local 2-worker arm, both watched the same way.
 fn slurm_arm(
     plan: &Plan,
@@ -115,8 +105,8 @@ fn slurm_arm(
         // Median seconds from submission to a task's first generation
         // (queueing, task start, generation 0), and the same from the start
         // of the local sweep on 2 workers.
-        "slurm_overhead_s": median(&slurm_first),
-        "local_first_generation_median_s": median(&local_first),
+        "slurm_overhead_s": crate::median(&slurm_first),
+        "local_first_generation_median_s": crate::median(&local_first),
         "slurm_total_wall_s": slurm_total,
         "local_2_workers_total_wall_s": local_total,
         "slurm_vs_local_wall": slurm_total / local_total,
