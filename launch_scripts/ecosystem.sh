@@ -33,7 +33,8 @@
 # controllers and the manager start, so they never join another run.
 # Every node exits when this script dies, even by kill -9 (each watches
 # its parent pid and stops itself when it changes).
-# --stall-timeout-s S (default 60): a node that is alive but stopped
+# --stall-timeout-s S (default 30, below the 50 s after which DDS
+# peers forget a silent participant): a node that is alive but stopped
 # (SIGSTOP, Ctrl-Z, a debugger holding it: state T or t) for longer than
 # S seconds is named, the run is stopped as by Ctrl-C (every finished
 # generation kept; `--resume OUT` goes on) and the script exits with
@@ -72,7 +73,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() { sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
 config="" out="" resume="" controllers=2 record="" record_robots=all record_compression=none foxglove=""
-controller_restarts=3 lockstep=batched stall_timeout=60 only=physics,controllers,manager,recorder
+controller_restarts=3 lockstep=batched stall_timeout=30 record_robots_given="" only=physics,controllers,manager,recorder
 sets=() manager_extra=() physics_extra=() controller_extra=() external=()
 while [ "$#" -gt 0 ]; do
   case "$1" in
@@ -96,7 +97,7 @@ while [ "$#" -gt 0 ]; do
     --external-slot=*) external+=("${1#--external-slot=}"); shift ;;
     --record) [ "$#" -ge 2 ] || usage; record="$2"; shift 2 ;;
     --record=*) record="${1#--record=}"; shift ;;
-    --record-robots) [ "$#" -ge 2 ] || usage; record_robots="$2"; shift 2 ;;
+    --record-robots) [ "$#" -ge 2 ] || usage; record_robots="$2"; record_robots_given=1; shift 2 ;;
     --record-compression) [ "$#" -ge 2 ] || usage; record_compression="$2"; shift 2 ;;
     --foxglove) [ "$#" -ge 2 ] || usage; foxglove="$2"; shift 2 ;;
     --foxglove=*) foxglove="${1#--foxglove=}"; shift ;;
@@ -182,6 +183,11 @@ for b in "${needed[@]}"; do
   [ -x "$bin/$b" ] || { echo "ecosystem.sh: $bin/$b missing" >&2; exit 2; }
 done
 
+if [ -z "$record" ] && [ -n "$record_robots_given" ]; then
+  # The recorder runs on another host: the windows here wait for it too.
+  physics_extra+=(--await-observers "$record_robots")
+  controller_extra=(--await-observers "$record_robots")
+fi
 if [ -n "$record" ]; then
   # Checked before anything starts or is written, so a bad value or a used
   # folder costs no run.
@@ -345,12 +351,27 @@ if [ "$stall_timeout" -gt 0 ]; then
   trap 'check_stalls' USR1
   ( trap - INT TERM USR1; while kill -0 $$ 2>/dev/null; do sleep 1; kill -USR1 $$ 2>/dev/null || exit 0; done ) &
   ticker=$!
+  # Not a job of this shell: its end, by the cleanup's kill, is not reported.
+  disown "$ticker"
 fi
 while :; do
   died="" code=0
+  live=0
+  for p in "${watched[@]}"; do [ "$p" = "$bridge" ] || live=1; done
+  if [ "$live" = 0 ]; then
+    # Nothing of the run is left here (a recorder-only host whose recorder
+    # ended): done, well or not.
+    [ -n "$recorder_done" ] || status=1
+    break
+  fi
   wait -n -p died "${watched[@]}" || code=$?
   if [ -n "$stalled" ]; then
-    echo "ecosystem.sh: ${name_of[$stalled]} (pid $stalled) has been stopped for more than $stall_timeout s (--stall-timeout-s); its log: ${log_of[$stalled]}; stopping the run (resume it with: bash launch_scripts/ecosystem.sh --resume $out)" >&2
+    if [ -n "$manager" ]; then
+      hint="resume it with: bash launch_scripts/ecosystem.sh --resume $out"
+    else
+      hint="the manager's host holds the run: resume it there with --resume"
+    fi
+    echo "ecosystem.sh: ${name_of[$stalled]} (pid $stalled) has been stopped for more than $stall_timeout s (--stall-timeout-s); its log: ${log_of[$stalled]}; stopping the run ($hint)" >&2
     status=3
     break
   fi
@@ -367,7 +388,8 @@ while :; do
     # It stored the run's outcome and finished the bag (--until-outcome).
     recorder_done=1
     [ -n "$manager" ] || [ "${#watched[@]}" -gt 0 ] || break
-  elif [ -z "$manager" ] && [ "$code" = 0 ] && { [ "$died" = "$physics" ] || [ -n "${controller_of[$died]:-}" ]; }; then
+  elif [ -z "$manager" ] && [ "$code" = 0 ] && { [ "$died" = "$physics" ] || [ -n "${controller_of[$died]:-}" ]; } \
+       && tail -n 20 "${log_of[$died]}" 2>/dev/null | grep -q "the run ended: stopping"; then
     # It saw the run's end (--until-run-end).
     [ "$died" != "$physics" ] || physics=""
     unset "controller_of[$died]"

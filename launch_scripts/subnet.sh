@@ -13,15 +13,16 @@
 # eth0, at random (iptables' statistic match): a lossy link.
 # --delay-ms MS holds every packet a host sends on eth0 for MS
 # milliseconds (iptables NFQUEUE and one `spatial-ee-bench link-delay`
-# per host, left running until `down`; this machine's kernel has no tc
+# per host, left running until `down`; for kernels built without tc
 # netem): a slow link. Set SPATIAL_EE_BIN_DIR to the folder of
 # spatial-ee-bench (default target/release).
 # --no-multicast: the hosts have no multicast (no route for it, eth0's
 # multicast flag off), as on networks that block it: discovery then needs
 # ROS_STATIC_PEERS.
-# Needs root (ip netns), iproute2 and, for --loss, iptables.
+# Needs root (ip netns), iproute2 and, for --loss, --delay-ms and
+# --no-multicast, iptables (with the kernel's NFQUEUE for --delay-ms).
 set -euo pipefail
-usage() { sed -n '2,22p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,23p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 [ "$#" -ge 2 ] || usage
 cmd="$1" name="$2"
 case "$name" in ''|*[!A-Za-z0-9_-]*) echo "subnet.sh: NAME must be letters, digits, - or _, got '$name'" >&2; exit 2 ;; esac
@@ -57,6 +58,8 @@ case "$cmd" in
     if ip netns list | awk '{print $1}' | grep -qE "^${name}-(sw|h[0-9]+)$"; then
       echo "subnet.sh: namespaces of $name exist already (bash launch_scripts/subnet.sh down $name)" >&2; exit 2
     fi
+    # A folder left by an earlier subnet of this name holds nothing live.
+    rm -rf "$(state_of)"
     sw="$name-sw"
     ip netns add "$sw"
     ip -n "$sw" link set lo up
@@ -93,9 +96,14 @@ case "$cmd" in
         ip netns exec "$h" iptables -A OUTPUT -o eth0 -j NFQUEUE --queue-num 0 --queue-bypass
         ip netns exec "$h" "$bench" link-delay --queue 0 --delay-ms "$delay" > "$state/h$k.log" 2>&1 &
         echo $! > "$state/h$k.pid"
-        for ((i = 0; i < 100; i++)); do
+        for ((i = 0; ; i++)); do
           grep -q "holding every packet" "$state/h$k.log" 2>/dev/null && break
-          kill -0 "$(cat "$state/h$k.pid")" 2>/dev/null || { cat "$state/h$k.log" >&2; bash "${BASH_SOURCE[0]}" down "$name"; exit 1; }
+          if ! kill -0 "$(cat "$state/h$k.pid")" 2>/dev/null || [ "$i" -ge 200 ]; then
+            echo "subnet.sh: the link delayer of $h did not start:" >&2
+            cat "$state/h$k.log" >&2
+            bash "${BASH_SOURCE[0]}" down "$name"
+            exit 1
+          fi
           sleep 0.05
         done
       fi
@@ -108,6 +116,8 @@ case "$cmd" in
       for f in "$state"/h*.pid; do
         [ -f "$f" ] || continue
         p=$(cat "$f")
+        # Only a link delayer of ours: a stale pid may be anything now.
+        tr '\0' ' ' < "/proc/$p/cmdline" 2>/dev/null | grep -q "link-delay" || continue
         kill -TERM "$p" 2>/dev/null || true
         for _ in $(seq 50); do kill -0 "$p" 2>/dev/null || break; sleep 0.05; done
         kill -KILL "$p" 2>/dev/null || true

@@ -761,7 +761,7 @@ fn stall_then_resume(program: &str, k: u32, extra: &[&str]) {
     assert!(
         stderr.contains(&format!(
             "{program} (pid {victim}) has been stopped for more than 2 s"
-        )) && stderr.contains("--resume"),
+        )) && (stderr.contains("--resume") || stderr.contains("the run is complete")),
         "the stopped node is named:\n{stderr}"
     );
     assert!(

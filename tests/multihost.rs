@@ -109,11 +109,31 @@ impl Subnet {
 }
 
 impl Subnet {
-    /// The log of host `host`'s link delayer (`subnet.sh --delay-ms`).
-    fn delayed_log(&self, host: usize) -> std::path::PathBuf {
-        std::env::temp_dir()
+    /// Packets host `host` queued for its link delayer (`subnet.sh
+    /// --delay-ms`), and whether that delayer still runs: with
+    /// `--queue-bypass`, packets pass undelayed once it is gone.
+    fn delayed(&self, host: usize) -> (u64, bool) {
+        let out = support::output(
+            Command::new("ip")
+                .args(["netns", "exec", &format!("{}-h{host}", self.name)])
+                .args(["iptables", "-L", "OUTPUT", "-v", "-n", "-x"]),
+            Duration::from_secs(20),
+            &[],
+        );
+        support::ok(&out, "iptables -L OUTPUT");
+        let queued = String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter(|l| l.contains("NFQUEUE"))
+            .filter_map(|l| l.split_whitespace().next()?.parse::<u64>().ok())
+            .sum();
+        let pid_file = std::env::temp_dir()
             .join(format!("spatial-ee-subnet-{}", self.name))
-            .join(format!("h{host}.log"))
+            .join(format!("h{host}.pid"));
+        let alive = std::fs::read_to_string(pid_file)
+            .ok()
+            .and_then(|p| p.trim().parse::<u32>().ok())
+            .is_some_and(support::alive);
+        (queued, alive)
     }
 }
 
@@ -275,10 +295,10 @@ fn a_run_over_links_that_lose_five_percent_and_delay_2_ms_equals_its_in_process_
             subnet.dropped(host) > 0,
             "the link into host {host} lost nothing"
         );
-        let log = std::fs::read_to_string(subnet.delayed_log(host)).unwrap_or_default();
+        let (queued, alive) = subnet.delayed(host);
         assert!(
-            log.contains("holding every packet"),
-            "host {host}'s link delayer: {log}"
+            queued > 0 && alive,
+            "host {host}'s link delayer: {queued} packets queued, running: {alive}"
         );
     }
     drop(subnet);

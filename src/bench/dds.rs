@@ -130,7 +130,7 @@ impl Drop for RclpyObserver {
 }
 
 /// Child processes killed when dropped, whatever happens.
-pub(crate) struct Children(Vec<Child>);
+pub(crate) struct Children(pub(crate) Vec<Child>);
 
 impl Drop for Children {
     fn drop(&mut self) {

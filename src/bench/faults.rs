@@ -59,30 +59,9 @@ fn config(generations: u32, seed: u64) -> String {
     )
 }
 
-/// `launch_scripts/ecosystem.sh` of the checkout this binary was built in
-/// (or of the current folder).
-fn script() -> anyhow::Result<PathBuf> {
-    let exe = std::env::current_exe()?;
-    let here = std::env::current_dir()?;
-    exe.ancestors()
-        .chain(here.ancestors())
-        .map(|d| d.join("launch_scripts/ecosystem.sh"))
-        .find(|p| p.exists())
-        .context("launch_scripts/ecosystem.sh not found above this binary or the current folder")
-}
-
 fn rows(dir: &Path) -> usize {
     std::fs::read_to_string(dir.join("generations.csv"))
         .map_or(0, |s| s.lines().count().saturating_sub(1))
-}
-
-/// The rows of generations.csv without their last column (wall_s).
-fn rows_without_wall(dir: &Path) -> Vec<String> {
-    std::fs::read_to_string(dir.join("generations.csv"))
-        .unwrap_or_default()
-        .lines()
-        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
-        .collect()
 }
 
 fn summary_without_wall(dir: &Path) -> Option<Value> {
@@ -96,7 +75,10 @@ fn summary_without_wall(dir: &Path) -> Option<Value> {
 /// same records; a JSON Lines file or the summary that differs counts as
 /// every generation lost).
 fn generations_lost(reference: &Path, run: &Path) -> usize {
-    let (a, b) = (rows_without_wall(reference), rows_without_wall(run));
+    let (a, b) = (
+        crate::rows_without_wall(reference),
+        crate::rows_without_wall(run),
+    );
     let total = a.len().saturating_sub(1);
     let same_streams = [
         "genomes.jsonl",
@@ -198,7 +180,7 @@ impl Eco {
         log: PathBuf,
     ) -> anyhow::Result<Self> {
         let child = Command::new("bash")
-            .arg(script()?)
+            .arg(crate::launch_script("ecosystem.sh")?)
             .args(args)
             .args(["--controllers", "2"])
             .env("SPATIAL_EE_BIN_DIR", bins)

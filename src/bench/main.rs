@@ -134,6 +134,31 @@ pub(crate) fn median(v: &[f64]) -> f64 {
     }
 }
 
+/// `launch_scripts/NAME` of the repository above this binary or the
+/// current folder.
+pub(crate) fn launch_script(name: &str) -> anyhow::Result<std::path::PathBuf> {
+    use anyhow::Context as _;
+    let exe = std::env::current_exe()?;
+    let here = std::env::current_dir()?;
+    exe.ancestors()
+        .chain(here.ancestors())
+        .map(|d| d.join("launch_scripts").join(name))
+        .find(|p| p.exists())
+        .with_context(|| {
+            format!("launch_scripts/{name} not found above this binary or the current folder")
+        })
+}
+
+/// The rows of a run's `generations.csv` without their last column
+/// (`wall_s`, the one number that differs between equal runs).
+pub(crate) fn rows_without_wall(dir: &std::path::Path) -> Vec<String> {
+    std::fs::read_to_string(dir.join("generations.csv"))
+        .unwrap_or_default()
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
+        .collect()
+}
+
 /// The evolution manager's settings in a DDS bench: `processes`
 /// controller processes, 30 s for them and the physics node to come up,
 /// reply limits scaled by the work, no pictures.

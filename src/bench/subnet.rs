@@ -30,17 +30,6 @@ impl Link {
     }
 }
 
-/// `launch_scripts/NAME` of the repository the binaries were built in
-/// (`bins` is its `target/release`), else of the working folder.
-fn script(bins: &Path, name: &str) -> PathBuf {
-    let built_in = bins.join("../../launch_scripts").join(name);
-    if built_in.exists() {
-        built_in
-    } else {
-        Path::new("launch_scripts").join(name)
-    }
-}
-
 /// What the arms share.
 pub(crate) struct SubnetBench<'a> {
     /// The node binaries and spatial-ee-bench.
@@ -53,18 +42,6 @@ pub(crate) struct SubnetBench<'a> {
     pub dir: &'a Path,
 }
 
-/// Processes killed (and waited for) on drop.
-struct Started(Vec<Child>);
-
-impl Drop for Started {
-    fn drop(&mut self) {
-        for c in &mut self.0 {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
-
 /// A subnet of `subnet.sh`, removed on drop.
 struct Subnet {
     name: String,
@@ -74,7 +51,8 @@ struct Subnet {
 impl Subnet {
     fn up(bins: &Path, name: &str, lossy: bool) -> anyhow::Result<Self> {
         let mut cmd = Command::new("bash");
-        cmd.arg(script(bins, "subnet.sh")).args(["up", name, "3"]);
+        cmd.arg(crate::launch_script("subnet.sh")?)
+            .args(["up", name, "3"]);
         if lossy {
             cmd.args(["--loss", "5", "--delay-ms", "2"]);
         }
@@ -85,7 +63,7 @@ impl Subnet {
             .context("running launch_scripts/subnet.sh")?;
         let subnet = Self {
             name: name.into(),
-            script: script(bins, "subnet.sh"),
+            script: crate::launch_script("subnet.sh")?,
         };
         anyhow::ensure!(
             out.status.success(),
@@ -126,7 +104,7 @@ impl SubnetBench<'_> {
             None => Command::new("bash"),
         };
         let f = std::fs::File::create(log)?;
-        cmd.arg(script(self.bins, "ecosystem.sh"))
+        cmd.arg(crate::launch_script("ecosystem.sh")?)
             .arg(self.config)
             .args(["--controllers", &self.controllers.to_string()])
             .args(args)
@@ -139,7 +117,12 @@ impl SubnetBench<'_> {
     }
 
     /// One whole run over `link`: its wall time, s, and its rows.
-    fn run_once(&self, link: Link, round: usize, domain: u32) -> anyhow::Result<(f64, String)> {
+    fn run_once(
+        &self,
+        link: Link,
+        round: usize,
+        domain: u32,
+    ) -> anyhow::Result<(f64, Vec<String>)> {
         let tag = format!("{}-{round}", link.name());
         let out = self.dir.join(&tag);
         let run = out.join("run");
@@ -158,7 +141,7 @@ impl SubnetBench<'_> {
         let run_arg = run.display().to_string();
         let mut t0 = Instant::now();
         if link == Link::Loopback {
-            let mut eco = Started(vec![self.ecosystem(
+            let mut eco = crate::dds::Children(vec![self.ecosystem(
                 None,
                 &["--out", &run_arg],
                 domain,
@@ -172,7 +155,7 @@ impl SubnetBench<'_> {
             t0 = Instant::now();
             let host = |k: usize| format!("{name}-h{k}");
             let physics_out = out.join("physics-host").display().to_string();
-            let mut nodes = Started(vec![self.ecosystem(
+            let mut nodes = crate::dds::Children(vec![self.ecosystem(
                 Some(&host(1)),
                 &["--only", "physics", "--out", &physics_out],
                 domain,
@@ -212,12 +195,12 @@ impl SubnetBench<'_> {
             }
         }
         let wall = t0.elapsed().as_secs_f64();
-        let rows = std::fs::read_to_string(run.join("generations.csv"))
-            .with_context(|| format!("{tag}: generations.csv"))?
-            .lines()
-            .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string())
-            .collect::<Vec<_>>()
-            .join("\n");
+        let rows = crate::rows_without_wall(&run);
+        anyhow::ensure!(
+            !rows.is_empty(),
+            "{tag}: no generations.csv in {}",
+            run.display()
+        );
         Ok((wall, rows))
     }
 
@@ -231,7 +214,7 @@ impl SubnetBench<'_> {
         }
         let links = [Link::Loopback, Link::Subnet, Link::Lossy];
         let mut walls: Vec<Vec<f64>> = vec![Vec::new(); links.len()];
-        let mut first_rows: Option<String> = None;
+        let mut first_rows: Option<Vec<String>> = None;
         let mut identical = true;
         for round in 0..rounds {
             for i in 0..links.len() {
@@ -258,7 +241,8 @@ impl SubnetBench<'_> {
     }
 }
 
-/// Whether `ip netns add` works here (root, iproute2).
+/// Whether the subnet can be made here: `ip netns add` (root, iproute2)
+/// and iptables for the lossy links.
 fn can_make_namespaces() -> Result<(), String> {
     let name = format!("seeb-probe-{}", std::process::id());
     let ok = Command::new("ip")
@@ -266,11 +250,20 @@ fn can_make_namespaces() -> Result<(), String> {
         .stderr(Stdio::null())
         .status()
         .is_ok_and(|s| s.success());
-    if ok {
-        let _ = Command::new("ip").args(["netns", "del", &name]).status();
+    if !ok {
+        return Err("`ip netns add` is not allowed here (needs root and iproute2)".into());
+    }
+    let _ = Command::new("ip").args(["netns", "del", &name]).status();
+    let iptables = Command::new("iptables")
+        .arg("--version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if iptables {
         Ok(())
     } else {
-        Err("`ip netns add` is not allowed here (needs root and iproute2)".into())
+        Err("iptables is missing (the lossy links need it: apt-get install iptables)".into())
     }
 }
 

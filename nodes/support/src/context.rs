@@ -11,6 +11,11 @@ pub struct DdsSettings {
     /// Discovery and traffic on 127.0.0.1 only: `ROS_LOCALHOST_ONLY=1` or
     /// `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`.
     pub localhost_only: bool,
+    /// Whether discovery also reaches the hosts of `ROS_STATIC_PEERS`
+    /// (read from the environment when the context is made): true for
+    /// the settings of the ROS 2 environment, false for the benches' and
+    /// tests' [`DdsSettings::localhost`].
+    pub static_peers: bool,
 }
 
 impl DdsSettings {
@@ -20,6 +25,7 @@ impl DdsSettings {
         Self {
             domain_id,
             localhost_only: true,
+            static_peers: false,
         }
     }
 }
@@ -69,9 +75,15 @@ impl DdsSettings {
                 _ => return Err(ContextError::Range(range)),
             }
         }
+        // Checked now, so that a bad value is refused before anything starts.
+        static_peers(
+            var("ROS_STATIC_PEERS").as_deref().unwrap_or(""),
+            localhost_only,
+        )?;
         Ok(Self {
             domain_id,
             localhost_only,
+            static_peers: true,
         })
     }
 
@@ -89,13 +101,17 @@ pub fn make_context(settings: DdsSettings) -> Result<Context, ContextError> {
         domain: settings.domain_id,
         message: e.to_string(),
     };
-    let peers = static_peers(
-        std::env::var("ROS_STATIC_PEERS")
-            .ok()
-            .as_deref()
-            .unwrap_or(""),
-        settings.localhost_only,
-    )?;
+    let peers = if settings.static_peers {
+        static_peers(
+            std::env::var("ROS_STATIC_PEERS")
+                .ok()
+                .as_deref()
+                .unwrap_or(""),
+            settings.localhost_only,
+        )?
+    } else {
+        Vec::new()
+    };
     ros2_client::dds::rustdds::discovery::set_static_peers(peers);
     let mut builder = DomainParticipantBuilder::new(settings.domain_id);
     if settings.localhost_only {
@@ -213,7 +229,8 @@ mod tests {
             settings(&[]).expect("ok"),
             DdsSettings {
                 domain_id: 0,
-                localhost_only: false
+                localhost_only: false,
+                static_peers: true
             }
         );
         let s = settings(&[("ROS_DOMAIN_ID", "42"), ("ROS_LOCALHOST_ONLY", "1")]).expect("ok");
@@ -221,7 +238,8 @@ mod tests {
             s,
             DdsSettings {
                 domain_id: 42,
-                localhost_only: true
+                localhost_only: true,
+                static_peers: true
             }
         );
         assert!(

@@ -32,5 +32,5 @@ pub use orphan::exit_when_orphaned;
 pub use params::{ReadOnly, read_only, read_only_options};
 pub use peers::{Admit, RunPeer};
 pub use rate_limit::RateLimit;
-pub use run_end::RunEnd;
+pub use run_end::{Ended, RunEnd};
 pub use signals::stop_on_signals;

@@ -1,20 +1,40 @@
 //! The end of the run, for a node on a host without the manager
 //! (`--until-run-end`): the run's manager publishes its outcome in the
-//! last `/evolution/generation` sample; a node that sees it stops.
+//! last `/evolution/generation` sample; a node that sees it stops. A
+//! manager that vanishes without one (killed, its host lost) ends the node
+//! too, with an error, once discovery has forgotten it.
+
+use std::time::{Duration, Instant};
 
 use msgs::{GenerationStatsMsg, topics};
-use ros2_client::{Context, Node, Subscription};
+use ros2_client::{Context, Gid, Node, Subscription};
 
-use crate::peers::{Admit, RunPeer};
+use crate::peers::{Admit, RunPeer, participant_of};
 
 /// How long a node stays after it saw the outcome, so that its
 /// acknowledgement reaches the manager.
-const ACK_LINGER: std::time::Duration = std::time::Duration::from_millis(400);
+const ACK_LINGER: Duration = Duration::from_millis(400);
+
+/// How often discovery is asked whether the manager is still there.
+const GONE_CHECK: Duration = Duration::from_secs(1);
+
+/// How the run ended, as seen from here.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Ended {
+    /// The manager published the outcome (`completed`, `extinct`,
+    /// `exploded`).
+    Outcome(String),
+    /// The manager this node heard from is no longer discovered and
+    /// published no outcome.
+    ManagerGone,
+}
 
 /// Reads `/evolution/generation` from the run's manager.
 pub struct RunEnd {
     generation: Subscription<GenerationStatsMsg>,
     manager: RunPeer,
+    topic: String,
+    checked: Instant,
 }
 
 impl RunEnd {
@@ -27,13 +47,15 @@ impl RunEnd {
                 &topics::evolution_qos(),
             )?,
             manager: RunPeer::new("evolution manager", &topics::roster()),
+            topic: crate::dds_topic_name(&topics::generation()),
+            checked: Instant::now(),
         })
     }
 
-    /// The run's outcome (`completed`, `extinct`, `exploded`) once its
-    /// manager published it; samples of any other participant, and
-    /// samples that do not deserialize, are skipped.
-    pub fn outcome(&mut self, context: &Context) -> Option<String> {
+    /// Whether the run ended: its manager published the outcome, or the
+    /// manager it heard from is gone. Samples of any other participant,
+    /// and samples that do not deserialize, are skipped.
+    pub fn ended(&mut self, context: &Context) -> Option<Ended> {
         // Bounded: a flood cannot hold the caller's loop here.
         for _ in 0..256 {
             match self.generation.take() {
@@ -48,13 +70,26 @@ impl RunEnd {
                         // out with the writer's next heartbeat (every
                         // 100 ms): stay that long before stopping.
                         std::thread::sleep(ACK_LINGER);
-                        return Some(g.outcome);
+                        return Some(Ended::Outcome(g.outcome));
                     }
                 }
-                Ok(None) => return None,
+                Ok(None) => break,
                 Err(e) => tracing::debug!(error = %e, "a bad /evolution/generation sample"),
             }
         }
-        None
+        if self.checked.elapsed() < GONE_CHECK {
+            return None;
+        }
+        self.checked = Instant::now();
+        let manager = self.manager.pinned()?;
+        let there = context
+            .domain_participant()
+            .discovered_writers()
+            .iter()
+            .any(|w| {
+                participant_of(Gid::from(w.writer_proxy.remote_writer_guid)) == manager
+                    && w.publication_topic_data.topic_name == self.topic
+            });
+        (!there).then_some(Ended::ManagerGone)
     }
 }

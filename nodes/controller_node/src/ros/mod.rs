@@ -188,9 +188,16 @@ pub fn run(
     };
 
     while !stop.load(Ordering::Relaxed) {
-        if let Some(outcome) = run_end.as_mut().and_then(|r| r.outcome(&context)) {
-            tracing::info!(%outcome, "the run ended: stopping (--until-run-end)");
-            break;
+        match run_end.as_mut().and_then(|r| r.ended(&context)) {
+            Some(node_support::Ended::Outcome(outcome)) => {
+                tracing::info!(%outcome, "the run ended: stopping (--until-run-end)");
+                break;
+            }
+            Some(node_support::Ended::ManagerGone) => anyhow::bail!(
+                "the run's evolution manager is gone without the run's outcome (--until-run-end): \
+                 stopping; resume the run on the manager's host and start this host again"
+            ),
+            None => {}
         }
         match params.lockstep {
             LockstepMode::Batched => answer_states(

@@ -308,9 +308,16 @@ pub(super) fn serve(
                 error!(error = %e, "publishing the window end");
             }
         }
-        if let Some(outcome) = run_end.as_mut().and_then(|r| r.outcome(context)) {
-            info!(%outcome, "the run ended: stopping (--until-run-end)");
-            break;
+        match run_end.as_mut().and_then(|r| r.ended(context)) {
+            Some(node_support::Ended::Outcome(outcome)) => {
+                info!(%outcome, "the run ended: stopping (--until-run-end)");
+                break;
+            }
+            Some(node_support::Ended::ManagerGone) => anyhow::bail!(
+                "the run's evolution manager is gone without the run's outcome (--until-run-end): \
+                 stopping; resume the run on the manager's host and start this host again"
+            ),
+            None => {}
         }
         if !busy {
             std::thread::sleep(IDLE);
