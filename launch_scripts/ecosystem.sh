@@ -405,6 +405,12 @@ while :; do
   elif [ "$died" = "$bridge" ]; then
     echo "ecosystem.sh: $what died with status $code; its log: ${log_of[$died]}; the run goes on without the Foxglove view" >&2
     bridge=""
+  elif [ -n "${controller_of[$died]:-}" ] && tail -n 20 "${log_of[$died]}" 2>/dev/null | grep -q "is gone without the run's outcome"; then
+    # The run's manager, elsewhere, vanished (--until-run-end): a restart
+    # would wait for it for ever.
+    echo "ecosystem.sh: $what stopped: the run's evolution manager is gone without the run's outcome; its log: ${log_of[$died]}; stopping the others (resume the run on the manager's host, then start this host again)" >&2
+    status=1
+    break
   elif [ -n "${controller_of[$died]:-}" ]; then
     k="${controller_of[$died]}"
     unset "controller_of[$died]"

@@ -146,8 +146,71 @@ impl Drop for Subnet {
     }
 }
 
-/// The run of `cfg` spread over hosts 1 (physics), 2 (two controller
-/// processes) and 3 (the manager, writing `out/run`); each host's console.
+/// The hosts of a run spread over the subnet, and their consoles.
+struct Split {
+    physics: Proc,
+    controllers: Proc,
+    manager: Proc,
+    consoles: [PathBuf; 3],
+    out: PathBuf,
+}
+
+impl Split {
+    /// The run of `cfg` spread over hosts 1 (physics), 2 (two controller
+    /// processes) and 3 (the manager, writing `out/run`), started in the
+    /// order the README gives.
+    fn start(subnet: &Subnet, cfg: &Path, out: &Path, domain: u32, env: &[(&str, &str)]) -> Self {
+        let cfg = cfg.to_str().expect("utf-8");
+        let dir = |d: &str| out.join(d).display().to_string();
+        let consoles = [out.join("h1.log"), out.join("h2.log"), out.join("h3.log")];
+        let common = |only: &'static str, d: String| -> Vec<String> {
+            [cfg, "--controllers", "2", "--only", only, "--out"]
+                .iter()
+                .map(|s| s.to_string())
+                .chain([d])
+                .collect()
+        };
+        let a = common("physics", dir("physics-host"));
+        let mut physics = subnet.ecosystem(1, &a, domain, env, &consoles[0]);
+        let physics_log = out.join("physics-host/logs/physics.log");
+        let up = support::poll(Duration::from_secs(60), Duration::from_millis(100), || {
+            std::fs::read_to_string(&physics_log)
+                .ok()
+                .filter(|t| t.contains("serving evaluations and windows"))
+        });
+        if up.is_none() {
+            physics.assert_running();
+            panic!("physics not up in 60 s\n{}", physics.report());
+        }
+        let b = common("controllers", dir("controller-host"));
+        let controllers = subnet.ecosystem(2, &b, domain, env, &consoles[1]);
+        let c = common("manager", dir("run"));
+        let manager = subnet.ecosystem(3, &c, domain, env, &consoles[2]);
+        Self {
+            physics,
+            controllers,
+            manager,
+            consoles,
+            out: out.to_path_buf(),
+        }
+    }
+
+    /// The tails of every node's log.
+    fn logs(&self) -> String {
+        support::log_tails(&[
+            self.out.join("physics-host/logs"),
+            self.out.join("controller-host/logs"),
+            self.out.join("run/logs"),
+        ])
+    }
+
+    fn console(&self, host: usize) -> String {
+        std::fs::read_to_string(&self.consoles[host - 1]).unwrap_or_default()
+    }
+}
+
+/// The run of `cfg` over the subnet to its end: every host exits 0 (the
+/// ones without the manager by themselves); each host's console.
 fn split_run(
     subnet: &Subnet,
     cfg: &Path,
@@ -155,56 +218,28 @@ fn split_run(
     domain: u32,
     env: &[(&str, &str)],
 ) -> [String; 3] {
-    let cfg = cfg.to_str().expect("utf-8");
-    let dir = |d: &str| out.join(d).display().to_string();
-    let logs = [out.join("h1.log"), out.join("h2.log"), out.join("h3.log")];
-    let common = |only: &'static str, d: String| -> Vec<String> {
-        [cfg, "--controllers", "2", "--only", only, "--out"]
-            .iter()
-            .map(|s| s.to_string())
-            .chain([d])
-            .collect()
-    };
-    let a = common("physics", dir("physics-host"));
-    let mut physics = subnet.ecosystem(1, &a, domain, env, &logs[0]);
-    let physics_log = out.join("physics-host/logs/physics.log");
-    let up = support::poll(Duration::from_secs(60), Duration::from_millis(100), || {
-        std::fs::read_to_string(&physics_log)
-            .ok()
-            .filter(|t| t.contains("serving evaluations and windows"))
-    });
-    if up.is_none() {
-        physics.assert_running();
-        panic!("physics not up in 60 s\n{}", physics.report());
-    }
-    let b = common("controllers", dir("controller-host"));
-    let mut controllers = subnet.ecosystem(2, &b, domain, env, &logs[1]);
-    let c = common("manager", dir("run"));
-    let mut manager = subnet.ecosystem(3, &c, domain, env, &logs[2]);
-    let all_logs = || {
-        support::log_tails(&[
-            out.join("physics-host/logs"),
-            out.join("controller-host/logs"),
-            out.join("run/logs"),
-        ])
-    };
-    let status = manager.wait(Duration::from_secs(300));
+    let mut split = Split::start(subnet, cfg, out, domain, env);
+    let status = split.manager.wait(Duration::from_secs(300));
     assert!(
         status.success(),
         "the manager's host: {status}\n{}",
-        all_logs()
+        split.logs()
     );
     // The others saw the run's end and stopped by themselves.
-    for (what, p) in [("physics", &mut physics), ("controllers", &mut controllers)] {
+    for what in ["physics", "controllers"] {
+        let p = if what == "physics" {
+            &mut split.physics
+        } else {
+            &mut split.controllers
+        };
         let status = p.wait(Duration::from_secs(60));
         assert!(
             status.success(),
             "the {what} host: {status}\n{}",
-            all_logs()
+            split.logs()
         );
     }
-    let text = |p: &Path| std::fs::read_to_string(p).unwrap_or_default();
-    [text(&logs[0]), text(&logs[1]), text(&logs[2])]
+    [split.console(1), split.console(2), split.console(3)]
 }
 
 fn assert_same_records(local: &Path, dds: &Path) {
@@ -342,4 +377,49 @@ fn static_peers_on_another_host_with_localhost_discovery_are_refused_by_name() {
             && stderr.contains("SUBNET"),
         "{stderr}"
     );
+}
+
+#[test]
+fn when_the_manager_dies_the_other_hosts_stop_with_an_error() {
+    let (dir, _) = setup("gone");
+    // Long enough to be running when its manager is killed.
+    let cfg = dir.join("long.yaml");
+    std::fs::write(&cfg, SHORT.replace("generations: 2", "generations: 200")).expect("config");
+    let subnet = Subnet::up(&format!("see{}g", std::process::id()), 3, &[]);
+    let domain = 100 + std::process::id() % 80;
+    let mut split = Split::start(&subnet, &cfg, &dir, domain, &[]);
+    support::wait_rows(
+        &dir.join("run"),
+        1,
+        &mut split.manager,
+        Duration::from_secs(120),
+    );
+    let (victim, _) = support::descendants_named(split.manager.id(), "evolution_manager")
+        .first()
+        .cloned()
+        .unwrap_or_else(|| panic!("no evolution_manager\n{}", split.logs()));
+    support::signal(&[victim], "KILL");
+    // Discovery forgets a participant that stopped talking after its
+    // lease (50 s); then the nodes elsewhere give up.
+    for (host, what) in [(1, "physics"), (2, "controllers")] {
+        let p = if host == 1 {
+            &mut split.physics
+        } else {
+            &mut split.controllers
+        };
+        let status = p.wait(Duration::from_secs(120));
+        assert!(
+            !status.success(),
+            "the {what} host exited 0 without the run's end\n{}",
+            split.logs()
+        );
+    }
+    let logs = split.logs();
+    assert!(
+        logs.contains("is gone without the run's outcome"),
+        "the nodes say why they stop:\n{logs}"
+    );
+    drop(split);
+    drop(subnet);
+    let _ = std::fs::remove_dir_all(&dir);
 }

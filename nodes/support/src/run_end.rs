@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use msgs::{GenerationStatsMsg, topics};
 use ros2_client::{Context, Gid, Node, Subscription};
 
-use crate::peers::{Admit, RunPeer, participant_of};
+use crate::peers::{Admit, Participant, RunPeer, participant_of};
 
 /// How long a node stays after it saw the outcome, so that its
 /// acknowledgement reaches the manager.
@@ -33,7 +33,11 @@ pub enum Ended {
 pub struct RunEnd {
     generation: Subscription<GenerationStatsMsg>,
     manager: RunPeer,
-    topic: String,
+    /// The DDS name of `/evolution/roster`, which only a manager publishes.
+    roster: String,
+    /// The manager seen in discovery (the one participant publishing
+    /// rosters), before or without a sample of its.
+    seen: Option<Participant>,
     checked: Instant,
 }
 
@@ -47,7 +51,8 @@ impl RunEnd {
                 &topics::evolution_qos(),
             )?,
             manager: RunPeer::new("evolution manager", &topics::roster()),
-            topic: crate::dds_topic_name(&topics::generation()),
+            roster: crate::dds_topic_name(&topics::roster()),
+            seen: None,
             checked: Instant::now(),
         })
     }
@@ -81,15 +86,24 @@ impl RunEnd {
             return None;
         }
         self.checked = Instant::now();
-        let manager = self.manager.pinned()?;
-        let there = context
-            .domain_participant()
-            .discovered_writers()
+        let writers = context.domain_participant().discovered_writers();
+        let managers: Vec<Participant> = writers
             .iter()
-            .any(|w| {
-                participant_of(Gid::from(w.writer_proxy.remote_writer_guid)) == manager
-                    && w.publication_topic_data.topic_name == self.topic
-            });
+            .filter(|w| w.publication_topic_data.topic_name == self.roster)
+            .map(|w| participant_of(Gid::from(w.writer_proxy.remote_writer_guid)))
+            .collect();
+        // The manager: the one whose samples came, else the one publisher
+        // of rosters discovery knows.
+        let manager = match (self.manager.pinned(), self.seen, managers.as_slice()) {
+            (Some(m), _, _) => m,
+            (None, Some(m), _) => m,
+            (None, None, [only]) => {
+                self.seen = Some(*only);
+                return None;
+            }
+            (None, None, _) => return None,
+        };
+        let there = managers.contains(&manager);
         (!there).then_some(Ended::ManagerGone)
     }
 }
