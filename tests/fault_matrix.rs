@@ -182,10 +182,7 @@ fn kill_and_resume(program: &str, slot: u32) {
     std::thread::sleep(Duration::from_millis(delay));
     let at = support::generation_rows(&out);
     let running = support::ecosystem_nodes(&eco);
-    let (victim, _) = support::descendants_named(eco.id(), program)
-        .first()
-        .cloned()
-        .unwrap_or_else(|| panic!("no {program} running\n{}", eco.report()));
+    let victim = support::node_pid(&eco, program);
     let killed = Instant::now();
     support::signal(&[victim], "KILL");
     let result = eco.output(Duration::from_secs(60));
@@ -564,10 +561,7 @@ fn kill_9_the_bag_recorder_the_run_goes_on_and_the_bag_is_reindexed() {
         ],
     );
     support::wait_rows(&out, 2, &mut eco, Duration::from_secs(150));
-    let (victim, _) = support::descendants_named(eco.id(), "bag_recorder")
-        .first()
-        .cloned()
-        .expect("bag_recorder running");
+    let victim = support::node_pid(&eco, "bag_recorder");
     // Once the bag's metadata.yaml (rewritten at every chunk boundary,
     // each second) counts two generations.
     let in_bag =
@@ -748,10 +742,7 @@ fn stall_then_resume(program: &str, k: u32, extra: &[&str]) {
     let mut eco = start(&cfg, &out, &d, &args);
     support::wait_rows(&out, 2, &mut eco, Duration::from_secs(150));
     let running = support::ecosystem_nodes(&eco);
-    let (victim, _) = support::descendants_named(eco.id(), program)
-        .first()
-        .cloned()
-        .unwrap_or_else(|| panic!("no {program} running\n{}", eco.report()));
+    let victim = support::node_pid(&eco, program);
     let stopped = Instant::now();
     support::signal(&[victim], "STOP");
     let result = eco.output(Duration::from_secs(60));
@@ -821,10 +812,7 @@ fn a_15_s_stop_below_the_stall_timeout_is_ridden_out() {
     // The default --stall-timeout-s (60).
     let mut eco = start(&cfg, &out, &stall_domain(3), &[]);
     support::wait_rows(&out, 2, &mut eco, Duration::from_secs(150));
-    let (victim, _) = support::descendants_named(eco.id(), "physics_node")
-        .first()
-        .cloned()
-        .unwrap_or_else(|| panic!("no physics_node running\n{}", eco.report()));
+    let victim = support::node_pid(&eco, "physics_node");
     support::signal(&[victim], "STOP");
     std::thread::sleep(Duration::from_secs(15));
     eco.assert_running();

@@ -394,10 +394,7 @@ fn when_the_manager_dies_the_other_hosts_stop_with_an_error() {
         &mut split.manager,
         Duration::from_secs(120),
     );
-    let (victim, _) = support::descendants_named(split.manager.id(), "evolution_manager")
-        .first()
-        .cloned()
-        .unwrap_or_else(|| panic!("no evolution_manager\n{}", split.logs()));
+    let victim = support::node_pid(&split.manager, "evolution_manager");
     support::signal(&[victim], "KILL");
     // Discovery forgets a participant that stopped talking after its
     // lease (50 s); then the nodes elsewhere give up.

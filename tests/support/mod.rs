@@ -311,6 +311,15 @@ pub fn descendants_named(pid: u32, program: &str) -> Vec<(u32, Vec<String>)> {
         .collect()
 }
 
+/// The pid of the first living `program` below `p` (a node that a script
+/// started); panics with `p`'s output when there is none.
+pub fn node_pid(p: &Proc, program: &str) -> u32 {
+    descendants_named(p.id(), program)
+        .first()
+        .map(|(pid, _)| *pid)
+        .unwrap_or_else(|| panic!("no {program} running\n{}", p.report()))
+}
+
 /// The node programs `ecosystem.sh` starts.
 pub const ECOSYSTEM_NODES: [&str; 3] = ["physics_node", "controller_node", "evolution_manager"];
 
