@@ -7,8 +7,8 @@
 #                 [--lockstep batched|per-robot] [--external-slot K]...
 #                 [--record BAG [--record-robots all|none|0,3] [--record-compression none|zstd]]
 #                 [--foxglove PORT] [--only physics,controllers,manager,recorder]
-#                 [--stall-timeout-s S]
-#          bash launch_scripts/ecosystem.sh --resume DIR [--controllers M] [--lockstep MODE] [--record BAG ...] [--foxglove PORT]
+#                 [--stall-timeout-s S] [--secure KS]
+#          bash launch_scripts/ecosystem.sh --resume DIR [--controllers M] [--lockstep MODE] [--record BAG ...] [--foxglove PORT] [--secure KS]
 # Builds the node binaries if needed (set SPATIAL_EE_BIN_DIR to use
 # prebuilt ones), starts the nodes, waits for the run, stops every process
 # it started on exit, Ctrl-C or TERM, and exits with the run's status.
@@ -49,6 +49,12 @@
 # themselves when the run's manager publishes the run's outcome
 # (--until-run-end), and so does this script, with status 0. Start the
 # physics host first: the others wait for it.
+# --secure KS: ROS 2 security (DDS Security with the SROS2 keystore KS,
+# made by launch_scripts/keystore.sh KS --controllers M): sets
+# ROS_SECURITY_ENABLE=true, ROS_SECURITY_STRATEGY=Enforce and
+# ROS_SECURITY_KEYSTORE=KS for every node, which then loads its own enclave
+# (/spatial_ee/physics, /spatial_ee/controller_<p>, ...) and refuses to
+# start without it; only participants with an enclave of KS see the run.
 # --lockstep per-robot: every controller_<k> node works on its own robot's
 # topics (/robot_<k>/joint_states and /direction in, /robot_<k>/joint_commands
 # out, stamped) instead of the batched /lockstep/* topics (the default,
@@ -74,6 +80,7 @@ usage() { sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2;
 
 config="" out="" resume="" controllers=2 record="" record_robots=all record_compression=none foxglove=""
 controller_restarts=3 lockstep=batched stall_timeout=30 record_robots_given="" only=physics,controllers,manager,recorder
+secure=""
 sets=() manager_extra=() physics_extra=() controller_extra=() external=()
 while [ "$#" -gt 0 ]; do
   case "$1" in
@@ -105,6 +112,8 @@ while [ "$#" -gt 0 ]; do
     --stall-timeout-s) [ "$#" -ge 2 ] || usage; stall_timeout="$2"; shift 2 ;;
     --stall-timeout-s=*) stall_timeout="${1#--stall-timeout-s=}"; shift ;;
     --only=*) only="${1#--only=}"; shift ;;
+    --secure) [ "$#" -ge 2 ] || usage; secure="$2"; shift 2 ;;
+    --secure=*) secure="${1#--secure=}"; shift ;;
     -h|--help) usage ;;
     -*) echo "ecosystem.sh: unknown option $1" >&2; usage ;;
     *) [ -z "$config" ] || usage; config="$1"; shift ;;
@@ -160,6 +169,17 @@ else
 fi
 
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-0}"
+if [ -n "$secure" ]; then
+  [ -d "$secure/enclaves" ] || { echo "ecosystem.sh: --secure $secure: no SROS2 keystore there (no enclaves/; make one with launch_scripts/keystore.sh $secure --controllers $controllers)" >&2; exit 2; }
+  if [ -n "${here[controllers]:-}" ]; then
+    for ((p = 0; p < controllers; p++)); do
+      [ -d "$secure/enclaves/spatial_ee/controller_$p" ] || { echo "ecosystem.sh: --secure $secure has no enclave /spatial_ee/controller_$p for the controller process $p of $controllers (launch_scripts/keystore.sh $secure --controllers $controllers adds it)" >&2; exit 2; }
+    done
+  fi
+  ROS_SECURITY_KEYSTORE="$(cd "$secure" && pwd)"
+  export ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce ROS_SECURITY_KEYSTORE
+  echo "ecosystem: secured by the keystore $ROS_SECURITY_KEYSTORE (DDS Security, Enforce)" >&2
+fi
 if [ -z "${ROS_AUTOMATIC_DISCOVERY_RANGE:-}" ] && [ "${ROS_LOCALHOST_ONLY:-1}" = 1 ]; then
   export ROS_LOCALHOST_ONLY=1 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 fi

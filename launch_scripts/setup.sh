@@ -22,9 +22,11 @@
 #   slurm-client and munge, for the one-node cluster of launch_scripts/slurm.sh.
 #   chromium: Debian's headless browser, for the test that opens the
 #   analysis report page (also skipped with SETUP_SKIP_PYTHON=1).
-#   iptables: Debian's, for the lossy links of launch_scripts/subnet.sh
-#   (the test of a run over simulated hosts; also skipped with
-#   SETUP_SKIP_PYTHON=1).
+#   iptables and tcpdump: Debian's, for the lossy links of
+#   launch_scripts/subnet.sh and the captures of its links (the tests of a
+#   run over simulated hosts; also skipped with SETUP_SKIP_PYTHON=1).
+#   libssl-dev, pkg-config: Debian's, for the build (RustDDS's DDS
+#   Security plugins link OpenSSL).
 #   ffmpeg, fonts-dejavu-core, libegl1, libgl1-mesa-dri: Debian's, for
 #   `spatial-ee video` (MuJoCo renders offscreen through EGL, on the CPU
 #   with Mesa's llvmpipe; ffmpeg encodes the MP4 and draws its overlay).
@@ -239,12 +241,23 @@ install_video() {
 
 # The lossy links of launch_scripts/subnet.sh drop packets with iptables.
 install_net_tools() {
-  command -v iptables >/dev/null 2>&1 && return 0
-  log "installing Debian's iptables (lossy links of launch_scripts/subnet.sh)"
+  command -v iptables >/dev/null 2>&1 && command -v tcpdump >/dev/null 2>&1 && return 0
+  log "installing Debian's iptables and tcpdump (lossy links of launch_scripts/subnet.sh, captures of its links)"
   local sudo=()
   [ "$(id -u)" -eq 0 ] || sudo=(sudo)
   "${sudo[@]}" apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends iptables >/dev/null
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends iptables tcpdump >/dev/null
+}
+
+# The build's C dependencies: OpenSSL (headers and pkg-config) for the DDS
+# Security plugins of RustDDS.
+install_build_deps() {
+  pkg-config --exists openssl 2>/dev/null && return 0
+  log "installing Debian's libssl-dev and pkg-config (DDS Security)"
+  local sudo=()
+  [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends libssl-dev pkg-config >/dev/null
 }
 
 # SETUP_ROS_ONLY=1 (launch_scripts/ros2_env.sh): only the venv, rclpy, the
@@ -257,6 +270,7 @@ if [ "${SETUP_ROS_ONLY:-0}" = 1 ]; then
   exit 0
 fi
 install_mujoco
+install_build_deps
 install_video
 if [ "${SETUP_SLURM:-0}" = 1 ]; then
   install_slurm

@@ -141,12 +141,16 @@ impl Drop for Children {
     }
 }
 
+/// physics_node and `controllers` controller processes for `config` on
+/// `domain` (localhost); with `keystore`, secured (Enforce) by its
+/// enclaves.
 pub(crate) fn spawn_nodes(
     bins: &Path,
     config: &Path,
     domain: u32,
     controllers: u32,
     lockstep: msgs::LockstepMode,
+    keystore: Option<&Path>,
 ) -> anyhow::Result<Children> {
     let mut children = Children(Vec::new());
     // SPATIAL_EE_BENCH_NODE_LOGS=DIR keeps each node's log (at the bench's
@@ -159,6 +163,11 @@ pub(crate) fn spawn_nodes(
             .env("ROS_LOCALHOST_ONLY", "1")
             .env("RUST_LOG", node_support::BENCH_NODE_FILTER)
             .stdout(Stdio::null());
+        if let Some(ks) = keystore {
+            c.env("ROS_SECURITY_ENABLE", "true")
+                .env("ROS_SECURITY_STRATEGY", "Enforce")
+                .env("ROS_SECURITY_KEYSTORE", ks);
+        }
         started += 1;
         match logs.as_ref().and_then(|d| {
             std::fs::File::create(d.join(format!("{name}-{domain}-{started}.log"))).ok()
@@ -312,8 +321,10 @@ fn batched_arm(
         domain,
         args.controllers,
         msgs::LockstepMode::Batched,
+        None,
     )?;
-    let (dds_rate, dds_out, mut bus) = timed_window(config, settings, domain, spec, args.robots)?;
+    let dds = DdsSettings::localhost(domain as u16);
+    let (dds_rate, dds_out, mut bus) = timed_window(config, settings, dds, spec, args.robots)?;
     let (mut local_rates, mut dds_rates) = (vec![first.0], vec![dds_rate]);
     let identical = alternate(
         config,
@@ -334,16 +345,15 @@ fn batched_arm(
     })
 }
 
-/// A first window over the nodes on `domain` (it matches every endpoint),
+/// A first window over the nodes of `dds` (it matches every endpoint),
 /// then a timed one: its rate and outcome, and the manager's bus.
 fn timed_window(
     config: &ExperimentConfig,
     settings: &Settings,
-    domain: u32,
+    dds: DdsSettings,
     spec: &WindowSpec<'_>,
     robots: usize,
 ) -> anyhow::Result<(f64, evolution::WindowOutcome, Bus)> {
-    let dds = DdsSettings::localhost(domain as u16);
     let mut bus = Bus::new(config, settings, dds)?;
     bus.spin()?;
     bus.wait_for_physics()?;
@@ -393,6 +403,9 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
     let dir = std::env::temp_dir().join(format!("spatial-ee-bench-dds-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let mut results = serde_json::Map::new();
+    // The keystore of the secured arms, made by launch_scripts/keystore.sh
+    // (the ros2 security tool of .venv); they are skipped without it.
+    let keystore = make_keystore(&dir.join("keystore"), args.controllers);
     for decimation in [1u32, 10] {
         let mut config = ExperimentConfig::default();
         config.population.initial = args.robots;
@@ -418,8 +431,10 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
                     per_robot_domain,
                     args.controllers,
                     msgs::LockstepMode::PerRobot,
+                    None,
                 )?;
-                timed_window(&config, &settings, per_robot_domain, &spec, args.robots)?
+                let dds = DdsSettings::localhost(per_robot_domain as u16);
+                timed_window(&config, &settings, dds, &spec, args.robots)?
             };
             insert_arm(
                 &mut results,
@@ -468,6 +483,43 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
         arm.insert(&mut results, &format!("decimation_{decimation}"));
         let (dds_rate, local_rate) = arm.rates();
         let bus = &mut arm.bus;
+        match &keystore {
+            Ok(ks) => {
+                let domain = 150 + std::process::id() % 40 + decimation + 30;
+                let arm = Window {
+                    config: &config,
+                    settings: &settings,
+                    spec: &spec,
+                    expected: &local_out,
+                };
+                let secured = secured_arm(&bins, &path, &arm, domain, args, ks, bus)?;
+                let identical = secured.identical;
+                let (s, p) = (
+                    crate::median(&secured.secured),
+                    crate::median(&secured.plain),
+                );
+                results.insert(
+                    format!("secured_decimation_{decimation}"),
+                    json!({
+                        "secured_robot_steps_per_s": s,
+                        "plain_robot_steps_per_s": p,
+                        "secured_rounds": secured.secured,
+                        "plain_rounds": secured.plain,
+                        "identical_end_poses": identical,
+                    }),
+                );
+                results.insert(
+                    format!("ratio_secured_decimation_{decimation}"),
+                    json!(s / p),
+                );
+            }
+            Err(why) => {
+                results.insert(
+                    format!("secured_decimation_{decimation}"),
+                    json!({ "skipped": why }),
+                );
+            }
+        }
         if !args.batched_only && args.rclpy_python.exists() && args.rclpy_peer.exists() {
             let mut observer = RclpyObserver::start(args, domain)?;
             // An untimed window matches the observer's subscriptions.
@@ -595,6 +647,7 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
             "inprocess": "the same window (same genomes, poses and settings) run by LocalWindow in this process; for the batched arms (decimation_*) --rounds windows each, alternating with the DDS ones, and the ratio of the medians",
             "foxglove": "the dds arm with foxglove_bridge on the domain and one Foxglove WebSocket client (tests/interop/foxglove_client.py, receiving and counting every message without decoding it) connected and subscribed to every channel, alternating 3 times with windows where that client is gone (the bridge still there): foxglove_ratio = median with one client / median with none; one_client_vs_no_bridge compares with the dds arm's window (no bridge, measured earlier)",
             "subnet": "a whole run (2 generations, decimation 10, the window above) spread over three simulated hosts made by launch_scripts/subnet.sh (physics, the controller processes and the manager, each started by ecosystem.sh --only, subnet discovery), over clean links and over links that lose 5% of the packets and hold each one 2 ms (lossy_subnet), against the same run by ecosystem.sh on this host's loopback; --subnet-rounds rounds in rotating order, wall time from the first node's start to the manager's end, ratios of the medians",
+            "secured": "the batched dds arm with DDS Security (launch_scripts/keystore.sh: every node and the manager authenticated by its SROS2 enclave, access control, submessages encrypted and signed; ROS_SECURITY_STRATEGY=Enforce), on fresh nodes of its own domain, alternating --rounds windows with the plain dds arm's nodes: ratio_secured = median secured / median plain",
             "rclpy_observer": "the dds arm again with an rclpy (ROS 2 Jazzy, rmw_fastrtps_cpp) node subscribed to every /robot_<k>/joint_states, as a stock ROS 2 tool would be (after an untimed window that matches it): lockstep rate, ratios and the joint states it received per wall second of the timed window (counted over the timed window only)",
         }),
     );
@@ -602,4 +655,96 @@ pub fn run(args: &DdsArgs) -> anyhow::Result<()> {
         results,
     ))?)?;
     Ok(())
+}
+
+/// The keystore of the secured arms in `dir`, for `controllers` controller
+/// processes; why not, when it cannot be made.
+fn make_keystore(dir: &Path, controllers: u32) -> Result<&'static Path, String> {
+    let script = crate::launch_script("keystore.sh").map_err(|e| e.to_string())?;
+    let out = Command::new("bash")
+        .arg(script)
+        .arg(dir)
+        .args(["--controllers", &controllers.to_string()])
+        .stdin(Stdio::null())
+        .output()
+        .map_err(|e| format!("running keystore.sh: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "keystore.sh failed: {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        ));
+    }
+    // Lives as long as the bench: the secured participants read it.
+    Ok(Box::leak(dir.to_path_buf().into_boxed_path()))
+}
+
+/// Every window's rate of a secured arm and of the plain one beside it.
+struct SecuredArm {
+    secured: Vec<f64>,
+    plain: Vec<f64>,
+    /// Whether every secured window ended where the plain one does.
+    identical: bool,
+}
+
+/// The window an arm runs, and where it must end.
+struct Window<'a> {
+    config: &'a ExperimentConfig,
+    settings: &'a Settings,
+    spec: &'a WindowSpec<'a>,
+    /// The in-process outcome of the same window.
+    expected: &'a evolution::WindowOutcome,
+}
+
+/// The secured arm: secured nodes for `path` on `domain` and a secured
+/// manager bus, a first and a timed window, then `--rounds` - 1 more, each
+/// after a window of the plain arm's `plain` bus.
+fn secured_arm(
+    bins: &Path,
+    path: &Path,
+    w: &Window<'_>,
+    domain: u32,
+    args: &DdsArgs,
+    keystore: &'static Path,
+    plain: &mut Bus,
+) -> anyhow::Result<SecuredArm> {
+    let (config, spec) = (w.config, w.spec);
+    let _nodes = spawn_nodes(
+        bins,
+        path,
+        domain,
+        args.controllers,
+        msgs::LockstepMode::Batched,
+        Some(keystore),
+    )?;
+    let dds = DdsSettings {
+        security: node_support::Security::Enforce {
+            keystore,
+            enclave: "/spatial_ee/evolution_manager",
+        },
+        ..DdsSettings::localhost(domain as u16)
+    };
+    let (rate, first, mut bus) = timed_window(config, w.settings, dds, spec, args.robots)?;
+    let mut arm = SecuredArm {
+        secured: vec![rate],
+        plain: Vec::new(),
+        identical: first.positions == w.expected.positions,
+    };
+    // One timed window over `bus`: its rate, and whether it ended in place.
+    let timed = |bus: &mut Bus| -> anyhow::Result<(f64, bool)> {
+        let t = Instant::now();
+        let out = bus.window(spec)?;
+        let rate = robot_steps_per_s(config, args.robots, t.elapsed().as_secs_f64());
+        Ok((rate, out.positions == w.expected.positions))
+    };
+    for round in 0..args.rounds {
+        let (rate, same) = timed(plain)?;
+        arm.plain.push(rate);
+        arm.identical &= same;
+        if round + 1 < args.rounds {
+            let (rate, same) = timed(&mut bus)?;
+            arm.secured.push(rate);
+            arm.identical &= same;
+        }
+    }
+    Ok(arm)
 }

@@ -133,6 +133,7 @@ fn ecosystem(
         domain,
         args.controllers,
         msgs::LockstepMode::Batched,
+        None,
     )?;
     let settings = crate::manager_settings(args.controllers);
     let dds = DdsSettings::localhost(domain as u16);

@@ -12,6 +12,11 @@ rclpy APIs). Driven by tests/rclpy.rs; every mode is bounded by --timeout.
              joints, a wrong-length command is sent (the node must drop it).
   bench:     subscribe to every /robot_<k>/joint_states for --seconds and
              print the messages received.
+  intrude:   a participant without credentials on a secured run's domain:
+             for --seconds it subscribes to every topic of the run and
+             (unless --listen-only) publishes forged rosters, run
+             outcomes and joint commands,
+             then prints what it received and saw of the graph as JSON.
 Prints `ok` last on success; any failed check raises (non-zero exit).
 """
 
@@ -448,9 +453,90 @@ def bench(node, args):
                 return
 
 
+# ---------------------------------------------------------------- intrude --
+
+def intrude(node, args):
+    from geometry_msgs.msg import PoseArray, Vector3Stamped
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
+    from spatial_ee_msgs.msg import (ControllersReady, EvalRequest, EvalResult, GenerationStats, Genome,
+                                     LockstepCommands, LockstepStates, Roster, WindowEnd, WindowStart)
+    from std_msgs.msg import Float64MultiArray, String
+    evo = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                     history=HistoryPolicy.KEEP_LAST, depth=64)
+    fast = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE,
+                      history=HistoryPolicy.KEEP_LAST, depth=1)
+    topics = [(Clock, "/clock", fast), (PoseArray, "/arena/poses", fast),
+              (LockstepStates, "/lockstep/states", fast), (LockstepCommands, "/lockstep/commands", fast),
+              (Roster, "/evolution/roster", evo), (ControllersReady, "/evolution/controllers_ready", evo),
+              (WindowStart, "/evolution/window_start", evo), (WindowEnd, "/evolution/window_end", evo),
+              (EvalRequest, "/evolution/eval_request", evo), (EvalResult, "/evolution/eval_result", evo),
+              (Genome, "/evolution/genomes", evo), (GenerationStats, "/evolution/generation", evo),
+              (String, "/evolution/config", evo)]
+    for k in range(args.slots):
+        topics += [(JointState, f"/robot_{k}/joint_states", fast), (Vector3Stamped, f"/robot_{k}/direction", fast),
+                   (Float64MultiArray, f"/robot_{k}/joint_commands", fast)]
+    got = {t: 0 for _, t, _ in topics}
+    forged_targets = [1.0] * 8
+
+    def ours(t, m):
+        """A sample this peer forged itself (its own subscriptions get them)."""
+        if t == "/evolution/roster":
+            return m.window_seq >= 10**6
+        if t == "/evolution/generation":
+            return m.outcome == "completed" and m.population == 1
+        if t == "/lockstep/commands":
+            return list(m.slots) == [0] and list(m.data) == forged_targets
+        if t.endswith("/joint_commands"):
+            return list(m.data) == forged_targets
+        return False
+
+    def count(t, m):
+        if not ours(t, m):
+            got[t] += 1
+    for typ, t, q in topics:
+        node.create_subscription(typ, t, lambda m, t=t: count(t, m), q)
+    if not args.listen_only:
+        roster_pub = node.create_publisher(Roster, "/evolution/roster", evo)
+        outcome_pub = node.create_publisher(GenerationStats, "/evolution/generation", evo)
+        command_pubs = [node.create_publisher(Float64MultiArray, f"/robot_{k}/joint_commands", fast)
+                        for k in range(args.slots)]
+        lockstep_pub = node.create_publisher(LockstepCommands, "/lockstep/commands", fast)
+    sent = 0
+    seen_topics, seen_nodes = set(), set()
+    me = node.get_name()
+    end = time.monotonic() + args.seconds
+    last = 0.0
+    while time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.01)
+        now = time.monotonic()
+        if now - last < 0.05:
+            continue
+        last = now
+        if not args.listen_only:
+            roster_pub.publish(Roster(generation=sent, window_seq=10**6 + sent, duration_s=1.0, ids=[7],
+                                      genomes=["{}"], x=[0.0], y=[0.0], yaw=[0.0], zone=[-1]))
+            outcome_pub.publish(GenerationStats(generation=sent, population=1, outcome="completed"))
+            for pub in command_pubs:
+                pub.publish(Float64MultiArray(data=forged_targets))
+            lockstep_pub.publish(LockstepCommands(slots=[0], data=forged_targets))
+            sent += 3 + len(command_pubs)
+        # What the graph shows: topics with an endpoint of another
+        # participant, and nodes not this one.
+        for name, _ in node.get_topic_names_and_types():
+            infos = node.get_publishers_info_by_topic(name) + node.get_subscriptions_info_by_topic(name)
+            if any(i.node_name != me for i in infos):
+                seen_topics.add(name)
+        for name, ns in node.get_node_names_and_namespaces():
+            if name != me:
+                seen_nodes.add(ns.rstrip("/") + "/" + name)
+    print(json.dumps({"received": {t: n for t, n in got.items() if n}, "sent": sent,
+                      "topics_seen": sorted(seen_topics), "nodes_seen": sorted(seen_nodes)}), flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("mode", choices=["ecosystem", "drive", "bench"])
+    ap.add_argument("mode", choices=["ecosystem", "drive", "bench", "intrude"])
     ap.add_argument("--timeout", type=float, default=120)
     ap.add_argument("--readme", default="msgs/README.md")
     ap.add_argument("--slots", type=int, default=2)
@@ -462,6 +548,7 @@ def main():
     ap.add_argument("--echo-s", type=float, default=8.0)
     ap.add_argument("--seconds", type=float, default=5.0)
     ap.add_argument("--generated", action="store_true")
+    ap.add_argument("--listen-only", action="store_true", help="intrude: publish nothing")
     args = ap.parse_args()
     started = time.monotonic()
     rclpy.init()
@@ -475,6 +562,8 @@ def main():
             echo(node, args)
         elif args.mode == "drive":
             drive(node, args)
+        elif args.mode == "intrude":
+            intrude(node, args)
         else:
             bench(node, args)
     finally:

@@ -139,6 +139,7 @@ pub(crate) const ROS_ARGS: node_support::ros_args::NodeSpec = {
 /// executable of the `spatial_ee` ROS 2 package calls it.
 pub fn main() -> ExitCode {
     let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "bag_recorder");
+    node_support::security::set_default_enclave("/spatial_ee/bag_recorder");
     node_support::init_logging();
     node_support::exit_when_orphaned("bag_recorder");
     match run(Args::parse_from(argv)) {

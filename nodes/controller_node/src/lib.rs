@@ -114,6 +114,7 @@ fn run(args: Args) -> Result<()> {
         .substrate
         .validate()
         .context("the config's substrate")?;
+    node_support::security::set_default_enclave(format!("/spatial_ee/controller_{}", args.process));
     let settings = node_support::DdsSettings::from_env().context("the ROS 2 environment")?;
     if args.check {
         println!(

@@ -348,6 +348,7 @@ const ROS_ARGS: node_support::ros_args::NodeSpec = node_support::ros_args::NodeS
 /// executable of the `spatial_ee` ROS 2 package calls it.
 pub fn main() -> ExitCode {
     let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "foxglove_bridge");
+    node_support::security::set_default_enclave("/spatial_ee/foxglove_bridge");
     node_support::init_logging();
     node_support::exit_when_orphaned("foxglove_bridge");
     match run(Args::parse_from(argv)) {

@@ -241,6 +241,7 @@ pub(crate) const ROS_ARGS: node_support::ros_args::NodeSpec = {
 /// executable of the `spatial_ee` ROS 2 package calls it.
 pub fn main() -> std::process::ExitCode {
     let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "physics_node");
+    node_support::security::set_default_enclave("/spatial_ee/physics");
     node_support::init_logging();
     node_support::exit_when_orphaned("physics_node");
     let args = Args::parse_from(argv);

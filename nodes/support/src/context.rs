@@ -1,7 +1,9 @@
 //! DDS context setup following the ROS 2 environment conventions.
 
 use ros2_client::Context;
-use ros2_client::dds::rustdds::DomainParticipantBuilder;
+use ros2_client::dds::rustdds::{DomainParticipantBuilder, DomainParticipantSecurityConfigFiles};
+
+use crate::security::{Secure, Security};
 
 /// How a node joins DDS, from the ROS 2 environment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -16,6 +18,11 @@ pub struct DdsSettings {
     /// the settings of the ROS 2 environment, false for the benches' and
     /// tests' [`DdsSettings::localhost`].
     pub static_peers: bool,
+    /// Where the participant's DDS Security comes from
+    /// ([`crate::security`]): the ROS 2 variables (`ROS_SECURITY_ENABLE`,
+    /// ..., read when the context is made) for the settings of the ROS 2
+    /// environment, none for [`DdsSettings::localhost`].
+    pub security: Security,
 }
 
 impl DdsSettings {
@@ -26,6 +33,7 @@ impl DdsSettings {
             domain_id,
             localhost_only: true,
             static_peers: false,
+            security: Security::Off,
         }
     }
 }
@@ -44,6 +52,9 @@ pub enum ContextError {
     /// `ROS_STATIC_PEERS` names a host that cannot be used.
     #[error("ROS_STATIC_PEERS: {0}")]
     StaticPeers(String),
+    /// Security is enforced and this node has no enclave to load.
+    #[error(transparent)]
+    Security(#[from] crate::security::Refused),
     /// DDS refused to start.
     #[error("starting DDS (domain {domain}): {message}")]
     Dds {
@@ -84,6 +95,7 @@ impl DdsSettings {
             domain_id,
             localhost_only,
             static_peers: true,
+            security: Security::Environment,
         })
     }
 
@@ -94,7 +106,9 @@ impl DdsSettings {
 }
 
 /// A ros2-client context for `settings`: localhost-only restricts RustDDS
-/// to the loopback interface.
+/// to the loopback interface; under `ROS_SECURITY_ENABLE=true` the
+/// participant loads this node's enclave (authentication, access control
+/// and encryption by RustDDS's builtin plugins).
 pub fn make_context(settings: DdsSettings) -> Result<Context, ContextError> {
     announce_type_hashes();
     let err = |e: &dyn std::fmt::Display| ContextError::Dds {
@@ -116,6 +130,33 @@ pub fn make_context(settings: DdsSettings) -> Result<Context, ContextError> {
     let mut builder = DomainParticipantBuilder::new(settings.domain_id);
     if settings.localhost_only {
         builder = builder.with_only_networks([std::net::Ipv4Addr::LOCALHOST]);
+    }
+    let secure = match settings.security {
+        Security::Off => Secure::Off,
+        Security::Environment => crate::security::from_process()?,
+        Security::Enforce { keystore, enclave } => crate::security::resolve(
+            |k| match k {
+                "ROS_SECURITY_ENABLE" => Some("true".into()),
+                "ROS_SECURITY_STRATEGY" => Some("Enforce".into()),
+                "ROS_SECURITY_KEYSTORE" => Some(keystore.display().to_string()),
+                _ => None,
+            },
+            None,
+            enclave,
+        )?,
+    };
+    match secure {
+        Secure::Off => {}
+        Secure::Unsecured(why) => tracing::warn!(
+            "ROS_SECURITY_ENABLE=true, but this node runs unsecured (the strategy is \
+             Permissive; ROS_SECURITY_STRATEGY=Enforce refuses instead): {why}"
+        ),
+        Secure::Enclave { enclave, dir } => {
+            tracing::info!("security: enclave {enclave} ({})", dir.display());
+            builder = builder.builtin_security(
+                DomainParticipantSecurityConfigFiles::with_ros_default_names(dir, String::new()),
+            );
+        }
     }
     let participant = builder.build().map_err(|e| err(&e))?;
     Context::from_domain_participant(participant).map_err(|e| err(&e))
@@ -230,7 +271,8 @@ mod tests {
             DdsSettings {
                 domain_id: 0,
                 localhost_only: false,
-                static_peers: true
+                static_peers: true,
+                security: Security::Environment
             }
         );
         let s = settings(&[("ROS_DOMAIN_ID", "42"), ("ROS_LOCALHOST_ONLY", "1")]).expect("ok");
@@ -239,7 +281,8 @@ mod tests {
             DdsSettings {
                 domain_id: 42,
                 localhost_only: true,
-                static_peers: true
+                static_peers: true,
+                security: Security::Environment
             }
         );
         assert!(

@@ -6,7 +6,8 @@
 //! other node of a kind runs on the domain, who a node takes a run's
 //! messages from (`peers`), which participant hosts which node (`graph`), read-only parameters,
 //! the ROS 2 arguments (`--ros-args`, `ros_args`) and the end of a run
-//! seen from a host without its manager (`RunEnd`). The
+//! seen from a host without its manager (`RunEnd`) and the DDS Security of
+//! the ROS 2 environment (`security`: each node's SROS2 enclave). The
 //! messages, topic names and QoS themselves are the `msgs` crate's.
 
 mod context;
@@ -21,6 +22,7 @@ pub mod peers;
 mod rate_limit;
 pub mod ros_args;
 mod run_end;
+pub mod security;
 mod signals;
 
 pub use context::{ContextError, DdsSettings, make_context};
@@ -33,4 +35,5 @@ pub use params::{ReadOnly, read_only, read_only_options};
 pub use peers::{Admit, RunPeer};
 pub use rate_limit::RateLimit;
 pub use run_end::{Ended, RunEnd};
+pub use security::Security;
 pub use signals::stop_on_signals;

@@ -12,9 +12,11 @@
 //!   parameter is one the node reports (`ros2 param list`), set the way
 //!   its own option or config key sets it;
 //! - `--log-level LEVEL` (`debug`, `info`, `warn`, `error`, `fatal`) or
-//!   `--log-level NAME:=LEVEL` for this node's name.
+//!   `--log-level NAME:=LEVEL` for this node's name;
+//! - `-e NAME` (`--enclave`): the security enclave the node loads under
+//!   `ROS_SECURITY_ENABLE=true` (`crate::security`).
 //!
-//! Anything else (`--enclave`, `--log-config-file`, the `--enable-*` and
+//! Anything else (`--log-config-file`, the `--enable-*` and
 //! `--disable-*` log switches, an unknown parameter or name) is refused
 //! with its name, before the node starts.
 
@@ -59,6 +61,8 @@ pub struct RosArgs {
     pub remaps: Vec<(String, String)>,
     /// The log level, as a tracing filter directive.
     pub log_level: Option<String>,
+    /// `--enclave`.
+    pub enclave: Option<String>,
 }
 
 static ARGS: OnceLock<RosArgs> = OnceLock::new();
@@ -205,10 +209,11 @@ fn parse(spec: &NodeSpec, argv: impl IntoIterator<Item = OsString>) -> Result<Pa
                     None => args.log_level = Some(level(&v)?),
                 }
             }
+            "-e" | "--enclave" => args.enclave = Some(value(&a)?),
             other => {
                 return Err(format!(
                     "ROS argument {other} is not supported by this node (it takes -r/--remap, \
-                     -p/--param, --params-file and --log-level)"
+                     -p/--param, --params-file, --log-level and -e/--enclave)"
                 ));
             }
         }
@@ -435,7 +440,11 @@ mod tests {
     #[test]
     fn what_the_node_cannot_honour_is_refused_by_name() {
         for (a, named) in [
-            (&["--ros-args", "--enclave", "/x"][..], "--enclave"),
+            (&["--ros-args", "--enclave"][..], "--enclave"),
+            (
+                &["--ros-args", "--log-config-file", "f"][..],
+                "--log-config-file",
+            ),
             (
                 &["--ros-args", "--disable-rosout-logs"][..],
                 "--disable-rosout-logs",
@@ -454,6 +463,8 @@ mod tests {
         };
         let e = parse(&fixed, argv(&["--ros-args", "-r", "__node:=c"])).unwrap_err();
         assert!(e.contains("cannot be renamed"), "{e}");
+        let (_, args, _) = parse(&fixed, argv(&["--ros-args", "-e", "/spatial_ee/x"])).unwrap();
+        assert_eq!(args.enclave.as_deref(), Some("/spatial_ee/x"));
     }
 
     #[test]

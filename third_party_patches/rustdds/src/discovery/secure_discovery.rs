@@ -7,7 +7,7 @@ use std::{
 use log::{debug, error, info, trace, warn};
 
 use crate::{
-  create_security_error_and_log,
+  create_security_error_and_debug, create_security_error_and_log,
   dds::{
     no_key,
     participant::DomainParticipantWeak,
@@ -108,6 +108,9 @@ pub(crate) struct SecureDiscovery {
   // In the key, first GUID is local endpoint's, second is remote endpoint's
   cached_received_key_exchange_messages: HashMap<(GUID, GUID), ParticipantVolatileMessageSecure>,
   user_data_endpoints_with_keys_already_sent_to: HashSet<GUID>,
+  // spatial-ee patch: (writer, reader) pairs of this participant's own
+  // endpoints whose keys are set on both sides.
+  own_endpoint_pairs_keyed: HashSet<(GUID, GUID)>,
 
   // A set for keeping track which remote readers are relay-only
   relay_only_remote_readers: HashSet<GUID>,
@@ -256,6 +259,7 @@ impl SecureDiscovery {
       stored_authentication_messages: HashMap::new(),
       cached_received_key_exchange_messages: HashMap::new(),
       user_data_endpoints_with_keys_already_sent_to: HashSet::new(),
+      own_endpoint_pairs_keyed: HashSet::new(),
       relay_only_remote_readers: HashSet::new(),
     })
   }
@@ -2298,6 +2302,40 @@ impl SecureDiscovery {
   ) {
     let remote_is_writer = remote_endpoint_guid.entity_id.entity_kind.is_writer();
 
+    // spatial-ee patch: a reader and a writer of this participant match
+    // each other too (a node that reads what it publishes, the context's
+    // ros_discovery_info). Both sides' keys are set here at once: upstream
+    // set the local endpoint's tokens as the *other* kind's (a reader's
+    // tokens as the writer's), which failed, or succeeded with the wrong
+    // keys, and every sample between them then failed to encode or
+    // decrypt (ERROR lines for each).
+    if remote_endpoint_guid.prefix == self.local_participant_guid.prefix {
+      let (writer, reader) = if remote_is_writer {
+        (remote_endpoint_guid, local_endpoint_guid)
+      } else {
+        (local_endpoint_guid, remote_endpoint_guid)
+      };
+      if self.own_endpoint_pairs_keyed.insert((writer, reader)) {
+        let mut plugins = self.security_plugins.get_plugins();
+        let keyed = plugins
+          .register_matched_remote_writer_if_not_already(writer, reader)
+          .and_then(|()| plugins.register_matched_remote_reader_if_not_already(reader, writer, false))
+          .and_then(|()| plugins.create_local_writer_crypto_tokens(writer, reader))
+          .and_then(|tokens| plugins.set_remote_writer_crypto_tokens(writer, reader, tokens))
+          .and_then(|()| plugins.create_local_reader_crypto_tokens(reader, writer))
+          .and_then(|tokens| plugins.set_remote_reader_crypto_tokens(reader, writer, tokens));
+        match keyed {
+          Ok(()) => debug!("Keyed own endpoints: writer {writer:?}, reader {reader:?}"),
+          Err(e) => {
+            create_security_error_and_debug!(
+              "Failed to key own endpoints: writer {writer:?}, reader {reader:?}: {e}"
+            );
+          }
+        }
+      }
+      return;
+    }
+
     // Register the remote
     let register_result = if remote_is_writer {
       self
@@ -2318,7 +2356,9 @@ impl SecureDiscovery {
     };
 
     if let Err(e) = register_result {
-      create_security_error_and_log!(
+      // spatial-ee patch: debug (registered already, as the comment below
+      // says; the keys are sent all the same).
+      create_security_error_and_debug!(
         "Failed to register remote endpoint {:?} to crypto plugin: {}",
         remote_endpoint_guid,
         e,
@@ -2441,7 +2481,9 @@ impl SecureDiscovery {
     let crypto_tokens = match crypto_tokens_res {
       Ok(tokens) => tokens,
       Err(e) => {
-        create_security_error_and_log!(
+        // spatial-ee patch: debug (the remote's handle is not there yet;
+        // the exchange runs again when it is).
+        create_security_error_and_debug!(
           "Failed to create CryptoTokens: {}. Local endpoint: {:?}",
           e,
           local_endpoint_guid,

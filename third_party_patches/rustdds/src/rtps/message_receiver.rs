@@ -463,7 +463,9 @@ impl MessageReceiver {
                   {
                     self.handle_writer_submessage(receiver_entity_id, submessage);
                   } else {
-                    error!(
+                    // spatial-ee patch: debug (what a participant without credentials
+                    // sends; dropped).
+                    debug!(
                       "No reader with unprotected submessages found for the GUID \
                        {destination_guid:?}"
                     );
@@ -495,7 +497,9 @@ impl MessageReceiver {
                 if plugins.submessage_not_protected(&destination_guid) {
                   self.handle_reader_submessage(submessage);
                 } else {
-                  error!(
+                  // spatial-ee patch: debug (what a participant without credentials
+                  // sends; dropped).
+                  debug!(
                     "No writer with unprotected submessages found for the GUID \
                      {destination_guid:?}"
                   );
@@ -603,7 +607,9 @@ impl MessageReceiver {
         | EntityId::P2P_BUILTIN_PARTICIPANT_VOLATILE_SECURE_READER => (),
         // Otherwise we have to reject
         other => {
-          return error!(
+          // spatial-ee patch: debug (what a participant without credentials
+          // sends; dropped).
+          return debug!(
             "Received an unprotected message containing a writer submessage for the reader \
              {other:?} in an rtps-protected domain."
           )
@@ -852,7 +858,9 @@ impl MessageReceiver {
         | EntityId::P2P_BUILTIN_PARTICIPANT_VOLATILE_SECURE_WRITER => (),
         // Otherwise we have to reject
         other => {
-          return error!(
+          // spatial-ee patch: debug (what a participant without credentials
+          // sends; dropped).
+          return debug!(
             "Received an unprotected message containing a reader submessage for the writer \
              {other:?} in an rtps-protected domain."
           )
@@ -921,7 +929,9 @@ impl MessageReceiver {
         );
         match decode_result {
           Err(e) => {
-            error!("Submessage decoding failed: {e:?}");
+            // spatial-ee patch: debug, not error (a sample that came before
+            // its writer's keys, or from a participant without them: dropped).
+            debug!("Submessage decoding failed: {e:?}");
           }
           Ok(DecodeOutcome::Success(DecodedSubmessage::Writer(
             decoded_writer_submessage,

@@ -1298,7 +1298,9 @@ impl Reader {
           .udp_sender
           .send_to_locator_list(&bytes, dst_locator_list);
       }
-      Err(e) => error!("Failed to send message to writers. Encoding failed: {e:?}"),
+      // spatial-ee patch: debug, not error (a writer whose keys are not
+      // there yet; reliability sends again).
+      Err(e) => debug!("Failed to send message to writers. Encoding failed: {e:?}"),
     }
   }
 

@@ -1924,7 +1924,9 @@ impl Writer {
         // datagram unconditionally, deduplicated against everything already sent.
         send_legacy!(self.extra_unicast_destinations);
       }
-      Err(e) => error!("Failed to send message to readers. Encoding failed: {e:?}"),
+      // spatial-ee patch: debug, not error (a reader whose keys are not
+      // there yet; reliability sends again).
+      Err(e) => debug!("Failed to send message to readers. Encoding failed: {e:?}"),
     }
     blocked
   }

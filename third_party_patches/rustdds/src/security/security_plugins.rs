@@ -8,7 +8,7 @@ use bytes::Bytes;
 use log::{debug, error};
 
 use crate::{
-  create_security_error_and_log,
+  create_security_error_and_debug, create_security_error_and_log,
   discovery::{DiscoveredReaderData, DiscoveredWriterData, TopicBuiltinTopicData},
   messages::submessages::{
     elements::{crypto_header::CryptoHeader, parameter_list::ParameterList},
@@ -256,7 +256,7 @@ impl SecurityPlugins {
       .remote_endpoint_crypto_handle_cache
       .get(&local_and_proxy_guid_pair)
       .ok_or_else(|| {
-        create_security_error_and_log!(
+        create_security_error_and_debug!(
           "Could not find a remote EndpointCryptoHandle for the (local_endpoint_guid, proxy_guid) \
            pair {:?}",
           local_and_proxy_guid_pair
@@ -277,7 +277,7 @@ impl SecurityPlugins {
         if !self.submessage_not_protected(local_endpoint_guid)
           || !self.payload_not_protected(local_endpoint_guid)
         {
-          error!(
+          debug!(
             "Could not find a remote EndpointCryptoHandle to remove for the (local_endpoint_guid, \
              proxy_guid) pair {local_and_proxy_guid_pair:?}"
           );

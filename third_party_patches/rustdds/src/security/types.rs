@@ -107,6 +107,20 @@ impl From<cryptoki::error::Error> for SecurityError {
   }
 }
 
+// spatial-ee patch: the same error, logged at debug: for the conditions of
+// a handshake still under way (keys of a newly matched endpoint not there
+// yet), which reliability recovers from and which upstream logged as ERROR
+// for every sample.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! create_security_error_and_debug {
+  ($($arg:tt)*) => (
+      { log::debug!($($arg)*);
+        SecurityError{ msg: format!($($arg)*) }
+      }
+    )
+}
+
 #[doc(hidden)]
 #[macro_export]
 macro_rules! create_security_error_and_log {

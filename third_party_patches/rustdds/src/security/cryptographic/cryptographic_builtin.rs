@@ -11,7 +11,7 @@ mod validate_receiver_specific_macs;
 use std::collections::{HashMap, HashSet};
 
 use crate::{
-  create_security_error_and_log,
+  create_security_error_and_debug, create_security_error_and_log,
   security::{
     access_control::types::*,
     authentication::types::*,
@@ -153,7 +153,7 @@ impl CryptographicBuiltin {
         self
           .receiver_specific_encode_key_materials
           .insert(remote_entity_crypto_handle, old_key_materials);
-        SecurityResult::Err(create_security_error_and_log!(
+        SecurityResult::Err(create_security_error_and_debug!(
           "The CryptoHandle {} was already associated with receiver-specific encode key materials",
           remote_entity_crypto_handle
         ))
