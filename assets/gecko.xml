@@ -1,5 +1,5 @@
 <!--
-  The ARIEL gecko (SPEC section 2), one robot on a plane. MuJoCo loads and
+  The ARIEL gecko (docs/method.md section 2), one robot on a plane. MuJoCo loads and
   steps this file as it is (`simulate assets/gecko.xml`).
 
   Body tree (ARIEL's prebuilt gecko, robogen-lite modules):

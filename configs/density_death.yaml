@@ -1,4 +1,4 @@
-# Density-dependent death (SPEC section 9), on the event-zone setup the
+# Density-dependent death (docs/method.md section 9), on the event-zone setup the
 # phase-transition analysis came from: event-driven zones, assigned-zone
 # bias and zone pairing, with density death in place of energy death (no
 # energy). P(death) = p_base + p_max (1 - exp(-rho / rho_c)), rho_i =
@@ -8,7 +8,7 @@
 name: density_death
 generations: 100
 population: {initial: 30, min: 1, max: 100}   # extinct at 0 after death, exploded at >= 100 after reproduction
-window: {duration_s: 60, bias: assigned_zone}   # evaluation 60 s too (SPEC 6, 8)
+window: {duration_s: 60, bias: assigned_zone}   # evaluation 60 s too (docs/method.md section 6, 8)
 pairing: {method: zones, radius: 10}
 zones: {count: 13, radius: 2.0, min_distance: 4.0, relocation: event}   # event-driven: the paper's default
 reproduction: {offspring_per_pair: 2, spawn_radius: 3.0}

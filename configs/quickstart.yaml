@@ -3,7 +3,7 @@
 # 16 geckos, proximity pairing within 10 m, fitness-based death, distance
 # fitness from 10 s isolated evaluations, 20 s mating windows (controllers
 # stepped every 10 physics steps in the window, 50 Hz). Shorter than the
-# paper on purpose: SPEC's default evaluation would be as long as the
+# paper on purpose: the method's default evaluation would be as long as the
 # window (20 s here), and the paper's windows are 30 s and 60 s.
 # Every key not given here takes its default (see configs/README.md).
 name: quickstart

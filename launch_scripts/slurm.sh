@@ -2,7 +2,7 @@
 # A one-node SLURM cluster for the SLURM sweep test: munged, slurmctld and
 # slurmd from Debian's packages (SETUP_SLURM=1 bash launch_scripts/setup.sh),
 # every file under STATE, started in the current network namespace (run it
-# inside launch_scripts/loopback.sh; see ../shared/PLATFORM.md for the traps).
+# inside launch_scripts/loopback.sh; see docs/platform.md for the traps).
 #   usage: bash launch_scripts/slurm.sh start STATE     # prints `export SLURM_CONF=...`
 #          bash launch_scripts/slurm.sh stop STATE
 set -euo pipefail

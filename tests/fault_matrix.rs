@@ -1,4 +1,4 @@
-//! The fault matrix of the ecosystem (issue 15), a test per row, with
+//! The fault matrix of the ecosystem (docs/faults.md), a test per row, with
 //! real processes over DDS inside the loopback-only namespace of
 //! launch_scripts/test.sh, each bounded in time:
 //! - kill -9 `physics_node` or `evolution_manager` at a random moment:
@@ -20,9 +20,9 @@
 //!   bag is reindexed up to its last chunk.
 //!
 //! Each test prints a `fault-matrix:` line (what was injected, what came
-//! out) for the table in the README. One file past 600 lines on purpose:
-//! it is the one table of issue 15, its rows share the run, kill and
-//! compare helpers.
+//! out) for the table in docs/faults.md. One file past 600 lines on
+//! purpose: it is one table, its rows share the run, kill and compare
+//! helpers.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -401,8 +401,8 @@ fn bench_dds_measures_an_rclpy_observer() {
     }
 }
 
-/// Issue 19's external slot: `ecosystem.sh --external-slot 1` starts no
-/// controller for slot 1 and an rclpy node (`tests/interop/external_gait.py`,
+/// An external slot: `ecosystem.sh --external-slot 1` starts no
+/// controller for slot 1 and an rclpy node (`examples/external_controller.py`,
 /// the documented minimal example) drives it in lockstep with a fixed sine
 /// gait, stamped answers; the records equal, byte for byte, those of
 /// `spatial-ee run` with `slots.open_loop: [1]` (the same gait in process),
@@ -446,9 +446,9 @@ fn an_rclpy_node_drives_an_external_slot_as_the_open_loop_gait_does() {
 
     let dom = domain(3);
     let mut gait = Proc::start(
-        "external_gait.py --slot 1",
+        "external_controller.py --slot 1",
         Command::new(&py)
-            .arg(root().join("tests/interop/external_gait.py"))
+            .arg(root().join("examples/external_controller.py"))
             .args(["--slot", "1", "--timeout", "200"])
             .env("ROS_DOMAIN_ID", &dom)
             .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")

@@ -551,7 +551,7 @@ fn a_diverging_evaluation_scores_zero_and_the_run_goes_on() {
 
 #[test]
 fn the_zone_count_leaves_the_initial_population_unchanged() {
-    // Common random numbers (SPEC Revisions): for one seed the initial
+    // Common random numbers (docs/method.md, Revisions): for one seed the initial
     // genomes, their fitness and their places do not depend on zones.count.
     let dir = tmp("streams");
     let cfg = tiny_config(&dir, 1, 0.5);

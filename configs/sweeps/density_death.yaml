@@ -1,4 +1,4 @@
-# Density death (SPEC section 9) on the event-zone setup (event zones,
+# Density death (docs/method.md section 9) on the event-zone setup (event zones,
 # assigned-zone bias, density death in place of energy death): zones
 # {13, 15} x rho_c {3, 5, 7}, 45 seeds each: 2 x 3 x 45 = 270 runs. The
 # nearest-zone bias is density_death_nearest_zone.yaml.

@@ -1,5 +1,5 @@
 //! Analysis of sweeps and runs: the tables, the order parameter, the
-//! figures and the HTML report of SPEC section 10.
+//! figures and the HTML report of docs/method.md section 10.
 //!
 //! What it does: reads a sweep folder (`sweep.yaml` and its run folders,
 //! [`Sweep`]) or one run folder ([`RunData`]); computes the outcome table

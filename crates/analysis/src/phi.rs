@@ -1,4 +1,4 @@
-//! The order parameter phi = (explosions - extinctions) / runs (SPEC
+//! The order parameter phi = (explosions - extinctions) / runs (docs/method.md
 //! section 9) per value of one axis, every other axis held, and the
 //! critical value where phi crosses 0.
 //!

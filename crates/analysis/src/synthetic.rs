@@ -35,7 +35,7 @@ pub struct SyntheticSweep {
 
 impl SyntheticSweep {
     /// 720 runs x 100 generations: zone count 9..17 (5 values) x mating
-    /// cost {10, 25, 50}, 48 seeds, 20 robots (SPEC section 9's sizes).
+    /// cost {10, 25, 50}, 48 seeds, 20 robots (docs/method.md section 9's sizes).
     pub fn paper_sized() -> Self {
         Self {
             axes: vec![

@@ -35,7 +35,7 @@ pub use solo::{SoloModel, SoloWorld};
 /// The MuJoCo version the project is built and tested against.
 pub const MUJOCO_VERSION: &str = "3.17.0";
 
-/// Physics timestep of every world, seconds (SPEC section 1).
+/// Physics timestep of every world, seconds (docs/method.md section 1).
 pub const TIMESTEP: f64 = 0.002;
 
 /// The same timestep in integer nanoseconds (simulation time stamps).

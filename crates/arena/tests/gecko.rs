@@ -1,4 +1,4 @@
-//! The gecko model pinned against SPEC section 2.
+//! The gecko model pinned against docs/method.md section 2.
 
 use arena::{Arena, ArenaConfig, JOINT_NAMES, N_JOINTS, Pose, Spawn};
 use mujoco_rs::prelude::*;
@@ -56,7 +56,7 @@ fn total_mass_is_2_29_kg() {
 
 #[test]
 fn anchors_and_axes_match_the_compiled_ariel_gecko() {
-    // SPEC section 2 table, in the core body's frame.
+    // docs/method.md section 2 table, in the core body's frame.
     let table: [([f64; 3], [f64; 3]); N_JOINTS] = [
         ([0.0, 0.26, -0.05], [0.0, 0.0, 1.0]),
         ([0.0, 0.46, -0.05], [0.0, 0.0, 1.0]),

@@ -24,23 +24,23 @@ pub struct ExperimentConfig {
     pub world: WorldConfig,
     /// Population sizes and the termination bounds.
     pub population: PopulationConfig,
-    /// Isolated fitness evaluation at birth (SPEC section 6).
+    /// Isolated fitness evaluation at birth (docs/method.md section 6).
     pub evaluation: EvalConfig,
-    /// The HyperNEAT substrate of every controller (SPEC section 4).
+    /// The HyperNEAT substrate of every controller (docs/method.md section 4).
     pub substrate: SubstrateConfig,
-    /// NEAT variation of offspring (SPEC section 3).
+    /// NEAT variation of offspring (docs/method.md section 3).
     pub variation: VariationConfig,
-    /// The shared mating window (SPEC section 7.2 and 5).
+    /// The shared mating window (docs/method.md section 7.2 and 5).
     pub window: WindowConfig,
-    /// Parent selection (SPEC section 7.3).
+    /// Parent selection (docs/method.md section 7.3).
     pub pairing: PairingConfig,
-    /// Mating zones (SPEC section 7.3).
+    /// Mating zones (docs/method.md section 7.3).
     pub zones: ZonesConfig,
-    /// Reproduction (SPEC section 7.4).
+    /// Reproduction (docs/method.md section 7.4).
     pub reproduction: ReproductionConfig,
-    /// Energy bookkeeping (SPEC section 7.5).
+    /// Energy bookkeeping (docs/method.md section 7.5).
     pub energy: EnergyConfig,
-    /// Death selection (SPEC section 7.6).
+    /// Death selection (docs/method.md section 7.6).
     pub death: DeathConfig,
     /// Population regulation beyond the paper (all off by default).
     pub regulation: RegulationConfig,
@@ -146,7 +146,7 @@ impl Default for ExperimentConfig {
             threads: 0,
             world: WorldConfig::default(),
             population: PopulationConfig::default(),
-            // SPEC section 6: as long as the mating window by default (the
+            // docs/method.md section 6: as long as the mating window by default (the
             // loader does the same for a config that sets only the window).
             evaluation: EvalConfig {
                 duration_s: window.duration_s,
@@ -195,10 +195,10 @@ pub struct PopulationConfig {
     /// Robots at generation 0; also the N that fitness and age death keep
     /// (unless `death.keep` says otherwise).
     pub initial: usize,
-    /// Extinction (SPEC 7.7): the run stops when fewer than this many
+    /// Extinction (docs/method.md section 7.7): the run stops when fewer than this many
     /// robots live after death selection (default 1: an empty population).
     pub min: usize,
-    /// Explosion (SPEC 7.7): the run stops when the population after
+    /// Explosion (docs/method.md section 7.7): the run stops when the population after
     /// reproduction (parents plus offspring, before death selection)
     /// reaches this many robots (N >= max; default 100).
     pub max: usize,
@@ -214,7 +214,7 @@ impl Default for PopulationConfig {
     }
 }
 
-/// The direction inputs during the mating window (SPEC section 5).
+/// The direction inputs during the mating window (docs/method.md section 5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Bias {
@@ -236,7 +236,7 @@ pub struct WindowConfig {
     pub duration_s: f64,
     /// Movement bias given on the 2 direction inputs.
     pub bias: Bias,
-    /// Frame of the direction vector: `world` (default, SPEC section 5) or
+    /// Frame of the direction vector: `world` (default, docs/method.md section 5) or
     /// `heading` (the robot's own frame).
     pub frame: DirectionFrame,
     /// Controllers step every `decimation` physics steps (targets held).
@@ -509,5 +509,5 @@ impl Default for RecordsConfig {
 pub const MAX_ROBOTS: usize = 150;
 
 /// Least periodic distance between two robots of the initial population, m
-/// (SPEC Revisions 2026-12-16).
+/// (docs/method.md, Revisions 2026-12-16).
 pub const INITIAL_SPACING: f64 = 1.0;

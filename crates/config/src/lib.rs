@@ -1,7 +1,7 @@
 //! The experiment configuration of a run, read from YAML.
 //!
 //! Two steps, as the rest of the project expects: a strict parse into
-//! [`ExperimentConfig`] (every key documented, defaults from SPEC section 8,
+//! [`ExperimentConfig`] (every key documented, defaults from docs/method.md section 8,
 //! an unknown key is an error naming its full path and the nearest valid
 //! key), then [`ExperimentConfig::validate`], which checks values and ranges
 //! and says what is allowed. `--set key.path=value` overrides are applied to

@@ -167,7 +167,7 @@ fn parse_yaml(origin: &str, text: &str) -> Result<Value, ConfigError> {
     })
 }
 
-/// SPEC section 6: the isolated evaluation is as long as the mating window
+/// docs/method.md section 6: the isolated evaluation is as long as the mating window
 /// unless `evaluation.duration_s` is given. A tree that sets
 /// `window.duration_s` but not the evaluation's gets the window's value
 /// (a wrongly typed window value is left for serde to name).

@@ -27,7 +27,7 @@ fn empty_config_is_the_spec_defaults() {
     assert_eq!(c.variation.add_connection_prob, 0.05);
     assert_eq!(c.variation.add_node_prob, 0.03);
     assert_eq!(c.substrate.prune_threshold, 0.2);
-    // SPEC Revisions 2026-12-16.
+    // docs/method.md, Revisions 2026-12-16.
     assert_eq!((c.population.min, c.population.max), (1, 100));
     assert_eq!(c.zones.relocation, Relocation::Event);
     assert_eq!(c.window.frame, DirectionFrame::World);

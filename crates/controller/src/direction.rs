@@ -1,4 +1,4 @@
-//! The frame in which the 2 direction inputs are given (SPEC section 5).
+//! The frame in which the 2 direction inputs are given (docs/method.md section 5).
 //!
 //! Convention, the same as the `arena` crate's: *yaw* is the rotation of the
 //! robot's core body about the world z axis, in radians, zero when the body
@@ -15,7 +15,7 @@ pub enum DirectionFrame {
     /// The robot's own planar frame: components along the core body's x
     /// and y axes, so "ahead" reads the same whatever way the robot faces.
     Heading,
-    /// The world frame: the vector as it is. The default (SPEC section 5:
+    /// The world frame: the vector as it is. The default (docs/method.md section 5:
     /// the paper's formulas and both reference implementations).
     #[default]
     World,

@@ -1,4 +1,4 @@
-//! HyperNEAT substrate and controller (SPEC section 4).
+//! HyperNEAT substrate and controller (docs/method.md section 4).
 //!
 //! What it does: lays out the fixed substrate for n joints ([`Substrate`],
 //! from a strict [`SubstrateConfig`]); decodes a CPPN genome onto it,

@@ -17,7 +17,7 @@ pub const HIDDEN_Y: f64 = 0.0;
 /// y coordinate of the output layer.
 pub const OUTPUT_Y: f64 = 0.5;
 
-/// Substrate settings (SPEC section 4). Parsed strictly; turn into a
+/// Substrate settings (docs/method.md section 4). Parsed strictly; turn into a
 /// checked [`Substrate`] with [`SubstrateConfig::validate`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

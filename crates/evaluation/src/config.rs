@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::EvalConfigError;
 
-/// Which fitness function (SPEC section 6).
+/// Which fitness function (docs/method.md section 6).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FitnessKind {

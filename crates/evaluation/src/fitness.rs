@@ -1,4 +1,4 @@
-//! The fitness formulas of SPEC section 6, free of physics.
+//! The fitness formulas of docs/method.md section 6, free of physics.
 
 /// distance: f = |x_end - x_start| (planar torso positions, m).
 pub fn distance_fitness(start: [f64; 2], end: [f64; 2]) -> f64 {

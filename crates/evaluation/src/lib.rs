@@ -1,4 +1,4 @@
-//! Isolated fitness evaluation (SPEC section 6): one decoded controller
+//! Isolated fitness evaluation (docs/method.md section 6): one decoded controller
 //! drives one gecko alone on the flat plane for a fixed simulated time, and
 //! its fitness is computed from the torso's path.
 //!

@@ -1,5 +1,5 @@
 //! The movement bias: the world-frame vector given on the 2 direction
-//! inputs during the mating window (SPEC section 5).
+//! inputs during the mating window (docs/method.md section 5).
 
 use config::Bias;
 use world::{Torus, Vec2};

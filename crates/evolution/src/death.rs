@@ -1,4 +1,4 @@
-//! Death selection (SPEC section 7.6).
+//! Death selection (docs/method.md section 7.6).
 
 use config::{DeathConfig, DeathMethod};
 use rand::Rng;

@@ -1,5 +1,5 @@
 //! The engine: its state, its two ports and a run's start (the initial
-//! population, after incubation when enabled). One generation of SPEC
+//! population, after incubation when enabled). One generation of docs/method.md
 //! section 7, phase by phase, is `generation.rs`.
 
 use config::ExperimentConfig;
@@ -207,7 +207,7 @@ pub struct EngineState {
 }
 
 /// The seeded random streams of a run, one per kind of random decision
-/// (SPEC Revisions 2026-12-16). Each is the ChaCha8 generator of the run's
+/// (docs/method.md, Revisions 2026-12-16). Each is the ChaCha8 generator of the run's
 /// seed on its own stream number, so a setting that only one kind reads
 /// (the zone count, say) leaves every other kind's draws unchanged: the
 /// common random numbers a grid of runs compares on.
@@ -486,7 +486,7 @@ impl Engine {
 }
 
 /// Sets every non-finite fitness (a diverged isolated evaluation) to 0 and
-/// returns the indices it changed (SPEC Revisions 2026-12-16).
+/// returns the indices it changed (docs/method.md, Revisions 2026-12-16).
 pub(crate) fn zero_diverged(fitness: &mut [f64]) -> Vec<usize> {
     let mut changed = Vec::new();
     for (i, f) in fitness.iter_mut().enumerate() {

@@ -1,4 +1,4 @@
-//! One generation of SPEC section 7 as named phases. [`Engine::step`] is
+//! One generation of docs/method.md section 7 as named phases. [`Engine::step`] is
 //! the orchestrator: it calls the phases in the method's order, and each
 //! phase takes what it reads and returns what it makes, so the order of the
 //! random draws (one stream per kind, [`crate::Streams`]) is the order of
@@ -92,7 +92,7 @@ impl Engine {
             .collect();
         self.state.generation = generation;
 
-        // Explosion (SPEC 7.7): parents plus offspring, before death
+        // Explosion (docs/method.md section 7.7): parents plus offspring, before death
         // selection, reach N_max; the run stops here, nobody dies.
         let (deaths, outcome) = if everyone.len() >= self.config.population.max {
             self.state.population = everyone;
@@ -127,7 +127,7 @@ impl Engine {
         })
     }
 
-    /// The mating window (SPEC 7.2): each individual in its own body, or
+    /// The mating window (docs/method.md section 7.2): each individual in its own body, or
     /// under `compat.reference_loop` (after its first generation) the
     /// bodies of the population before the last death selection. Each
     /// individual goes on from its own body's end.
@@ -224,7 +224,7 @@ impl Engine {
         }
     }
 
-    /// Parent selection (SPEC 7.3) on the window's end positions of the
+    /// Parent selection (docs/method.md section 7.3) on the window's end positions of the
     /// eligible pool, then the zone carrying capacity (regulation). The
     /// pairs are in population indices.
     fn parent_selection(&mut self, ends: &[Vec2], eligible: &[usize]) -> Vec<Pair> {
@@ -272,7 +272,7 @@ impl Engine {
         )
     }
 
-    /// Zone relocation (SPEC 7.3): event-driven zones move right after a
+    /// Zone relocation (docs/method.md section 7.3): event-driven zones move right after a
     /// mating in them; interval zones all move every `interval`
     /// generations. Returns the indices of the zones that moved.
     fn relocate_zones(&mut self, generation: u32, pairs: &[Pair]) -> Vec<usize> {
@@ -302,7 +302,7 @@ impl Engine {
         moved
     }
 
-    /// Reproduction (SPEC 7.4): each pair's offspring (a fixed number, or
+    /// Reproduction (docs/method.md section 7.4): each pair's offspring (a fixed number, or
     /// under density-dependent fecundity a density-dependent one), varied
     /// from the parents and spawned near them in turn.
     fn reproduction(&mut self, generation: u32, ends: &[Vec2], pairs: &[Pair]) -> Litter {
@@ -367,7 +367,7 @@ impl Engine {
         litter
     }
 
-    /// Fitness at birth, once (SPEC 7.4); a diverged evaluation scores 0.
+    /// Fitness at birth, once (docs/method.md section 7.4); a diverged evaluation scores 0.
     /// Returns the ids of the newborns that diverged.
     fn evaluate_newborns(
         &self,
@@ -393,7 +393,7 @@ impl Engine {
         Ok(diverged)
     }
 
-    /// Energy and ageing (SPEC 7.5) of those who lived through the window:
+    /// Energy and ageing (docs/method.md section 7.5) of those who lived through the window:
     /// the paper's bookkeeping first, bit for bit, then what foraging
     /// brought.
     fn energy_and_ageing(&mut self, matings_of: &[usize], gains: &[f64]) {
@@ -414,7 +414,7 @@ impl Engine {
         }
     }
 
-    /// Death selection (SPEC 7.6) over the old population (the first `n`
+    /// Death selection (docs/method.md section 7.6) over the old population (the first `n`
     /// of `everyone`) and the newborns, then the contest among the
     /// survivors (regulation). Keeps the survivors as the population (and,
     /// under `compat.reference_loop`, everyone's bodies for the next
@@ -503,7 +503,7 @@ impl Engine {
         }
     }
 
-    /// Termination after death selection (SPEC 7.7): extinction (fewer
+    /// Termination after death selection (docs/method.md section 7.7): extinction (fewer
     /// than N_min left) or the last generation.
     fn termination(&self, generation: u32) -> Option<Outcome> {
         if self.state.population.len() < self.config.population.min {

@@ -1,5 +1,5 @@
 //! The optional panmictic incubation EA that breeds the initial population
-//! before the spatial run (SPEC section 7): tournament selection, elitism
+//! before the spatial run (docs/method.md section 7): tournament selection, elitism
 //! and variation on directional fitness.
 
 use config::ExperimentConfig;

@@ -1,4 +1,4 @@
-//! The method of SPEC section 7 as a transport-free library: the spatial
+//! The method of docs/method.md section 7 as a transport-free library: the spatial
 //! generation loop and every operator in it (parent selection, mating zones
 //! and their relocation, reproduction, energy, the six death selections,
 //! termination) plus the optional panmictic incubation.

@@ -1,4 +1,4 @@
-//! Per-generation statistics (SPEC section 10).
+//! Per-generation statistics (docs/method.md section 10).
 
 use serde::{Deserialize, Serialize};
 use world::{Torus, Vec2};

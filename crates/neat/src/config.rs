@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::VariationConfigError;
 
 /// Rates and strengths of initialization, crossover and mutation
-/// (SPEC section 3 and 8 defaults). Parsed strictly; call
+/// (docs/method.md section 3 and 8 defaults). Parsed strictly; call
 /// [`VariationConfig::validate`] before use.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -19,7 +19,7 @@ pub struct VariationConfig {
     /// Standard deviation of a weight perturbation.
     pub weight_mutation_sigma: f64,
     /// Every weight an operator makes (initial, added, perturbed) is
-    /// clipped to [-`weight_limit`, `weight_limit`] (SPEC section 3: 3.0).
+    /// clipped to [-`weight_limit`, `weight_limit`] (docs/method.md section 3: 3.0).
     pub weight_limit: f64,
     /// Probability of one add-connection mutation per offspring.
     pub add_connection_prob: f64,

@@ -1,6 +1,6 @@
 //! The NEAT compatibility distance between two genomes (Stanley and
 //! Miikkulainen 2002, eq. 1), for analysis: genotype diversity and
-//! clustering of a population. The evolution itself never uses it (SPEC's
+//! clustering of a population. The evolution itself never uses it (the method's
 //! method selects spatially, without speciation).
 
 use crate::genome::{ConnGene, Genome};

@@ -1,4 +1,4 @@
-//! The HyperNEAT genotype: a CPPN genome (SPEC section 3).
+//! The HyperNEAT genotype: a CPPN genome (docs/method.md section 3).
 //!
 //! What it does: node and connection genes with NEAT innovation numbers
 //! ([`Genome`], [`InnovationTracker`]); random initialization, weight /
@@ -16,7 +16,7 @@
 //! What it does not do: decode a substrate or run a controller (the
 //! `controller` crate), select parents or hold a population (the evolution
 //! engine), own a random generator (callers pass a seeded `rand::Rng`), or
-//! speciate (SPEC's method selects spatially, without NEAT speciation;
+//! speciate (the method selects spatially, without NEAT speciation;
 //! the distance is there for the analysis of diversity).
 
 // Tests may unwrap: a failing unwrap is a failing test.

@@ -68,7 +68,7 @@ fn rank(fitness: f64) -> f64 {
 }
 
 impl Genome {
-    /// A random initial genome (SPEC section 3).
+    /// A random initial genome (docs/method.md section 3).
     ///
     /// Each of the five inputs (four coordinates and the bias) is connected
     /// to the output with a N(0, `init_weight_sigma`) weight. With
@@ -135,7 +135,7 @@ impl Genome {
         genome
     }
 
-    /// Weight perturbation (SPEC section 3): each connection weight,
+    /// Weight perturbation (docs/method.md section 3): each connection weight,
     /// enabled or not, on its own with probability `prob`, gets a
     /// N(0, `sigma`) increment and is then clipped to [-`limit`, `limit`].
     /// Every weight draws its coin (and, when perturbed, its increment) in
@@ -225,7 +225,7 @@ impl Genome {
         added
     }
 
-    /// One offspring's mutations (SPEC section 3): each weight on its own
+    /// One offspring's mutations (docs/method.md section 3): each weight on its own
     /// with probability `weight_mutation_prob` is perturbed and clipped to
     /// `weight_limit` ([`Genome::mutate_weights`]); then with
     /// probability `add_connection_prob` one add-connection; then with
@@ -388,7 +388,7 @@ impl Genome {
     }
 }
 
-/// Makes one offspring (SPEC section 3): with probability
+/// Makes one offspring (docs/method.md section 3): with probability
 /// `crossover_prob` a [`Genome::crossover`] with the fitter parent as
 /// `fitter` (a tie is broken by a coin flip, NaN fitness ranks lowest),
 /// otherwise a clone of a parent picked uniformly at random (fitness plays

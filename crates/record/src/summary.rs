@@ -9,7 +9,7 @@ use crate::error::RecordError;
 /// The file name of the run summary.
 pub const SUMMARY_FILE: &str = "summary.json";
 
-/// How a run ended (SPEC section 10).
+/// How a run ended (docs/method.md section 10).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Outcome {

@@ -1,5 +1,5 @@
 //! Every grid file under configs/sweeps loads (each cell's config is
-//! validated by the loader) and has the axes and seed counts of SPEC
+//! validated by the loader) and has the axes and seed counts of docs/method.md
 //! section 9, so `spatial-ee sweep configs/sweeps/<family>.yaml` runs the
 //! paper's grid.
 
@@ -37,7 +37,7 @@ fn ax(key: &str, values: &[&str]) -> AxisText {
 
 #[test]
 fn every_family_grid_is_the_papers() {
-    // (grid, axes, seeds, runs) from SPEC section 9.
+    // (grid, axes, seeds, runs) from docs/method.md section 9.
     let families: Vec<(&str, Vec<AxisText>, usize, usize)> = vec![
         (
             "baseline",

@@ -1,7 +1,7 @@
 //! Periodic (toroidal) geometry of the 2-D world, in metres.
 //!
 //! The arena is the rectangle [0, W) x [0, H) with periodic boundaries
-//! (SPEC section 1). Every distance in the system is the periodic one and
+//! (docs/method.md section 1). Every distance in the system is the periodic one and
 //! every direction is taken along the shortest periodic displacement. This
 //! crate knows nothing about MuJoCo, robots or DDS: it is plain arithmetic
 //! that the arena, the selection operators and the controllers share.
@@ -32,7 +32,7 @@ pub struct Torus {
 }
 
 impl Default for Torus {
-    /// The SPEC's 25 m x 25 m world.
+    /// The method's 25 m x 25 m world.
     fn default() -> Self {
         Self {
             width: 25.0,

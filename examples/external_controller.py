@@ -9,7 +9,15 @@ the same formula and the same IEEE operations as `spatial-ee run` with
 `slots.open_loop: [K]`, so the robot walks exactly the same path.
 
     bash launch_scripts/ecosystem.sh configs/quickstart.yaml --external-slot 1 &
-    python tests/interop/external_gait.py --slot 1
+    source launch_scripts/ros2_env.sh      # rclpy and the run's ROS_DOMAIN_ID
+    python examples/external_controller.py --slot 1
+
+To drive the robot with your own controller, keep everything but the line
+that fills `cmd.data` in `on_state`: it gets the robot's joint positions
+and velocities in `msg` (sensor_msgs/JointState, the joints in actuator
+order) and must answer with 8 joint targets in radians. Read
+`/robot_<K>/direction` (geometry_msgs/Vector3Stamped) too if your
+controller needs the direction inputs.
 
 The protocol (msgs/README.md, "External slots"): every
 `/robot_<K>/joint_states` the physics node sends is one control step; answer
@@ -20,7 +28,8 @@ node waits for that answer before it steps (its command timeout applies).
 
 Prints `ready` once its endpoints exist, a line per answered window-start
 (stamp 0), and on SIGINT/SIGTERM the number of commands sent, then exits 0.
-Used by tests/rclpy.rs; --timeout bounds its life.
+tests/rclpy.rs runs it and checks that the run's records equal those of
+the same gait in process; --timeout bounds its life.
 """
 
 import argparse
@@ -53,6 +62,8 @@ def main():
         sys.exit(f"--phase needs {JOINTS} values, got {len(phase)}")
 
     rclpy.init()
+    # Any node name will do: the physics node takes slot K's commands from
+    # the first participant that answers it (msgs/README.md).
     node = Node(f"external_gait_{args.slot}")
     # The QoS of the robot topics (msgs/README.md): reliable, volatile.
     qos = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE,
@@ -60,6 +71,8 @@ def main():
     pub = node.create_publisher(Float64MultiArray, f"/robot_{args.slot}/joint_commands", qos)
     sent = [0]
 
+    # One control step: a joint state in, one command out, carrying the
+    # state's stamp so the physics node knows which step it answers.
     def on_state(msg):
         stamp = msg.header.stamp
         t = (stamp.sec * 1_000_000_000 + stamp.nanosec) / 1e9
