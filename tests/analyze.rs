@@ -941,25 +941,34 @@ fn bad_input_is_a_clear_error() {
     assert!(html.contains("Unfinished: summary.json is missing"));
 }
 
-/// Headless Chromium on the sweep page: loads with no console error, every
-/// figure is there with a non-zero size, the screenshot is not blank.
-/// Skipped (with a note) where Debian's `chromium` is not installed, except
-/// under CI, where launch_scripts/setup.sh installs it.
-#[test]
-fn the_page_renders_in_headless_chromium() {
-    let Some(chromium) = ["chromium", "chromium-browser"].iter().find(|c| {
+/// Debian's headless browser, or `None` (with a note) where it is not
+/// installed, except under CI, where launch_scripts/setup.sh installs it.
+fn chromium() -> Option<&'static str> {
+    let found = ["chromium", "chromium-browser"].into_iter().find(|c| {
         Command::new(c)
             .arg("--version")
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .status()
             .is_ok_and(|s| s.success())
-    }) else {
+    });
+    if found.is_none() {
         assert!(
             std::env::var_os("CI").is_none(),
             "chromium is missing: launch_scripts/setup.sh installs it"
         );
         eprintln!("skipped: chromium is not installed (launch_scripts/setup.sh installs it)");
+    }
+    found
+}
+
+/// Headless Chromium on the sweep page: loads with no console error, every
+/// figure is there with a non-zero size, the screenshot is not blank.
+/// Skipped (with a note) where Debian's `chromium` is not installed, except
+/// under CI, where launch_scripts/setup.sh installs it.
+#[test]
+fn the_page_renders_in_headless_chromium() {
+    let Some(chromium) = chromium() else {
         return;
     };
     let dir = support::tmp("analyze", "chromium");
@@ -1120,6 +1129,37 @@ fn report_of_a_real_quickstart_run() {
     assert!(html.contains("<td>completed</td>"));
     assert!(html.contains("name: quickstart"), "the config");
     assert!(!html.contains("<script"));
+    // The arena of the last window: start and end, every robot drawn, and
+    // how to make its video.
+    for fig in ["arena_last_start", "arena_last_end"] {
+        let at = html
+            .find(&format!("id=\"fig-{fig}\""))
+            .unwrap_or_else(|| panic!("figure {fig}"));
+        let svg = &html[at..at + html[at..].find("</figure>").expect("figure end")];
+        assert_eq!(
+            svg.matches("class=\"robot\"").count(),
+            16,
+            "{fig}: one dot per robot"
+        );
+    }
+    assert!(
+        html.contains("generation 2, end of the mating window"),
+        "the last window"
+    );
+    assert!(
+        html.contains("No video of this window yet"),
+        "how to make its video"
+    );
+    arena_renders_in_chromium(&dir, &index);
+    // With the window's video where the page looks for it, a link to it.
+    std::fs::create_dir_all(run.join("videos")).expect("videos");
+    std::fs::write(run.join("videos/gen_00002.mp4"), b"not checked").expect("video");
+    ok(&["report", run.to_str().expect("utf-8")]);
+    let html = std::fs::read_to_string(&index).expect("html");
+    assert!(
+        html.contains("href=\"../videos/gen_00002.mp4\""),
+        "the video's link"
+    );
     // analyze on a run folder writes its run report too.
     let out2 = dir.join("r2");
     ok(&[
@@ -1151,6 +1191,71 @@ fn report_of_a_real_quickstart_run() {
         "curves_cell001",
     ] {
         assert!(html.contains(&format!("id=\"fig-{fig}\"")), "figure {fig}");
+    }
+}
+
+/// The run report's arena figures in headless Chromium: both are laid out
+/// with a size and hold their robots (skipped, with a note, without
+/// Chromium outside CI, as the page test).
+fn arena_renders_in_chromium(dir: &Path, index: &Path) {
+    let Some(chromium) = chromium() else {
+        return;
+    };
+    let probe = "<script>window.addEventListener('load',()=>{const out=[];for(const id of ['fig-arena_last_start','fig-arena_last_end']){\
+        const svg=document.querySelector('#'+id+' svg');const r=svg.getBoundingClientRect();\
+        out.push(id+' '+Math.round(r.width)+'x'+Math.round(r.height)+' robots='+svg.querySelectorAll('circle.robot').length);}\
+        const p=document.createElement('pre');p.id='probe';p.textContent=out.join(';');document.body.appendChild(p);});</script>";
+    let html = std::fs::read_to_string(index).expect("html");
+    let probed = index.with_file_name("probe.html");
+    std::fs::write(&probed, html.replace("</body>", &format!("{probe}</body>")))
+        .expect("probe page");
+    let mut cmd = Command::new(chromium);
+    cmd.args([
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+    ])
+    .args([
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+    ])
+    .arg(format!(
+        "--user-data-dir={}",
+        dir.join("profile-arena").display()
+    ))
+    .arg("--dump-dom")
+    .arg(format!("file://{}", probed.display()));
+    let out = run_with_deadline(cmd, Duration::from_secs(90));
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let line = dom
+        .lines()
+        .find(|l| l.contains("id=\"probe\""))
+        .unwrap_or_else(|| {
+            panic!(
+                "no probe in the DOM: {}",
+                String::from_utf8_lossy(&out.stderr)
+            )
+        });
+    let text = line
+        .split("id=\"probe\">")
+        .nth(1)
+        .and_then(|t| t.split('<').next())
+        .unwrap_or("");
+    for part in text.split(';') {
+        let words: Vec<&str> = part.split_whitespace().collect();
+        let size: Vec<u32> = words
+            .iter()
+            .find(|w| w.contains('x') && w.chars().next().is_some_and(|c| c.is_ascii_digit()))
+            .map(|w| w.split('x').filter_map(|n| n.parse().ok()).collect())
+            .unwrap_or_default();
+        assert!(
+            size.len() == 2 && size[0] > 300 && size[1] > 300,
+            "laid out blank: {line}"
+        );
+        assert!(part.trim().ends_with("robots=16"), "robots drawn: {line}");
     }
 }
 

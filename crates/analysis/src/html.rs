@@ -86,6 +86,17 @@ impl Page {
         let _ = writeln!(self.body, "<p>{}</p>", escape(text));
     }
 
+    /// A paragraph `text` followed by a link to `href` shown as `label`.
+    pub fn link(&mut self, text: &str, label: &str, href: &str) {
+        let _ = writeln!(
+            self.body,
+            "<p>{} <a href=\"{}\">{}</a></p>",
+            escape(text),
+            escape(href),
+            escape(label)
+        );
+    }
+
     /// A paragraph shown as a warning.
     pub fn warning(&mut self, text: &str) {
         let _ = writeln!(self.body, "<p class=\"bad\">{}</p>", escape(text));

@@ -18,6 +18,7 @@
 // Tests may unwrap: a failing unwrap is a failing test.
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
+pub mod arena;
 pub mod charts;
 pub mod diversity;
 mod error;

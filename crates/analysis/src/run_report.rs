@@ -106,6 +106,50 @@ fn chosen_pictures(dir: &Path, run: &RunData) -> Vec<u64> {
     out
 }
 
+/// The arena at the start and the end of the last recorded window, and
+/// its video (or how to make one).
+fn last_window_section(page: &mut Page, dir: &Path, out: &Path, w: crate::arena::LastWindow) {
+    let g = w.generation;
+    page.heading("The arena in the last window");
+    page.para(&format!(
+        "Generation {g}'s mating window, the last this run recorded, in the 25 m periodic world seen from above: {} robots of {} lineages, each coloured by its lineage (the founder of its line of first parents in the initial population: robots of one colour descend from one founder), the mating zones dashed, each robot's id and fitness.",
+        w.robots, w.lineages
+    ));
+    page.figure(&Figure {
+        name: "arena_last_start".to_owned(),
+        caption: format!("Where each robot started generation {g}'s mating window."),
+        svg: w.start,
+    });
+    page.figure(&Figure {
+        name: "arena_last_end".to_owned(),
+        caption: format!(
+            "Where each robot ended generation {g}'s mating window, and its path in the window."
+        ),
+        svg: w.end,
+    });
+    let name = format!("gen_{g:05}.mp4");
+    match w.video {
+        Some(video) => {
+            // From the report folder: RUN/report/ by default.
+            let href = if out.parent() == Some(dir) {
+                Path::new("..").join(&video)
+            } else {
+                dir.join(&video)
+            };
+            page.link(
+                &format!("The window's video ({}):", video.display()),
+                &name,
+                &href.display().to_string(),
+            );
+        }
+        None => page.para(&format!(
+            "No video of this window yet: `spatial-ee video {} --generation {g} {}` renders one, and `spatial-ee report` then links it.",
+            dir.display(),
+            dir.join(crate::arena::VIDEOS_DIR).join(&name).display()
+        )),
+    }
+}
+
 /// Writes the report of the run in `dir` into `out`. A record that is cut
 /// or corrupt is an error naming the file and line. A run without
 /// `summary.json` (still running, or killed) is reported as unfinished.
@@ -272,6 +316,9 @@ pub fn report_run(
     page.heading("Over generations");
     for f in &figures {
         page.figure(f);
+    }
+    if let Some(w) = crate::arena::last_window(dir)? {
+        last_window_section(&mut page, dir, out, w);
     }
     let pictures = chosen_pictures(dir, &run);
     if !pictures.is_empty() {

@@ -52,8 +52,8 @@ pub use jsonl::read_jsonl;
 pub use recorder::{CONFIG_FILE, FileOffsets, GENERATIONS_FILE, RunRecorder, Stream};
 pub use summary::{Outcome, SUMMARY_FILE, Summary, read_summary};
 pub use svg::{
-    ArenaScene, PICTURES_DIR, PX_PER_METRE, RobotTrace, ZoneMark, hue_rgb, picture_path,
-    render_arena_svg, write_picture,
+    ArenaScene, PICTURES_DIR, PX_PER_METRE, RobotTrace, SceneLook, ZoneMark, hue_rgb, picture_path,
+    render_arena_svg, render_arena_svg_with, write_picture,
 };
 pub use window::{
     TrajectoryLine, WINDOWS_DIR, WindowRobotStart, WindowStart, read_trajectories, read_window,

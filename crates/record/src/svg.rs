@@ -147,9 +147,25 @@ fn zone_copies(frame: &Frame, zone: &ZoneMark) -> Vec<[f64; 2]> {
     copies
 }
 
+/// How a scene is drawn beyond what it holds.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SceneLook {
+    /// The title (default: the generation, robot count and world size).
+    pub title: Option<String>,
+    /// The key each robot's colour is picked by (e.g. its lineage), by
+    /// robot id; a robot not in it is coloured by its id.
+    pub colour_key: std::collections::BTreeMap<u64, u64>,
+}
+
 /// Renders the scene as a standalone SVG document. The same scene always
 /// gives the same text (coordinates are printed with two decimals).
 pub fn render_arena_svg(scene: &ArenaScene) -> String {
+    render_arena_svg_with(scene, &SceneLook::default())
+}
+
+/// [`render_arena_svg`] with a title and colours of its own.
+pub fn render_arena_svg_with(scene: &ArenaScene, look: &SceneLook) -> String {
+    let colour_of = |id: u64| robot_colour(look.colour_key.get(&id).copied().unwrap_or(id));
     let valid = |x: f64| x.is_finite() && x > 0.0;
     let frame = Frame {
         width: if valid(scene.width) { scene.width } else { 1.0 },
@@ -169,13 +185,15 @@ pub fn render_arena_svg(scene: &ArenaScene) -> String {
         s,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{total_w:.0}" height="{total_h:.0}" viewBox="0 0 {total_w:.2} {total_h:.2}">"#
     );
-    let title = format!(
-        "generation {} - {} robots - {} x {} m periodic world",
-        scene.generation,
-        scene.robots.len(),
-        frame.width,
-        frame.height
-    );
+    let title = look.title.clone().unwrap_or_else(|| {
+        format!(
+            "generation {} - {} robots - {} x {} m periodic world",
+            scene.generation,
+            scene.robots.len(),
+            frame.width,
+            frame.height
+        )
+    });
     let _ = writeln!(s, "<title>{title}</title>");
     let _ = writeln!(
         s,
@@ -222,7 +240,7 @@ pub fn render_arena_svg(scene: &ArenaScene) -> String {
         r#"<g class="trajectories" clip-path="url(#world)" fill="none" stroke-width="1.5" stroke-linejoin="round">"#
     );
     for robot in &scene.robots {
-        let colour = robot_colour(robot.id);
+        let colour = colour_of(robot.id);
         for piece in split_at_seam(&frame, &robot.points) {
             if piece.len() < 2 {
                 continue;
@@ -258,7 +276,7 @@ pub fn render_arena_svg(scene: &ArenaScene) -> String {
         };
         let end = frame.wrap(*end);
         let (x, y) = (frame.x(end[0]), frame.y(end[1]));
-        let colour = robot_colour(robot.id);
+        let colour = colour_of(robot.id);
         let _ = writeln!(
             s,
             r#"<circle class="robot" data-robot="{}" cx="{x:.2}" cy="{y:.2}" r="3" fill="{colour}"/>"#,
