@@ -962,6 +962,24 @@ fn chromium() -> Option<&'static str> {
     found
 }
 
+/// Headless `chromium` with its own profile folder `profile`, nothing
+/// fetched in the background: what every page test starts.
+fn headless(chromium: &str, profile: &Path) -> Command {
+    let mut cmd = Command::new(chromium);
+    cmd.args([
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+    ])
+    .arg(format!("--user-data-dir={}", profile.display()));
+    cmd
+}
+
 /// Headless Chromium on the sweep page: loads with no console error, every
 /// figure is there with a non-zero size, the screenshot is not blank.
 /// Skipped (with a note) where Debian's `chromium` is not installed, except
@@ -980,21 +998,12 @@ fn the_page_renders_in_headless_chromium() {
     assert!(figures >= 10, "{figures} figures");
 
     let browser = |args: &[String], profile: &str| {
-        let mut cmd = Command::new(chromium);
+        let mut cmd = headless(chromium, &dir.join(profile));
         cmd.args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
             "--enable-logging=stderr",
             "--v=0",
             "--window-size=1280,2000",
         ]);
-        cmd.arg(format!("--user-data-dir={}", dir.join(profile).display()));
         cmd.args(args);
         run_with_deadline(cmd, Duration::from_secs(90))
     };
@@ -1209,25 +1218,9 @@ fn arena_renders_in_chromium(dir: &Path, index: &Path) {
     let probed = index.with_file_name("probe.html");
     std::fs::write(&probed, html.replace("</body>", &format!("{probe}</body>")))
         .expect("probe page");
-    let mut cmd = Command::new(chromium);
-    cmd.args([
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--disable-quic",
-        "--no-first-run",
-    ])
-    .args([
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-    ])
-    .arg(format!(
-        "--user-data-dir={}",
-        dir.join("profile-arena").display()
-    ))
-    .arg("--dump-dom")
-    .arg(format!("file://{}", probed.display()));
+    let mut cmd = headless(chromium, &dir.join("profile-arena"));
+    cmd.arg("--dump-dom")
+        .arg(format!("file://{}", probed.display()));
     let out = run_with_deadline(cmd, Duration::from_secs(90));
     let dom = String::from_utf8_lossy(&out.stdout);
     let line = dom

@@ -224,46 +224,31 @@ impl Split {
     }
 }
 
-/// The run of `cfg` over the subnet to its end: every host exits 0 (the
-/// ones without the manager by themselves); each host's console.
-fn split_run(
-    subnet: &Subnet,
-    cfg: &Path,
-    out: &Path,
-    domain: u32,
-    env: &[(&str, &str)],
-    extra: &[&str],
-) -> [String; 3] {
-    let split = Split::start(subnet, cfg, out, domain, env, extra);
-    split.finish()
-}
-
 impl Split {
     /// The run to its end: every host exits 0 (the ones without the
     /// manager by themselves); each host's console.
     fn finish(mut self) -> [String; 3] {
-        let split = &mut self;
-        let status = split.manager.wait(Duration::from_secs(300));
+        let status = self.manager.wait(Duration::from_secs(300));
         assert!(
             status.success(),
             "the manager's host: {status}\n{}",
-            split.logs()
+            self.logs()
         );
         // The others saw the run's end and stopped by themselves.
         for what in ["physics", "controllers"] {
             let p = if what == "physics" {
-                &mut split.physics
+                &mut self.physics
             } else {
-                &mut split.controllers
+                &mut self.controllers
             };
             let status = p.wait(Duration::from_secs(60));
             assert!(
                 status.success(),
                 "the {what} host: {status}\n{}",
-                split.logs()
+                self.logs()
             );
         }
-        [split.console(1), split.console(2), split.console(3)]
+        [self.console(1), self.console(2), self.console(3)]
     }
 }
 
@@ -387,7 +372,7 @@ fn a_run_over_links_that_lose_five_percent_and_delay_2_ms_equals_its_in_process_
         &["--loss", "5", "--delay-ms", "2"],
     );
     let domain = 140 + std::process::id() % 80;
-    let consoles = split_run(&subnet, &cfg, &dir, domain, &[], &[]);
+    let consoles = Split::start(&subnet, &cfg, &dir, domain, &[], &[]).finish();
     assert_same_records(&dir.join("twin"), &dir.join("run"));
     healthy(&consoles[2], "manager");
     for host in 1..=3 {
@@ -415,7 +400,7 @@ fn on_a_subnet_without_multicast_static_peers_alone_find_the_nodes() {
     );
     let domain = 60 + std::process::id() % 80;
     let peers = [("ROS_STATIC_PEERS", "10.77.0.1;10.77.0.2;10.77.0.3")];
-    let consoles = split_run(&subnet, &cfg, &dir, domain, &peers, &[]);
+    let consoles = Split::start(&subnet, &cfg, &dir, domain, &peers, &[]).finish();
     assert_same_records(&dir.join("twin"), &dir.join("run"));
     healthy(&consoles[2], "manager");
     drop(subnet);
