@@ -330,9 +330,9 @@ manager=""
 if [ -z "${here[manager]:-}" ]; then
   :
 elif [ -n "$resume" ]; then
-  "$bin/evolution_manager" --resume "$resume" --processes "$controllers" "${manager_extra[@]}" 2> >(tee -a "$manager_log" >&2) &
+  "$bin/evolution_manager" --resume "$resume" --processes "$controllers" --lockstep "$lockstep" "${manager_extra[@]}" 2> >(tee -a "$manager_log" >&2) &
 else
-  "$bin/evolution_manager" "$config" --out "$out" --processes "$controllers" "${sets[@]}" "${manager_extra[@]}" 2> >(tee -a "$manager_log" >&2) &
+  "$bin/evolution_manager" "$config" --out "$out" --processes "$controllers" --lockstep "$lockstep" "${sets[@]}" "${manager_extra[@]}" 2> >(tee -a "$manager_log" >&2) &
 fi
 if [ -n "${here[manager]:-}" ]; then
   manager=$!

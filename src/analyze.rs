@@ -87,6 +87,16 @@ pub fn analyze(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let r = analysis::analyze_sweep(&args.dir, &opts)
         .with_context(|| format!("analyzing the sweep in {}", args.dir.display()))?;
     let [listed, finished, unfinished, unreadable] = r.counts;
+    let builds = analysis::provenance::builds_sentence(&r.builds);
+    if r.builds.len() > 1 {
+        tracing::warn!(
+            %builds,
+            "the sweep's runs come from {} different builds: compare them with care (the report lists them)",
+            r.builds.len()
+        );
+    } else if !r.builds.is_empty() {
+        tracing::info!(%builds, "the runs' build");
+    }
     tracing::info!(
         listed,
         finished,

@@ -104,11 +104,21 @@ fn ports(config: &ExperimentConfig) -> Result<(LocalEvaluator, LocalWindow), run
     ))
 }
 
+/// Who drives a `spatial-ee run`: this binary, in process.
+const DRIVER: runner::DriverInfo<'static> = runner::DriverInfo {
+    build: record::build_info!("spatial-ee"),
+    driver: record::Driver::InProcess,
+    lockstep: None,
+};
+
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
-    let options = RunOptions {
-        pictures: args.pictures,
-    };
     let mut run = if let Some(dir) = &args.resume {
+        let stored = config::load_file(&dir.join(record::CONFIG_FILE), &[])
+            .with_context(|| format!("resuming the run in {}", dir.display()))?;
+        let options = RunOptions {
+            pictures: args.pictures,
+            provenance: Some(runner::provenance_of_resume(dir, &stored, &DRIVER)),
+        };
         Run::resume(dir, &options, ports)
             .with_context(|| format!("resuming the run in {}", dir.display()))?
     } else {
@@ -130,6 +140,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             .clone()
             .unwrap_or_else(|| runner::default_out_dir(path, config.seed));
         tracing::info!(out = %out.display(), seed = config.seed, generations = config.generations, population = config.population.initial, "starting run");
+        let options = RunOptions {
+            pictures: args.pictures,
+            provenance: Some(runner::provenance_of_start(&config, &DRIVER)),
+        };
         let (eval, window) = ports(&config)?;
         Run::create(config, &out, &options, eval, window)
             .with_context(|| format!("starting the run in {}", out.display()))?

@@ -6,6 +6,8 @@
 //! non-zero size, a screenshot that is not blank); and the report of a real
 //! short quickstart run.
 
+#[path = "support/provenance.rs"]
+mod provenance;
 mod support;
 
 use std::collections::BTreeMap;
@@ -1137,6 +1139,29 @@ fn report_of_a_real_quickstart_run() {
     );
     assert!(html.contains("<td>completed</td>"));
     assert!(html.contains("name: quickstart"), "the config");
+    // What made the run: in config.yaml, summary.json and on the page.
+    let args = ["run", config.to_str().expect("utf-8"), "--pictures"];
+    let sessions = provenance::check(
+        &run,
+        &[provenance::Expect::in_process(
+            record::Action::Start,
+            true,
+            &args,
+        )],
+    );
+    assert!(
+        html.contains("<table id=\"provenance\">"),
+        "the provenance table"
+    );
+    let label = sessions.sessions[0].commit_label();
+    assert!(
+        html.contains(&format!("<td>{label}</td>")),
+        "the commit {label}"
+    );
+    assert!(
+        !html.contains(record::HEADER_MARKER),
+        "the config block shows the config, not the header"
+    );
     assert!(!html.contains("<script"));
     // The arena of the last window: start and end, every robot drawn, and
     // how to make its video.
@@ -1192,6 +1217,14 @@ fn report_of_a_real_quickstart_run() {
         );
     }
     let html = std::fs::read_to_string(dir.join("report/index.html")).expect("html");
+    assert!(
+        html.contains(&format!(
+            "builds (the commit each run&#39;s provenance names): {label} (2 runs, version {})",
+            env!("CARGO_PKG_VERSION")
+        )),
+        "the one build of both runs"
+    );
+    assert!(!html.contains("different builds"), "one build: no warning");
     for fig in [
         "outcomes",
         "phi",
@@ -1250,6 +1283,67 @@ fn arena_renders_in_chromium(dir: &Path, index: &Path) {
         );
         assert!(part.trim().ends_with("robots=16"), "robots drawn: {line}");
     }
+}
+
+/// Runs made by different builds: `analyze` lists each commit with its
+/// runs, warns on the console and on the page; one run resumed by another
+/// build counts under both, a run without a header is "not recorded".
+#[test]
+fn analyze_lists_the_builds_and_warns_when_they_differ() {
+    let dir = support::tmp("analyze", "builds");
+    let dirs = write_sweep(
+        &dir,
+        &[("zones.count", &["0", "1"])],
+        &[1, 2],
+        &[
+            (vec!["0"], 1),
+            (vec!["0"], 2),
+            (vec!["1"], 1),
+            (vec!["1"], 2),
+        ],
+    );
+    let session = |commit: &str, action: &str| {
+        serde_json::json!({
+            "action": action, "program": "spatial-ee", "version": "0.1.0",
+            "commit": commit, "dirty": false, "mujoco": "3.17.0", "host": "h",
+            "threads": 2, "driver": "in-process", "lockstep": null,
+            "command": ["spatial-ee", "run"], "started": "2026-12-24T10:00:00Z",
+            "ended": "2026-12-24T10:01:00Z",
+        })
+    };
+    for (i, d) in dirs.iter().enumerate() {
+        write_run(d, i as u64 % 2 + 1, r("completed", 10, 10, 1.0, 0.5));
+    }
+    let a = "aaaaaaaaaaaa0000000000000000000000000000";
+    let b = "bbbbbbbbbbbb0000000000000000000000000000";
+    let sessions = [
+        vec![session(a, "start")],
+        vec![session(a, "start")],
+        vec![session(a, "start"), session(b, "resume")],
+    ];
+    for (d, s) in dirs.iter().zip(&sessions) {
+        let p: record::Provenance =
+            serde_json::from_value(serde_json::json!({ "sessions": s })).expect("provenance");
+        let config = std::fs::read_to_string(d.join("config.yaml")).expect("config");
+        std::fs::write(d.join("config.yaml"), p.header_on(&config)).expect("header");
+    }
+    let out = spatial_ee(&["analyze", dir.to_str().expect("utf-8")]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let builds = "aaaaaaaaaaaa (3 runs, version 0.1.0); bbbbbbbbbbbb (1 run, version 0.1.0); not recorded (1 run)";
+    let warn = err
+        .lines()
+        .find(|l| l.contains("WARN"))
+        .unwrap_or_else(|| panic!("no warning: {err}"));
+    assert!(
+        warn.contains("3 different builds") && warn.contains(builds),
+        "{warn}"
+    );
+    let html = std::fs::read_to_string(dir.join("report/index.html")).expect("html");
+    assert!(
+        html.contains(&format!("The runs come from 3 different builds ({builds})")),
+        "the page's warning"
+    );
 }
 
 /// `spatial-ee-bench analyze` on a small synthetic sweep prints its numbers as JSON.

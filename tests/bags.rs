@@ -13,6 +13,8 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
+#[path = "support/provenance.rs"]
+mod provenance;
 mod support;
 
 use support::{Proc, ok, root};
@@ -187,6 +189,37 @@ fn a_recorded_run_reads_back_draws_its_pictures_and_replays() {
     assert_eq!(last["generation"], 3);
     assert_eq!(last["outcome"], "completed");
     assert_eq!(report["first"]["/robot_0/joint_states"]["name"][0], "neck");
+
+    // The bag's metadata carries the recorder's provenance and the run's
+    // (as the manager published it at the start: no session ended yet).
+    let args = ["--lockstep", "batched"];
+    let sessions = provenance::check(
+        &run,
+        &[provenance::Expect::ecosystem(
+            record::Action::Start,
+            "batched",
+            true,
+            &args,
+        )],
+    );
+    let (by, in_bag) = bag_provenance(&bag);
+    let mut at_start = sessions.clone();
+    at_start.sessions[0].ended = None;
+    assert_eq!(in_bag, Some(at_start), "the run's provenance in the bag");
+    assert_eq!(by["program"], "bag_recorder", "{by}");
+    assert_eq!(
+        by["commit"],
+        serde_json::json!(sessions.sessions[0].commit),
+        "{by}"
+    );
+    assert_eq!(by["host"], record::host_name(), "{by}");
+    assert!(by["ended"].is_string(), "a finished bag: {by}");
+    assert!(
+        by["command"][0]
+            .as_str()
+            .is_some_and(|c| c.ends_with("bag_recorder")),
+        "{by}"
+    );
 
     // The pictures from the bag alone are the run's pictures.
     let drawn = dir.join("drawn");
@@ -510,6 +543,15 @@ fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
         recovered >= stale_count,
         "recovered {recovered} messages, but {stale_count} were in closed chunks"
     );
+    // The provenance in metadata.yaml survives the reindex: the killed
+    // recorder's, which never ended, and the run's.
+    let (by, run_provenance) = bag_provenance(&bag);
+    assert_eq!(by["program"], "bag_recorder", "{by}");
+    assert!(by["ended"].is_null(), "killed before its end: {by}");
+    assert!(
+        run_provenance.is_some_and(|p| p.sessions.len() == 1),
+        "the run's provenance is in the reindexed bag"
+    );
     // Two generations were complete before the kill; their ends are in.
     assert!(
         count(&report, "/evolution/generation") >= 2,
@@ -545,6 +587,23 @@ fn a_killed_recorder_leaves_a_bag_that_reindex_recovers() {
         lost[0].0,
         lost[0].1
     );
+}
+
+/// The provenance in `bag`'s metadata.yaml: the recorder's (JSON) and the
+/// run's sessions.
+fn bag_provenance(bag: &Path) -> (Value, Option<record::Provenance>) {
+    let meta = bag::Metadata::read(bag).unwrap_or_else(|e| panic!("{}: {e}", bag.display()));
+    let custom = meta.custom_data.unwrap_or_default();
+    let recorder: Value = serde_json::from_str(
+        custom
+            .get("spatial_ee.recorder")
+            .unwrap_or_else(|| panic!("no spatial_ee.recorder in custom_data: {custom:?}")),
+    )
+    .expect("the recorder's provenance is JSON");
+    let run = custom
+        .get("spatial_ee.run")
+        .map(|t| serde_json::from_str(t).expect("the run's provenance is JSON"));
+    (recorder, run)
 }
 
 fn now_ns() -> u64 {

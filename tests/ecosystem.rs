@@ -10,6 +10,8 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
+#[path = "support/provenance.rs"]
+mod provenance;
 mod support;
 
 use support::{Proc, root};
@@ -211,6 +213,13 @@ fn per_robot_lockstep_run_equals_the_in_process_run() {
         events.contains(r#""kind":"slot_drivers","slots":[{"driver":"open_loop","id":"#),
         "the open-loop slot is not in the records:\n{events}"
     );
+    // What made each run: the manager over the ecosystem in per-robot
+    // lockstep, and `spatial-ee run`.
+    use provenance::Expect;
+    let start = record::Action::Start;
+    let args = ["--lockstep", "per-robot"];
+    provenance::check(&dds, &[Expect::ecosystem(start, "per-robot", true, &args)]);
+    provenance::check(&local, &[Expect::in_process(start, true, &["run"])]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

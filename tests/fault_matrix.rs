@@ -29,6 +29,8 @@ use std::process::Command;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
+#[path = "support/provenance.rs"]
+mod provenance;
 mod support;
 
 use support::Proc;
@@ -110,7 +112,7 @@ fn reference() -> &'static Path {
 
 /// Panics unless the records of `run` equal those of `reference`:
 /// generations.csv without wall_s, every JSON Lines stream, the summary
-/// without wall_s.
+/// without wall_s and provenance.
 fn assert_same_records(reference: &Path, run: &Path, logs: &str) {
     assert_eq!(
         support::rows_without_wall(reference),
@@ -133,7 +135,9 @@ fn assert_same_records(reference: &Path, run: &Path, logs: &str) {
                 .unwrap_or_else(|e| panic!("{}: {e}\n{logs}", d.display())),
         )
         .expect("summary JSON");
-        v.as_object_mut().expect("object").remove("wall_s");
+        let o = v.as_object_mut().expect("object");
+        o.remove("wall_s");
+        o.remove("provenance");
         v
     };
     assert_eq!(summary(reference), summary(run), "summary.json differs");
@@ -229,6 +233,16 @@ fn kill_and_resume(program: &str, slot: u32) {
     let logs = support::log_tails(&[out.join("logs")]);
     support::ok(&resumed, &format!("ecosystem.sh --resume\n{logs}"));
     assert_same_records(reference, &out, &logs);
+    // The provenance: the start, which never ended, and the resume.
+    use provenance::Expect;
+    let resume = ["--resume", out.to_str().expect("utf-8")];
+    provenance::check(
+        &out,
+        &[
+            Expect::ecosystem(record::Action::Start, "batched", false, &[]),
+            Expect::ecosystem(record::Action::Resume, "batched", true, &resume),
+        ],
+    );
     eprintln!(
         "fault-matrix: kill -9 {program} {delay} ms after generation 1 (at row {at}): \
          stopped in {:.1} s, {lost} rows kept, resumed to the uninterrupted records, 0 generations lost",

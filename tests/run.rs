@@ -6,6 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+#[path = "support/provenance.rs"]
+mod provenance;
 mod support;
 
 use support::Proc;
@@ -95,7 +97,11 @@ fn assert_same_records(a: &Path, b: &Path) {
             &std::fs::read_to_string(d.join("summary.json")).expect("summary"),
         )
         .expect("json");
-        v.as_object_mut().expect("object").remove("wall_s");
+        // Wall time and provenance (times, command lines) differ between
+        // equal runs.
+        let o = v.as_object_mut().expect("object");
+        o.remove("wall_s");
+        o.remove("provenance");
         v
     };
     assert_eq!(summary(a), summary(b));
@@ -222,6 +228,20 @@ fn a_killed_run_resumes_to_the_records_of_an_uninterrupted_one() {
     assert_same_records(&full, &killed);
     let rows = std::fs::read_to_string(killed.join("generations.csv")).expect("csv");
     assert_eq!(rows.lines().count(), 1 + 13, "generations 0..=12");
+    // Provenance: the uninterrupted run has its one session; the killed
+    // run its start, which never ended, and the resume, which did.
+    let session = provenance::Expect::in_process;
+    let start = ["run", c, "--set", "death.method=fitness", "--out"];
+    provenance::check(&full, &[session(record::Action::Start, true, &start)]);
+    let resume = ["run", "--resume", killed.to_str().expect("utf-8")];
+    let p = provenance::check(
+        &killed,
+        &[
+            session(record::Action::Start, false, &start),
+            session(record::Action::Resume, true, &resume),
+        ],
+    );
+    assert!(p.sessions[1].started >= p.sessions[0].started, "{p:#?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

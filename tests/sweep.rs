@@ -64,7 +64,11 @@ fn summary(dir: &Path) -> serde_json::Value {
         &std::fs::read_to_string(dir.join("summary.json")).expect("summary.json"),
     )
     .expect("summary json");
-    v.as_object_mut().expect("object").remove("wall_s");
+    // Wall time and provenance (times, command lines) differ between
+    // equal runs.
+    let o = v.as_object_mut().expect("object");
+    o.remove("wall_s");
+    o.remove("provenance");
     v
 }
 

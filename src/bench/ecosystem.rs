@@ -108,7 +108,7 @@ fn in_process(config: &ExperimentConfig, out: &Path) -> anyhow::Result<()> {
     let mut run = Run::create(
         config.clone(),
         out,
-        &RunOptions { pictures: false },
+        &RunOptions::default(),
         LocalEvaluator::new(config, config.threads)?,
         LocalWindow::new(config)?,
     )?;

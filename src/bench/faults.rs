@@ -5,7 +5,7 @@
 //! is recorded plus a random delay, checks that the script stops, exits
 //! non-zero and names the dead node, resumes with `ecosystem.sh --resume`
 //! and compares the records with an uninterrupted in-process run
-//! (generations.csv and summary.json without `wall_s`, every JSON Lines
+//! (generations.csv and summary.json without `wall_s` and `provenance`, every JSON Lines
 //! stream byte for byte). A last phase kills `ecosystem.sh` itself and
 //! counts the nodes still alive 8 s later (orphans). The disturbed rows
 //! run the config undisturbed and with another participant on its domain
@@ -67,7 +67,9 @@ fn rows(dir: &Path) -> usize {
 fn summary_without_wall(dir: &Path) -> Option<Value> {
     let mut v: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).ok()?).ok()?;
-    v.as_object_mut()?.remove("wall_s");
+    let o = v.as_object_mut()?;
+    o.remove("wall_s");
+    o.remove("provenance");
     Some(v)
 }
 

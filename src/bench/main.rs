@@ -161,7 +161,7 @@ pub(crate) fn rows_without_wall(dir: &std::path::Path) -> Vec<String> {
 
 /// The evolution manager's settings in a DDS bench: `processes`
 /// controller processes, 30 s for them and the physics node to come up,
-/// reply limits scaled by the work, no pictures.
+/// reply limits scaled by the work, no pictures, no provenance.
 pub(crate) fn manager_settings(processes: u32) -> evolution_manager::ros::Settings {
     evolution_manager::ros::Settings {
         processes,
@@ -169,6 +169,9 @@ pub(crate) fn manager_settings(processes: u32) -> evolution_manager::ros::Settin
         physics_timeout: std::time::Duration::from_secs(30),
         reply_timeout: None,
         pictures: false,
+        // Scratch runs: no provenance header (as the in-process arms).
+        build: None,
+        lockstep: msgs::LockstepMode::Batched,
     }
 }
 

@@ -6,7 +6,8 @@
 //! per cell ([`cell_stats`]), the order parameter phi with bootstrap
 //! intervals and its critical value ([`order_parameter`]), also on the
 //! sweep pooled over some axes ([`Sweep::pooled`]), genotype
-//! diversity and clustering from `genomes.jsonl` ([`diversity`]); draws the
+//! diversity and clustering from `genomes.jsonl` ([`diversity`]), the
+//! builds the runs came from ([`provenance`]); draws the
 //! figures as SVG with `plotters`; writes CSV and Markdown tables and one
 //! self-contained HTML page ([`analyze_sweep`], [`report_run`]).
 //!
@@ -26,6 +27,7 @@ pub mod figures;
 pub mod html;
 pub mod phi;
 pub mod pool;
+pub mod provenance;
 pub mod records;
 pub mod regulation;
 mod run_report;

@@ -334,10 +334,12 @@ pub fn report_run(
             });
         }
     }
-    page.heading("Config");
-    let config = std::fs::read_to_string(dir.join(CONFIG_FILE))
+    let text = std::fs::read_to_string(dir.join(CONFIG_FILE))
         .unwrap_or_else(|e| format!("({CONFIG_FILE}: {e})"));
-    page.pre("the run's resolved config (config.yaml)", &config);
+    let split = record::split_header(&text);
+    provenance_section(&mut page, split.provenance.as_ref());
+    page.heading("Config");
+    page.pre("the run's resolved config (config.yaml)", split.config);
     let index = out.join("index.html");
     write(&index, &page.finish())?;
     Ok(RunReport {
@@ -345,4 +347,60 @@ pub fn report_run(
         figures: figures.iter().map(|f| f.name.clone()).collect(),
         pictures,
     })
+}
+
+/// What made the run: a row per session of `config.yaml`'s provenance
+/// header, and each session's command line.
+fn provenance_section(page: &mut Page, provenance: Option<&Result<record::Provenance, String>>) {
+    page.heading("Provenance");
+    let p = match provenance {
+        None => {
+            page.para(&format!("{CONFIG_FILE} has no provenance header: the run was made by a version of spatial-ee before provenance was recorded."));
+            return;
+        }
+        Some(Err(why)) => {
+            page.warning(&format!(
+                "The provenance header of {CONFIG_FILE} does not parse: {why}"
+            ));
+            return;
+        }
+        Some(Ok(p)) => p,
+    };
+    page.para("Every session that worked on the run, from config.yaml's header: the start, then each resume (ended is empty for a session that stopped before the run's end: killed, failed or interrupted).");
+    let opt = |s: &Option<String>| s.clone().unwrap_or_default();
+    let table = Table {
+        header: [
+            "session", "program", "version", "commit", "mujoco", "host", "threads", "driver",
+            "lockstep", "started", "ended",
+        ]
+        .map(str::to_owned)
+        .to_vec(),
+        rows: p
+            .sessions
+            .iter()
+            .map(|s| {
+                vec![
+                    s.action.name().to_owned(),
+                    s.program.clone(),
+                    s.version.clone(),
+                    s.commit_label(),
+                    opt(&s.mujoco),
+                    s.host.clone(),
+                    s.threads.to_string(),
+                    s.driver.name().to_owned(),
+                    opt(&s.lockstep),
+                    s.started.clone(),
+                    opt(&s.ended),
+                ]
+            })
+            .collect(),
+    };
+    page.table("provenance", &table, true);
+    page.list(
+        &p.sessions
+            .iter()
+            .enumerate()
+            .map(|(i, s)| format!("session {}: {}", i + 1, s.command.join(" ")))
+            .collect::<Vec<_>>(),
+    );
 }

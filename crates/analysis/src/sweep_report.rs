@@ -18,6 +18,7 @@ use crate::figures::Figure;
 use crate::html::Page;
 use crate::phi::{BOOTSTRAP_RESAMPLES, PhiSlice, critical_sentence, order_parameter, phi_table};
 use crate::pool::{phi_axis, pooled_sentence, unique_keys};
+use crate::provenance::{Build, builds_of, builds_sentence};
 use crate::records::RunData;
 use crate::regulation::{CellVerdict, Reference, run_verdict_table, verdict_table, verdicts};
 use crate::sweep::{RunStatus, Sweep};
@@ -82,6 +83,9 @@ pub struct SweepReport {
     pub regulation: Vec<CellVerdict>,
     /// The pooled outcome table and phi, with `--pool`.
     pub pooled: Option<PooledReport>,
+    /// The builds the runs came from (their provenance headers); more than
+    /// one: the runs were made by different versions of the program.
+    pub builds: Vec<Build>,
 }
 
 pub(crate) fn write(path: &Path, text: &str) -> Result<(), AnalysisError> {
@@ -348,6 +352,7 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
     write_figures(out, &pooled_figures)?;
     write_figures(out, &figures)?;
 
+    let builds = builds_of(&sweep);
     let page = sweep_page(
         &sweep,
         &cells,
@@ -355,6 +360,7 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
         &phi,
         &figures,
         counts,
+        &builds,
         regulation.as_ref().map(|(t, r, v)| (*t, r, v.as_slice())),
         pooled_sweep
             .as_ref()
@@ -376,6 +382,7 @@ pub fn analyze_sweep(dir: &Path, opts: &AnalyzeOptions) -> Result<SweepReport, A
         counts,
         regulation: regulation.map(|(_, _, v)| v).unwrap_or_default(),
         pooled,
+        builds,
     })
 }
 
@@ -498,6 +505,7 @@ fn sweep_page(
     phi: &[PhiSlice],
     figures: &[Figure],
     counts: [usize; 4],
+    builds: &[Build],
     regulation: Option<(&RegulationTest, &Reference, &[CellVerdict])>,
     pooled: Option<(&Sweep, &PooledReport, &[Figure])>,
 ) -> String {
@@ -545,7 +553,20 @@ fn sweep_page(
         "runs: {} listed, {} finished and counted, {} not finished (listed, not counted), {} unreadable (left out of every number)",
         counts[0], counts[1], counts[2], counts[3]
     ));
+    if !builds.is_empty() {
+        items.push(format!(
+            "builds (the commit each run's provenance names): {}",
+            builds_sentence(builds)
+        ));
+    }
     page.list(&items);
+    if builds.len() > 1 {
+        page.warning(&format!(
+            "The runs come from {} different builds ({}): compare them with care, or rerun the odd ones with one build.",
+            builds.len(),
+            builds_sentence(builds)
+        ));
+    }
     if let Some(base) = &sweep.spec.base {
         page.para(&format!("Base config: {base}"));
     }

@@ -289,6 +289,7 @@ fn write_run(
         wall_s: 1.0,
         generations_planned: spec.generations,
         final_population: final_pop,
+        provenance: None,
     };
     for (name, text) in [
         (

@@ -41,6 +41,11 @@ pub const TIMESTEP: f64 = 0.002;
 /// The same timestep in integer nanoseconds (simulation time stamps).
 pub const TIMESTEP_NS: u64 = 2_000_000;
 
+/// The version of the MuJoCo library loaded at run time.
+pub fn mujoco_version() -> String {
+    mujoco_rs::mujoco_version().to_string()
+}
+
 /// Check that the MuJoCo library loaded at run time is the expected one.
 pub fn check_mujoco_version() -> Result<(), ArenaError> {
     let found = mujoco_rs::mujoco_version();

@@ -3,7 +3,7 @@
 //! complete file is kept as it is, a cut one (no summary, a chunk cut off)
 //! is rewritten with every message of its complete chunks, the cut original
 //! kept beside it as `<name>.cut`; then `metadata.yaml` is written anew from
-//! what the storage holds.
+//! what the storage holds (its `custom_data` kept from the old one).
 
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
@@ -246,7 +246,10 @@ pub fn reindex(dir: &Path) -> Result<ReindexReport, BagError> {
         });
         infos.push(info);
     }
-    let metadata = metadata_from(&topics, &order, &infos);
+    let mut metadata = metadata_from(&topics, &order, &infos);
+    // What the writer put in custom_data (its provenance) is not in the
+    // storage: kept from the metadata.yaml the writer left, when it reads.
+    metadata.custom_data = Metadata::read(dir).ok().and_then(|m| m.custom_data);
     metadata.write(dir)?;
     Ok(ReindexReport { files, metadata })
 }

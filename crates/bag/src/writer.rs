@@ -108,6 +108,7 @@ pub struct BagWriter {
     last: u64,
     count: u64,
     compression: Compression,
+    custom_data: BTreeMap<String, String>,
 }
 
 impl BagWriter {
@@ -145,6 +146,7 @@ impl BagWriter {
             last: 0,
             count: 0,
             compression: options.compression,
+            custom_data: BTreeMap::new(),
         };
         writer.metadata().write(&writer.dir)?;
         Ok(writer)
@@ -287,9 +289,16 @@ impl BagWriter {
                 duration,
                 message_count: self.count,
             }],
-            custom_data: None,
+            custom_data: (!self.custom_data.is_empty()).then(|| self.custom_data.clone()),
             ros_distro: ROS_DISTRO.into(),
         }
+    }
+
+    /// Sets `key` of the metadata's `custom_data` (rosbag2's free-form
+    /// key/values) to `value`; `metadata.yaml` has it from the next
+    /// [`BagWriter::flush`] on, and the `rosbag2` record at the end.
+    pub fn set_custom_data(&mut self, key: &str, value: String) {
+        self.custom_data.insert(key.to_owned(), value);
     }
 
     /// The chunk compression.

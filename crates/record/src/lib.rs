@@ -4,11 +4,11 @@
 //!
 //! | file | written |
 //! |---|---|
-//! | `config.yaml` | once, at [`RunRecorder::create`], verbatim |
+//! | `config.yaml` | at [`RunRecorder::create`], verbatim: the runner puts the run's provenance header ([`Provenance`]) first, and rewrites it, atomically, when a session resumes or ends |
 //! | `generations.csv` | a header, then one row per finished generation ([`GenerationRow`], [`GENERATIONS_HEADER`]) |
 //! | `genomes.jsonl`, `matings.jsonl`, `trajectories.jsonl`, `events.jsonl` | one JSON value per line ([`Stream`]) |
 //! | `checkpoint.json` | atomically, any serializable state plus the byte length of every record file ([`FileOffsets`]) |
-//! | `summary.json` | atomically, at the end ([`Summary`]) |
+//! | `summary.json` | atomically, at the end ([`Summary`], with the run's [`Provenance`]) |
 //! | `pictures/gen_00012.svg` | a top-down picture of the arena per generation ([`render_arena_svg`], [`write_picture`]) |
 //! | `windows/gen_00012.json` | atomically, before the generation's CSV row: the start of its mating window ([`WindowStart`], [`write_window`]), what replaying the window needs besides the config and genomes |
 //!
@@ -34,6 +34,7 @@ mod error;
 mod fault;
 mod generations;
 mod jsonl;
+mod provenance;
 mod recorder;
 mod summary;
 mod svg;
@@ -49,6 +50,10 @@ pub use error::RecordError;
 pub use fault::ABORT_AFTER_WRITE_ENV;
 pub use generations::{GENERATIONS_HEADER, GenerationRow, read_generations};
 pub use jsonl::read_jsonl;
+pub use provenance::{
+    Action, BuildInfo, ConfigWithHeader, Driver, HEADER_MARKER, Origin, Provenance, Session,
+    dirty_flag, host_name, now_rfc3339, split_header,
+};
 pub use recorder::{CONFIG_FILE, FileOffsets, GENERATIONS_FILE, RunRecorder, Stream};
 pub use summary::{Outcome, SUMMARY_FILE, Summary, read_summary};
 pub use svg::{

@@ -185,6 +185,13 @@ impl RunRecorder {
         })
     }
 
+    /// Replaces `config.yaml` of the run in `dir`, atomically (a new
+    /// provenance header; the config after it is the run's own and stays
+    /// as it was).
+    pub fn rewrite_config(dir: impl AsRef<Path>, config_yaml: &str) -> Result<(), RecordError> {
+        write_atomic(dir.as_ref(), CONFIG_FILE, config_yaml.as_bytes())
+    }
+
     /// Whether `dir` holds a run that stopped before its first checkpoint
     /// (its `config.yaml` is there, no checkpoint is): no generation
     /// finished, so resuming it means starting it again from its config
@@ -536,6 +543,7 @@ mod tests {
             wall_s: 1.25,
             generations_planned: 3,
             final_population: 30,
+            provenance: None,
         };
         rec.write_summary(&summary).unwrap();
         assert_eq!(read_summary(&dir).unwrap(), summary);

@@ -5,6 +5,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::RecordError;
+use crate::provenance::Provenance;
 
 /// The file name of the run summary.
 pub const SUMMARY_FILE: &str = "summary.json";
@@ -43,6 +44,10 @@ pub struct Summary {
     pub generations_planned: u64,
     /// Robots alive at the end.
     pub final_population: usize,
+    /// What made the run: every session, the last one ended now (absent in
+    /// the summaries of older versions and of runs started without it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<Provenance>,
 }
 
 /// serde_json writes NaN as `null` but refuses to read `null` into an
@@ -97,6 +102,7 @@ mod tests {
             wall_s: 1.5,
             generations_planned: 100,
             final_population: 0,
+            provenance: None,
         };
         let text = serde_json::to_string(&s).unwrap();
         assert!(text.contains("\"best_fitness\":null"), "{text}");

@@ -149,6 +149,7 @@ fn resume_truncates_to_the_checkpoint_and_continues_identically() {
         wall_s: 2.0,
         generations_planned: 5,
         final_population: 14,
+        provenance: None,
     })
     .unwrap();
     drop(rec);

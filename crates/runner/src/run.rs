@@ -34,6 +34,11 @@ pub enum RunError {
 pub struct RunOptions {
     /// Write a top-down SVG every generation (besides `records.pictures`).
     pub pictures: bool,
+    /// What made the run ([`crate::provenance_of_start`],
+    /// [`crate::provenance_of_resume`]): the header of `config.yaml`, and
+    /// `provenance` in `summary.json` with the last session's end. `None`
+    /// (benchmarks' scratch runs): `config.yaml` is the config alone.
+    pub provenance: Option<record::Provenance>,
 }
 
 /// What `checkpoint.json` holds: the engine state and the run's running
@@ -122,6 +127,9 @@ pub struct Run<E: Evaluate, W: MatingWindow> {
     start: Instant,
     pictures: bool,
     last_engine_s: f64,
+    provenance: Option<record::Provenance>,
+    /// The config as `config.yaml` holds it after its header.
+    config_text: String,
 }
 
 fn row(stats: &GenerationStats, wall_s: f64) -> GenerationRow {
@@ -198,6 +206,12 @@ fn record_slot_drivers(
     Ok(())
 }
 
+/// What `config.yaml` holds: the provenance header, when there is one,
+/// then the config.
+fn config_file(config_text: &str, provenance: Option<&record::Provenance>) -> String {
+    provenance.map_or_else(|| config_text.to_owned(), |p| p.header_on(config_text))
+}
+
 fn better(best: &mut (f64, u64), ind: &Individual) {
     if ind.fitness.is_finite() && (best.0.is_nan() || ind.fitness > best.0) {
         *best = (ind.fitness, ind.id);
@@ -215,7 +229,10 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
         window: W,
     ) -> Result<Self, RunError> {
         let start = Instant::now();
-        let mut recorder = RunRecorder::create(out, &config::to_yaml(&config))?;
+        let config_text = config::to_yaml(&config);
+        let provenance = options.provenance.clone();
+        let mut recorder =
+            RunRecorder::create(out, &config_file(&config_text, provenance.as_ref()))?;
         let pictures = options.pictures || config.records.pictures;
         let (engine, incubation) = Engine::new(config, &mut eval)?;
         for r in &incubation {
@@ -244,6 +261,8 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
             start,
             pictures,
             last_engine_s: 0.0,
+            provenance,
+            config_text,
         };
         run.checkpoint()?;
         Ok(run)
@@ -258,7 +277,8 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
         options: &RunOptions,
         ports: impl FnOnce(&ExperimentConfig) -> Result<(E, W), RunError>,
     ) -> Result<Self, RunError> {
-        let config = config::load_file(&dir.join(record::CONFIG_FILE), &[])?;
+        let config_path = dir.join(record::CONFIG_FILE);
+        let config = config::load_file(&config_path, &[])?;
         if RunRecorder::stopped_before_first_checkpoint(dir) {
             // Killed during generation 0: nothing finished, so the run
             // starts again, to the records it would have written.
@@ -271,6 +291,16 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
             return Self::create(config, dir, options, eval, window);
         }
         let (recorder, ckpt): (RunRecorder, RunCheckpoint) = RunRecorder::resume(dir)?;
+        // The config exactly as it was stored, under the header of every
+        // session so far.
+        let stored = std::fs::read_to_string(&config_path).map_err(|e| RecordError::Io {
+            path: config_path.clone(),
+            source: e,
+        })?;
+        let config_text = record::split_header(&stored).config.to_owned();
+        if let Some(p) = &options.provenance {
+            RunRecorder::rewrite_config(dir, &config_file(&config_text, Some(p)))?;
+        }
         let (eval, window) = ports(&config)?;
         let pictures = options.pictures || config.records.pictures;
         let engine = Engine::from_state(config, ckpt.engine)?;
@@ -285,6 +315,8 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
             start: Instant::now(),
             pictures,
             last_engine_s: 0.0,
+            provenance: options.provenance.clone(),
+            config_text,
         })
     }
 
@@ -446,7 +478,19 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
             wall_s: self.wall(),
             generations_planned: self.engine.config().generations as u64,
             final_population: state.population.len(),
+            provenance: None,
         };
+        let mut summary = summary;
+        if let Some(p) = &mut self.provenance {
+            if let Some(last) = p.sessions.last_mut() {
+                last.ended = Some(record::now_rfc3339());
+            }
+            RunRecorder::rewrite_config(
+                self.recorder.dir(),
+                &config_file(&self.config_text, Some(p)),
+            )?;
+            summary.provenance = Some(p.clone());
+        }
         self.recorder.write_summary(&summary)?;
         Ok(summary)
     }

@@ -71,7 +71,7 @@ fn positive(name: &str, v: f64) -> anyhow::Result<Duration> {
     Ok(Duration::from_secs_f64(v))
 }
 
-fn run(args: Args) -> anyhow::Result<()> {
+fn run(args: Args, build: record::BuildInfo) -> anyhow::Result<()> {
     let options = RecordOptions {
         out: args.out,
         topics: args.topics,
@@ -90,6 +90,7 @@ fn run(args: Args) -> anyhow::Result<()> {
             .map(|d| positive("--duration-s", d))
             .transpose()?,
         until_outcome: args.until_outcome,
+        build: Some(build),
     };
     options.check()?;
     bag::ensure_new_folder(&options.out)?;
@@ -136,13 +137,14 @@ pub(crate) const ROS_ARGS: node_support::ros_args::NodeSpec = {
 
 /// The `bag_recorder` program: parses its command line (and `--ros-args`), runs
 /// the node until it is done or signalled, and returns its exit status. The
-/// executable of the `spatial_ee` ROS 2 package calls it.
-pub fn main() -> ExitCode {
+/// executable of the `spatial_ee` ROS 2 package calls it with its build
+/// (`record::build_info!`), which the bag's metadata records.
+pub fn main(build: record::BuildInfo) -> ExitCode {
     let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "bag_recorder");
     node_support::security::set_default_enclave("/spatial_ee/bag_recorder");
     node_support::init_logging();
     node_support::exit_when_orphaned("bag_recorder");
-    match run(Args::parse_from(argv)) {
+    match run(Args::parse_from(argv), build) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("bag_recorder: error: {e:#}");

@@ -48,6 +48,40 @@ pub struct RecordOptions {
     /// `/evolution/generation` sample that carries the run's outcome (the
     /// manager's last publication), with what arrived before it.
     pub until_outcome: bool,
+    /// The recorder binary's build: with it, the bag's `custom_data` holds
+    /// [`RECORDER_KEY`] (this recorder's provenance) and, once the run's
+    /// config is stored, [`RUN_KEY`] (the run's).
+    pub build: Option<record::BuildInfo>,
+}
+
+/// The `custom_data` key of the recorder's own provenance: JSON of its
+/// program, version, commit, dirty, host, command line, start and end.
+pub const RECORDER_KEY: &str = "spatial_ee.recorder";
+/// The `custom_data` key of the recorded run's provenance: JSON of the
+/// sessions of the run's `config.yaml` header, from `/evolution/config`.
+pub const RUN_KEY: &str = "spatial_ee.run";
+
+/// The recorder's provenance, begun now (`ended` set at the bag's end).
+fn recorder_provenance(build: &record::BuildInfo) -> serde_json::Value {
+    serde_json::json!({
+        "program": build.program,
+        "version": build.version,
+        "commit": build.commit,
+        "dirty": build.dirty,
+        "host": record::host_name(),
+        "command": std::env::args().collect::<Vec<_>>(),
+        "started": record::now_rfc3339(),
+        "ended": null,
+    })
+}
+
+/// The run's provenance in a `/evolution/config` sample (CDR of a
+/// `std_msgs/String` holding the run's `config.yaml`), as JSON; `None`
+/// without a header that parses.
+fn run_provenance(data: &[u8]) -> Option<String> {
+    let config = types::decode::<msgs::StringMsg>(data).ok()?;
+    let provenance = record::split_header(&config.data).provenance?.ok()?;
+    serde_json::to_string(&provenance).ok()
 }
 
 impl RecordOptions {
@@ -289,6 +323,8 @@ struct Recorder<'a> {
     recorded: BTreeSet<String>,
     robot_slots: usize,
     options: &'a RecordOptions,
+    /// The handle of `/evolution/config`, when it is recorded.
+    config_topic: Option<TopicHandle>,
 }
 
 impl Recorder<'_> {
@@ -308,6 +344,9 @@ impl Recorder<'_> {
             offered_qos: vec![types::bag_qos(&entry.qos)],
             type_hash: msgs::type_hash(&ros_type).unwrap_or_default(),
         })?;
+        if name == msgs::topics::run_config().ros_name() {
+            self.config_topic = Some(topic);
+        }
         let tap = Tap {
             node: self.node,
             entry,
@@ -363,8 +402,12 @@ async fn record_async(
         )
         .map_err(|e| anyhow::anyhow!("creating node /bag_recorder: {e:?}"))?;
     let _spinner = node_support::node::spin(&mut node)?;
-    let writer = BagWriter::create(&options.out, options.bag)
+    let mut writer = BagWriter::create(&options.out, options.bag)
         .with_context(|| format!("creating the bag {}", options.out.display()))?;
+    let mut provenance = options.build.as_ref().map(recorder_provenance);
+    if let Some(p) = &provenance {
+        writer.set_custom_data(RECORDER_KEY, p.to_string());
+    }
     let (tx, mut rx) = mpsc::unbounded_channel::<Event>();
     let globals: Vec<Entry> = if options.topics.is_empty() {
         catalog::global_topics()
@@ -389,6 +432,7 @@ async fn record_async(
         recorded: BTreeSet::new(),
         robot_slots: 0,
         options,
+        config_topic: None,
     };
     let roster_name = msgs::topics::roster().ros_name();
     let watch = options.robots == Robots::All;
@@ -442,6 +486,12 @@ async fn record_async(
                 last_log_time = last_log_time.max(now_ns());
                 rec.writer
                     .write(s.topic, last_log_time, s.publish_ns, &s.data)?;
+                if options.build.is_some()
+                    && rec.config_topic == Some(s.topic)
+                    && let Some(run) = run_provenance(&s.data)
+                {
+                    rec.writer.set_custom_data(RUN_KEY, run);
+                }
             }
             Event::Roster(n) => {
                 if n > rec.robot_slots {
@@ -489,6 +539,10 @@ async fn record_async(
         && options.until_outcome
     {
         info!(%outcome, "the run ended: finishing the bag");
+    }
+    if let Some(p) = &mut provenance {
+        p["ended"] = record::now_rfc3339().into();
+        rec.writer.set_custom_data(RECORDER_KEY, p.to_string());
     }
     let path = rec.writer.storage_path().to_path_buf();
     let metadata = rec.writer.finish()?;

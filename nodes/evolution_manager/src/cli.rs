@@ -48,6 +48,12 @@ struct Args {
     /// Write a top-down SVG of the arena every generation.
     #[arg(long)]
     pictures: bool,
+    /// The lockstep form the physics node and the controllers were started
+    /// with (`batched`, `per-robot`; ecosystem.sh passes its own). The
+    /// manager's exchanges are the same in both; the run's provenance
+    /// records it.
+    #[arg(long, default_value_t = msgs::LockstepMode::Batched)]
+    lockstep: msgs::LockstepMode,
 }
 
 /// What `--ros-args` may set: every parameter `/evolution_manager` reports,
@@ -69,13 +75,14 @@ pub(crate) const ROS_ARGS: node_support::ros_args::NodeSpec = {
 
 /// The `evolution_manager` program: parses its command line (and `--ros-args`), runs
 /// the node until it is done or signalled, and returns its exit status. The
-/// executable of the `spatial_ee` ROS 2 package calls it.
-pub fn main() -> ExitCode {
+/// executable of the `spatial_ee` ROS 2 package calls it with its build
+/// (`record::build_info!`), which the run's provenance records.
+pub fn main(build: record::BuildInfo) -> ExitCode {
     let argv = node_support::ros_args::take_or_exit(&ROS_ARGS, "evolution_manager");
     node_support::security::set_default_enclave("/spatial_ee/evolution_manager");
     node_support::init_logging();
     node_support::exit_when_orphaned("evolution_manager");
-    match run(&Args::parse_from(argv)) {
+    match run(&Args::parse_from(argv), build) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -84,7 +91,7 @@ pub fn main() -> ExitCode {
     }
 }
 
-fn run(args: &Args) -> anyhow::Result<()> {
+fn run(args: &Args, build: record::BuildInfo) -> anyhow::Result<()> {
     anyhow::ensure!(args.processes >= 1, "--processes must be at least 1");
     anyhow::ensure!(
         args.ready_timeout_s.is_finite() && args.ready_timeout_s > 0.0,
@@ -102,6 +109,8 @@ fn run(args: &Args) -> anyhow::Result<()> {
         physics_timeout: std::time::Duration::from_secs_f64(args.physics_timeout_s.max(0.1)),
         reply_timeout: args.reply_timeout_s.map(std::time::Duration::from_secs_f64),
         pictures: args.pictures,
+        build: Some(build),
+        lockstep: args.lockstep,
     };
     let summary = if let Some(dir) = &args.resume {
         ros::resume(dir, &settings)

@@ -109,7 +109,8 @@ def _ecosystem(context):
     physics = _node('physics_node', common, 'physics_node', output='own_log')
     manager = _node(
         'evolution_manager',
-        [str(config), '--out', out, '--processes', str(controllers), *sets],
+        [str(config), '--out', out, '--processes', str(controllers), *sets,
+         '--lockstep', lockstep],
         'evolution_manager', output='screen')
     workers = [
         _node(

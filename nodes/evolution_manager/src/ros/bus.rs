@@ -30,9 +30,10 @@ pub struct Bus {
     pub(super) genomes: Publisher<GenomeMsg>,
     pub(super) matings: Publisher<MatingEvent>,
     pub(super) generation: Publisher<GenerationStatsMsg>,
-    /// `/evolution/config`: the run's config, sent once at start and kept
-    /// (transient local) for late joiners such as a bag recorder.
-    pub(super) _config: Publisher<StringMsg>,
+    /// `/evolution/config`: the run's `config.yaml` (its provenance header
+    /// and the config), sent once at start and kept (transient local) for
+    /// late joiners such as a bag recorder.
+    pub(super) run_config: Publisher<StringMsg>,
     pub(super) ready: Subscription<ControllersReady>,
     pub(super) window_end: Subscription<WindowEnd>,
     pub(super) eval_result: Subscription<EvalResult>,
@@ -139,11 +140,6 @@ impl Bus {
         let q = topics::evolution_qos();
         let run_config = publisher(&mut node, &topics::run_config(), &q)?;
         let graph = node_support::NodeGraph::new(&context, &mut node)?;
-        run_config
-            .publish(StringMsg {
-                data: config::to_yaml(config),
-            })
-            .map_err(|e| anyhow::anyhow!("publishing /evolution/config: {e:?}"))?;
         let bus = Self {
             roster: publisher(&mut node, &topics::roster(), &q)?,
             window_start: publisher(&mut node, &topics::window_start(), &q)?,
@@ -151,7 +147,7 @@ impl Bus {
             genomes: publisher(&mut node, &topics::genomes(), &q)?,
             matings: publisher(&mut node, &topics::matings(), &q)?,
             generation: publisher(&mut node, &topics::generation(), &q)?,
-            _config: run_config,
+            run_config,
             ready: subscription(&mut node, &topics::controllers_ready(), &q)?,
             window_end: subscription(&mut node, &topics::window_end(), &q)?,
             eval_result: subscription(&mut node, &topics::eval_result(), &q)?,
@@ -197,6 +193,20 @@ impl Bus {
             );
             std::thread::sleep(Duration::from_millis(20));
         }
+    }
+
+    /// Publishes the run's config on `/evolution/config` as the run's
+    /// `config.yaml` holds it: under `provenance`'s header, when there is one.
+    pub fn publish_config(
+        &self,
+        config: &ExperimentConfig,
+        provenance: Option<&record::Provenance>,
+    ) -> anyhow::Result<()> {
+        let yaml = config::to_yaml(config);
+        let data = provenance.map_or_else(|| yaml.clone(), |p| p.header_on(&yaml));
+        self.run_config
+            .publish(StringMsg { data })
+            .map_err(|e| anyhow::anyhow!("publishing /evolution/config: {e:?}"))
     }
 
     /// Run the node's spinner (parameter services, graph) on a thread.

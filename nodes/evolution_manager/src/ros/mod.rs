@@ -40,6 +40,21 @@ pub struct Settings {
     pub reply_timeout: Option<Duration>,
     /// Pictures per generation.
     pub pictures: bool,
+    /// The manager binary's build, for the run's provenance; `None`
+    /// (benchmarks' scratch runs): the records carry no provenance.
+    pub build: Option<record::BuildInfo>,
+    /// The lockstep form of the ecosystem, for the provenance.
+    pub lockstep: msgs::LockstepMode,
+}
+
+impl Settings {
+    fn driver(&self) -> Option<runner::DriverInfo<'static>> {
+        self.build.map(|build| runner::DriverInfo {
+            build,
+            driver: record::Driver::Ecosystem,
+            lockstep: Some(self.lockstep.name()),
+        })
+    }
 }
 
 /// How long the manager waits for one physics reply before it gives up on
@@ -143,10 +158,12 @@ fn drive(mut run: Run<DdsEval, DdsWindow>, bus: &Rc<RefCell<Bus>>) -> anyhow::Re
 /// there.
 fn connect(
     config: &ExperimentConfig,
+    provenance: Option<&record::Provenance>,
     settings: &Settings,
     dds: DdsSettings,
 ) -> anyhow::Result<Rc<RefCell<Bus>>> {
     let bus = Rc::new(RefCell::new(Bus::new(config, settings, dds)?));
+    bus.borrow().publish_config(config, provenance)?;
     bus.borrow_mut().spin()?;
     bus.borrow().wait_for_physics()?;
     Ok(bus)
@@ -164,11 +181,15 @@ pub fn start_on(
     settings: &Settings,
     dds: DdsSettings,
 ) -> anyhow::Result<Summary> {
-    let bus = connect(&config, settings, dds)?;
+    let provenance = settings
+        .driver()
+        .map(|who| runner::provenance_of_start(&config, &who));
+    let bus = connect(&config, provenance.as_ref(), settings, dds)?;
     bus.borrow_mut().faults = Some(out.join(FAULTS_FILE));
     tracing::info!(out = %out.display(), seed = config.seed, "physics_node found; starting the run");
     let options = RunOptions {
         pictures: settings.pictures,
+        provenance,
     };
     let run = Run::create(
         config,
@@ -186,10 +207,19 @@ pub fn start_on(
 /// Continue the run recorded in `dir`.
 pub fn resume(dir: &Path, settings: &Settings) -> anyhow::Result<Summary> {
     let config = config::load_file(&dir.join(record::CONFIG_FILE), &[])?;
-    let bus = connect(&config, settings, DdsSettings::from_env()?)?;
+    let provenance = settings
+        .driver()
+        .map(|who| runner::provenance_of_resume(dir, &config, &who));
+    let bus = connect(
+        &config,
+        provenance.as_ref(),
+        settings,
+        DdsSettings::from_env()?,
+    )?;
     bus.borrow_mut().faults = Some(dir.join(FAULTS_FILE));
     let options = RunOptions {
         pictures: settings.pictures,
+        provenance,
     };
     let (e, w) = (bus.clone(), bus.clone());
     let run = Run::resume(dir, &options, move |_| {
