@@ -12,6 +12,8 @@ use std::time::{Duration, Instant};
 
 #[path = "support/provenance.rs"]
 mod provenance;
+#[path = "support/records.rs"]
+mod records;
 mod support;
 
 use support::{Proc, root};
@@ -92,47 +94,6 @@ fn run_ecosystem(
     )
 }
 
-/// The records of the two runs are byte-identical (generations.csv but
-/// for wall_s).
-fn assert_same_records(local: &std::path::Path, dds: &std::path::Path, files: &[&str], logs: &str) {
-    assert_eq!(
-        support::rows_without_wall(local),
-        support::rows_without_wall(dds),
-        "generations.csv differs\n{logs}"
-    );
-    for f in files {
-        let a = std::fs::read(local.join(f)).expect("local record");
-        let b = std::fs::read(dds.join(f)).expect("dds record");
-        assert!(
-            a == b,
-            "{f} differs between {} and {}\n{logs}",
-            local.display(),
-            dds.display()
-        );
-    }
-    // The window starts `spatial-ee video` replays: the same in both.
-    let windows = record::recorded_windows(local);
-    assert!(!windows.is_empty(), "no windows/ in {}", local.display());
-    assert_eq!(windows, record::recorded_windows(dds), "windows/ differs");
-    for g in windows {
-        let a = std::fs::read(record::window_path(local, g)).expect("local window");
-        let b = std::fs::read(record::window_path(dds, g)).expect("dds window");
-        assert!(
-            a == b,
-            "window {g} differs between {} and {}",
-            local.display(),
-            dds.display()
-        );
-    }
-}
-
-const RECORDS: [&str; 4] = [
-    "genomes.jsonl",
-    "matings.jsonl",
-    "trajectories.jsonl",
-    "events.jsonl",
-];
-
 #[test]
 fn dds_run_equals_the_in_process_run() {
     support::require_loopback_only();
@@ -161,7 +122,7 @@ fn dds_run_equals_the_in_process_run() {
         stderr.contains("generation done"),
         "the manager's progress on stderr"
     );
-    assert_same_records(&local, &dds, &RECORDS, &log_text);
+    records::assert_same_records(&local, &dds, &log_text);
 
     // With the one-step actuation delay (the physics node steps while the
     // controllers compute), at the paper's control rate: still the same.
@@ -175,7 +136,7 @@ fn dds_run_equals_the_in_process_run() {
     let dds = dir.join("dds-delayed");
     let sets: Vec<&str> = delayed.iter().flat_map(|s| ["--set", s]).collect();
     let (_, log_text) = run_ecosystem(&bins, &cfg, &dds, &sets, domain);
-    assert_same_records(&local, &dds, &RECORDS, &log_text);
+    records::assert_same_records(&local, &dds, &log_text);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -207,7 +168,7 @@ fn per_robot_lockstep_run_equals_the_in_process_run() {
         physics.contains("lockstep=per-robot") && physics.contains("stale=0"),
         "physics ran another lockstep or had stale answers:\n{log_text}"
     );
-    assert_same_records(&local, &dds, &RECORDS, &log_text);
+    records::assert_same_records(&local, &dds, &log_text);
     let events = std::fs::read_to_string(dds.join("events.jsonl")).expect("events");
     assert!(
         events.contains(r#""kind":"slot_drivers","slots":[{"driver":"open_loop","id":"#),

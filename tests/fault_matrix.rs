@@ -31,6 +31,8 @@ use std::time::{Duration, Instant};
 
 #[path = "support/provenance.rs"]
 mod provenance;
+#[path = "support/records.rs"]
+mod records;
 mod support;
 
 use support::Proc;
@@ -108,39 +110,6 @@ fn reference() -> &'static Path {
         support::ok(&o, "spatial-ee run (reference)");
         out
     })
-}
-
-/// Panics unless the records of `run` equal those of `reference`:
-/// generations.csv without wall_s, every JSON Lines stream, the summary
-/// without wall_s and provenance.
-fn assert_same_records(reference: &Path, run: &Path, logs: &str) {
-    assert_eq!(
-        support::rows_without_wall(reference),
-        support::rows_without_wall(run),
-        "generations.csv differs\n{logs}"
-    );
-    for f in [
-        "genomes.jsonl",
-        "matings.jsonl",
-        "trajectories.jsonl",
-        "events.jsonl",
-    ] {
-        let a = std::fs::read(reference.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
-        let b = std::fs::read(run.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
-        assert!(a == b, "{f} differs from the uninterrupted run\n{logs}");
-    }
-    let summary = |d: &Path| -> serde_json::Value {
-        let mut v: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(d.join("summary.json"))
-                .unwrap_or_else(|e| panic!("{}: {e}\n{logs}", d.display())),
-        )
-        .expect("summary JSON");
-        let o = v.as_object_mut().expect("object");
-        o.remove("wall_s");
-        o.remove("provenance");
-        v
-    };
-    assert_eq!(summary(reference), summary(run), "summary.json differs");
 }
 
 /// `ecosystem.sh ARGS` with 2 controller processes on `domain`, output
@@ -232,7 +201,7 @@ fn kill_and_resume(program: &str, slot: u32) {
     .output(Duration::from_secs(240));
     let logs = support::log_tails(&[out.join("logs")]);
     support::ok(&resumed, &format!("ecosystem.sh --resume\n{logs}"));
-    assert_same_records(reference, &out, &logs);
+    records::assert_same_records(reference, &out, &logs);
     // The provenance: the start, which never ended, and the resume.
     use provenance::Expect;
     let resume = ["--resume", out.to_str().expect("utf-8")];
@@ -435,7 +404,7 @@ fn a_second_ecosystem_on_the_same_domain_refuses_to_start() {
     let status = first.wait(Duration::from_secs(240));
     let logs = support::log_tails(&[first_out.join("logs")]);
     assert!(status.success(), "the first run failed\n{logs}");
-    assert_same_records(reference, &first_out, &logs);
+    records::assert_same_records(reference, &first_out, &logs);
     eprintln!(
         "fault-matrix: second ecosystem on domain {d}: refused in {:.1} s, the first's records undisturbed",
         took.as_secs_f64()
@@ -542,7 +511,7 @@ fn a_full_disk_stops_the_run_naming_the_file_and_it_resumes_once_there_is_space(
     fs.resize(64 << 20);
     let o = run(&["run".as_ref(), "--resume".as_ref(), out.as_os_str()]);
     support::ok(&o, "spatial-ee run --resume after the disk was full");
-    assert_same_records(reference, &out, "");
+    records::assert_same_records(reference, &out, "");
     let first_line = stderr
         .lines()
         .find(|l| l.contains("No space"))
@@ -641,12 +610,15 @@ fn bench_faults_prints_the_kill_rows_as_json() {
     eprintln!("fault-matrix: bench faults: {v}");
 }
 
-/// Copies the files of `from` (no subfolders) into a new folder `to`.
+/// Copies the run folder `from`, with its subfolders, into a new folder `to`.
 fn copy_run(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).expect("copy folder");
     for e in std::fs::read_dir(from).expect("run folder").flatten() {
         if e.path().is_file() {
             std::fs::copy(e.path(), to.join(e.file_name())).expect("copy");
+        } else if e.path().is_dir() {
+            // windows/ (and pictures/, logs/ if any): a whole run folder.
+            copy_run(&e.path(), &to.join(e.file_name()));
         }
     }
 }
@@ -684,7 +656,7 @@ fn a_corrupted_checkpoint_is_refused_and_the_previous_generation_resumes() {
         run.join("checkpoint.json.corrupt").exists(),
         "kept for inspection"
     );
-    assert_same_records(reference, &run, &stderr);
+    records::assert_same_records(reference, &run, &stderr);
     // Both broken: refused, naming both.
     let both = dir.join("both");
     copy_run(reference, &both);
@@ -788,7 +760,7 @@ fn stall_then_resume(program: &str, k: u32, extra: &[&str]) {
         support::ok(&resumed, &format!("ecosystem.sh --resume\n{logs}"));
     }
     let logs = support::log_tails(&[out.join("logs")]);
-    assert_same_records(reference, &out, &logs);
+    records::assert_same_records(reference, &out, &logs);
     eprintln!(
         "fault-matrix: SIGSTOP {program} past --stall-timeout-s 2: run stopped {:.1} s later, resumed to the uninterrupted records",
         took.as_secs_f64()
@@ -834,6 +806,6 @@ fn a_15_s_stop_below_the_stall_timeout_is_ridden_out() {
     let result = eco.output(Duration::from_secs(240));
     let logs = support::log_tails(&[out.join("logs")]);
     support::ok(&result, &format!("ecosystem.sh\n{logs}"));
-    assert_same_records(reference, &out, &logs);
+    records::assert_same_records(reference, &out, &logs);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -312,7 +312,7 @@ fn a_held_slot_holds_its_last_targets() {
     ]);
     let dir = support::tmp("faults", "held");
     let cfg = dir.join("held.yaml");
-    // One long window at full control rate: the kill lands in its middle.
+    // One long window at full control rate: the kill lands early in it.
     std::fs::write(
         &cfg,
         "name: held\nseed: 5\ngenerations: 1\npopulation: {initial: 6, min: 2, max: 60}\n\
@@ -339,7 +339,14 @@ fn a_held_slot_holds_its_last_targets() {
     let mut recorder = node(
         "bag_recorder",
         "recorder.log",
-        &["--out", bag.to_str().expect("utf-8"), "--robots", "1"],
+        &[
+            "--out",
+            bag.to_str().expect("utf-8"),
+            "--robots",
+            "1",
+            "--flush-every-s",
+            "0.1",
+        ],
     );
     let physics_log = dir.join("physics.log");
     let _physics = node(
@@ -375,22 +382,19 @@ fn a_held_slot_holds_its_last_targets() {
             "2",
         ],
     );
-    // Kill controller process 1 (slots 1, 3, 5) half a second into the
-    // window.
+    // Kill controller process 1 (slots 1, 3, 5) early in the window, by
+    // simulated time, whatever the machine's speed: once the bag (flushed
+    // every 0.1 s) holds 200 of slot 1's commands, 0.4 s of the 6 s.
     let t0 = Instant::now();
-    while !std::fs::read_to_string(&physics_log)
-        .unwrap_or_default()
-        .contains("window start")
-    {
+    while support::bag_metadata_count(&bag, Some("/robot_1/joint_commands")).unwrap_or(0) < 200 {
         assert!(
             t0.elapsed() < Duration::from_secs(120),
-            "no window started\n{}",
+            "slot 1 was not commanded 200 times\n{}",
             manager.report()
         );
         manager.assert_running();
         std::thread::sleep(Duration::from_millis(10));
     }
-    std::thread::sleep(Duration::from_millis(500));
     c1.kill();
     let status = manager.wait(Duration::from_secs(120));
     assert!(status.success(), "manager failed\n{}", manager.report());

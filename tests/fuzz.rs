@@ -36,6 +36,8 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+#[path = "support/records.rs"]
+mod records;
 mod support;
 
 const CONFIG: &str = "name: fuzz\nseed: 17\ngenerations: 20\npopulation: {initial: 6, min: 2, max: 60}\n\
@@ -182,25 +184,6 @@ impl Runs {
     }
 }
 
-/// The ecosystem run's records are those of the undisturbed run.
-fn assert_records_equal(reference: &std::path::Path, out: &std::path::Path, logs: &str) {
-    assert_eq!(
-        support::rows_without_wall(reference),
-        support::rows_without_wall(out),
-        "generations.csv differs\n{logs}"
-    );
-    for f in [
-        "genomes.jsonl",
-        "matings.jsonl",
-        "trajectories.jsonl",
-        "events.jsonl",
-    ] {
-        let a = std::fs::read(reference.join(f)).expect("reference record");
-        let b = std::fs::read(out.join(f)).expect("fuzzed record");
-        assert!(a == b, "{f} differs from the undisturbed run\n{logs}");
-    }
-}
-
 #[test]
 fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
     let _one = serial();
@@ -244,7 +227,7 @@ fn junk_on_every_subscribed_topic_is_dropped_counted_and_changes_nothing() {
         result.status
     );
 
-    assert_records_equal(&reference, &out, &logs);
+    records::assert_same_records(&reference, &out, &logs);
 
     // Every node counted what it dropped.
     let read = |f: &str| std::fs::read_to_string(out.join("logs").join(f)).unwrap_or_default();
@@ -344,7 +327,7 @@ fn beside<T: Send + 'static>(
         "the run failed ({}):\n{stderr}\n{logs}",
         result.status
     );
-    assert_records_equal(&reference, &out, &logs);
+    records::assert_same_records(&reference, &out, &logs);
     Beside {
         sent,
         dir,

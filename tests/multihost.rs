@@ -18,6 +18,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
 
+#[path = "support/records.rs"]
+mod records;
 mod support;
 
 use support::{Proc, root};
@@ -38,13 +40,6 @@ const SHORT: &str = "name: hosts\nseed: 12\ngenerations: 2\npopulation: {initial
     evaluation: {duration_s: 0.5}\nwindow: {duration_s: 0.6, bias: nearest_neighbor, decimation: 2}\n\
     pairing: {method: proximity, radius: 30}\nreproduction: {spawn_radius: 2}\n\
     energy: {enabled: true}\ndeath: {method: fitness}\n";
-
-const RECORDS: [&str; 4] = [
-    "genomes.jsonl",
-    "matings.jsonl",
-    "trajectories.jsonl",
-    "events.jsonl",
-];
 
 /// The namespaces of one simulated subnet, removed on drop.
 struct Subnet {
@@ -252,24 +247,6 @@ impl Split {
     }
 }
 
-fn assert_same_records(local: &Path, dds: &Path) {
-    assert_eq!(
-        support::rows_without_wall(local),
-        support::rows_without_wall(dds),
-        "generations.csv differs"
-    );
-    for f in RECORDS {
-        let a = std::fs::read(local.join(f)).expect("local record");
-        let b = std::fs::read(dds.join(f)).expect("split record");
-        assert!(
-            a == b,
-            "{f} differs between {} and {}",
-            local.display(),
-            dds.display()
-        );
-    }
-}
-
 fn in_process(cfg: &Path, out: &Path) {
     let result = support::output(
         Command::new(bin_dir().join("spatial-ee")).args([
@@ -340,7 +317,7 @@ fn a_run_over_three_hosts_equals_its_in_process_twin() {
             > 0,
         "{seen}"
     );
-    assert_same_records(&dir.join("twin"), &dir.join("run"));
+    records::assert_same_records(&dir.join("twin"), &dir.join("run"), "");
     for (console, host) in consoles.iter().zip(["physics", "controllers", "manager"]) {
         healthy(console, host);
     }
@@ -373,7 +350,7 @@ fn a_run_over_links_that_lose_five_percent_and_delay_2_ms_equals_its_in_process_
     );
     let domain = 140 + std::process::id() % 80;
     let consoles = Split::start(&subnet, &cfg, &dir, domain, &[], &[]).finish();
-    assert_same_records(&dir.join("twin"), &dir.join("run"));
+    records::assert_same_records(&dir.join("twin"), &dir.join("run"), "");
     healthy(&consoles[2], "manager");
     for host in 1..=3 {
         assert!(
@@ -401,7 +378,7 @@ fn on_a_subnet_without_multicast_static_peers_alone_find_the_nodes() {
     let domain = 60 + std::process::id() % 80;
     let peers = [("ROS_STATIC_PEERS", "10.77.0.1;10.77.0.2;10.77.0.3")];
     let consoles = Split::start(&subnet, &cfg, &dir, domain, &peers, &[]).finish();
-    assert_same_records(&dir.join("twin"), &dir.join("run"));
+    records::assert_same_records(&dir.join("twin"), &dir.join("run"), "");
     healthy(&consoles[2], "manager");
     drop(subnet);
     let _ = std::fs::remove_dir_all(&dir);
@@ -608,7 +585,7 @@ fn a_secured_run_over_three_hosts_equals_its_twin_hides_from_an_intruder_and_its
     let report = std::fs::read_to_string(&peer_log).unwrap_or_default();
     assert!(status.success(), "the intruder: {status}\n{report}");
     let bytes = capture.stop();
-    assert_same_records(&dir.join("twin"), &dir.join("run"));
+    records::assert_same_records(&dir.join("twin"), &dir.join("run"), "");
     for (console, host) in consoles.iter().zip(["physics", "controllers", "manager"]) {
         healthy(console, host);
         assert!(console.contains("secured by the keystore"), "{console}");

@@ -13,6 +13,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::Duration;
 
+#[path = "support/records.rs"]
+mod records;
 mod support;
 
 use support::root;
@@ -729,22 +731,7 @@ fn ros2_launch_runs_the_ecosystem_from_the_colcon_install_with_the_in_process_re
     );
     support::ok(&o, "ros2 launch spatial_ee ecosystem.launch.py");
     let out = dir.join("launched");
-    assert_eq!(
-        support::rows_without_wall(&reference),
-        support::rows_without_wall(&out),
-        "generations.csv differs from the in-process run's\n{console}"
-    );
-    for f in [
-        "genomes.jsonl",
-        "matings.jsonl",
-        "trajectories.jsonl",
-        "events.jsonl",
-    ] {
-        assert!(
-            std::fs::read(reference.join(f)).ok() == std::fs::read(out.join(f)).ok(),
-            "{f} differs from the in-process run's\n{console}"
-        );
-    }
+    records::assert_same_records(&reference, &out, &console);
     // A healthy launch: the manager's progress, each process finished
     // cleanly, nothing alarming.
     for bad in ["ERROR", "WARN", "process has died"] {

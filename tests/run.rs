@@ -8,6 +8,8 @@ use std::time::{Duration, Instant};
 
 #[path = "support/provenance.rs"]
 mod provenance;
+#[path = "support/records.rs"]
+mod records;
 mod support;
 
 use support::Proc;
@@ -63,50 +65,6 @@ fn run_ok(args: &[&str]) -> String {
     String::from_utf8(out.stdout).expect("utf-8")
 }
 
-fn assert_same_records(a: &Path, b: &Path) {
-    assert_eq!(
-        support::rows_without_wall(a),
-        support::rows_without_wall(b),
-        "generations.csv differs"
-    );
-    for f in [
-        "genomes.jsonl",
-        "matings.jsonl",
-        "trajectories.jsonl",
-        "events.jsonl",
-    ] {
-        let x = std::fs::read(a.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
-        let y = std::fs::read(b.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
-        assert!(
-            x == y,
-            "{f} differs between {} and {}",
-            a.display(),
-            b.display()
-        );
-    }
-    // The window starts `spatial-ee video` replays, byte for byte.
-    let windows = record::recorded_windows(a);
-    assert_eq!(windows, record::recorded_windows(b), "windows/ differs");
-    for g in windows {
-        let x = std::fs::read(record::window_path(a, g)).expect("window");
-        let y = std::fs::read(record::window_path(b, g)).expect("window");
-        assert!(x == y, "windows/ of generation {g} differs");
-    }
-    let summary = |d: &Path| -> serde_json::Value {
-        let mut v: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(d.join("summary.json")).expect("summary"),
-        )
-        .expect("json");
-        // Wall time and provenance (times, command lines) differ between
-        // equal runs.
-        let o = v.as_object_mut().expect("object");
-        o.remove("wall_s");
-        o.remove("provenance");
-        v
-    };
-    assert_eq!(summary(a), summary(b));
-}
-
 #[test]
 fn every_shipped_config_validates() {
     let mut seen = 0;
@@ -139,7 +97,7 @@ fn records_do_not_depend_on_the_thread_count() {
             t,
         ]);
     }
-    assert_same_records(&one, &two);
+    records::assert_same_records(&one, &two, "");
     let matings = std::fs::read_to_string(one.join("matings.jsonl")).expect("matings");
     assert!(
         !matings.is_empty(),
@@ -225,7 +183,7 @@ fn a_killed_run_resumes_to_the_records_of_an_uninterrupted_one() {
         serde_json::from_str(&std::fs::read_to_string(full.join("summary.json")).expect("summary"))
             .expect("summary JSON");
     assert_eq!(resumed["outcome"], whole["outcome"], "{out}");
-    assert_same_records(&full, &killed);
+    records::assert_same_records(&full, &killed, "");
     let rows = std::fs::read_to_string(killed.join("generations.csv")).expect("csv");
     assert_eq!(rows.lines().count(), 1 + 13, "generations 0..=12");
     // Provenance: the uninterrupted run has its one session; the killed
@@ -334,7 +292,7 @@ fn an_abort_after_any_record_write_leaves_a_prefix_and_resumes_to_the_same_bytes
             "resume after write {n}: {}",
             String::from_utf8_lossy(&resumed.stderr)
         );
-        assert_same_records(&full, &out);
+        records::assert_same_records(&full, &out, "");
         points = n;
         let _ = std::fs::remove_dir_all(&out);
     }

@@ -7,6 +7,8 @@
 //! Every child gets a deadline; on timeout it is killed and its log tail
 //! printed.
 
+#[path = "support/records.rs"]
+mod records;
 mod support;
 
 use std::path::{Path, PathBuf};
@@ -59,35 +61,6 @@ fn sweep_yaml(dir: &Path) -> serde_json::Value {
     serde_json::to_value(yaml).expect("as JSON")
 }
 
-fn summary(dir: &Path) -> serde_json::Value {
-    let mut v: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.join("summary.json")).expect("summary.json"),
-    )
-    .expect("summary json");
-    // Wall time and provenance (times, command lines) differ between
-    // equal runs.
-    let o = v.as_object_mut().expect("object");
-    o.remove("wall_s");
-    o.remove("provenance");
-    v
-}
-
-fn assert_same_records(a: &Path, b: &Path) {
-    assert_eq!(
-        support::rows_without_wall(a),
-        support::rows_without_wall(b),
-        "generations.csv of {} and {}",
-        a.display(),
-        b.display()
-    );
-    for f in ["genomes.jsonl", "matings.jsonl", "events.jsonl"] {
-        let x = std::fs::read(a.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
-        let y = std::fs::read(b.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
-        assert!(x == y, "{f} differs: {} vs {}", a.display(), b.display());
-    }
-    assert_eq!(summary(a), summary(b));
-}
-
 /// Every run of the sweep in `dir` equals a direct `spatial-ee run` of the
 /// family config with the same seed and sets (two at a time).
 fn assert_runs_equal_direct_runs(dir: &Path, work: &Path) {
@@ -136,7 +109,7 @@ fn assert_runs_equal_direct_runs(dir: &Path, work: &Path) {
             assert!(wait(c, Duration::from_secs(300)), "{}", tail(log));
         }
         for (out, _, rel) in &logs {
-            assert_same_records(&dir.join(rel), out);
+            records::assert_same_records(&dir.join(rel), out, "");
         }
     }
 }
@@ -659,8 +632,8 @@ fn the_smoke_sweep_as_a_slurm_job_array_equals_direct_runs() {
     )
     .expect("json");
     assert_eq!(jobs.as_array().expect("jobs").len(), 2);
-    assert_same_records(&dir.join(&lost), &work.join("direct-2"));
-    assert_same_records(&dir.join(&lost_too), &work.join("direct-1"));
+    records::assert_same_records(&dir.join(&lost), &work.join("direct-2"), "");
+    records::assert_same_records(&dir.join(&lost_too), &work.join("direct-1"), "");
 
     // --driver ecosystem on SLURM: the two array tasks run at once on the
     // one node, each ecosystem on a ROS_DOMAIN_ID it leased, and their
@@ -754,7 +727,7 @@ fn assert_eco_equals_in_process(grid: &str, eco: &Path, work: &Path) -> Vec<u32>
     let mut domains = Vec::new();
     for s in ["seed-011", "seed-012"] {
         let rel = Path::new("energy.mating_cost=10").join(s);
-        assert_same_records(&eco.join(&rel), &local.join(&rel));
+        records::assert_same_records(&eco.join(&rel), &local.join(&rel), "");
         // Fitness death keeps 6: fewer after it means the contest acted.
         let csv = std::fs::read_to_string(local.join(&rel).join("generations.csv")).expect("csv");
         assert!(

@@ -469,7 +469,7 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
             Outcome::Extinct => record::Outcome::Extinct,
             Outcome::Exploded => record::Outcome::Exploded,
         };
-        let summary = Summary {
+        let mut summary = Summary {
             outcome,
             last_generation: state.generation as u64,
             seed: self.engine.config().seed,
@@ -480,7 +480,6 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
             final_population: state.population.len(),
             provenance: None,
         };
-        let mut summary = summary;
         if let Some(p) = &mut self.provenance {
             if let Some(last) = p.sessions.last_mut() {
                 last.ended = Some(record::now_rfc3339());
