@@ -105,7 +105,7 @@ fn ports(config: &ExperimentConfig) -> Result<(LocalEvaluator, LocalWindow), run
 }
 
 /// Who drives a `spatial-ee run`: this binary, in process.
-const DRIVER: runner::DriverInfo<'static> = runner::DriverInfo {
+const DRIVER: record::Origin<'static> = record::Origin {
     build: record::build_info!("spatial-ee"),
     driver: record::Driver::InProcess,
     lockstep: None,

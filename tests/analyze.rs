@@ -1153,7 +1153,7 @@ fn report_of_a_real_quickstart_run() {
         html.contains("<table id=\"provenance\">"),
         "the provenance table"
     );
-    let label = sessions.sessions[0].commit_label();
+    let label = sessions.sessions[0].process.commit_label();
     assert!(
         html.contains(&format!("<td>{label}</td>")),
         "the commit {label}"

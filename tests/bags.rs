@@ -204,12 +204,12 @@ fn a_recorded_run_reads_back_draws_its_pictures_and_replays() {
     );
     let (by, in_bag) = bag_provenance(&bag);
     let mut at_start = sessions.clone();
-    at_start.sessions[0].ended = None;
+    at_start.sessions[0].process.ended = None;
     assert_eq!(in_bag, Some(at_start), "the run's provenance in the bag");
     assert_eq!(by["program"], "bag_recorder", "{by}");
     assert_eq!(
         by["commit"],
-        serde_json::json!(sessions.sessions[0].commit),
+        serde_json::json!(sessions.sessions[0].process.commit),
         "{by}"
     );
     assert_eq!(by["host"], record::host_name(), "{by}");

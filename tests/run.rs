@@ -199,7 +199,10 @@ fn a_killed_run_resumes_to_the_records_of_an_uninterrupted_one() {
             session(record::Action::Resume, true, &resume),
         ],
     );
-    assert!(p.sessions[1].started >= p.sessions[0].started, "{p:#?}");
+    assert!(
+        p.sessions[1].process.started >= p.sessions[0].process.started,
+        "{p:#?}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

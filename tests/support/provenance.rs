@@ -79,26 +79,32 @@ pub fn check(dir: &Path, expected: &[Expect<'_>]) -> record::Provenance {
     let build = record::build_info!("tests");
     for (s, e) in p.sessions.iter().zip(expected) {
         assert_eq!(s.action, e.action, "{s:#?}");
-        assert_eq!(s.program, e.program, "{s:#?}");
-        assert_eq!(s.version, env!("CARGO_PKG_VERSION"), "{s:#?}");
+        assert_eq!(s.process.program, e.program, "{s:#?}");
+        assert_eq!(s.process.version, env!("CARGO_PKG_VERSION"), "{s:#?}");
         assert_eq!(
-            s.commit.as_deref(),
+            s.process.commit.as_deref(),
             build.commit,
             "the build's commit: {s:#?}"
         );
         if build.commit.is_some() {
-            assert!(s.dirty.is_some(), "whether the tree was dirty: {s:#?}");
+            assert!(
+                s.process.dirty.is_some(),
+                "whether the tree was dirty: {s:#?}"
+            );
         }
         assert_eq!(s.mujoco.as_deref(), Some("3.17.0"), "{s:#?}");
-        assert_eq!(s.host, record::host_name(), "{s:#?}");
+        assert_eq!(s.process.host, record::host_name(), "{s:#?}");
         assert!(s.threads >= 1, "{s:#?}");
         assert_eq!(s.driver, e.driver, "{s:#?}");
         assert_eq!(s.lockstep.as_deref(), e.lockstep, "{s:#?}");
         assert!(
-            s.command.first().is_some_and(|c| c.ends_with(e.program)),
+            s.process
+                .command
+                .first()
+                .is_some_and(|c| c.ends_with(e.program)),
             "the command line starts with the program: {s:#?}"
         );
-        let mut rest = s.command.iter();
+        let mut rest = s.process.command.iter();
         for a in e.args {
             assert!(
                 rest.any(|c| c == a),
@@ -106,15 +112,15 @@ pub fn check(dir: &Path, expected: &[Expect<'_>]) -> record::Provenance {
                 e.args
             );
         }
-        for t in std::iter::once(&s.started).chain(&s.ended) {
+        for t in std::iter::once(&s.process.started).chain(&s.process.ended) {
             assert!(
                 t.len() == 20 && t.ends_with('Z') && t.as_bytes()[10] == b'T',
                 "an RFC 3339 UTC time: {t}"
             );
         }
-        assert_eq!(s.ended.is_some(), e.ended, "{s:#?}");
-        if let Some(end) = &s.ended {
-            assert!(*end >= s.started, "ended before it started: {s:#?}");
+        assert_eq!(s.process.ended.is_some(), e.ended, "{s:#?}");
+        if let Some(end) = &s.process.ended {
+            assert!(*end >= s.process.started, "ended before it started: {s:#?}");
         }
     }
     let summary = dir.join("summary.json");

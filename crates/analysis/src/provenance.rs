@@ -25,7 +25,7 @@ pub fn read_provenance(dir: &Path) -> Option<Result<Provenance, String>> {
 /// One build of a sweep's runs.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Build {
-    /// The commit as [`record::Session::commit_label`] writes it, or
+    /// The commit as [`record::Process::commit_label`] writes it, or
     /// [`NOT_RECORDED`], or [`UNREADABLE`].
     pub label: String,
     /// The versions its sessions named.
@@ -68,7 +68,11 @@ pub fn builds_of(sweep: &Sweep) -> Vec<Build> {
         match read_provenance(&r.dir) {
             Some(Ok(p)) if !p.sessions.is_empty() => {
                 for s in &p.sessions {
-                    add(s.commit_label(), Some(&s.version), &r.spec.dir);
+                    add(
+                        s.process.commit_label(),
+                        Some(&s.process.version),
+                        &r.spec.dir,
+                    );
                 }
             }
             Some(Ok(_)) | None => add(NOT_RECORDED.to_owned(), None, &r.spec.dir),

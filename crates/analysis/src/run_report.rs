@@ -381,16 +381,16 @@ fn provenance_section(page: &mut Page, provenance: Option<&Result<record::Proven
             .map(|s| {
                 vec![
                     s.action.name().to_owned(),
-                    s.program.clone(),
-                    s.version.clone(),
-                    s.commit_label(),
+                    s.process.program.clone(),
+                    s.process.version.clone(),
+                    s.process.commit_label(),
                     opt(&s.mujoco),
-                    s.host.clone(),
+                    s.process.host.clone(),
                     s.threads.to_string(),
                     s.driver.name().to_owned(),
                     opt(&s.lockstep),
-                    s.started.clone(),
-                    opt(&s.ended),
+                    s.process.started.clone(),
+                    opt(&s.process.ended),
                 ]
             })
             .collect(),
@@ -400,7 +400,7 @@ fn provenance_section(page: &mut Page, provenance: Option<&Result<record::Proven
         &p.sessions
             .iter()
             .enumerate()
-            .map(|(i, s)| format!("session {}: {}", i + 1, s.command.join(" ")))
+            .map(|(i, s)| format!("session {}: {}", i + 1, s.process.command.join(" ")))
             .collect::<Vec<_>>(),
     );
 }

@@ -51,8 +51,8 @@ pub use fault::ABORT_AFTER_WRITE_ENV;
 pub use generations::{GENERATIONS_HEADER, GenerationRow, read_generations};
 pub use jsonl::read_jsonl;
 pub use provenance::{
-    Action, BuildInfo, ConfigWithHeader, Driver, HEADER_MARKER, Origin, Provenance, Session,
-    dirty_flag, host_name, now_rfc3339, split_header,
+    Action, BuildInfo, ConfigWithHeader, Driver, HEADER_MARKER, Origin, Process, Provenance,
+    Session, dirty_flag, host_name, now_rfc3339, split_header,
 };
 pub use recorder::{CONFIG_FILE, FileOffsets, GENERATIONS_FILE, RunRecorder, Stream};
 pub use summary::{Outcome, SUMMARY_FILE, Summary, read_summary};

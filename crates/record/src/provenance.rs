@@ -110,12 +110,11 @@ impl Action {
     }
 }
 
-/// One process that worked on the run.
+/// A process that wrote records (a run's session, a bag's recorder): the
+/// program and its build, where it ran and how it was started, when.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Session {
-    /// Started the run or resumed it.
-    pub action: Action,
-    /// The program (`spatial-ee`, `evolution_manager`).
+pub struct Process {
+    /// The program (`spatial-ee`, `evolution_manager`, `bag_recorder`).
     pub program: String,
     /// Its version.
     pub version: String,
@@ -124,61 +123,37 @@ pub struct Session {
     pub commit: Option<String>,
     /// Whether tracked files differed from the commit at build time.
     pub dirty: Option<bool>,
-    /// The MuJoCo library the process loaded.
-    pub mujoco: Option<String>,
     /// The host name.
     pub host: String,
-    /// Evaluation threads (the config's `threads`, 0 resolved to this
-    /// host's cores).
-    pub threads: usize,
-    /// Who drove the generations.
-    pub driver: Driver,
-    /// The lockstep form of the ecosystem (`batched`, `per-robot`); `null`
-    /// in process.
-    pub lockstep: Option<String>,
     /// The full command line.
     pub command: Vec<String>,
-    /// When the session began, RFC 3339 UTC.
+    /// When it began, RFC 3339 UTC.
     pub started: String,
-    /// When it wrote the run's summary, RFC 3339 UTC; `null` while it runs
-    /// or when it stopped first (killed, failed, interrupted).
+    /// When it finished its work (a run's summary, a bag's end), RFC 3339
+    /// UTC; `null` while it runs or when it stopped first (killed, failed,
+    /// interrupted).
     pub ended: Option<String>,
 }
 
-/// What this process is: for a run's session.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Origin {
-    /// The binary's build.
-    pub build: BuildInfo,
-    /// The MuJoCo version loaded.
-    pub mujoco: Option<String>,
-    /// Evaluation threads.
-    pub threads: usize,
-    /// Who drives the generations.
-    pub driver: Driver,
-    /// The ecosystem's lockstep form.
-    pub lockstep: Option<String>,
-}
-
-impl Session {
-    /// The session of this process, begun now: host name, command line
-    /// and start time read here, the rest from `origin`.
-    pub fn begin(action: Action, origin: &Origin) -> Self {
+impl Process {
+    /// This process, begun now: `build`, and the host name, command line
+    /// and start time read here.
+    pub fn begin(build: &BuildInfo) -> Self {
         Self {
-            action,
-            program: origin.build.program.to_owned(),
-            version: origin.build.version.to_owned(),
-            commit: origin.build.commit.map(str::to_owned),
-            dirty: origin.build.dirty,
-            mujoco: origin.mujoco.clone(),
+            program: build.program.to_owned(),
+            version: build.version.to_owned(),
+            commit: build.commit.map(str::to_owned),
+            dirty: build.dirty,
             host: host_name(),
-            threads: origin.threads,
-            driver: origin.driver,
-            lockstep: origin.lockstep.clone(),
             command: std::env::args().collect(),
             started: now_rfc3339(),
             ended: None,
         }
+    }
+
+    /// Marks it finished now.
+    pub fn end(&mut self) {
+        self.ended = Some(now_rfc3339());
     }
 
     /// The commit as people quote it: its first 12 digits, `+dirty` when
@@ -191,6 +166,58 @@ impl Session {
         match self.dirty {
             Some(true) => format!("{commit}+dirty"),
             _ => commit.to_owned(),
+        }
+    }
+}
+
+/// One process that worked on the run.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Session {
+    /// Started the run or resumed it.
+    pub action: Action,
+    /// The process: program, build, host, command line, start and end.
+    #[serde(flatten)]
+    pub process: Process,
+    /// The MuJoCo library the process loaded.
+    pub mujoco: Option<String>,
+    /// Evaluation threads (the config's `threads`, 0 resolved to this
+    /// host's cores).
+    pub threads: usize,
+    /// Who drove the generations.
+    pub driver: Driver,
+    /// The lockstep form of the ecosystem (`batched`, `per-robot`); `null`
+    /// in process.
+    pub lockstep: Option<String>,
+}
+
+/// Who drives a run: the binary and how it drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Origin<'a> {
+    /// The binary's build.
+    pub build: BuildInfo,
+    /// In process or the ecosystem's manager.
+    pub driver: Driver,
+    /// The ecosystem's lockstep form (`batched`, `per-robot`).
+    pub lockstep: Option<&'a str>,
+}
+
+impl Session {
+    /// The session of this process, begun now ([`Process::begin`]), driven
+    /// as `origin` says, with the MuJoCo version it loaded and its
+    /// evaluation threads.
+    pub fn begin(
+        action: Action,
+        origin: &Origin<'_>,
+        mujoco: Option<String>,
+        threads: usize,
+    ) -> Self {
+        Self {
+            action,
+            process: Process::begin(&origin.build),
+            mujoco,
+            threads,
+            driver: origin.driver,
+            lockstep: origin.lockstep.map(str::to_owned),
         }
     }
 }
@@ -218,19 +245,6 @@ impl Provenance {
         }
         out.push_str(config_yaml);
         out
-    }
-
-    /// The commits of the sessions, as [`Session::commit_label`], each
-    /// once, in session order.
-    pub fn commit_labels(&self) -> Vec<String> {
-        let mut labels: Vec<String> = Vec::new();
-        for s in &self.sessions {
-            let l = s.commit_label();
-            if !labels.contains(&l) {
-                labels.push(l);
-            }
-        }
-        labels
     }
 }
 
@@ -273,12 +287,12 @@ pub fn split_header(text: &str) -> ConfigWithHeader<'_> {
     }
 }
 
-/// The host name (`unknown` when the system does not say).
+/// This machine's host name (empty when the system does not say): for a
+/// run's provenance and the sweep's markers of runs on cluster nodes.
 pub fn host_name() -> String {
-    nix::unistd::gethostname()
-        .ok()
-        .and_then(|h| h.into_string().ok())
-        .unwrap_or_else(|| "unknown".to_owned())
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|s| s.trim().to_string())
+        .unwrap_or_default()
 }
 
 /// Now, RFC 3339 in UTC to the second.
@@ -303,11 +317,11 @@ mod tests {
                     commit: Some("0123456789abcdef0123456789abcdef01234567"),
                     dirty: Some(false),
                 },
-                mujoco: Some("3.17.0".into()),
-                threads: 2,
                 driver: Driver::Ecosystem,
-                lockstep: Some("per-robot".into()),
+                lockstep: Some("per-robot"),
             },
+            Some("3.17.0".into()),
+            2,
         )
     }
 
@@ -317,7 +331,7 @@ mod tests {
         let mut p = Provenance {
             sessions: vec![session(Action::Start)],
         };
-        p.sessions[0].ended = Some(now_rfc3339());
+        p.sessions[0].process.end();
         p.sessions.push(session(Action::Resume));
         let text = p.header_on(config);
         assert!(text.starts_with(HEADER_MARKER), "{text}");
@@ -328,7 +342,6 @@ mod tests {
         let a: serde_yaml::Value = serde_yaml::from_str(&text).unwrap();
         let b: serde_yaml::Value = serde_yaml::from_str(config).unwrap();
         assert_eq!(a, b);
-        assert_eq!(p.commit_labels(), ["0123456789ab"]);
     }
 
     #[test]
@@ -348,7 +361,7 @@ mod tests {
 
     #[test]
     fn labels_mark_dirty_trees_and_unknown_commits() {
-        let mut s = session(Action::Start);
+        let mut s = session(Action::Start).process;
         s.dirty = Some(true);
         assert_eq!(s.commit_label(), "0123456789ab+dirty");
         s.commit = None;

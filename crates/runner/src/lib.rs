@@ -15,5 +15,5 @@ pub use ports::{
     ControlPort, FAULT_DIVERGE_ENV, LocalControl, LocalEvaluator, LocalWindow, WindowRunner,
     step_time,
 };
-pub use provenance::{DriverInfo, provenance_of_resume, provenance_of_start, threads_of};
+pub use provenance::{provenance_of_resume, provenance_of_start, threads_of};
 pub use run::{Progress, Run, RunCheckpoint, RunError, RunOptions, default_out_dir, genome_record};

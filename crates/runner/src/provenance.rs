@@ -4,18 +4,7 @@
 use std::path::Path;
 
 use config::ExperimentConfig;
-use record::{Action, BuildInfo, Driver, Origin, Provenance, Session};
-
-/// Who drives the run, for its provenance.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct DriverInfo<'a> {
-    /// The driving binary's build.
-    pub build: BuildInfo,
-    /// In process or the ecosystem's manager.
-    pub driver: Driver,
-    /// The ecosystem's lockstep form (`batched`, `per-robot`).
-    pub lockstep: Option<&'a str>,
-}
+use record::{Action, Origin, Provenance, Session};
 
 /// The evaluation threads `config` asks for on this host (its `threads`,
 /// 0 meaning every core).
@@ -27,21 +16,17 @@ pub fn threads_of(config: &ExperimentConfig) -> usize {
     }
 }
 
-fn session(action: Action, config: &ExperimentConfig, who: &DriverInfo<'_>) -> Session {
+fn session(action: Action, config: &ExperimentConfig, who: &Origin<'_>) -> Session {
     Session::begin(
         action,
-        &Origin {
-            build: who.build,
-            mujoco: Some(arena::mujoco_version()),
-            threads: threads_of(config),
-            driver: who.driver,
-            lockstep: who.lockstep.map(str::to_owned),
-        },
+        who,
+        Some(arena::mujoco_version()),
+        threads_of(config),
     )
 }
 
 /// The provenance of a new run of `config`: this process's session.
-pub fn provenance_of_start(config: &ExperimentConfig, who: &DriverInfo<'_>) -> Provenance {
+pub fn provenance_of_start(config: &ExperimentConfig, who: &Origin<'_>) -> Provenance {
     Provenance {
         sessions: vec![session(Action::Start, config, who)],
     }
@@ -51,11 +36,7 @@ pub fn provenance_of_start(config: &ExperimentConfig, who: &DriverInfo<'_>) -> P
 /// there): the sessions of its `config.yaml`, then this one. A run of an
 /// older version has none; a header that does not parse is named in a
 /// warning and this session is the first one kept.
-pub fn provenance_of_resume(
-    dir: &Path,
-    config: &ExperimentConfig,
-    who: &DriverInfo<'_>,
-) -> Provenance {
+pub fn provenance_of_resume(dir: &Path, config: &ExperimentConfig, who: &Origin<'_>) -> Provenance {
     let path = dir.join(record::CONFIG_FILE);
     let mut earlier = match std::fs::read_to_string(&path) {
         Ok(text) => match record::split_header(&text).provenance {

@@ -482,7 +482,7 @@ impl<E: Evaluate, W: MatingWindow> Run<E, W> {
         };
         if let Some(p) = &mut self.provenance {
             if let Some(last) = p.sessions.last_mut() {
-                last.ended = Some(record::now_rfc3339());
+                last.process.end();
             }
             RunRecorder::rewrite_config(
                 self.recorder.dir(),

@@ -179,11 +179,7 @@ pub fn unix_now() -> u64 {
 }
 
 /// This machine's host name (for markers of runs on cluster nodes).
-pub fn host_name() -> String {
-    std::fs::read_to_string("/proc/sys/kernel/hostname")
-        .map(|s| s.trim().to_string())
-        .unwrap_or_default()
-}
+pub use record::host_name;
 
 /// Whether process `pid` lives on this machine.
 pub fn pid_alive(pid: u32) -> bool {

@@ -55,25 +55,12 @@ pub struct RecordOptions {
 }
 
 /// The `custom_data` key of the recorder's own provenance: JSON of its
-/// program, version, commit, dirty, host, command line, start and end.
+/// [`record::Process`] (program, version, commit, dirty, host, command
+/// line, start and end).
 pub const RECORDER_KEY: &str = "spatial_ee.recorder";
 /// The `custom_data` key of the recorded run's provenance: JSON of the
 /// sessions of the run's `config.yaml` header, from `/evolution/config`.
 pub const RUN_KEY: &str = "spatial_ee.run";
-
-/// The recorder's provenance, begun now (`ended` set at the bag's end).
-fn recorder_provenance(build: &record::BuildInfo) -> serde_json::Value {
-    serde_json::json!({
-        "program": build.program,
-        "version": build.version,
-        "commit": build.commit,
-        "dirty": build.dirty,
-        "host": record::host_name(),
-        "command": std::env::args().collect::<Vec<_>>(),
-        "started": record::now_rfc3339(),
-        "ended": null,
-    })
-}
 
 /// The run's provenance in a `/evolution/config` sample (CDR of a
 /// `std_msgs/String` holding the run's `config.yaml`), as JSON; `None`
@@ -404,9 +391,9 @@ async fn record_async(
     let _spinner = node_support::node::spin(&mut node)?;
     let mut writer = BagWriter::create(&options.out, options.bag)
         .with_context(|| format!("creating the bag {}", options.out.display()))?;
-    let mut provenance = options.build.as_ref().map(recorder_provenance);
+    let mut provenance = options.build.as_ref().map(record::Process::begin);
     if let Some(p) = &provenance {
-        writer.set_custom_data(RECORDER_KEY, p.to_string());
+        writer.set_custom_data(RECORDER_KEY, serde_json::to_string(p)?);
     }
     let (tx, mut rx) = mpsc::unbounded_channel::<Event>();
     let globals: Vec<Entry> = if options.topics.is_empty() {
@@ -541,8 +528,9 @@ async fn record_async(
         info!(%outcome, "the run ended: finishing the bag");
     }
     if let Some(p) = &mut provenance {
-        p["ended"] = record::now_rfc3339().into();
-        rec.writer.set_custom_data(RECORDER_KEY, p.to_string());
+        p.end();
+        rec.writer
+            .set_custom_data(RECORDER_KEY, serde_json::to_string(p)?);
     }
     let path = rec.writer.storage_path().to_path_buf();
     let metadata = rec.writer.finish()?;

@@ -48,8 +48,8 @@ pub struct Settings {
 }
 
 impl Settings {
-    fn driver(&self) -> Option<runner::DriverInfo<'static>> {
-        self.build.map(|build| runner::DriverInfo {
+    fn driver(&self) -> Option<record::Origin<'static>> {
+        self.build.map(|build| record::Origin {
             build,
             driver: record::Driver::Ecosystem,
             lockstep: Some(self.lockstep.name()),
