@@ -129,8 +129,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         let config = load(args, path)?;
         if args.check {
             crate::emit(&format!(
-                "# {} is valid; fully resolved:\n{}",
+                "# {} is valid; fully resolved:\n{}{}",
                 path.display(),
+                profile_lines(&config),
                 config::to_yaml(&config)
             ))?;
             return Ok(());
@@ -156,4 +157,19 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     }
     crate::emit(&serde_json::to_string_pretty(&summary)?)?;
     Ok(())
+}
+
+/// What `compat.profile` resolved to, as comment lines for `--check`: each
+/// key of the profile with its value in the resolved config, and which of
+/// them the config set itself.
+fn profile_lines(config: &config::ExperimentConfig) -> String {
+    let Some(resolved) = config::profile_resolution(config) else {
+        return String::new();
+    };
+    let mut out = String::from("# compat.profile: authors resolved to:\n");
+    for (key, value, own) in resolved {
+        let note = if own { " (the config's own value)" } else { "" };
+        out.push_str(&format!("#   {key}: {value}{note}\n"));
+    }
+    out
 }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use world::Torus;
 
 use crate::error::ArenaError;
-use crate::gecko::{CORE_BODY, GeckoTemplate, N_JOINTS, robot_prefix};
+use crate::gecko::{CORE_BODY, GeckoTemplate, N_JOINTS, SPAWN_HEIGHT, robot_prefix};
 use crate::sim::{Pose, RobotState, Sim};
 
 /// Settings of the shared arena.
@@ -21,6 +21,10 @@ pub struct ArenaConfig {
     pub height: f64,
     /// Most robots one world may hold.
     pub max_robots: usize,
+    /// Height of each body origin when a world is built, metres
+    /// (default [`SPAWN_HEIGHT`]: resting height plus 1 cm; higher drops
+    /// the robots).
+    pub spawn_height: f64,
 }
 
 impl Default for ArenaConfig {
@@ -29,6 +33,7 @@ impl Default for ArenaConfig {
             width: 25.0,
             height: 25.0,
             max_robots: 150,
+            spawn_height: SPAWN_HEIGHT,
         }
     }
 }
@@ -118,6 +123,12 @@ impl Arena {
         if config.max_robots == 0 {
             return Err(ArenaError::Config("max_robots must be at least 1".into()));
         }
+        if !(SPAWN_HEIGHT..=10.0).contains(&config.spawn_height) {
+            return Err(ArenaError::Config(format!(
+                "spawn_height {} must be in [{SPAWN_HEIGHT}, 10] m",
+                config.spawn_height
+            )));
+        }
         let template = GeckoTemplate::ariel();
         let xml = world_xml(&template, &torus, &[]);
         let sim = compile(&xml, std::iter::empty())?;
@@ -139,7 +150,12 @@ impl Arena {
     /// per-robot call afterwards. On error the previous world stays.
     pub fn rebuild(&mut self, roster: &[Spawn]) -> Result<(), ArenaError> {
         validate_roster(&self.config, &self.torus, roster)?;
-        let xml = world_xml(&self.template, &self.torus, roster);
+        let xml = world_xml_at(
+            &self.template,
+            &self.torus,
+            roster,
+            self.config.spawn_height - SPAWN_HEIGHT,
+        );
         let sim = compile(&xml, roster.iter().map(|s| s.id))?;
         self.before = Snapshot::sized(&sim);
         self.sim = sim;
@@ -379,6 +395,11 @@ fn validate_roster(
 
 /// The MJCF of a world holding `roster`.
 pub(crate) fn world_xml(template: &GeckoTemplate, torus: &Torus, roster: &[Spawn]) -> String {
+    world_xml_at(template, torus, roster, 0.0)
+}
+
+/// [`world_xml`] with every robot `lift` m above its resting spawn height.
+fn world_xml_at(template: &GeckoTemplate, torus: &Torus, roster: &[Spawn], lift: f64) -> String {
     let (w, h) = (torus.width(), torus.height());
     let mut xml = String::with_capacity(2048 + roster.len() * 6500);
     xml.push_str(template.header());
@@ -397,8 +418,7 @@ pub(crate) fn world_xml(template: &GeckoTemplate, torus: &Torus, roster: &[Spawn
         template.write_body(
             &mut xml,
             &robot_prefix(s.id),
-            s.pose.x,
-            s.pose.y,
+            [s.pose.x, s.pose.y, lift],
             s.pose.yaw,
         );
     }

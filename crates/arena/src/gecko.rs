@@ -25,6 +25,11 @@ pub const JOINT_NAMES: [&str; N_JOINTS] = [
 pub(crate) const CORE_BODY: &str = "core";
 pub(crate) const ROOT_JOINT: &str = "root";
 
+/// Where the core box's centre sits in the core body's frame, (x, y) m:
+/// 0.10 m along the body's long axis (+y, toward the head); its z offset
+/// is 0.
+pub const CORE_GEOM_OFFSET: [f64; 2] = [0.0, 0.10];
+
 /// Height of the core body origin at spawn, metres: the model's lowest
 /// point (the bottoms of the core and of every brick, 0.10 m below it) then
 /// sits 0.01 m above the floor.
@@ -112,11 +117,20 @@ impl GeckoTemplate {
         &self.header
     }
 
-    /// Append one robot body, named with `prefix`, at (x, y) with `yaw`.
-    pub(crate) fn write_body(&self, out: &mut String, prefix: &str, x: f64, y: f64, yaw: f64) {
-        out.push_str(&format!(
-            "    <frame pos=\"{x:.17} {y:.17} 0\" euler=\"0 0 {yaw:.17}\">"
-        ));
+    /// Append one robot body, named with `prefix`, its frame at `at` =
+    /// (x, y, lift) with `yaw` (the body origin `lift` m above its resting
+    /// spawn height).
+    pub(crate) fn write_body(&self, out: &mut String, prefix: &str, at: [f64; 3], yaw: f64) {
+        let [x, y, lift] = at;
+        if lift == 0.0 {
+            out.push_str(&format!(
+                "    <frame pos=\"{x:.17} {y:.17} 0\" euler=\"0 0 {yaw:.17}\">"
+            ));
+        } else {
+            out.push_str(&format!(
+                "    <frame pos=\"{x:.17} {y:.17} {lift:.17}\" euler=\"0 0 {yaw:.17}\">"
+            ));
+        }
         out.push_str(&prefix_names(&self.body, prefix));
         out.push_str("    </frame>\n");
     }
@@ -148,7 +162,7 @@ mod tests {
         let t = GeckoTemplate::ariel();
         assert!(t.header().contains("implicitfast"));
         let mut s = String::new();
-        t.write_body(&mut s, "r7_", 1.0, 2.0, 0.5);
+        t.write_body(&mut s, "r7_", [1.0, 2.0, 0.0], 0.5);
         assert!(s.contains("name=\"r7_core\""));
         assert!(s.contains("name=\"r7_root\""));
         assert!(!s.contains("name=\"core\""));

@@ -28,7 +28,7 @@ mod solo;
 
 pub use arena::{Arena, ArenaConfig, ModelSummary, Spawn};
 pub use error::ArenaError;
-pub use gecko::{GECKO_MJCF, GeckoTemplate, JOINT_NAMES, N_JOINTS};
+pub use gecko::{CORE_GEOM_OFFSET, GECKO_MJCF, GeckoTemplate, JOINT_NAMES, N_JOINTS, SPAWN_HEIGHT};
 pub use sim::{Pose, RobotState};
 pub use solo::{SoloModel, SoloWorld};
 

@@ -67,7 +67,14 @@ pub struct SoloWorld {
 impl SoloWorld {
     /// Put the robot back at rest at `pose` and time 0.
     pub fn reset(&mut self, pose: Pose) -> Result<(), ArenaError> {
-        if !(pose.x.is_finite() && pose.y.is_finite() && pose.yaw.is_finite()) {
+        self.reset_at_height(pose, SPAWN_HEIGHT)
+    }
+
+    /// Put the robot back at rest at `pose` and time 0, its body origin
+    /// `height` m above the floor (above [`SPAWN_HEIGHT`]: dropped).
+    pub fn reset_at_height(&mut self, pose: Pose, height: f64) -> Result<(), ArenaError> {
+        if !(pose.x.is_finite() && pose.y.is_finite() && pose.yaw.is_finite() && height.is_finite())
+        {
             return Err(ArenaError::BadPose {
                 id: 0,
                 pose,
@@ -76,7 +83,7 @@ impl SoloWorld {
         }
         self.sim.data.reset();
         self.sim.arm_reset_warnings();
-        self.sim.place(0, pose, SPAWN_HEIGHT)?;
+        self.sim.place(0, pose, height)?;
         self.sim.data.forward();
         Ok(())
     }

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-pub use controller::{DirectionFrame, GaitConfig, SubstrateConfig};
+pub use controller::{DirectionFrame, GaitConfig, JointInputOrder, SubstrateConfig};
 pub use evaluation::{EvalConfig, FitnessKind};
 pub use neat::VariationConfig;
 
@@ -61,10 +61,19 @@ pub struct ExperimentConfig {
 
 /// Opt-in reproductions of the authors' published implementation, to find
 /// out which of its differences from the method move an outcome
-/// (docs/reproduction.md). Off by default; not the method.
+/// (docs/reproduction.md). Off by default; not the method. Every field is
+/// left out of the resolved config while at its default, so a config that
+/// sets one of them records just that one.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CompatConfig {
+    /// A named set of these keys (and of `zones.placement`,
+    /// `reproduction.spawn_at_radius`, `substrate.joint_input_order` and
+    /// the evaluation's): `authors` turns on every difference of the
+    /// authors' code ([`AUTHORS_PROFILE`]); a key the config sets itself
+    /// keeps the config's value.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile: Option<Profile>,
     /// The authors' generation order: the mating window's arena holds one
     /// body per individual of the previous generation before its death
     /// selection (survivors, then newborns, at their positions); survivor
@@ -73,7 +82,68 @@ pub struct CompatConfig {
     /// reads body k's end position for survivor k, while the position an
     /// individual carries on (and its offspring spawn near) is its own
     /// body's.
+    #[serde(skip_serializing_if = "is_false")]
     pub reference_loop: bool,
+    /// Every window's bodies start at yaw 0, whatever yaw a robot ended
+    /// the last window with or was born with (the authors' rebuilt world
+    /// applies no stored yaw: its free joints have no name).
+    #[serde(skip_serializing_if = "is_false")]
+    pub window_yaw_zero: bool,
+    /// A robot's position is its core box's centre (`arena::CORE_GEOM_OFFSET`),
+    /// ahead of the body origin: the direction inputs and pairing read it,
+    /// offspring spawn near it, and the next window puts the body origin
+    /// there (so a robot moves 0.10 m along its heading at every window).
+    #[serde(skip_serializing_if = "is_false")]
+    pub core_geom_position: bool,
+    /// Height of the body origin when a window's bodies are spawned, m
+    /// (the method: 0.11, resting height plus 1 cm). The authors' code adds
+    /// a bounding-sphere correction at every spawn: 0.237 m, a 0.137 m drop.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spawn_height: Option<f64>,
+    /// Every individual whose assigned zone relocated draws a new assigned
+    /// zone, uniformly among all zones (the relocated one included).
+    #[serde(skip_serializing_if = "is_false")]
+    pub reassign_on_relocation: bool,
+    /// The nearest-neighbour direction input ignores robots closer than
+    /// 0.1 m and is (0, 0) while the nearest remaining one is within 0.5 m.
+    #[serde(skip_serializing_if = "is_false")]
+    pub neighbor_dead_zone: bool,
+    /// The last generation runs its mating window but no parent selection,
+    /// reproduction, energy change or death selection.
+    #[serde(skip_serializing_if = "is_false")]
+    pub last_generation_window_only: bool,
+}
+
+/// A named set of `compat` and related keys.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Profile {
+    /// Every difference of the authors' published implementation
+    /// ([`AUTHORS_PROFILE`]).
+    Authors,
+}
+
+/// What `compat.profile: authors` sets, as (dotted key, the profile's YAML
+/// value, the method's default): each difference of the authors' published
+/// implementation from the method that a key reproduces
+/// (configs/README.md says where in their code each one is).
+pub const AUTHORS_PROFILE: &[(&str, &str, &str)] = &[
+    ("compat.reference_loop", "true", "false"),
+    ("compat.window_yaw_zero", "true", "false"),
+    ("compat.core_geom_position", "true", "false"),
+    ("compat.spawn_height", "0.237", "0.11"),
+    ("compat.reassign_on_relocation", "true", "false"),
+    ("compat.neighbor_dead_zone", "true", "false"),
+    ("compat.last_generation_window_only", "true", "false"),
+    ("zones.placement", "box", "torus"),
+    ("reproduction.spawn_at_radius", "true", "false"),
+    ("substrate.joint_input_order", "qpos", "actuator"),
+    ("evaluation.fitness", "drop_directional", "distance"),
+    ("evaluation.w_progress", "0.5", "1.0"),
+];
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 impl CompatConfig {
@@ -323,6 +393,42 @@ pub struct ZonesConfig {
     pub relocation: Relocation,
     /// Generations between relocations (`interval` only).
     pub interval: u32,
+    /// Where zone centres may lie: `torus` (the method: uniform over the
+    /// periodic world, spaced by periodic distance) or `box` (the authors'
+    /// code: uniform in [margin + radius, W - margin - radius] x [margin +
+    /// radius, H - margin - radius], spaced by plain distance, a
+    /// relocation that finds no spaced place in 100 draws leaving the zone
+    /// where it was). Left out of the resolved config at `torus`.
+    #[serde(skip_serializing_if = "ZonePlacement::is_torus")]
+    pub placement: ZonePlacement,
+    /// The box's margin from the world's edges, m (`placement: box` only).
+    /// Left out of the resolved config at its default, 1.0.
+    #[serde(skip_serializing_if = "is_default_margin")]
+    pub margin: f64,
+}
+
+/// Where zone centres may lie.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ZonePlacement {
+    /// Anywhere on the torus (the method).
+    #[default]
+    Torus,
+    /// In a box inside the world's edges (the authors' code).
+    Box,
+}
+
+impl ZonePlacement {
+    fn is_torus(&self) -> bool {
+        *self == Self::Torus
+    }
+}
+
+/// `zones.margin` by default, m.
+pub const DEFAULT_ZONE_MARGIN: f64 = 1.0;
+
+fn is_default_margin(m: &f64) -> bool {
+    *m == DEFAULT_ZONE_MARGIN
 }
 
 impl Default for ZonesConfig {
@@ -333,6 +439,8 @@ impl Default for ZonesConfig {
             min_distance: 4.0,
             relocation: Relocation::Event,
             interval: 10,
+            placement: ZonePlacement::Torus,
+            margin: DEFAULT_ZONE_MARGIN,
         }
     }
 }
@@ -345,6 +453,11 @@ pub struct ReproductionConfig {
     pub offspring_per_pair: usize,
     /// Offspring spawn uniformly within this distance of a parent, m.
     pub spawn_radius: f64,
+    /// Offspring spawn at exactly `spawn_radius` from their parent, in a
+    /// uniform random direction, instead of uniformly within the disc (the
+    /// authors' code). Left out of the resolved config while false.
+    #[serde(skip_serializing_if = "is_false")]
+    pub spawn_at_radius: bool,
 }
 
 impl Default for ReproductionConfig {
@@ -352,6 +465,7 @@ impl Default for ReproductionConfig {
         Self {
             offspring_per_pair: 2,
             spawn_radius: 3.0,
+            spawn_at_radius: false,
         }
     }
 }
@@ -504,6 +618,11 @@ impl Default for RecordsConfig {
         }
     }
 }
+
+/// Height of a body origin when a window's world is built, m, unless
+/// `compat.spawn_height` says otherwise (the arena's resting height plus
+/// 1 cm).
+pub const DEFAULT_SPAWN_HEIGHT: f64 = 0.11;
 
 /// Most robots one arena holds.
 pub const MAX_ROBOTS: usize = 150;

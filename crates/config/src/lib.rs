@@ -16,5 +16,5 @@ mod regulation;
 mod validate;
 
 pub use experiment::*;
-pub use load::{ConfigError, apply_override, from_yaml, load_file, to_yaml};
+pub use load::{ConfigError, apply_override, from_yaml, load_file, profile_resolution, to_yaml};
 pub use regulation::*;

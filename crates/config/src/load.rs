@@ -86,13 +86,78 @@ fn defaults_tree() -> Value {
         if let Some(Value::Mapping(death)) = top.get_mut("death") {
             death.insert(Value::String("keep".into()), Value::Number(0.into()));
         }
+        // Every compat key set, so that each appears in the schema.
+        let compat = crate::experiment::CompatConfig {
+            profile: Some(crate::experiment::Profile::Authors),
+            reference_loop: true,
+            window_yaw_zero: true,
+            core_geom_position: true,
+            spawn_height: Some(crate::experiment::DEFAULT_SPAWN_HEIGHT),
+            reassign_on_relocation: true,
+            neighbor_dead_zone: true,
+            last_generation_window_only: true,
+        };
         top.insert(
             Value::String("compat".into()),
-            serde_yaml::to_value(crate::experiment::CompatConfig::default())
-                .expect("the compat section serializes to YAML"),
+            serde_yaml::to_value(compat).expect("the compat section serializes to YAML"),
+        );
+        // Keys left out of the YAML at their defaults.
+        let mut add = |section: &str, key: &str, value: Value| {
+            if let Some(Value::Mapping(m)) = top.get_mut(section) {
+                m.insert(Value::String(key.into()), value);
+            }
+        };
+        add("zones", "placement", Value::String("torus".into()));
+        add("zones", "margin", Value::Number(1.into()));
+        add("reproduction", "spawn_at_radius", Value::Bool(false));
+        add(
+            "substrate",
+            "joint_input_order",
+            Value::String("actuator".into()),
         );
     }
     tree
+}
+
+/// `compat.profile`: every key of the named profile that the tree does not
+/// set itself is set to the profile's value (a key the config or a `--set`
+/// gives keeps its value). A profile that is not a known name is left for
+/// serde to name with the allowed values.
+fn apply_profile(origin: &str, mut tree: Value) -> Result<Value, ConfigError> {
+    let profile = tree
+        .get("compat")
+        .and_then(|c| c.get("profile"))
+        .and_then(Value::as_str)
+        .map(str::to_owned);
+    if profile.as_deref() != Some("authors") {
+        return Ok(tree);
+    }
+    for (key, value, _) in crate::experiment::AUTHORS_PROFILE {
+        let keys: Vec<&str> = key.split('.').collect();
+        let mut node = &mut tree;
+        for (i, k) in keys.iter().enumerate() {
+            let Value::Mapping(map) = node else {
+                return Err(ConfigError::Value {
+                    origin: origin.to_string(),
+                    path: keys[..i].join("."),
+                    message: "must be a section (compat.profile sets keys under it)".into(),
+                });
+            };
+            let k = Value::String((*k).to_string());
+            if i + 1 == keys.len() {
+                if !map.contains_key(&k) {
+                    let v: Value = serde_yaml::from_str(value)
+                        .expect("invariant: profile values are YAML scalars");
+                    map.insert(k, v);
+                }
+                break;
+            }
+            node = map
+                .entry(k)
+                .or_insert_with(|| Value::Mapping(Mapping::new()));
+        }
+    }
+    Ok(tree)
 }
 
 fn key_name(k: &Value) -> String {
@@ -207,7 +272,7 @@ fn typed(origin: &str, tree: Value) -> Result<ExperimentConfig, ConfigError> {
         unreachable!("ExperimentConfig serializes to a mapping")
     };
     check_keys(origin, user, &schema, "")?;
-    let tree = evaluation_follows_window(tree);
+    let tree = apply_profile(origin, evaluation_follows_window(tree))?;
     let config: ExperimentConfig =
         serde_path_to_error::deserialize(tree).map_err(|e| ConfigError::Value {
             origin: origin.to_string(),
@@ -276,6 +341,38 @@ pub fn apply_override(tree: &mut Value, arg: &str) -> Result<(), ConfigError> {
             .or_insert_with(|| Value::Mapping(Mapping::new()));
     }
     unreachable!("the loop returns at the last key")
+}
+
+/// What the profile of `config` resolved to: each key of
+/// [`crate::AUTHORS_PROFILE`] with its value in `config` (YAML text) and
+/// whether that differs from the profile's (the config set it itself);
+/// `None` without a profile.
+pub fn profile_resolution(config: &ExperimentConfig) -> Option<Vec<(&'static str, String, bool)>> {
+    config.compat.profile?;
+    let tree = serde_yaml::to_value(config).expect("the config serializes to YAML");
+    let at = |tree: &Value, key: &str| -> Option<Value> {
+        key.split('.')
+            .try_fold(tree, |node, k| node.get(k))
+            .cloned()
+    };
+    Some(
+        crate::experiment::AUTHORS_PROFILE
+            .iter()
+            .map(|&(key, value, default)| {
+                let yaml = |text: &str| -> Value {
+                    serde_yaml::from_str(text).expect("invariant: profile values are YAML")
+                };
+                // A key at its default is left out of the YAML.
+                let found = at(&tree, key).unwrap_or_else(|| yaml(default));
+                let wanted = yaml(value);
+                let text = serde_yaml::to_string(&found)
+                    .unwrap_or_default()
+                    .trim()
+                    .to_string();
+                (key, text, found != wanted)
+            })
+            .collect(),
+    )
 }
 
 /// The fully resolved config as YAML (every key, defaults filled in).

@@ -3,7 +3,8 @@
 //! value and what is allowed.
 
 use crate::experiment::{
-    Bias, DeathMethod, ExperimentConfig, INITIAL_SPACING, MAX_ROBOTS, PairingMethod, Relocation,
+    Bias, DEFAULT_SPAWN_HEIGHT, DeathMethod, ExperimentConfig, INITIAL_SPACING, MAX_ROBOTS,
+    PairingMethod, Relocation, ZonePlacement,
 };
 use crate::load::ConfigError;
 use crate::regulation::ContestScore;
@@ -57,6 +58,14 @@ impl ExperimentConfig {
         self.validate_death()?;
         self.validate_regulation()?;
         self.validate_incubation()?;
+        if let Some(h) = self.compat.spawn_height {
+            check(
+                (DEFAULT_SPAWN_HEIGHT..=10.0).contains(&h),
+                "compat.spawn_height",
+                &format!("a height in [{DEFAULT_SPAWN_HEIGHT}, 10] m"),
+                h,
+            )?;
+        }
         check(
             self.threads <= 256,
             "threads",
@@ -215,6 +224,20 @@ impl ExperimentConfig {
             ),
             z.min_distance,
         )?;
+        non_negative("zones.margin", z.margin)?;
+        if z.placement == ZonePlacement::Box {
+            let inset = z.margin + z.radius;
+            let side = (self.world.width - 2.0 * inset).min(self.world.height - 2.0 * inset);
+            check(
+                side > 0.0,
+                "zones.margin",
+                &format!(
+                    "small enough that zones.placement: box keeps room: margin + zones.radius below half the world's smaller side ({} m)",
+                    0.5 * self.world.width.min(self.world.height)
+                ),
+                z.margin,
+            )?;
+        }
         if z.relocation == Relocation::Interval {
             check(
                 z.interval >= 1,

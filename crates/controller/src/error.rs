@@ -18,6 +18,14 @@ pub enum SubstrateError {
         /// Offending value.
         value: f64,
     },
+    /// `joint_input_order: qpos` on a robot other than the 8-joint gecko.
+    #[error(
+        "substrate.joint_input_order = qpos needs substrate.n_joints = 8 (the gecko's qpos order), got {n_joints}; allowed: actuator, or qpos with 8 joints"
+    )]
+    QposOrder {
+        /// The configured joint count.
+        n_joints: usize,
+    },
 }
 
 /// Why a controller call was refused.

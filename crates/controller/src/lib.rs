@@ -26,5 +26,6 @@ pub use direction::{DirectionFrame, direction_input};
 pub use error::{ControllerError, SubstrateError};
 pub use gait::{GAIT_JOINTS, GaitConfig, GaitError};
 pub use substrate::{
-    EXTRA_INPUTS, HIDDEN_Y, INPUT_Y, OUTPUT_Y, Substrate, SubstrateConfig, layer_x,
+    EXTRA_INPUTS, GECKO_QPOS_PLACE, HIDDEN_Y, INPUT_Y, JointInputOrder, OUTPUT_Y, Substrate,
+    SubstrateConfig, layer_x,
 };

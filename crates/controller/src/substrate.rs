@@ -31,7 +31,38 @@ pub struct SubstrateConfig {
     /// are sin(omega t), cos(omega t), sin(2 omega t), cos(2 omega t), t in
     /// seconds of simulation time.
     pub cpg_omega: f64,
+    /// Which joint angle each of the first n input neurons (left to right)
+    /// reads: `actuator` (the method: the actuator order, the same as the
+    /// outputs') or `qpos` (the authors' code: the gecko's qpos tree order,
+    /// neck, spine, bl_leg, br_leg, fl_leg, fl_flipper, fr_leg, fr_flipper,
+    /// while the outputs stay in actuator order). Left out of the resolved
+    /// config at `actuator`.
+    #[serde(skip_serializing_if = "JointInputOrder::is_actuator")]
+    pub joint_input_order: JointInputOrder,
 }
+
+/// The order of the joint-angle inputs across the input layer.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointInputOrder {
+    /// The actuator order, as the outputs (the method).
+    #[default]
+    Actuator,
+    /// The gecko's qpos order (the authors' code).
+    Qpos,
+}
+
+impl JointInputOrder {
+    fn is_actuator(&self) -> bool {
+        *self == Self::Actuator
+    }
+}
+
+/// For each joint in actuator order (neck, spine, fl_leg, fl_flipper,
+/// fr_leg, fr_flipper, bl_leg, br_leg), its place in the gecko's qpos tree
+/// order (neck, spine, bl_leg, br_leg, fl_leg, fl_flipper, fr_leg,
+/// fr_flipper); the arena's tests check it against the compiled model.
+pub const GECKO_QPOS_PLACE: [usize; 8] = [0, 1, 4, 5, 6, 7, 2, 3];
 
 impl Default for SubstrateConfig {
     fn default() -> Self {
@@ -39,6 +70,7 @@ impl Default for SubstrateConfig {
             n_joints: 8,
             prune_threshold: 0.2,
             cpg_omega: 1.0,
+            joint_input_order: JointInputOrder::Actuator,
         }
     }
 }
@@ -94,10 +126,24 @@ impl Substrate {
             });
         }
         let layer = |count: usize, y: f64| layer_x(count).into_iter().map(|x| [x, y]).collect();
+        let mut inputs: Vec<[f64; 2]> = layer(cfg.n_joints + EXTRA_INPUTS, INPUT_Y);
+        if cfg.joint_input_order == JointInputOrder::Qpos {
+            if cfg.n_joints != GECKO_QPOS_PLACE.len() {
+                return Err(SubstrateError::QposOrder {
+                    n_joints: cfg.n_joints,
+                });
+            }
+            // The neuron fed joint k (actuator order) sits where the
+            // authors' input of the same joint sits: at its qpos place.
+            let columns = inputs.clone();
+            for (k, &place) in GECKO_QPOS_PLACE.iter().enumerate() {
+                inputs[k] = columns[place];
+            }
+        }
         Ok(Substrate {
             prune_threshold: cfg.prune_threshold,
             cpg_omega: cfg.cpg_omega,
-            inputs: layer(cfg.n_joints + EXTRA_INPUTS, INPUT_Y),
+            inputs,
             hidden: layer(cfg.n_joints, HIDDEN_Y),
             outputs: layer(cfg.n_joints, OUTPUT_Y),
         })

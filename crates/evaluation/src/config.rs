@@ -17,7 +17,22 @@ pub enum FitnessKind {
     /// f = d_total * (1 + w_progress * b): path length, rewarded for net
     /// progress toward the target. The direction inputs point at the target.
     Directional,
+    /// The authors' isolated evaluation: the robot is dropped with its
+    /// body origin at [`DROP_HEIGHT`] (yaw 0), toward a target at a uniform
+    /// random distance in [5, 10] m and a uniform random world direction
+    /// (drawn from the run's seed and the genome's fingerprint, so a genome
+    /// always meets the same target), with world-frame direction inputs
+    /// toward it; f = |E - S| + w_progress (|T - S| - |T - E|), 3-D
+    /// distances between core-box centres (S at the drop, before the fall;
+    /// T at the height of S), 0 when |E - S| <= 0.01 m. A robot that never
+    /// moves scores about 0.4 (its fall).
+    DropDirectional,
 }
+
+/// Body-origin height of the drop of [`FitnessKind::DropDirectional`], m.
+pub const DROP_HEIGHT: f64 = 0.5;
+/// Range of the random target distance of [`FitnessKind::DropDirectional`], m.
+pub const DROP_TARGET_DISTANCE: [f64; 2] = [5.0, 10.0];
 
 /// Settings of an isolated evaluation. Parsed strictly (unknown keys are
 /// errors, missing keys take the defaults below); check with
@@ -53,6 +68,11 @@ pub struct EvalConfig {
     /// of the mating window.
     #[serde(skip)]
     pub actuation_delay_steps: u32,
+    /// The run's seed, from which the random targets of
+    /// [`FitnessKind::DropDirectional`] are drawn. Not a key of its own:
+    /// the runner sets it from the experiment's `seed`.
+    #[serde(skip)]
+    pub seed: u64,
     /// Interval between trajectory samples, seconds (default 1.0). The
     /// torso position is recorded at t = 0 and every interval after,
     /// rounded to a whole number of physics steps.
@@ -69,6 +89,7 @@ impl Default for EvalConfig {
             frame: DirectionFrame::World,
             decimation: 1,
             actuation_delay_steps: 0,
+            seed: 0,
             trajectory_interval_s: 1.0,
         }
     }

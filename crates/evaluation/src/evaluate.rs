@@ -5,7 +5,10 @@ use controller::{Controller, Substrate, direction_input};
 use neat::Genome;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{EvalConfig, FitnessKind};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::config::{DROP_HEIGHT, DROP_TARGET_DISTANCE, EvalConfig, FitnessKind};
 use crate::error::EvalError;
 use crate::fitness::{direction_to_target, directional_fitness, distance_fitness};
 
@@ -57,7 +60,33 @@ pub fn evaluate(
     controller: &mut Controller,
     cfg: &EvalConfig,
 ) -> Result<EvalResult, EvalError> {
-    run(world, controller, cfg, None)
+    run(world, controller, cfg, None, 0)
+}
+
+/// The target of a [`FitnessKind::DropDirectional`] evaluation, relative to
+/// the start, m: a distance uniform in [`DROP_TARGET_DISTANCE`] and a
+/// direction uniform in [-pi, pi), from the ChaCha8 stream `key` (the
+/// genome's fingerprint) of the run's `seed`.
+pub fn drop_target_offset(seed: u64, key: u64) -> [f64; 2] {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(key);
+    let [lo, hi] = DROP_TARGET_DISTANCE;
+    let distance = rng.random_range(lo..hi);
+    let angle = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+    [distance * angle.cos(), distance * angle.sin()]
+}
+
+/// The centre of the core box in 3-D, m: the body origin plus the box's
+/// offset turned by the yaw (tilt neglected: it moves the centre by under
+/// a millimetre at the tilts a walking gecko has).
+pub fn core_centre(s: &arena::RobotState) -> [f64; 3] {
+    let [ox, oy] = arena::CORE_GEOM_OFFSET;
+    let (sin, cos) = s.yaw.sin_cos();
+    [s.x + ox * cos - oy * sin, s.y + ox * sin + oy * cos, s.z]
+}
+
+fn distance3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 /// A fault injected into an evaluation, for tests of the divergence path:
@@ -74,6 +103,7 @@ fn run(
     controller: &mut Controller,
     cfg: &EvalConfig,
     fault: Option<InjectedFault>,
+    key: u64,
 ) -> Result<EvalResult, EvalError> {
     cfg.validate()?;
     if controller.n_joints() != N_JOINTS {
@@ -82,18 +112,32 @@ fn run(
             found: controller.n_joints(),
         });
     }
-    world.reset(Pose::new(0.0, 0.0, 0.0))?;
+    let dropped = cfg.fitness == FitnessKind::DropDirectional;
+    if dropped {
+        world.reset_at_height(Pose::new(0.0, 0.0, 0.0), DROP_HEIGHT)?;
+    } else {
+        world.reset(Pose::new(0.0, 0.0, 0.0))?;
+    }
     let steps = cfg.steps();
     let sample_every = cfg.trajectory_every();
     let decimation = u64::from(cfg.decimation);
-    let directional = cfg.fitness == FitnessKind::Directional;
+    let directional = cfg.fitness != FitnessKind::Distance;
     let nan_before = controller.nan_inputs();
 
     let start = finite_xy(world)?;
-    let target = [
-        start[0] + cfg.target_offset[0],
-        start[1] + cfg.target_offset[1],
-    ];
+    let core_start = core_centre(&world.state());
+    let offset = if dropped {
+        drop_target_offset(cfg.seed, key)
+    } else {
+        cfg.target_offset
+    };
+    // The drop's target is measured from the core box (where the authors'
+    // code tracks the robot), the others' from the body origin.
+    let target = if dropped {
+        [core_start[0] + offset[0], core_start[1] + offset[1]]
+    } else {
+        [start[0] + offset[0], start[1] + offset[1]]
+    };
     let mut trajectory = Vec::with_capacity((steps / sample_every) as usize + 1);
     trajectory.push(start);
     let mut targets = [0.0; N_JOINTS];
@@ -106,7 +150,13 @@ fn run(
         if control_now {
             let s = world.state();
             let direction = if directional {
-                direction_input(direction_to_target([s.x, s.y], target), s.yaw, cfg.frame)
+                let from = if dropped {
+                    let c = core_centre(&s);
+                    [c[0], c[1]]
+                } else {
+                    [s.x, s.y]
+                };
+                direction_input(direction_to_target(from, target), s.yaw, cfg.frame)
             } else {
                 [0.0, 0.0]
             };
@@ -141,6 +191,11 @@ fn run(
         FitnessKind::Directional => {
             directional_fitness(path_length, start, end, target, cfg.w_progress)
         }
+        FitnessKind::DropDirectional => {
+            let core_end = core_centre(&world.state());
+            let target3 = [target[0], target[1], core_start[2]];
+            drop_directional_fitness(core_start, core_end, target3, cfg.w_progress)
+        }
     };
     Ok(EvalResult {
         fitness,
@@ -149,6 +204,17 @@ fn run(
         trajectory,
         nan_inputs: controller.nan_inputs() - nan_before,
     })
+}
+
+/// The fitness of [`FitnessKind::DropDirectional`]: total = |E - S|,
+/// progress = |T - S| - |T - E| (3-D, m), f = total + w (progress), or 0
+/// when total <= 0.01 m.
+pub fn drop_directional_fitness(start: [f64; 3], end: [f64; 3], target: [f64; 3], w: f64) -> f64 {
+    let total = distance3(end, start);
+    if total <= 0.01 {
+        return 0.0;
+    }
+    total + w * (distance3(target, start) - distance3(target, end))
 }
 
 /// Decode `genome` on `substrate` and [`evaluate`] the controller.
@@ -176,5 +242,11 @@ pub fn evaluate_genome_with(
         });
     }
     let mut controller = substrate.decode(genome);
-    run(world, &mut controller, cfg, fault)
+    run(
+        world,
+        &mut controller,
+        cfg,
+        fault,
+        crate::fingerprint(genome),
+    )
 }

@@ -30,8 +30,11 @@ mod evaluate;
 mod evaluator;
 mod fitness;
 
-pub use config::{EvalConfig, FitnessKind};
+pub use config::{DROP_HEIGHT, DROP_TARGET_DISTANCE, EvalConfig, FitnessKind};
 pub use error::{EvalConfigError, EvalError};
-pub use evaluate::{EvalResult, InjectedFault, evaluate, evaluate_genome, evaluate_genome_with};
+pub use evaluate::{
+    EvalResult, InjectedFault, core_centre, drop_directional_fitness, drop_target_offset, evaluate,
+    evaluate_genome, evaluate_genome_with,
+};
 pub use evaluator::{Evaluator, fingerprint};
 pub use fitness::{direction_to_target, directional_fitness, distance_fitness, progress_bias};

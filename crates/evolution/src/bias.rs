@@ -16,6 +16,30 @@ pub fn bias_vector(
     zones: &[Vec2],
     assigned: Option<usize>,
 ) -> Vec2 {
+    bias_vector_with(bias, torus, me, positions, zones, assigned, false)
+}
+
+/// Robots nearer than this are not candidates of the nearest-neighbour
+/// input under `compat.neighbor_dead_zone`, m (the authors' guard against
+/// selecting a robot itself).
+pub const DEAD_ZONE_IGNORED: f64 = 0.1;
+/// Under `compat.neighbor_dead_zone` the nearest-neighbour input is (0, 0)
+/// while the nearest candidate is at most this far, m.
+pub const DEAD_ZONE_RADIUS: f64 = 0.5;
+
+/// [`bias_vector`], with `neighbor_dead_zone` (`compat.neighbor_dead_zone`):
+/// the nearest-neighbour input ignores robots within
+/// [`DEAD_ZONE_IGNORED`] and is (0, 0) while the nearest other one is
+/// within [`DEAD_ZONE_RADIUS`].
+pub fn bias_vector_with(
+    bias: Bias,
+    torus: &Torus,
+    me: usize,
+    positions: &[Vec2],
+    zones: &[Vec2],
+    assigned: Option<usize>,
+    neighbor_dead_zone: bool,
+) -> Vec2 {
     let here = positions[me];
     match bias {
         Bias::None => [0.0, 0.0],
@@ -26,8 +50,10 @@ pub fn bias_vector(
                 .iter()
                 .enumerate()
                 .filter(|(j, _)| *j != me)
-                .map(|(_, p)| *p),
+                .map(|(_, p)| *p)
+                .filter(|&p| !neighbor_dead_zone || torus.distance(here, p) > DEAD_ZONE_IGNORED),
         )
+        .filter(|&p| !neighbor_dead_zone || torus.distance(here, p) > DEAD_ZONE_RADIUS)
         .map_or([0.0, 0.0], |p| torus.direction(here, p)),
         Bias::NearestZone => nearest(torus, here, zones.iter().copied())
             .map_or([0.0, 0.0], |c| torus.direction(here, c)),
@@ -59,6 +85,32 @@ mod tests {
         assert_eq!(
             bias_vector(Bias::NearestNeighbor, &t, 1, &pos, &[], None),
             [-1.0, 0.0]
+        );
+    }
+
+    #[test]
+    fn the_dead_zone_silences_a_close_neighbour_and_skips_a_coincident_one() {
+        let t = Torus::default();
+        // The nearest other robot at 0.4 m: silent with the dead zone.
+        let pos = [[5.0, 5.0], [5.4, 5.0], [8.0, 5.0]];
+        assert_eq!(
+            bias_vector_with(Bias::NearestNeighbor, &t, 0, &pos, &[], None, true),
+            [0.0, 0.0]
+        );
+        assert_eq!(
+            bias_vector_with(Bias::NearestNeighbor, &t, 0, &pos, &[], None, false),
+            [1.0, 0.0]
+        );
+        // One within 0.1 m is no candidate: the next, 3 m away, is.
+        let pos = [[5.0, 5.0], [5.05, 5.0], [5.0, 8.0]];
+        assert_eq!(
+            bias_vector_with(Bias::NearestNeighbor, &t, 0, &pos, &[], None, true),
+            [0.0, 1.0]
+        );
+        // Zones are not affected.
+        assert_eq!(
+            bias_vector_with(Bias::NearestZone, &t, 0, &pos, &[[5.2, 5.0]], None, true),
+            [1.0, 0.0]
         );
     }
 

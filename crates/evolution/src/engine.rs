@@ -14,7 +14,7 @@ use crate::pairing::Pair;
 use crate::reference::{ReferenceBodies, idle_genome};
 use crate::regulation::RegulationState;
 use crate::stats::{GenerationStats, dispersion, summary, zone_occupancy};
-use crate::zones::place_zones;
+use crate::zones::{ZoneArea, place_zones_in};
 
 /// One individual of the population.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -316,8 +316,8 @@ impl Engine {
         let mut streams = Streams::new(config.seed);
         let mut tracker = InnovationTracker::new();
         let n = config.population.initial;
-        let zones = place_zones(
-            &torus,
+        let zones = place_zones_in(
+            &ZoneArea::of(&torus, &config.zones),
             config.zones.count,
             config.zones.min_distance,
             &mut streams.zones,

@@ -20,7 +20,7 @@ use crate::regulation::{
     cap_zone_matings, contest_losers, foraging_gain, homeostat, offspring_count, walked,
 };
 use crate::stats::zone_occupancy;
-use crate::zones::relocate_zone;
+use crate::zones::{ZoneArea, relocate_zone_in};
 
 /// What the mating window leaves for the phases after it, indexed like the
 /// population that entered it.
@@ -76,6 +76,9 @@ impl Engine {
         }
         let generation = self.state.generation + 1;
         let walked = self.mating_window(generation, window)?;
+        if self.config.compat.last_generation_window_only && generation >= self.config.generations {
+            return Ok(self.window_only(generation, walked));
+        }
         let forage = self.foraging(&walked);
         let pairs = self.parent_selection(&walked.ends, &forage.eligible);
         let moved_zones = self.relocate_zones(generation, &pairs);
@@ -127,6 +130,28 @@ impl Engine {
         })
     }
 
+    /// `compat.last_generation_window_only`: the last generation ends with
+    /// its mating window (the authors' code: no parent selection,
+    /// reproduction, energy change or death).
+    fn window_only(&mut self, generation: u32, walked: Walked) -> GenerationReport {
+        self.state.generation = generation;
+        self.state.outcome = Some(Outcome::Completed);
+        let mut stats = self.stats(generation, 0, 0, &[], &walked.ends);
+        stats.zone_occupancy = walked.occupancy;
+        stats.arena_resets = walked.arena_resets as usize;
+        GenerationReport {
+            stats,
+            births: Vec::new(),
+            deaths: Vec::new(),
+            matings: Vec::new(),
+            trajectories: walked.trajectories,
+            zones: self.state.zones.clone(),
+            moved_zones: Vec::new(),
+            diverged: Vec::new(),
+            outcome: self.state.outcome,
+        }
+    }
+
     /// The mating window (docs/method.md section 7.2): each individual in its own body, or
     /// under `compat.reference_loop` (after its first generation) the
     /// bodies of the population before the last death selection. Each
@@ -150,7 +175,12 @@ impl Engine {
             }
             _ => ReferenceBodies::identity(&self.state.population),
         };
-        let robots = bodies.window_robots(&self.state.population, &self.idle_genome);
+        let mut robots = bodies.window_robots(&self.state.population, &self.idle_genome);
+        if self.config.compat.window_yaw_zero {
+            for r in &mut robots {
+                r.yaw = 0.0;
+            }
+        }
         let ids: Vec<u64> = robots.iter().map(|r| r.id).collect();
         let starts: Vec<Vec2> = robots.iter().take(n).map(|r| r.position).collect();
         let outcome = window.run(&WindowSpec {
@@ -274,10 +304,12 @@ impl Engine {
 
     /// Zone relocation (docs/method.md section 7.3): event-driven zones move right after a
     /// mating in them; interval zones all move every `interval`
-    /// generations. Returns the indices of the zones that moved.
+    /// generations. Under `compat.reassign_on_relocation` everyone assigned
+    /// to a zone that was to move draws a new one. Returns the indices of
+    /// the zones that moved.
     fn relocate_zones(&mut self, generation: u32, pairs: &[Pair]) -> Vec<usize> {
         let zones = &self.config.zones;
-        let mut moved: Vec<usize> = match zones.relocation {
+        let mut due: Vec<usize> = match zones.relocation {
             Relocation::Static => Vec::new(),
             Relocation::Event => pairs.iter().filter_map(|p| p.zone).collect(),
             Relocation::Interval => {
@@ -288,16 +320,24 @@ impl Engine {
                 }
             }
         };
-        moved.sort_unstable();
-        moved.dedup();
-        for &k in &moved {
-            relocate_zone(
-                &self.torus,
-                &mut self.state.zones,
-                k,
-                zones.min_distance,
-                &mut self.state.streams.zones,
-            );
+        due.sort_unstable();
+        due.dedup();
+        let area = ZoneArea::of(&self.torus, zones);
+        let rng = &mut self.state.streams.zones;
+        let moved = due
+            .iter()
+            .copied()
+            .filter(|&k| relocate_zone_in(&area, &mut self.state.zones, k, zones.min_distance, rng))
+            .collect();
+        // The authors' code reassigns after every relocation it tried, the
+        // ones that found no place included.
+        if self.config.compat.reassign_on_relocation && !due.is_empty() {
+            let count = self.state.zones.len();
+            for ind in &mut self.state.population {
+                if ind.zone.is_some_and(|z| due.binary_search(&z).is_ok()) {
+                    ind.zone = Some(rng.random_range(0..count));
+                }
+            }
         }
         moved
     }
@@ -343,7 +383,13 @@ impl Engine {
                 );
                 let near = if k % 2 == 0 { a.position } else { b.position };
                 let spawn = &mut streams.offspring;
-                let r = cfg.reproduction.spawn_radius * spawn.random::<f64>().sqrt();
+                // Drawn either way, so the offspring stream stays aligned.
+                let u = spawn.random::<f64>();
+                let r = if cfg.reproduction.spawn_at_radius {
+                    cfg.reproduction.spawn_radius
+                } else {
+                    cfg.reproduction.spawn_radius * u.sqrt()
+                };
                 let theta = spawn.random_range(0.0..std::f64::consts::TAU);
                 let position = torus.wrap([near[0] + r * theta.cos(), near[1] + r * theta.sin()]);
                 let yaw = spawn.random_range(-std::f64::consts::PI..std::f64::consts::PI);

@@ -23,7 +23,7 @@ mod regulation;
 mod stats;
 mod zones;
 
-pub use bias::bias_vector;
+pub use bias::{DEAD_ZONE_IGNORED, DEAD_ZONE_RADIUS, bias_vector, bias_vector_with};
 pub use death::{density, density_death_probability, select_deaths};
 pub use engine::{
     Engine, EngineError, EngineState, EvalPurpose, Evaluate, GenerationReport, IncubationReport,
@@ -35,4 +35,4 @@ pub use regulation::{
     RegulationState, cap_zone_matings, foraging_gain, homeostat, offspring_count, walked,
 };
 pub use stats::GenerationStats;
-pub use zones::{place_zones, relocate_zone};
+pub use zones::{ZoneArea, place_zones, place_zones_in, relocate_zone, relocate_zone_in};

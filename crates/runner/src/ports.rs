@@ -6,7 +6,7 @@ use controller::{Controller, Substrate, direction_input};
 use evaluation::{EvalConfig, Evaluator};
 use evolution::{
     EngineError, EvalPurpose, Evaluate, MatingWindow, PortError, WindowOutcome, WindowSpec,
-    bias_vector,
+    bias_vector_with,
 };
 use neat::Genome;
 use world::{Torus, Vec2};
@@ -36,6 +36,7 @@ impl LocalEvaluator {
         // sensing-to-actuation delay.
         let birth_cfg = EvalConfig {
             actuation_delay_steps: config.window.actuation_delay_steps,
+            seed: config.seed,
             ..config.evaluation.clone()
         };
         let incubation_cfg = EvalConfig {
@@ -234,6 +235,7 @@ impl WindowRunner {
             width: config.world.width,
             height: config.world.height,
             max_robots: config::MAX_ROBOTS,
+            spawn_height: config.compat.spawn_height.unwrap_or(arena::SPAWN_HEIGHT),
         })
         .map_err(simulation)?;
         let torus = *arena.torus();
@@ -302,13 +304,18 @@ impl WindowRunner {
         let mut joints = vec![[0.0; N_JOINTS]; n];
         let mut directions = vec![[0.0; 2]; n];
         let mut targets = vec![[0.0; N_JOINTS]; n];
+        let compat = &self.config.compat;
         for step in 0..=steps {
             let sample = step % sample_every == 0;
             let control_now = step < steps && step % decimation == 0;
             if sample || control_now || step == steps {
                 for i in 0..n {
                     let s = self.arena.state(i).map_err(simulation)?;
-                    positions[i] = [s.x, s.y];
+                    positions[i] = if compat.core_geom_position {
+                        core_geom_xy(&s)
+                    } else {
+                        [s.x, s.y]
+                    };
                     yaws[i] = s.yaw;
                     joints[i] = s.joints;
                     if sample {
@@ -321,13 +328,14 @@ impl WindowRunner {
             }
             if control_now {
                 for (i, d) in directions.iter_mut().enumerate() {
-                    let world_dir = bias_vector(
+                    let world_dir = bias_vector_with(
                         w.bias,
                         &self.torus,
                         i,
                         &positions,
                         spec.zones,
                         spec.robots[i].zone,
+                        compat.neighbor_dead_zone,
                     );
                     *d = direction_input(world_dir, yaws[i], w.frame);
                 }
@@ -358,6 +366,14 @@ impl WindowRunner {
             arena_resets: u32::try_from(self.arena.resets()).unwrap_or(u32::MAX),
         })
     }
+}
+
+/// `compat.core_geom_position`: the planar centre of a robot's core box
+/// ([`arena::CORE_GEOM_OFFSET`] turned by its yaw), where the authors'
+/// code tracks a robot.
+fn core_geom_xy(s: &arena::RobotState) -> Vec2 {
+    let c = evaluation::core_centre(s);
+    [c[0], c[1]]
 }
 
 /// The answers of the control step of `step`, as the arena's targets.

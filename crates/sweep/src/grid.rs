@@ -12,7 +12,15 @@
 //! seeds: 48                             # a count (1..=48) or a list
 //! exclude: [{zones.count: 9, energy.mating_cost: 50}]   # optional
 //! include: [{zones.count: 21, energy.mating_cost: 25}]  # optional
+//! arms:                                 # optional: named sets of overrides
+//!   method: {}
+//!   box_zones: {zones.placement: box}
 //! ```
+//!
+//! `arms` (for ablations) is an axis of its own, named `arm`, first and
+//! slowest, whose values are the arms' names in the file's order; a cell's
+//! arm contributes its overrides (an arm may set several keys, none of
+//! them an axis or in `set`), and excludes and includes name it as `arm`.
 //!
 //! Cells are the product of the axes, minus every cell an `exclude` entry
 //! matches (an entry names some axes; it matches a cell equal on all of
@@ -52,7 +60,13 @@ struct GridFile {
     /// Whole cells to add.
     #[serde(default)]
     include: Vec<Mapping>,
+    /// Named sets of overrides: the values of the `arm` axis.
+    #[serde(default)]
+    arms: Mapping,
 }
+
+/// The axis the grid's `arms` make.
+pub const ARM_AXIS: &str = "arm";
 
 /// One swept config key and its values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -234,6 +248,53 @@ impl Plan {
             });
         }
 
+        // Arms: the `arm` axis, first, with each arm's overrides.
+        let mut arm_sets: Vec<Vec<String>> = Vec::new();
+        if !grid.arms.is_empty() {
+            if axes.iter().any(|a: &Axis| a.key == ARM_AXIS) {
+                return Err(bad(format!(
+                    "`{ARM_AXIS}` is the axis of `arms`; it cannot be an axis of its own"
+                )));
+            }
+            let mut names = Vec::new();
+            for (name, overrides) in &grid.arms {
+                let Value::String(arm) = name else {
+                    return Err(bad("`arms`: an arm's name must be a string".into()));
+                };
+                if arm.is_empty() || arm.contains(['/', ',', '=']) {
+                    return Err(bad(format!(
+                        "`arms`: name {arm:?} must be non-empty, without `/`, `,` or `=`"
+                    )));
+                }
+                let Value::Mapping(overrides) = overrides else {
+                    return Err(bad(format!(
+                        "arm `{arm}`: expected a mapping of config keys to values, e.g. `{{zones.placement: box}}`"
+                    )));
+                };
+                let mut sets = Vec::new();
+                for (k, v) in overrides {
+                    let key = key_text(k);
+                    check_key(&key, "arms").map_err(bad)?;
+                    if grid.set.contains_key(k) || axes.iter().any(|a| a.key == key) {
+                        return Err(bad(format!(
+                            "arm `{arm}` sets `{key}`, which is an axis or in `set`; keep one"
+                        )));
+                    }
+                    check_scalar(v).map_err(|m| bad(format!("arm `{arm}`: `{key}`: {m}")))?;
+                    sets.push(set_arg(&key, v));
+                }
+                names.push(name.clone());
+                arm_sets.push(sets);
+            }
+            axes.insert(
+                0,
+                Axis {
+                    key: ARM_AXIS.to_string(),
+                    values: names,
+                },
+            );
+        }
+
         let seeds = parse_seeds(&grid.seeds).map_err(bad)?;
 
         // Cells: the product, then excludes, then includes.
@@ -294,6 +355,12 @@ impl Plan {
                 check_scalar(v).map_err(|m| bad(format!("include entry {n}: `{key}`: {m}")))?;
                 let pos = match axes[a].values.iter().position(|x| same_value(x, v)) {
                     Some(p) => p,
+                    None if axes[a].key == ARM_AXIS && !arm_sets.is_empty() => {
+                        return Err(bad(format!(
+                            "include entry {n}: `{ARM_AXIS}` {} is not one of `arms`",
+                            value_text(v)
+                        )));
+                    }
                     None => {
                         axes[a].values.push(v.clone());
                         axes[a].values.len() - 1
@@ -330,8 +397,15 @@ impl Plan {
                 .collect();
             let sets: Vec<String> = axes
                 .iter()
+                .zip(&indices)
                 .zip(&values)
-                .map(|(a, v)| set_arg(&a.key, v))
+                .flat_map(|((a, &i), v)| {
+                    if a.key == ARM_AXIS && !arm_sets.is_empty() {
+                        arm_sets[i].clone()
+                    } else {
+                        vec![set_arg(&a.key, v)]
+                    }
+                })
                 .collect();
             let dir = if axes.is_empty() {
                 "base".to_string()
@@ -503,6 +577,56 @@ mod tests {
         assert_eq!(p.seeds, vec![7, 3]);
         assert_eq!(seed_dir(7), "seed-007");
         assert_eq!(seed_dir(1234), "seed-1234");
+    }
+
+    #[test]
+    fn arms_are_an_axis_of_named_override_sets() {
+        let dir = TestDir::with_base("grid-arms");
+        let p = plan(
+            &dir,
+            "name: a\nbase: base.yaml\naxes:\n  zones.count: [9, 17]\narms:\n  method: {}\n  both: {pairing.method: proximity, zones.min_distance: 0}\nseeds: 1\n",
+        )
+        .unwrap();
+        let dirs: Vec<&str> = p.cells.iter().map(|c| c.dir.as_str()).collect();
+        assert_eq!(
+            dirs,
+            vec![
+                "arm=method,zones.count=9",
+                "arm=method,zones.count=17",
+                "arm=both,zones.count=9",
+                "arm=both,zones.count=17"
+            ]
+        );
+        assert_eq!(p.cells[0].sets, vec!["zones.count=9"]);
+        assert_eq!(
+            p.cells[3].sets,
+            vec![
+                "pairing.method=proximity",
+                "zones.min_distance=0",
+                "zones.count=17"
+            ]
+        );
+        assert_eq!(p.axes[0].key, ARM_AXIS);
+        let e = err(
+            &dir,
+            "name: a\nbase: base.yaml\naxes:\n  zones.count: [9]\narms:\n  x: {zones.count: 3}\nseeds: 1\n",
+        );
+        assert!(e.contains("arm `x` sets `zones.count`"), "{e}");
+        let e = err(
+            &dir,
+            "name: a\nbase: base.yaml\narms:\n  x: {zones.nope: 3}\nseeds: 1\n",
+        );
+        assert!(e.contains("zones.nope"), "{e}");
+        let e = err(
+            &dir,
+            "name: a\nbase: base.yaml\narms:\n  a/b: {}\nseeds: 1\n",
+        );
+        assert!(e.contains("without `/`"), "{e}");
+        let e = err(
+            &dir,
+            "name: a\nbase: base.yaml\narms:\n  x: {}\ninclude: [{arm: y}]\nseeds: 1\n",
+        );
+        assert!(e.contains("is not one of `arms`"), "{e}");
     }
 
     #[test]

@@ -58,6 +58,7 @@ impl FrameRenderer {
             width: w,
             height: h,
             max_robots: config::MAX_ROBOTS,
+            ..Default::default()
         })
         .map_err(|e| VideoError::RenderModel(e.to_string()))?;
         let roster = source

@@ -171,6 +171,7 @@ mod tests {
             width: 25.0,
             height: 25.0,
             max_robots: 10,
+            ..Default::default()
         })
         .unwrap();
         let roster: Vec<arena::Spawn> = ids
