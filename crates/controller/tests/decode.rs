@@ -373,3 +373,24 @@ proptest! {
         prop_assert!(c.w_ih().iter().chain(c.w_ho().iter()).all(|w| *w == 0.0 || w.abs() >= 0.2));
     }
 }
+
+#[test]
+fn qpos_input_order_moves_each_joint_input_to_its_qpos_column() {
+    let actuator = SubstrateConfig::default().validate().expect("substrate");
+    let qpos = SubstrateConfig {
+        joint_input_order: controller::JointInputOrder::Qpos,
+        ..SubstrateConfig::default()
+    }
+    .validate()
+    .expect("substrate");
+    let (a, q) = (actuator.input_coords(), qpos.input_coords());
+    for (k, &place) in controller::GECKO_QPOS_PLACE.iter().enumerate() {
+        assert_eq!(q[k], a[place], "joint {k}");
+    }
+    // The other inputs and both other layers stay.
+    assert_eq!(q[8..], a[8..]);
+    assert_eq!(qpos.output_coords(), actuator.output_coords());
+    // Neck and spine keep their columns; the legs move.
+    assert_eq!((q[0], q[1]), (a[0], a[1]));
+    assert_ne!(q[2], a[2]);
+}

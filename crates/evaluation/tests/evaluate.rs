@@ -195,3 +195,56 @@ fn empty_batch_is_empty() {
     .expect("evaluator");
     assert!(ev.evaluate(&[]).is_empty());
 }
+
+#[test]
+fn the_drop_evaluation_scores_a_still_robot_its_fall_and_draws_one_target_per_genome() {
+    let cfg = |seed: u64| EvalConfig {
+        duration_s: 1.0,
+        fitness: FitnessKind::DropDirectional,
+        w_progress: 0.5,
+        seed,
+        ..EvalConfig::default()
+    };
+    let mut w = world();
+    // No connection: every weight 0, every target 0 rad: it only falls
+    // from 0.5 m to its resting height, about 0.4 m in 3-D.
+    let still = Genome::new(Genome::io_nodes(), Vec::new()).expect("genome");
+    let r = evaluate_genome(&mut w, &still, &gecko(), &cfg(1)).expect("evaluation");
+    assert!((0.3..0.45).contains(&r.fitness), "{}", r.fitness);
+    assert!(r.displacement < 0.01, "{}", r.displacement);
+    // The same genome and seed meet the same target (the same fitness
+    // whatever ran before); another seed draws another target.
+    let mover = &random_genomes(5, 1)[0];
+    let a = evaluate_genome(&mut w, mover, &gecko(), &cfg(1))
+        .expect("a")
+        .fitness;
+    let b = evaluate_genome(&mut w, mover, &gecko(), &cfg(1))
+        .expect("b")
+        .fitness;
+    assert_eq!(a, b);
+    let c = evaluate_genome(&mut w, mover, &gecko(), &cfg(2))
+        .expect("c")
+        .fitness;
+    assert_ne!(a, c);
+    for key in 0..200 {
+        let [x, y] = evaluation::drop_target_offset(7, key);
+        let d = x.hypot(y);
+        assert!((5.0..10.0).contains(&d), "{d}");
+    }
+    assert_ne!(
+        evaluation::drop_target_offset(7, 1),
+        evaluation::drop_target_offset(7, 2)
+    );
+}
+
+#[test]
+fn the_drop_fitness_is_the_3d_displacement_plus_weighted_progress() {
+    let f = evaluation::drop_directional_fitness([0.0; 3], [3.0, 4.0, 0.0], [10.0, 0.0, 0.0], 0.5);
+    // total 5; progress |T - S| - |T - E| = 10 - sqrt(49 + 16).
+    let want = 5.0 + 0.5 * (10.0 - 65f64.sqrt());
+    assert!((f - want).abs() < 1e-12, "{f} {want}");
+    assert_eq!(
+        evaluation::drop_directional_fitness([0.0; 3], [0.005, 0.0, 0.0], [5.0, 0.0, 0.0], 0.5),
+        0.0
+    );
+}

@@ -540,4 +540,71 @@ mod tests {
             .expect("window runs");
         assert_eq!(again.positions, p1);
     }
+
+    #[test]
+    fn with_the_core_position_a_window_reports_core_centres_and_a_drop_lands() {
+        let genomes = genomes(2);
+        let run = |core: bool, height: Option<f64>| {
+            let mut c = config(0, 0.002);
+            c.compat.core_geom_position = core;
+            c.compat.spawn_height = height;
+            let mut runner = WindowRunner::new(&c).expect("runner");
+            let out = runner
+                .run(&spec(&genomes), &mut Clocked { step: 0 }, &mut |_, _| {})
+                .expect("window");
+            let z: Vec<f64> = (0..2)
+                .map(|i| runner.arena().state(i).expect("state").z)
+                .collect();
+            (out, z)
+        };
+        let (origin, z_rest) = run(false, None);
+        let (core, _) = run(true, None);
+        for i in 0..2 {
+            let yaw = origin.yaws[i];
+            let [ox, oy] = origin.positions[i];
+            let want = [ox - 0.10 * yaw.sin(), oy + 0.10 * yaw.cos()];
+            assert!(
+                (core.positions[i][0] - want[0]).abs() < 1e-9
+                    && (core.positions[i][1] - want[1]).abs() < 1e-9,
+                "robot {i}: {:?} against {want:?}",
+                core.positions[i]
+            );
+            // The trajectory samples are core centres too.
+            assert_eq!(core.trajectories[i][0].len(), 2);
+        }
+        // One step after a spawn at 0.237 m the robots are still falling,
+        // 0.127 m above where they rest after a spawn at 0.11 m.
+        let (_, z_drop) = run(false, Some(0.237));
+        for i in 0..2 {
+            assert!(
+                (z_drop[i] - z_rest[i] - 0.127).abs() < 0.01,
+                "{z_drop:?} {z_rest:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_qpos_place_of_each_joint_is_the_compiled_gecko_qpos_order() {
+        let genomes = genomes(1);
+        let mut runner = WindowRunner::new(&config(0, 0.002)).expect("runner");
+        runner
+            .run(&spec(&genomes), &mut Clocked { step: 0 }, &mut |_, _| {})
+            .expect("window");
+        let model = runner.arena().model();
+        let qposadr = model.jnt_qposadr();
+        // Joint 0 is the free joint (7 qpos); the hinges follow in tree order.
+        let addresses: Vec<usize> = arena::JOINT_NAMES
+            .iter()
+            .map(|name| {
+                let id = model
+                    .name_to_id(
+                        mujoco_rs::prelude::MjtObjBase::mjOBJ_JOINT,
+                        &format!("r0_{name}"),
+                    )
+                    .expect("joint");
+                qposadr[id] as usize - 7
+            })
+            .collect();
+        assert_eq!(addresses, controller::GECKO_QPOS_PLACE.to_vec());
+    }
 }

@@ -179,10 +179,12 @@ fn every_grid_file_loads() {
     // key or value the config refuses fails here, not on a cluster.
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../configs/sweeps");
     let mut n = 0;
-    let scaled = std::fs::read_dir(dir.join("paper_scaled")).expect("configs/sweeps/paper_scaled");
+    let sub = |name: &str| std::fs::read_dir(dir.join(name)).expect("a grid folder");
     for e in std::fs::read_dir(&dir)
         .expect("configs/sweeps")
-        .chain(scaled)
+        .chain(sub("paper_scaled"))
+        .chain(sub("authors"))
+        .chain(sub("authors/paper_scaled"))
         .flatten()
     {
         let path = e.path();
@@ -192,7 +194,120 @@ fn every_grid_file_loads() {
             n += 1;
         }
     }
-    assert!(n >= 26, "{n} grid files");
+    assert!(n >= 35, "{n} grid files");
+}
+
+/// A cell's fully resolved config.
+fn cell_config(p: &Plan, cell: usize) -> config::ExperimentConfig {
+    let mut sets = p.fixed_sets.clone();
+    sets.extend(p.cells[cell].sets.iter().cloned());
+    config::load_file(&p.base, &sets).expect("cell config")
+}
+
+#[test]
+fn the_authors_grids_run_their_codes_grids_under_the_profile() {
+    use config::{Bias, DeathMethod, PairingMethod, Profile};
+    let cases: &[(&str, &[AxisText], usize)] = &[
+        (
+            "authors/event_zones",
+            &[
+                ax("zones.count", &["9", "11", "13", "15", "17"]),
+                ax("energy.mating_cost", &["10", "25", "50"]),
+            ],
+            48,
+        ),
+        (
+            "authors/event_zones_code_grid",
+            &[
+                ax("zones.count", &["5", "10", "15", "20"]),
+                ax("energy.mating_cost", &["10", "20", "30", "40", "50"]),
+            ],
+            3,
+        ),
+        (
+            "authors/nearest_neighbor",
+            &[
+                ax("energy.mating_cost", &["10", "20", "30", "40", "50"]),
+                ax("pairing.radius", &["1.5", "2.0"]),
+            ],
+            5,
+        ),
+        (
+            "authors/probabilistic_age",
+            &[
+                ax("death.age_max", &["15", "25", "35"]),
+                ax("zones.count", &["5", "10", "15", "20"]),
+            ],
+            5,
+        ),
+    ];
+    for (name, want, seeds) in cases {
+        let p = grid(name);
+        assert_eq!(axes(&p), *want, "{name}");
+        assert_eq!(p.seeds.len(), *seeds, "{name}");
+        let c = &p.base_config;
+        assert_eq!(c.compat.profile, Some(Profile::Authors), "{name}");
+        assert!(
+            c.compat.reference_loop && c.reproduction.spawn_at_radius,
+            "{name}"
+        );
+        assert_eq!((c.population.initial, c.generations), (30, 100), "{name}");
+        assert_eq!(c.window.duration_s, 60.0, "{name}");
+    }
+    let nn = grid("authors/nearest_neighbor").base_config;
+    assert_eq!(nn.pairing.method, PairingMethod::Proximity);
+    assert_eq!(nn.zones.count, 0);
+    assert_eq!(nn.energy.depletion, 10.0);
+    assert_eq!(nn.window.bias, Bias::NearestNeighbor);
+    let pa = grid("authors/probabilistic_age").base_config;
+    assert_eq!(pa.death.method, DeathMethod::ProbabilisticAge);
+    assert_eq!(pa.window.bias, Bias::AssignedZone);
+    assert_eq!((pa.zones.radius, pa.zones.min_distance), (2.0, 4.0));
+    let ez = grid("authors/event_zones_code_grid").base_config;
+    assert_eq!(
+        (ez.energy.depletion, ez.death.method),
+        (5.0, DeathMethod::Energy)
+    );
+}
+
+#[test]
+fn the_ablation_holds_the_method_each_key_alone_and_the_whole_profile() {
+    let p = grid("authors/ablation");
+    assert_eq!(p.axes[0].key, sweep::grid::ARM_AXIS);
+    let arms: Vec<String> = p.axes[0]
+        .values
+        .iter()
+        .map(sweep::grid::value_text)
+        .collect();
+    assert_eq!(arms.len(), 11);
+    assert_eq!((arms[0].as_str(), arms[10].as_str()), ("method", "profile"));
+    assert_eq!(axes(&p)[1], ax("zones.count", &["9", "17"]));
+    assert_eq!(p.seeds, vec![1, 2]);
+    assert_eq!(p.base_config.generations, 40);
+    assert_eq!(p.base_config.energy.mating_cost, 25.0);
+    // Cells: arm-major, zones inside.
+    let method = cell_config(&p, 0);
+    let profile = cell_config(&p, 20);
+    assert!(method.compat.is_unused());
+    // Every single-key arm changes one part of the method toward the
+    // profile, and together they make the profile (but for the two keys
+    // that are no arm here).
+    let as_yaml = |c: &config::ExperimentConfig| serde_yaml::to_value(c).unwrap();
+    let (m, pr) = (as_yaml(&method), as_yaml(&profile));
+    for arm in 1..10 {
+        let c = as_yaml(&cell_config(&p, 2 * arm));
+        assert_ne!(c, m, "arm {}", arms[arm]);
+        for set in &p.cells[2 * arm].sets {
+            let (key, _) = set.split_once('=').unwrap();
+            if key == "zones.count" {
+                continue;
+            }
+            let at = |v: &serde_yaml::Value| {
+                key.split('.').try_fold(v.clone(), |n, k| n.get(k).cloned())
+            };
+            assert_eq!(at(&c), at(&pr), "arm {}: {key}", arms[arm]);
+        }
+    }
 }
 
 /// The paper-scale value of each (machine, full) pair: 60 s windows walk
