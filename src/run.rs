@@ -78,7 +78,7 @@ impl runner::Progress for Reporter {
             Some(bar) => {
                 bar.set_position(s.generation as u64);
                 bar.set_message(format!(
-                    "pop {} best {:.4} matings {}",
+                    "pop {} best {:.3} m matings {}",
                     s.population, s.fitness_max, s.matings
                 ));
             }
@@ -88,8 +88,8 @@ impl runner::Progress for Reporter {
                 births = s.births,
                 deaths = s.deaths,
                 matings = s.matings,
-                fitness_best = s.fitness_max,
-                fitness_mean = s.fitness_mean,
+                fitness_best = %format_args!("{:.3}", s.fitness_max),
+                fitness_mean = %format_args!("{:.3}", s.fitness_mean),
                 wall_s = format!("{wall_s:.1}"),
                 "generation done"
             ),

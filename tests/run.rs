@@ -616,3 +616,96 @@ fn records_settings_never_change_the_dynamics() {
         "no mating: the energies would prove little"
     );
 }
+
+/// The sets every case of tests/golden/cases.txt gets: 3 generations of 10
+/// robots, 3 s windows, 2 s evaluations, one thread.
+const GOLDEN_COMMON: [&str; 10] = [
+    "--set",
+    "generations=3",
+    "--set",
+    "population.initial=10",
+    "--set",
+    "window.duration_s=3",
+    "--set",
+    "evaluation.duration_s=2",
+    "--set",
+    "threads=1",
+];
+
+/// `config.yaml` without its comment header (the provenance).
+fn config_body(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("config.yaml"))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn the_shipped_configs_keep_the_records_of_the_build_before_the_authors_keys() {
+    // Each case of tests/golden/cases.txt, run again, writes exactly the
+    // records stored beside it (made by the build before the keys of the
+    // authors' code existed): keys at their defaults change nothing.
+    let golden = root().join("tests/golden");
+    let cases = std::fs::read_to_string(golden.join("cases.txt")).expect("cases.txt");
+    let dir = tmp("golden");
+    let mut n = 0;
+    for line in cases
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+    {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let (name, config) = (words[0], root().join(words[1]));
+        let out = dir.join(name);
+        let mut args: Vec<String> = vec![
+            "run".into(),
+            config.display().to_string(),
+            "--out".into(),
+            out.display().to_string(),
+        ];
+        args.extend(GOLDEN_COMMON.iter().map(|s| s.to_string()));
+        args.extend(words[2..].iter().map(|s| s.to_string()));
+        let output = support::output(release_bin().args(&args), Duration::from_secs(300), &[]);
+        assert!(output.status.success(), "{name}: {output:?}");
+        let want = golden.join(name);
+        records::assert_same_records(&want, &out, name);
+        assert_eq!(config_body(&want), config_body(&out), "{name}: config.yaml");
+        n += 1;
+    }
+    assert_eq!(n, 15);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn check_prints_what_the_authors_profile_resolved_to() {
+    let dir = tmp("profile-check");
+    let path = dir.join("p.yaml");
+    std::fs::write(
+        &path,
+        "compat: {profile: authors, reference_loop: false}\nzones: {count: 3}\n",
+    )
+    .expect("config");
+    let out = run_ok(&["run", path.to_str().expect("utf-8"), "--check"]);
+    assert!(
+        out.contains("# compat.profile: authors resolved to:"),
+        "{out}"
+    );
+    for (key, value, _) in config::AUTHORS_PROFILE {
+        if *key == "compat.reference_loop" {
+            assert!(
+                out.contains("#   compat.reference_loop: false (the config's own value)"),
+                "{out}"
+            );
+        } else {
+            assert!(
+                out.contains(&format!("#   {key}: {value}\n")),
+                "{key}: {out}"
+            );
+        }
+    }
+    // The resolved YAML below holds every key, so it runs as it reads.
+    assert!(out.contains("placement: box"), "{out}");
+    assert!(out.contains("window_yaw_zero: true"), "{out}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

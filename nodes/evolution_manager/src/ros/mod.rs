@@ -147,7 +147,7 @@ fn drive(mut run: Run<DdsEval, DdsWindow>, bus: &Rc<RefCell<Bus>>) -> anyhow::Re
             births = s.births,
             deaths = s.deaths,
             matings = s.matings,
-            fitness_best = s.fitness_max,
+            fitness_best = %format_args!("{:.3}", s.fitness_max),
             "generation done"
         );
     }
