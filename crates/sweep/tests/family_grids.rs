@@ -294,9 +294,9 @@ fn the_ablation_holds_the_method_each_key_alone_and_the_whole_profile() {
     // that are no arm here).
     let as_yaml = |c: &config::ExperimentConfig| serde_yaml::to_value(c).unwrap();
     let (m, pr) = (as_yaml(&method), as_yaml(&profile));
-    for arm in 1..10 {
+    for (arm, name) in arms.iter().enumerate().take(10).skip(1) {
         let c = as_yaml(&cell_config(&p, 2 * arm));
-        assert_ne!(c, m, "arm {}", arms[arm]);
+        assert_ne!(c, m, "arm {name}");
         for set in &p.cells[2 * arm].sets {
             let (key, _) = set.split_once('=').unwrap();
             if key == "zones.count" {
@@ -305,7 +305,7 @@ fn the_ablation_holds_the_method_each_key_alone_and_the_whole_profile() {
             let at = |v: &serde_yaml::Value| {
                 key.split('.').try_fold(v.clone(), |n, k| n.get(k).cloned())
             };
-            assert_eq!(at(&c), at(&pr), "arm {}: {key}", arms[arm]);
+            assert_eq!(at(&c), at(&pr), "arm {name}: {key}");
         }
     }
 }
