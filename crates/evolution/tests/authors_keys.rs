@@ -2,26 +2,11 @@
 //! fake ports: each changes what it says and nothing when it is off.
 
 use config::{ExperimentConfig, from_yaml};
-use evolution::{
-    Engine, EngineError, EvalPurpose, Evaluate, MatingWindow, Outcome, WindowOutcome, WindowSpec,
-};
-use neat::Genome;
+use evolution::{Engine, EngineError, MatingWindow, Outcome, WindowOutcome, WindowSpec};
 use world::Torus;
 
-struct FakeEval;
-
-impl Evaluate for FakeEval {
-    fn evaluate(
-        &mut self,
-        genomes: &[&Genome],
-        _purpose: EvalPurpose,
-    ) -> Result<Vec<f64>, EngineError> {
-        Ok(genomes
-            .iter()
-            .map(|g| g.conns().iter().map(|c| c.weight.abs()).sum())
-            .collect())
-    }
-}
+mod common;
+use common::FakeEval;
 
 /// Puts robot i at `place(i, spec)` with yaw 1.0 and keeps the yaws the
 /// spec started them with.

@@ -8,21 +8,8 @@ use evolution::{
 };
 use neat::Genome;
 
-/// Fitness = sum of |weights|: deterministic and genome-dependent.
-struct FakeEval;
-
-impl Evaluate for FakeEval {
-    fn evaluate(
-        &mut self,
-        genomes: &[&Genome],
-        _purpose: EvalPurpose,
-    ) -> Result<Vec<f64>, EngineError> {
-        Ok(genomes
-            .iter()
-            .map(|g| g.conns().iter().map(|c| c.weight.abs()).sum())
-            .collect())
-    }
-}
+mod common;
+use common::FakeEval;
 
 /// Moves every robot to a scripted place: `place(index, spec)`.
 struct FakeWindow<F: FnMut(usize, &WindowSpec<'_>) -> [f64; 2]>(F);
