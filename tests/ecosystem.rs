@@ -184,6 +184,54 @@ fn per_robot_lockstep_run_equals_the_in_process_run() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The authors' profile (configs/README.md): zones in a box, yaw 0, the
+/// core-box position, the drop, reassignment, qpos-ordered inputs (which
+/// the controller nodes decode with from the config file), the drop
+/// evaluation in the physics node, the authors' loop and the last
+/// generation a window alone: over DDS, batched and per robot, the records
+/// equal the in-process run's.
+#[test]
+fn the_authors_profile_over_dds_equals_the_in_process_run() {
+    support::require_loopback_only();
+    let bins = bin_dir();
+    let dir = tmp("profile");
+    let cfg = dir.join("profile.yaml");
+    std::fs::write(
+        &cfg,
+        "name: profile\nseed: 1\ngenerations: 4\npopulation: {initial: 8, min: 1, max: 60}\n\
+         evaluation: {duration_s: 1.0}\nwindow: {duration_s: 1.0, bias: assigned_zone}\n\
+         pairing: {method: zones, radius: 10}\n\
+         zones: {count: 3, radius: 5.0, min_distance: 0.0, relocation: event}\n\
+         energy: {enabled: true, initial: 12, depletion: 5, mating_cost: 5}\n\
+         death: {method: energy}\ncompat: {profile: authors}\n",
+    )
+    .expect("config");
+    let local = dir.join("local");
+    run_in_process(&bins, &cfg, &local, &[]);
+    // Matings and deaths, so that relocation, reassignment, offspring and
+    // the authors' loop (survivors driving the bodies of the dead) all run.
+    let matings = std::fs::read_to_string(local.join("matings.jsonl")).expect("matings");
+    assert!(!matings.is_empty(), "the profile's test run mates");
+    let rows = support::rows_without_wall(&local);
+    assert!(
+        rows.lines()
+            .skip(1)
+            .any(|r| r.split(',').nth(3) != Some("0")),
+        "the profile's test run has deaths:\n{rows}"
+    );
+    // Free of the other tests' domains (10-139, 151-231).
+    let domain = 140 + std::process::id() % 11;
+    for (name, args) in [
+        ("batched", &[][..]),
+        ("per-robot", &["--lockstep", "per-robot"][..]),
+    ] {
+        let dds = dir.join(name);
+        let (_, log_text) = run_ecosystem(&bins, &cfg, &dds, args, domain);
+        records::assert_same_records(&local, &dds, &log_text);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// An external slot whose node never answers (here: none is started) is a
 /// dead controller to the lockstep: the physics node warns that its
 /// endpoints did not match, the first command times out and, with `hold`,
