@@ -249,51 +249,7 @@ impl Plan {
         }
 
         // Arms: the `arm` axis, first, with each arm's overrides.
-        let mut arm_sets: Vec<Vec<String>> = Vec::new();
-        if !grid.arms.is_empty() {
-            if axes.iter().any(|a: &Axis| a.key == ARM_AXIS) {
-                return Err(bad(format!(
-                    "`{ARM_AXIS}` is the axis of `arms`; it cannot be an axis of its own"
-                )));
-            }
-            let mut names = Vec::new();
-            for (name, overrides) in &grid.arms {
-                let Value::String(arm) = name else {
-                    return Err(bad("`arms`: an arm's name must be a string".into()));
-                };
-                if arm.is_empty() || arm.contains(['/', ',', '=']) {
-                    return Err(bad(format!(
-                        "`arms`: name {arm:?} must be non-empty, without `/`, `,` or `=`"
-                    )));
-                }
-                let Value::Mapping(overrides) = overrides else {
-                    return Err(bad(format!(
-                        "arm `{arm}`: expected a mapping of config keys to values, e.g. `{{zones.placement: box}}`"
-                    )));
-                };
-                let mut sets = Vec::new();
-                for (k, v) in overrides {
-                    let key = key_text(k);
-                    check_key(&key, "arms").map_err(bad)?;
-                    if grid.set.contains_key(k) || axes.iter().any(|a| a.key == key) {
-                        return Err(bad(format!(
-                            "arm `{arm}` sets `{key}`, which is an axis or in `set`; keep one"
-                        )));
-                    }
-                    check_scalar(v).map_err(|m| bad(format!("arm `{arm}`: `{key}`: {m}")))?;
-                    sets.push(set_arg(&key, v));
-                }
-                names.push(name.clone());
-                arm_sets.push(sets);
-            }
-            axes.insert(
-                0,
-                Axis {
-                    key: ARM_AXIS.to_string(),
-                    values: names,
-                },
-            );
-        }
+        let arm_sets = parse_arms(&grid.arms, &grid.set, &mut axes).map_err(bad)?;
 
         let seeds = parse_seeds(&grid.seeds).map_err(bad)?;
 
@@ -463,6 +419,63 @@ fn axis_list(axes: &[Axis]) -> String {
         .map(|a| format!("`{}`", a.key))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// The grid's `arms`: each arm's `--set`s, in the file's order, with the
+/// `arm` axis of their names put first in `axes` (nothing without arms).
+/// An arm may not set a key of `set` or of an axis.
+fn parse_arms(
+    arms: &Mapping,
+    set: &Mapping,
+    axes: &mut Vec<Axis>,
+) -> Result<Vec<Vec<String>>, String> {
+    if arms.is_empty() {
+        return Ok(Vec::new());
+    }
+    if axes.iter().any(|a| a.key == ARM_AXIS) {
+        return Err(format!(
+            "`{ARM_AXIS}` is the axis of `arms`; it cannot be an axis of its own"
+        ));
+    }
+    let mut names = Vec::new();
+    let mut arm_sets = Vec::new();
+    for (name, overrides) in arms {
+        let Value::String(arm) = name else {
+            return Err("`arms`: an arm's name must be a string".into());
+        };
+        if arm.is_empty() || arm.contains(['/', ',', '=']) {
+            return Err(format!(
+                "`arms`: name {arm:?} must be non-empty, without `/`, `,` or `=`"
+            ));
+        }
+        let Value::Mapping(overrides) = overrides else {
+            return Err(format!(
+                "arm `{arm}`: expected a mapping of config keys to values, e.g. `{{zones.placement: box}}`"
+            ));
+        };
+        let mut sets = Vec::new();
+        for (k, v) in overrides {
+            let key = key_text(k);
+            check_key(&key, "arms")?;
+            if set.contains_key(k) || axes.iter().any(|a| a.key == key) {
+                return Err(format!(
+                    "arm `{arm}` sets `{key}`, which is an axis or in `set`; keep one"
+                ));
+            }
+            check_scalar(v).map_err(|m| format!("arm `{arm}`: `{key}`: {m}"))?;
+            sets.push(set_arg(&key, v));
+        }
+        names.push(name.clone());
+        arm_sets.push(sets);
+    }
+    axes.insert(
+        0,
+        Axis {
+            key: ARM_AXIS.to_string(),
+            values: names,
+        },
+    );
+    Ok(arm_sets)
 }
 
 fn check_key(key: &str, section: &str) -> Result<(), String> {
