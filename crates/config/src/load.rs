@@ -134,27 +134,19 @@ fn apply_profile(origin: &str, mut tree: Value) -> Result<Value, ConfigError> {
     }
     for (key, value, _) in crate::experiment::AUTHORS_PROFILE {
         let keys: Vec<&str> = key.split('.').collect();
-        let mut node = &mut tree;
-        for (i, k) in keys.iter().enumerate() {
-            let Value::Mapping(map) = node else {
-                return Err(ConfigError::Value {
-                    origin: origin.to_string(),
-                    path: keys[..i].join("."),
-                    message: "must be a section (compat.profile sets keys under it)".into(),
-                });
-            };
-            let k = Value::String((*k).to_string());
-            if i + 1 == keys.len() {
-                if !map.contains_key(&k) {
-                    let v: Value = serde_yaml::from_str(value)
-                        .expect("invariant: profile values are YAML scalars");
-                    map.insert(k, v);
-                }
-                break;
-            }
-            node = map
-                .entry(k)
-                .or_insert_with(|| Value::Mapping(Mapping::new()));
+        let (last, parents) = keys
+            .split_last()
+            .expect("invariant: profile keys are dotted paths");
+        let map = section_at(&mut tree, parents).map_err(|depth| ConfigError::Value {
+            origin: origin.to_string(),
+            path: keys[..depth].join("."),
+            message: "must be a section (compat.profile sets keys under it)".into(),
+        })?;
+        let k = Value::String((*last).to_string());
+        if !map.contains_key(&k) {
+            let v: Value =
+                serde_yaml::from_str(value).expect("invariant: profile values are YAML scalars");
+            map.insert(k, v);
         }
     }
     Ok(tree)
@@ -326,21 +318,30 @@ pub fn apply_override(tree: &mut Value, arg: &str) -> Result<(), ConfigError> {
     } else {
         serde_yaml::from_str(raw).map_err(|e| bad(&format!("value is not YAML: {e}")))?
     };
+    let (last, parents) = keys.split_last().expect("split gives at least one key");
+    let map = section_at(tree, parents)
+        .map_err(|depth| bad(&format!("`{}` is not a section", keys[..depth].join("."))))?;
+    map.insert(Value::String((*last).to_string()), value);
+    Ok(())
+}
+
+/// The mapping at the dotted path `keys` of `tree`, missing sections
+/// created on the way; `Err(depth)` when the first `depth` keys name a
+/// value that is not a section.
+fn section_at<'a>(tree: &'a mut Value, keys: &[&str]) -> Result<&'a mut Mapping, usize> {
     let mut node = tree;
     for (i, key) in keys.iter().enumerate() {
         let Value::Mapping(map) = node else {
-            return Err(bad(&format!("`{}` is not a section", keys[..i].join("."))));
+            return Err(i);
         };
-        let k = Value::String((*key).to_string());
-        if i + 1 == keys.len() {
-            map.insert(k, value);
-            return Ok(());
-        }
         node = map
-            .entry(k)
+            .entry(Value::String((*key).to_string()))
             .or_insert_with(|| Value::Mapping(Mapping::new()));
     }
-    unreachable!("the loop returns at the last key")
+    match node {
+        Value::Mapping(map) => Ok(map),
+        _ => Err(keys.len()),
+    }
 }
 
 /// What the profile of `config` resolved to: each key of
